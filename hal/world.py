@@ -1,0 +1,235 @@
+"""World files: the arena, the home pose, the goal and the obstacles, in TOML.
+
+The format (see the README): coordinates in metres from the arena's lower-left corner,
+headings in degrees counter-clockwise from +x, walls along the arena border. ``load_world``
+validates every field and raises ``WorldError`` with a one-line message naming the file and
+the field: ``paper.toml: obstacles[1].size: expected 2 positive numbers [m], got [1.0]``.
+"""
+
+from __future__ import annotations
+
+import math
+import tomllib
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from hal.errors import WorldError
+from hal.types import Pose
+
+WORLDS_DIR = Path(__file__).resolve().parent.parent / "experiments" / "worlds"
+DEFAULT_WORLD = WORLDS_DIR / "paper.toml"
+ROBOT_CLEARANCE_M = 0.44  # half the diagonal of the TRC's footprint with bumpers [m]
+DEFAULT_OBSTACLE_HEIGHT_M = 1.0
+WALL_HEIGHT_M = 1.0
+WALL_THICKNESS_M = 0.1
+
+
+@dataclass(frozen=True, slots=True)
+class Obstacle:
+    """A box (``size``, ``yaw``) or a cylinder (``radius``) standing on the floor."""
+
+    shape: str  # "box" or "cylinder"
+    center: tuple[float, float]  # [m]
+    size: tuple[float, float] = (0.0, 0.0)  # box x, y extent [m]
+    radius: float = 0.0  # cylinder radius [m]
+    yaw: float = 0.0  # box rotation [rad]
+    height: float = DEFAULT_OBSTACLE_HEIGHT_M  # [m]
+
+    def distance(self, x: float, y: float) -> float:
+        """Distance [m] from (x, y) to the obstacle's footprint, 0 inside it."""
+        dx, dy = x - self.center[0], y - self.center[1]
+        if self.shape == "cylinder":
+            return max(0.0, math.hypot(dx, dy) - self.radius)
+        c, s = math.cos(self.yaw), math.sin(self.yaw)
+        lx, ly = c * dx + s * dy, -s * dx + c * dy  # into the box frame
+        ex = max(0.0, abs(lx) - self.size[0] / 2)
+        ey = max(0.0, abs(ly) - self.size[1] / 2)
+        return math.hypot(ex, ey)
+
+    def footprint(self) -> list[tuple[float, float]]:
+        """Corners of a box, or 48 points around a cylinder [m], counter-clockwise."""
+        cx, cy = self.center
+        if self.shape == "cylinder":
+            return [
+                (cx + self.radius * math.cos(a), cy + self.radius * math.sin(a))
+                for a in (2 * math.pi * k / 48 for k in range(48))
+            ]
+        c, s = math.cos(self.yaw), math.sin(self.yaw)
+        hx, hy = self.size[0] / 2, self.size[1] / 2
+        return [
+            (cx + c * px - s * py, cy + s * px + c * py)
+            for px, py in ((hx, hy), (-hx, hy), (-hx, -hy), (hx, -hy))
+        ]
+
+
+@dataclass(frozen=True)
+class World:
+    """A validated world file."""
+
+    name: str
+    description: str
+    arena: tuple[float, float]  # x, y extent [m]
+    home: Pose
+    goal: tuple[float, float]  # [m]
+    goal_radius: float  # [m]
+    obstacles: tuple[Obstacle, ...]
+    starts: tuple[Pose, ...]
+    path: str = ""
+
+    def clearance(self, x: float, y: float) -> float:
+        """Distance [m] from (x, y) to the nearest obstacle or wall."""
+        walls = min(x, y, self.arena[0] - x, self.arena[1] - y)
+        return min([walls, *(o.distance(x, y) for o in self.obstacles)])
+
+
+# -- loading ------------------------------------------------------------------------------------
+_TOP = {"name", "description", "arena", "home", "goal", "obstacles", "starts"}
+_BOX = {"shape", "center", "size", "yaw", "height"}
+_CYLINDER = {"shape", "center", "radius", "height"}
+
+
+class _Reader:
+    def __init__(self, path: Path) -> None:
+        self.file = path.name
+
+    def fail(self, field: str, expected: str, got: Any) -> WorldError:
+        return WorldError(f"{self.file}: {field}: expected {expected}, got {got!r}")
+
+    def table(self, data: Any, field: str, allowed: set[str], required: set[str]) -> dict[str, Any]:
+        if not isinstance(data, dict):
+            raise self.fail(field, "a table", data)
+        for key in data:
+            if key not in allowed:
+                where = f"{field}.{key}" if field else key
+                raise WorldError(f"{self.file}: {where}: unknown key (expected one of {sorted(allowed)})")
+        for key in sorted(required):
+            if key not in data:
+                raise WorldError(f"{self.file}: {field + '.' if field else ''}{key}: missing")
+        return data
+
+    def number(self, value: Any, field: str, expected: str = "a number", *, positive: bool = False) -> float:
+        if isinstance(value, bool) or not isinstance(value, int | float) or not math.isfinite(value):
+            raise self.fail(field, expected, value)
+        if positive and value <= 0:
+            raise self.fail(field, expected, value)
+        return float(value)
+
+    def numbers(
+        self, value: Any, field: str, n: int, unit: str, *, positive: bool = False
+    ) -> tuple[float, ...]:
+        what = f"{n} {'positive ' if positive else ''}numbers {unit}"
+        if not isinstance(value, list) or len(value) != n:
+            raise self.fail(field, what, value)
+        return tuple(self.number(v, field, what, positive=positive) for v in value)
+
+    def string(self, value: Any, field: str) -> str:
+        if not isinstance(value, str):
+            raise self.fail(field, "a string", value)
+        return value
+
+
+def load_world(path: str | Path) -> World:
+    """Read and validate the world file at ``path``."""
+    path = Path(path)
+    r = _Reader(path)
+    try:
+        with path.open("rb") as fh:
+            data = tomllib.load(fh)
+    except FileNotFoundError:
+        raise WorldError(f"{path}: no such world file") from None
+    except tomllib.TOMLDecodeError as exc:
+        raise WorldError(f"{r.file}: not valid TOML: {exc}") from None
+    r.table(data, "", _TOP, {"name", "arena", "home", "goal"})
+    name = r.string(data["name"], "name")
+    description = r.string(data.get("description", ""), "description")
+    arena_t = r.table(data["arena"], "arena", {"size"}, {"size"})
+    ax, ay = r.numbers(arena_t["size"], "arena.size", 2, "[m]", positive=True)
+    home_t = r.table(data["home"], "home", {"pose"}, {"pose"})
+    home = Pose.from_degrees(*r.numbers(home_t["pose"], "home.pose", 3, "[m, m, deg]"))
+    goal_t = r.table(data["goal"], "goal", {"position", "radius"}, {"position", "radius"})
+    goal = r.numbers(goal_t["position"], "goal.position", 2, "[m]")
+    goal_radius = r.number(goal_t["radius"], "goal.radius", "a positive number [m]", positive=True)
+
+    obstacles = []
+    raw_obstacles = data.get("obstacles", [])
+    if not isinstance(raw_obstacles, list):
+        raise r.fail("obstacles", "an array of tables [[obstacles]]", raw_obstacles)
+    for i, raw in enumerate(raw_obstacles):
+        f = f"obstacles[{i}]"
+        if not isinstance(raw, dict):
+            raise r.fail(f, "a table", raw)
+        shape = raw.get("shape")
+        if shape not in ("box", "cylinder"):
+            raise r.fail(f"{f}.shape", '"box" or "cylinder"', shape)
+        if shape == "box":
+            r.table(raw, f, _BOX, {"shape", "center", "size"})
+        else:
+            r.table(raw, f, _CYLINDER, {"shape", "center", "radius"})
+        center = r.numbers(raw["center"], f"{f}.center", 2, "[m]")
+        height = r.number(
+            raw.get("height", DEFAULT_OBSTACLE_HEIGHT_M),
+            f"{f}.height",
+            "a positive number [m]",
+            positive=True,
+        )
+        if shape == "box":
+            sx, sy = r.numbers(raw["size"], f"{f}.size", 2, "[m]", positive=True)
+            yaw = math.radians(r.number(raw.get("yaw", 0.0), f"{f}.yaw", "a number [deg]"))
+            obstacles.append(Obstacle("box", (center[0], center[1]), size=(sx, sy), yaw=yaw, height=height))
+        else:
+            radius = r.number(raw["radius"], f"{f}.radius", "a positive number [m]", positive=True)
+            obstacles.append(Obstacle("cylinder", (center[0], center[1]), radius=radius, height=height))
+
+    starts = []
+    raw_starts = data.get("starts", [])
+    if not isinstance(raw_starts, list):
+        raise r.fail("starts", "an array of tables [[starts]]", raw_starts)
+    for i, raw in enumerate(raw_starts):
+        r.table(raw, f"starts[{i}]", {"pose"}, {"pose"})
+        starts.append(Pose.from_degrees(*r.numbers(raw["pose"], f"starts[{i}].pose", 3, "[m, m, deg]")))
+
+    world = World(
+        name,
+        description,
+        (ax, ay),
+        home,
+        (goal[0], goal[1]),
+        goal_radius,
+        tuple(obstacles),
+        tuple(starts),
+        str(path),
+    )
+    _check_places(r, world)
+    return world
+
+
+def _check_places(r: _Reader, world: World) -> None:
+    ax, ay = world.arena
+    gx, gy = world.goal
+    if not (0 < gx < ax and 0 < gy < ay):
+        raise WorldError(
+            f"{r.file}: goal.position: expected a point inside the arena "
+            f"[0, {ax:g}] x [0, {ay:g}], got [{gx:g}, {gy:g}]"
+        )
+    for i, o in enumerate(world.obstacles):
+        if o.distance(gx, gy) == 0.0:
+            raise WorldError(
+                f"{r.file}: goal.position: expected a free point, got [{gx:g}, {gy:g}] inside obstacles[{i}]"
+            )
+    poses = [("home.pose", world.home)] + [(f"starts[{i}].pose", p) for i, p in enumerate(world.starts)]
+    for field, pose in poses:
+        c = ROBOT_CLEARANCE_M
+        if not (c <= pose.x <= ax - c and c <= pose.y <= ay - c):
+            raise WorldError(
+                f"{r.file}: {field}: expected the robot ({c:g} m around its centre) inside the "
+                f"arena [0, {ax:g}] x [0, {ay:g}], got [{pose.x:g}, {pose.y:g}]"
+            )
+        for i, o in enumerate(world.obstacles):
+            d = o.distance(pose.x, pose.y)
+            if d < c:
+                where = "inside" if d == 0.0 else f"{d:.2f} m from"
+                raise WorldError(
+                    f"{r.file}: {field}: expected the robot ({c:g} m around its centre) clear of "
+                    f"obstacles, got [{pose.x:g}, {pose.y:g}] {where} obstacles[{i}]"
+                )

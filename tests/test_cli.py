@@ -1,0 +1,66 @@
+"""The command line, as scripts use it: ``--json`` objects on stdout, one-line errors."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pytest
+
+from hal import WORLDS_DIR
+from trc.cli import main
+
+OPEN = str(WORLDS_DIR / "open.toml")
+
+
+def run_json(capsys: pytest.CaptureFixture[str], *argv: str) -> object:
+    assert main([*argv, "--json"]) == 0
+    return json.loads(capsys.readouterr().out)
+
+
+def test_sense_json(capsys: pytest.CaptureFixture[str]) -> None:
+    out = run_json(capsys, "sense", "--world", OPEN, "--pose", "1.5", "4", "180")
+    assert set(out) == {"sonars", "regions", "bumpers", "collision"}
+    assert len(out["sonars"]) == 15 and set(out["sonars"][0]) == {"name", "region", "range_m"}
+    assert list(out["regions"]) == ["right_corner", "right", "front", "left", "left_corner"]
+    assert out["regions"]["front"] == pytest.approx(1.2, abs=0.02)
+    assert out["collision"] is False and not any(out["bumpers"].values())
+
+
+def test_drive_json(capsys: pytest.CaptureFixture[str]) -> None:
+    out = run_json(capsys, "drive", "--world", OPEN, "--pose", "1", "2", "0", "--turn-rate", "0",
+                   "--seconds", "5")
+    assert set(out) >= {"truth", "odometry", "collided", "time_s"}
+    assert out["truth"]["x"] == pytest.approx(2.5, abs=0.05)
+    assert out["odometry"]["x"] == pytest.approx(out["truth"]["x"], abs=0.03)
+    assert out["time_s"] == pytest.approx(5.0) and out["collided"] is False
+
+
+def test_drive_into_a_wall_reports_collision(capsys: pytest.CaptureFixture[str]) -> None:
+    out = run_json(capsys, "drive", "--world", OPEN, "--pose", "1", "4", "180", "--seconds", "4")
+    assert out["collided"] is True
+
+
+def test_default_world_is_paper(capsys: pytest.CaptureFixture[str]) -> None:
+    out = run_json(capsys, "sense")
+    assert out["collision"] is False
+
+
+def test_show_writes_a_png(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    out = tmp_path / "w.png"
+    assert main(["show", "--world", OPEN, "--out", str(out)]) == 0
+    assert out.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_bench_sim_json(capsys: pytest.CaptureFixture[str]) -> None:
+    out = run_json(capsys, "bench", "sim", "--periods", "3", "--rounds", "1")
+    assert out["physics_steps_per_period"] == 120 and out["rays_per_period"] == 75
+    assert out["backend_periods_per_s"] > 0 and out["ratio"] > 0
+
+
+def test_errors_are_one_line(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    bad = tmp_path / "bad.toml"
+    bad.write_text((WORLDS_DIR / "open.toml").read_text().replace("size = [10.0, 8.0]", "size = [1.0]"))
+    assert main(["sense", "--world", str(bad)]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("error: bad.toml: arena.size: expected 2 positive numbers") and err.count("\n") == 1

@@ -1,0 +1,113 @@
+"""World files: the shipped ones load; every kind of mistake gives a one-line error."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import pytest
+
+from hal import WORLDS_DIR, WorldError, load_world
+
+VALID = """
+name = "t"
+[arena]
+size = [10.0, 8.0]
+[home]
+pose = [1.0, 4.0, 90.0]
+[goal]
+position = [9.0, 4.0]
+radius = 0.4
+[[obstacles]]
+shape = "box"
+center = [5.0, 4.0]
+size = [1.0, 2.0]
+yaw = 30.0
+[[obstacles]]
+shape = "cylinder"
+center = [3.0, 6.0]
+radius = 0.5
+[[starts]]
+pose = [1.0, 2.0, 20.0]
+"""
+
+
+def write(tmp_path: Path, text: str) -> Path:
+    path = tmp_path / "w.toml"
+    path.write_text(text)
+    return path
+
+
+def test_valid_world_fields(tmp_path: Path) -> None:
+    w = load_world(write(tmp_path, VALID))
+    assert w.arena == (10.0, 8.0)
+    assert w.home.theta == pytest.approx(math.pi / 2)
+    assert w.goal == (9.0, 4.0) and w.goal_radius == 0.4
+    box, cyl = w.obstacles
+    assert box.shape == "box" and box.yaw == pytest.approx(math.radians(30)) and box.height == 1.0
+    assert cyl.shape == "cylinder" and cyl.radius == 0.5
+    assert w.starts[0].theta == pytest.approx(math.radians(20))
+
+
+@pytest.mark.parametrize("path", sorted(WORLDS_DIR.glob("*.toml")), ids=lambda p: p.stem)
+def test_shipped_worlds_load(path: Path) -> None:
+    w = load_world(path)
+    assert w.name == path.stem
+
+
+def test_shipped_worlds_are_the_three_of_the_issue() -> None:
+    assert {p.stem for p in WORLDS_DIR.glob("*.toml")} >= {"paper", "open", "bias_trap"}
+    assert load_world(WORLDS_DIR / "open.toml").obstacles == ()
+    assert len(load_world(WORLDS_DIR / "paper.toml").starts) >= 2
+
+
+@pytest.mark.parametrize(
+    ("old", "new", "field"),
+    [
+        ('name = "t"', 'name = "t"\ncolour = "red"', "colour: unknown key"),
+        ("size = [10.0, 8.0]", 'size = [10.0, "8"]', "arena.size: expected 2 positive numbers"),
+        ("size = [10.0, 8.0]", "size = [10.0]", "arena.size: expected 2 positive numbers"),
+        ("size = [10.0, 8.0]", "size = [10.0, -8.0]", "arena.size: expected 2 positive numbers"),
+        ("radius = 0.4", 'radius = "big"', "goal.radius: expected a positive number"),
+        ("radius = 0.4", "radius = 0.4\nheight = 2", "goal.height: unknown key"),
+        ('shape = "box"', 'shape = "cone"', 'obstacles[0].shape: expected "box" or "cylinder"'),
+        ("yaw = 30.0", "yaw = 30.0\nradius = 1.0", "obstacles[0].radius: unknown key"),
+        ("radius = 0.5", "radius = 0.5\nsize = [1.0, 1.0]", "obstacles[1].size: unknown key"),
+        ("pose = [1.0, 4.0, 90.0]", "pose = [1.0, 4.0]", "home.pose: expected 3 numbers"),
+        ("pose = [1.0, 4.0, 90.0]", "pose = [5.0, 4.0, 0.0]", "home.pose: expected the robot"),
+        ("pose = [1.0, 4.0, 90.0]", "pose = [-1.0, 4.0, 0.0]", "home.pose: expected the robot"),
+        ("pose = [1.0, 4.0, 90.0]", "pose = [1.0, 4.0, true]", "home.pose: expected 3 numbers"),
+        ("position = [9.0, 4.0]", "position = [5.0, 4.0]", "goal.position: expected a free point"),
+        ("position = [9.0, 4.0]", "position = [11.0, 4.0]", "goal.position: expected a point inside"),
+        ("pose = [1.0, 2.0, 20.0]", "pose = [3.0, 6.2, 0.0]", "starts[0].pose: expected the robot"),
+        ("[goal]", "[[goal]]", "goal: expected a table"),
+    ],
+)
+def test_bad_field_gives_one_line_error(tmp_path: Path, old: str, new: str, field: str) -> None:
+    assert old in VALID
+    path = write(tmp_path, VALID.replace(old, new, 1))
+    with pytest.raises(WorldError) as info:
+        load_world(path)
+    message = str(info.value)
+    assert "\n" not in message
+    assert message.startswith("w.toml: ")
+    assert field in message
+
+
+def test_missing_section_and_bad_toml(tmp_path: Path) -> None:
+    with pytest.raises(WorldError, match=r"w.toml: goal: missing"):
+        load_world(write(tmp_path, VALID.replace("[goal]\nposition = [9.0, 4.0]\nradius = 0.4\n", "")))
+    with pytest.raises(WorldError, match=r"w.toml: not valid TOML"):
+        load_world(write(tmp_path, "name = "))
+    with pytest.raises(WorldError, match="no such world file"):
+        load_world(tmp_path / "nope.toml")
+
+
+def test_obstacle_distance(tmp_path: Path) -> None:
+    box, cyl = load_world(write(tmp_path, VALID)).obstacles
+    assert cyl.distance(3.0, 6.0) == 0.0
+    assert cyl.distance(4.5, 6.0) == pytest.approx(1.0)
+    assert box.distance(5.0, 4.0) == 0.0
+    # the box is 1 x 2 turned by 30 deg: its half length 1.0 lies along (-sin 30, cos 30)
+    ux, uy = -math.sin(math.radians(30)), math.cos(math.radians(30))
+    assert box.distance(5.0 + 1.5 * ux, 4.0 + 1.5 * uy) == pytest.approx(0.5)

@@ -1,0 +1,5 @@
+import sys
+
+from trc.cli import main
+
+sys.exit(main())

@@ -1,0 +1,64 @@
+"""The ``trc`` command line: one console script, one module per subcommand.
+
+Each subcommand module has ``register(subparsers)`` and a ``run(args) -> int`` behind it; the
+work itself is a plain function the tests call too. Errors print one line ``error: ...`` and
+exit with status 2; ``--debug`` shows the traceback instead.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import json
+import sys
+from collections.abc import Sequence
+from typing import Any
+
+from hal import DEFAULT_WORLD, HalError
+
+SUBCOMMANDS = ("sense", "drive", "show", "bench")
+
+
+def add_world_argument(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument(
+        "--world", default=str(DEFAULT_WORLD), help="world file (TOML); default experiments/worlds/paper.toml"
+    )
+
+
+def add_json_argument(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--json", action="store_true", help="print one JSON value on stdout")
+
+
+def print_json(value: Any) -> None:
+    json.dump(value, sys.stdout, indent=2)
+    sys.stdout.write("\n")
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="trc", description="Learning by Biasing on a simulated or real TRC mobile robot."
+    )
+    parser.add_argument("--debug", action="store_true", help="show tracebacks on errors")
+    sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
+    for name in SUBCOMMANDS:
+        importlib.import_module(f"trc.cli.{name}").register(sub)
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    try:
+        return int(args.func(args))
+    except KeyboardInterrupt:
+        print("error: interrupted", file=sys.stderr)
+        return 130
+    except (HalError, ValueError, OSError) as exc:
+        if args.debug:
+            raise
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,36 @@
+"""``trc bench``: speed figures of the parts, each against a baseline measured in one run."""
+
+from __future__ import annotations
+
+import argparse
+from typing import Any
+
+from hal import load_world
+from trc.cli import add_json_argument, add_world_argument, print_json
+
+TARGETS = ("sim",)
+
+
+def register(sub: Any) -> None:
+    parser = sub.add_parser("bench", help="benchmarks: " + ", ".join(TARGETS))
+    parser.add_argument("target", choices=TARGETS, help="what to measure")
+    add_world_argument(parser)
+    parser.add_argument("--periods", type=int, default=100, help="control periods per round")
+    parser.add_argument("--rounds", type=int, default=3, help="alternating rounds, best kept")
+    add_json_argument(parser)
+    parser.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    from trc import bench
+
+    if args.periods < 1 or args.rounds < 1:
+        raise ValueError("bench: --periods and --rounds: expected positive integers")
+    if args.target == "sim":
+        out = bench.bench_sim(load_world(args.world), args.periods, args.rounds)
+    if args.json:
+        print_json(out)
+        return 0
+    for key, value in out.items():
+        print(f"{key:<26} {value:.4g}" if isinstance(value, float) else f"{key:<26} {value}")
+    return 0

@@ -1,0 +1,74 @@
+"""``trc drive``: drive open loop at a constant speed and turn rate."""
+
+from __future__ import annotations
+
+import argparse
+import math
+from typing import Any
+
+from hal import Command, Pose, World, load_world
+from trc.cli import add_json_argument, add_world_argument, print_json
+from trc.odometry import Odometry
+
+
+def register(sub: Any) -> None:
+    parser = sub.add_parser("drive", help="drive open loop; print truth and odometry")
+    add_world_argument(parser)
+    parser.add_argument(
+        "--pose",
+        nargs=3,
+        type=float,
+        metavar=("X", "Y", "HEADING_DEG"),
+        help="start pose [m, m, deg]; default the world's home",
+    )
+    parser.add_argument(
+        "--turn-rate",
+        type=float,
+        default=0.0,
+        metavar="DEG_PER_S",
+        help="turn rate [deg/s], positive to the left (limit 20)",
+    )
+    parser.add_argument("--seconds", type=float, default=10.0, help="how long [s]")
+    parser.add_argument("--speed", type=float, default=0.3, metavar="M_PER_S", help="speed [m/s]")
+    add_json_argument(parser)
+    parser.set_defaults(func=run)
+
+
+def drive(
+    world: World, pose: Pose, turn_rate_deg: float, seconds: float, speed: float = 0.3
+) -> dict[str, Any]:
+    """Drive for ``seconds`` (rounded up to whole control periods); truth against odometry."""
+    from hal.sim import SimRobot
+
+    if not seconds >= 0:
+        raise ValueError(f"drive: --seconds: expected >= 0, got {seconds}")
+    with SimRobot(world) as robot:
+        reading = robot.reset(pose)
+        odometry = Odometry(robot.spec, pose, reading)
+        command = Command(speed, math.radians(turn_rate_deg))
+        collided = False
+        periods = math.ceil(seconds / robot.spec.control_period_s - 1e-9)
+        for _ in range(periods):
+            reading = robot.step(command)
+            odometry.update(reading)
+            collided = collided or reading.bumped or robot.touching
+        return {
+            "truth": robot.true_pose().as_dict(),
+            "odometry": odometry.pose.as_dict(),
+            "collided": collided,
+            "time_s": reading.stamp,
+        }
+
+
+def run(args: argparse.Namespace) -> int:
+    world = load_world(args.world)
+    pose = Pose.from_degrees(*args.pose) if args.pose else world.home
+    out = drive(world, pose, args.turn_rate, args.seconds, args.speed)
+    if args.json:
+        print_json(out)
+        return 0
+    t, o = out["truth"], out["odometry"]
+    print(f"after {out['time_s']:.1f} s{' (collided)' if out['collided'] else ''}:")
+    print(f"  truth     x={t['x']:.3f} m  y={t['y']:.3f} m  heading {t['heading_deg']:.1f} deg")
+    print(f"  odometry  x={o['x']:.3f} m  y={o['y']:.3f} m  heading {o['heading_deg']:.1f} deg")
+    return 0

@@ -1,0 +1,57 @@
+"""``trc sense``: what the robot senses at a pose."""
+
+from __future__ import annotations
+
+import argparse
+from typing import Any
+
+from hal import Pose, World, load_world
+from trc.cli import add_json_argument, add_world_argument, print_json
+from trc.regions import region_depths, region_dict, region_masks
+
+
+def register(sub: Any) -> None:
+    parser = sub.add_parser("sense", help="sonars, region depths and bumpers at a pose")
+    add_world_argument(parser)
+    parser.add_argument(
+        "--pose",
+        nargs=3,
+        type=float,
+        metavar=("X", "Y", "HEADING_DEG"),
+        help="robot pose [m, m, deg]; default the world's home",
+    )
+    add_json_argument(parser)
+    parser.set_defaults(func=run)
+
+
+def sense(world: World, pose: Pose) -> dict[str, Any]:
+    """The readings at ``pose``: per sonar, per region (eq. 1), bumpers, collision."""
+    from hal.sim import SimRobot
+
+    with SimRobot(world) as robot:
+        reading = robot.reset(pose)
+        spec = robot.spec
+        return {
+            "sonars": [
+                {"name": s.name, "region": s.region.value, "range_m": float(r)}
+                for s, r in zip(spec.sonars, reading.sonar_ranges, strict=True)
+            ],
+            "regions": region_dict(region_depths(reading.sonar_ranges, region_masks(spec))),
+            "bumpers": {b.name: bool(v) for b, v in zip(spec.bumpers, reading.bumpers, strict=True)},
+            "collision": bool(reading.bumped or robot.touching),
+        }
+
+
+def run(args: argparse.Namespace) -> int:
+    world = load_world(args.world)
+    pose = Pose.from_degrees(*args.pose) if args.pose else world.home
+    out = sense(world, pose)
+    if args.json:
+        print_json(out)
+        return 0
+    print(f"{world.name}: robot at x={pose.x:.2f} m, y={pose.y:.2f} m, heading {pose.heading_deg:.1f} deg")
+    for name, depth in out["regions"].items():
+        print(f"  {name:<13} {depth:5.3f} m")
+    pressed = [n for n, v in out["bumpers"].items() if v]
+    print(f"  bumpers      {', '.join(pressed) or 'none pressed'}; collision: {out['collision']}")
+    return 0

@@ -1,0 +1,88 @@
+"""Top-down pictures of worlds, robots and trajectories (matplotlib, no display needed)."""
+
+from __future__ import annotations
+
+import math
+import os
+import tempfile
+from pathlib import Path
+from typing import Any
+
+import matplotlib
+import numpy as np
+import numpy.typing as npt
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+from matplotlib.axes import Axes  # noqa: E402
+from matplotlib.figure import Figure  # noqa: E402
+from matplotlib.patches import Circle, Polygon, Rectangle  # noqa: E402
+
+from hal import Pose, World  # noqa: E402
+
+ROBOT_HALF_M = 0.30
+
+
+def world_axes(world: World, title: str | None = None, size: float = 7.0) -> tuple[Figure, Axes]:
+    """A figure with the arena, its obstacles, home and the goal drawn to scale."""
+    ax_w, ax_h = world.arena
+    fig, ax = plt.subplots(figsize=(size, size * ax_h / ax_w + 0.6))
+    draw_world(ax, world)
+    ax.set_title(title or f"{world.name}")
+    return fig, ax
+
+
+def draw_world(ax: Axes, world: World) -> None:
+    w, h = world.arena
+    ax.add_patch(Rectangle((0, 0), w, h, fill=False, lw=3, ec="0.35"))
+    for o in world.obstacles:
+        ax.add_patch(Polygon(o.footprint(), closed=True, fc="0.55", ec="0.25"))
+    gx, gy = world.goal
+    ax.add_patch(Circle((gx, gy), world.goal_radius, fc="tab:green", alpha=0.35, ec="tab:green"))
+    ax.plot([gx], [gy], marker="*", ms=12, color="tab:green")
+    ax.annotate("goal", (gx, gy + world.goal_radius + 0.1), ha="center", color="tab:green")
+    for start in world.starts:
+        ax.plot([start.x], [start.y], marker="o", ms=4, color="tab:purple")
+    ax.set_xlim(-0.2, w + 0.2)
+    ax.set_ylim(-0.2, h + 0.2)
+    ax.set_aspect("equal")
+    ax.set_xlabel("x [m]")
+    ax.set_ylabel("y [m]")
+
+
+def draw_robot(ax: Axes, pose: Pose, color: str = "tab:blue", label: str | None = None) -> None:
+    c, s = math.cos(pose.theta), math.sin(pose.theta)
+    corners = [
+        (pose.x + c * px - s * py, pose.y + s * px + c * py)
+        for px, py in (
+            (ROBOT_HALF_M, ROBOT_HALF_M),
+            (-ROBOT_HALF_M, ROBOT_HALF_M),
+            (-ROBOT_HALF_M, -ROBOT_HALF_M),
+            (ROBOT_HALF_M, -ROBOT_HALF_M),
+        )
+    ]
+    ax.add_patch(Polygon(corners, closed=True, fc=color, alpha=0.5, ec=color, label=label))
+    ax.arrow(pose.x, pose.y, 0.4 * c, 0.4 * s, width=0.03, color=color, length_includes_head=True)
+
+
+def draw_path(ax: Axes, xy: npt.ArrayLike, **style: Any) -> None:
+    """A path of (k, >= 2) points [m] (x, y in the first two columns)."""
+    pts = np.asarray(xy, dtype=float)
+    if len(pts):
+        ax.plot(pts[:, 0], pts[:, 1], **style)
+
+
+def save_figure(fig: Figure, path: str | Path) -> Path:
+    """Write ``fig`` to ``path`` atomically (a temporary file, then a rename)."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=path.suffix, dir=path.parent)
+    os.close(fd)
+    try:
+        fig.savefig(tmp, dpi=110, bbox_inches="tight")
+        os.replace(tmp, path)
+    finally:
+        plt.close(fig)
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+    return path
