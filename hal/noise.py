@@ -25,6 +25,28 @@ class SensorNoise:
             if not value >= 0.0:
                 raise ValueError(f"SensorNoise.{f.name}: expected >= 0, got {value!r}")
 
+    @classmethod
+    def realistic(cls) -> SensorNoise:
+        """Errors of a TRC-class robot with its sensors as commonly fitted.
+
+        - sonar: 1 cm, the Polaroid 6500 ranging module's +-1 % of reading at about 1 m;
+        - gyro noise: 0.002 rad/s for the mean rate over a 0.5 s period, a MEMS rate gyro of
+          the ADXRS family (0.015 deg/s/sqrt(Hz) noise density, about 4e-4 rad/s over 0.5 s)
+          with margin for vibration of a wheeled base;
+        - gyro bias: 0.001 rad/s, what stays of a MEMS gyro's turn-on bias after a still-stand
+          calibration (the datasheets' bias stability is tens of deg/h, about 1e-4 rad/s);
+        - wheel radius: 0.5 %, the order of the wheel diameter errors Borenstein and Feng's
+          UMBmark found on uncalibrated differential-drive platforms (0.1-1 %).
+
+        Encoder quantization (2048 ticks per turn) and wheel slip come from the simulation.
+        """
+        return cls(
+            sonar_sigma_m=0.01,
+            gyro_sigma_rps=0.002,
+            gyro_bias_sigma_rps=0.001,
+            wheel_radius_error_sigma=0.005,
+        )
+
     @property
     def enabled(self) -> bool:
         return any(getattr(self, f.name) for f in fields(self))

@@ -33,7 +33,7 @@ import pybullet as p
 from hal.noise import SensorNoise
 from hal.robot import Robot
 from hal.spec import RobotSpec
-from hal.types import Command, Pose, Reading
+from hal.types import Command, Pose, Reading, wrap_angle
 from hal.world import WALL_HEIGHT_M, WALL_THICKNESS_M, World, load_world
 
 
@@ -184,6 +184,7 @@ class SimRobot(Robot):
         self._tick_offset = np.zeros(2, dtype=np.int64)
         self._last_ticks = np.zeros(2, dtype=np.int64)
         self._build(self.world.home)
+        self._yaw = self.true_pose().theta
 
     # -- scene ------------------------------------------------------------------------------------
     def _build(self, pose: Pose) -> None:
@@ -310,6 +311,7 @@ class SimRobot(Robot):
             self._draw_calibration()
         self._tick_offset = self._last_ticks.copy()
         self._build(pose)
+        self._yaw = self.true_pose().theta
         return self._sense()
 
     def _write(self, command: Command) -> None:
@@ -333,7 +335,7 @@ class SimRobot(Robot):
         self._time += self.substeps * self.dt
         if self.config.gui and self.config.realtime:
             time.sleep(max(0.0, self.spec.control_period_s - (time.perf_counter() - start)))
-        return self._sense()
+        return self._sense(self.substeps * self.dt)
 
     def _close(self) -> None:
         with contextlib.suppress(Exception):
@@ -383,7 +385,7 @@ class SimRobot(Robot):
             bumpers = inside.any(axis=0)
         return bumpers, touching
 
-    def _sense(self) -> Reading:
+    def _sense(self, elapsed: float = 0.0) -> Reading:
         spec, n = self.spec, self.noise
         ranges = self.sonar_ray_ranges().min(axis=1)
         if n.sonar_sigma_m:
@@ -396,7 +398,11 @@ class SimRobot(Robot):
         )
         ticks = np.floor(angles * self._tick_scale * (spec.ticks_per_rev / (2 * math.pi))).astype(np.int64)
         self._last_ticks = ticks + self._tick_offset
-        gyro = p.getBaseVelocity(self.body_id, physicsClientId=self.client)[1][2] + self._gyro_bias
+        # The controller integrates its gyro over the period: the reading is the mean yaw rate.
+        yaw = self.true_pose().theta
+        gyro = wrap_angle(yaw - self._yaw) / elapsed if elapsed > 0 else 0.0
+        self._yaw = yaw
+        gyro += self._gyro_bias
         if n.gyro_sigma_rps:
             gyro += float(self._rng.normal(0.0, n.gyro_sigma_rps))
         gq = spec.gyro_resolution_rps

@@ -28,8 +28,9 @@ def test_sense_json(capsys: pytest.CaptureFixture[str]) -> None:
 
 
 def test_drive_json(capsys: pytest.CaptureFixture[str]) -> None:
-    out = run_json(capsys, "drive", "--world", OPEN, "--pose", "1", "2", "0", "--turn-rate", "0",
-                   "--seconds", "5")
+    out = run_json(
+        capsys, "drive", "--world", OPEN, "--pose", "1", "2", "0", "--turn-rate", "0", "--seconds", "5"
+    )
     assert set(out) >= {"truth", "odometry", "collided", "time_s"}
     assert out["truth"]["x"] == pytest.approx(2.5, abs=0.05)
     assert out["odometry"]["x"] == pytest.approx(out["truth"]["x"], abs=0.03)

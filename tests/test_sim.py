@@ -33,7 +33,9 @@ def test_region_depths_are_the_minima_of_their_sonars(paper_world: World) -> Non
         masks = region_masks(robot.spec)
         depths = region_depths(reading.sonar_ranges, masks)
         for j, region in enumerate(REGIONS):
-            mine = [r for s, r in zip(robot.spec.sonars, reading.sonar_ranges, strict=True) if s.region == region]
+            mine = [
+                r for s, r in zip(robot.spec.sonars, reading.sonar_ranges, strict=True) if s.region == region
+            ]
             assert len(mine) == 3 and depths[j] == min(mine)
         assert depths.min() < 2.0  # something is seen
 
@@ -120,8 +122,9 @@ def drive_log(world: World, noise: SensorNoise, seed: int) -> list:
         return readings
 
 
-NOISY = SensorNoise(sonar_sigma_m=0.01, gyro_sigma_rps=0.01, gyro_bias_sigma_rps=0.005,
-                    wheel_radius_error_sigma=0.01)
+NOISY = SensorNoise(
+    sonar_sigma_m=0.01, gyro_sigma_rps=0.01, gyro_bias_sigma_rps=0.005, wheel_radius_error_sigma=0.01
+)
 
 
 def test_same_seed_same_readings_step_by_step(paper_world: World) -> None:
@@ -148,8 +151,10 @@ def test_noise_is_off_by_default_and_history_does_not_matter(paper_world: World)
         start = fresh.reset(paper_world.home)
         first_fresh = fresh.step(Command(0.3, 0.0))
     assert np.array_equal(again.sonar_ranges, start.sonar_ranges)
-    assert np.array_equal(np.diff([again.encoder_ticks, first.encoder_ticks], axis=0),
-                          np.diff([start.encoder_ticks, first_fresh.encoder_ticks], axis=0))
+    assert np.array_equal(
+        np.diff([again.encoder_ticks, first.encoder_ticks], axis=0),
+        np.diff([start.encoder_ticks, first_fresh.encoder_ticks], axis=0),
+    )
 
 
 def test_encoders_are_cumulative_across_resets(open_world: World) -> None:

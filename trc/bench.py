@@ -8,12 +8,12 @@ from __future__ import annotations
 
 import math
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 from typing import Any
 
 import pybullet as p
 
-from hal import Command, World
+from hal import Command, Reading, World
 
 
 def _best_of(rounds: int, *runs: Callable[[], float]) -> list[float]:
@@ -68,3 +68,75 @@ def bench_sim(world: World, periods: int = 100, rounds: int = 3) -> dict[str, An
             "bare_periods_per_s": periods / t_bare,
             "ratio": t_bare / t_backend,
         }
+
+
+def _per_call_us(fn: Callable[[], object], calls: int, rounds: int) -> float:
+    best = math.inf
+    for _ in range(rounds):
+        t0 = time.perf_counter()
+        for _ in range(calls):
+            fn()
+        best = min(best, time.perf_counter() - t0)
+    return best / calls * 1e6
+
+
+def bench_bias(calls: int = 20000, rounds: int = 5) -> dict[str, Any]:
+    """Cost of one bias decision (one situation), and per situation in a batch of 1000."""
+    import numpy as np
+
+    from trc.bias import bias_turn_rate
+
+    rng = np.random.default_rng(0)
+    depths = rng.uniform(0.0, 2.0, size=(1000, 5))
+    theta = rng.uniform(-math.pi, math.pi, size=1000)
+    one, th = depths[0], float(theta[0])
+    single = _per_call_us(lambda: bias_turn_rate(one, th), calls, rounds)
+    batch = _per_call_us(lambda: bias_turn_rate(depths, theta), max(1, calls // 100), rounds) / 1000
+    return {"decision_us": single, "batched_per_situation_us": batch, "target_us": 20.0}
+
+
+def bench_estimator(calls: int = 5000, rounds: int = 5) -> dict[str, Any]:
+    """Cost of one EKF update (predict from encoders, correct with the gyro)."""
+    import numpy as np
+
+    from hal import Pose, RobotSpec
+    from trc.estimator import PoseEstimator
+    from trc.odometry import Odometry
+
+    spec = RobotSpec.from_urdf()
+    readings = [
+        Reading(
+            0.5 * k,
+            np.full(spec.n_sonars, 2.0),
+            np.zeros(len(spec.bumpers), dtype=bool),
+            np.array([650 * k, 700 * k], dtype=np.int64),
+            0.1,
+        )
+        for k in range(calls + 1)
+    ]
+    est = PoseEstimator(spec)
+    odo = Odometry(spec, Pose(0.0, 0.0, 0.0), readings[0])
+    it: Iterator[Reading] = iter(())
+
+    def ekf() -> None:
+        est.update(next(it))
+
+    def plain() -> None:
+        odo.update(next(it))
+
+    results = {}
+    for name, fn, reset in (
+        ("ekf_update_us", ekf, lambda: est.reset(Pose(0, 0, 0), readings[0])),
+        ("odometry_update_us", plain, lambda: None),
+    ):
+        best = math.inf
+        for _ in range(rounds):
+            reset()
+            it = iter(readings[1:])
+            t0 = time.perf_counter()
+            for _ in range(calls):
+                fn()
+            best = min(best, time.perf_counter() - t0)
+        results[name] = best / calls * 1e6
+    results["target_us"] = 100.0
+    return results

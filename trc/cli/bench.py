@@ -8,7 +8,7 @@ from typing import Any
 from hal import load_world
 from trc.cli import add_json_argument, add_world_argument, print_json
 
-TARGETS = ("sim",)
+TARGETS = ("sim", "bias", "estimator")
 
 
 def register(sub: Any) -> None:
@@ -28,6 +28,10 @@ def run(args: argparse.Namespace) -> int:
         raise ValueError("bench: --periods and --rounds: expected positive integers")
     if args.target == "sim":
         out = bench.bench_sim(load_world(args.world), args.periods, args.rounds)
+    elif args.target == "bias":
+        out = bench.bench_bias(rounds=args.rounds)
+    else:
+        out = bench.bench_estimator(rounds=args.rounds)
     if args.json:
         print_json(out)
         return 0

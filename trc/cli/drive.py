@@ -4,10 +4,12 @@ from __future__ import annotations
 
 import argparse
 import math
+from enum import StrEnum
 from typing import Any
 
-from hal import Command, Pose, World, load_world
+from hal import Command, Pose, SensorNoise, World, load_world
 from trc.cli import add_json_argument, add_world_argument, print_json
+from trc.estimator import PoseEstimator
 from trc.odometry import Odometry
 
 
@@ -30,31 +32,60 @@ def register(sub: Any) -> None:
     )
     parser.add_argument("--seconds", type=float, default=10.0, help="how long [s]")
     parser.add_argument("--speed", type=float, default=0.3, metavar="M_PER_S", help="speed [m/s]")
+    parser.add_argument(
+        "--noise",
+        type=NoiseLevel,
+        choices=list(NoiseLevel),
+        default=NoiseLevel.NONE,
+        help="simulated sensor errors (default none)",
+    )
+    parser.add_argument("--seed", type=int, default=0, help="seed of the sensor errors")
     add_json_argument(parser)
     parser.set_defaults(func=run)
 
 
+class NoiseLevel(StrEnum):
+    NONE = "none"
+    REALISTIC = "realistic"
+
+    def noise(self) -> SensorNoise:
+        return SensorNoise.realistic() if self is NoiseLevel.REALISTIC else SensorNoise()
+
+
 def drive(
-    world: World, pose: Pose, turn_rate_deg: float, seconds: float, speed: float = 0.3
+    world: World,
+    pose: Pose,
+    turn_rate_deg: float,
+    seconds: float,
+    speed: float = 0.3,
+    noise: SensorNoise | None = None,
+    seed: int = 0,
 ) -> dict[str, Any]:
-    """Drive for ``seconds`` (rounded up to whole control periods); truth against odometry."""
+    """Drive for ``seconds`` (rounded up to whole control periods).
+
+    Returns the truth, plain encoder odometry and the EKF's estimate at the end.
+    """
     from hal.sim import SimRobot
 
     if not seconds >= 0:
         raise ValueError(f"drive: --seconds: expected >= 0, got {seconds}")
-    with SimRobot(world) as robot:
-        reading = robot.reset(pose)
+    with SimRobot(world, noise=noise, seed=seed) as robot:
+        reading = robot.reset(pose, seed=seed)
         odometry = Odometry(robot.spec, pose, reading)
+        estimator = PoseEstimator(robot.spec)
+        estimator.reset(pose, reading)
         command = Command(speed, math.radians(turn_rate_deg))
         collided = False
         periods = math.ceil(seconds / robot.spec.control_period_s - 1e-9)
         for _ in range(periods):
             reading = robot.step(command)
             odometry.update(reading)
+            estimator.update(reading)
             collided = collided or reading.bumped or robot.touching
         return {
             "truth": robot.true_pose().as_dict(),
             "odometry": odometry.pose.as_dict(),
+            "estimate": {**estimator.pose.as_dict(), "cov_xy_m2": estimator.covariance[:2, :2].tolist()},
             "collided": collided,
             "time_s": reading.stamp,
         }
@@ -63,7 +94,7 @@ def drive(
 def run(args: argparse.Namespace) -> int:
     world = load_world(args.world)
     pose = Pose.from_degrees(*args.pose) if args.pose else world.home
-    out = drive(world, pose, args.turn_rate, args.seconds, args.speed)
+    out = drive(world, pose, args.turn_rate, args.seconds, args.speed, args.noise.noise(), args.seed)
     if args.json:
         print_json(out)
         return 0
@@ -71,4 +102,6 @@ def run(args: argparse.Namespace) -> int:
     print(f"after {out['time_s']:.1f} s{' (collided)' if out['collided'] else ''}:")
     print(f"  truth     x={t['x']:.3f} m  y={t['y']:.3f} m  heading {t['heading_deg']:.1f} deg")
     print(f"  odometry  x={o['x']:.3f} m  y={o['y']:.3f} m  heading {o['heading_deg']:.1f} deg")
+    e = out["estimate"]
+    print(f"  estimate  x={e['x']:.3f} m  y={e['y']:.3f} m  heading {e['heading_deg']:.1f} deg")
     return 0

@@ -1,0 +1,155 @@
+"""The bias component: rule-level behaviour, symmetry, bounds, and a scikit-fuzzy cross-check."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from trc.bias import (
+    DEFAULT_BIAS,
+    OUTPUTS,
+    RULE_ANTECEDENTS,
+    RULE_CONSEQUENTS,
+    bias_turn_rate,
+    blend,
+    defuzzify,
+    goal_memberships,
+    near_membership,
+    obstacle_activation,
+    parse_rules,
+)
+
+FAR, NEAR = 2.0, 0.2  # depths [m] fully far and fully near
+W = math.pi / 9
+
+
+def depths(rc: float = FAR, r: float = FAR, f: float = FAR, left: float = FAR, lc: float = FAR) -> np.ndarray:
+    return np.array([rc, r, f, left, lc])
+
+
+def test_rule_table_is_complete() -> None:
+    assert RULE_ANTECEDENTS.shape == (32, 5) and RULE_CONSEQUENTS.shape == (32, 3)
+    assert len({tuple(a) for a in RULE_ANTECEDENTS}) == 32  # every combination once
+    all_far = np.flatnonzero((RULE_ANTECEDENTS == 0).all(axis=1))
+    assert RULE_CONSEQUENTS[all_far].sum() == 0  # "all far" outputs nothing
+    with pytest.raises(ValueError, match="expected 5 of n/f"):
+        parse_rules("n n x f f  L")
+
+
+def test_memberships_break_points() -> None:
+    assert near_membership([0.0, 0.3, 0.85, 1.4, 2.0]) == pytest.approx([1, 1, 0.5, 0, 0])
+    g = goal_memberships([math.radians(a) for a in (-90, -45, -22.5, 0, 22.5, 45, 90)])
+    assert g[:, 0] == pytest.approx([0, 0, 0, 0, 0.5, 1, 1])  # left
+    assert g[:, 2] == pytest.approx([1, 1, 0.5, 0, 0, 0, 0])  # right
+    assert g.sum(axis=1) == pytest.approx(np.ones(7))
+
+
+def test_near_in_front_free_on_the_left_turns_left() -> None:
+    assert bias_turn_rate(depths(rc=NEAR, r=NEAR, f=NEAR), 0.0) > 0.8 * W
+    assert bias_turn_rate(depths(f=NEAR), math.radians(10)) > 0  # tie broken by the goal side
+
+
+def test_near_on_the_left_turns_right() -> None:
+    assert bias_turn_rate(depths(left=NEAR), 0.0) < -0.8 * W
+    assert bias_turn_rate(depths(left=NEAR, lc=NEAR), math.radians(60)) < 0  # avoidance wins
+
+
+def test_all_far_follows_the_goal() -> None:
+    assert bias_turn_rate(depths(), math.radians(60)) == pytest.approx(W)
+    assert bias_turn_rate(depths(), math.radians(-60)) == pytest.approx(-W)
+    assert bias_turn_rate(depths(), 0.0) == pytest.approx(0.0)
+
+
+def test_only_corners_near_drives_on() -> None:
+    assert bias_turn_rate(depths(rc=NEAR), 0.0) == pytest.approx(0.0, abs=1e-12)
+
+
+def test_mirror_antisymmetry_and_bounds() -> None:
+    rng = np.random.default_rng(0)
+    d = rng.uniform(0.0, 2.0, size=(2000, 5))
+    theta = rng.uniform(-math.pi, math.pi, size=2000)
+    a = bias_turn_rate(d, theta)
+    b = bias_turn_rate(d[:, ::-1], -theta)
+    assert a == pytest.approx(-b, abs=1e-12)
+    assert np.all(np.abs(a) <= W + 1e-12)
+
+
+def test_fused_inference_equals_the_pipeline() -> None:
+    rng = np.random.default_rng(1)
+    d = rng.uniform(0.0, 2.0, size=(500, 5))
+    theta = rng.uniform(-math.pi, math.pi, size=500)
+    staged = defuzzify(blend(obstacle_activation(d), goal_memberships(theta)))
+    assert bias_turn_rate(d, theta) == pytest.approx(staged, abs=1e-12)
+
+
+def skfuzzy_system():
+    """The same rule base, built independently with scikit-fuzzy's control API."""
+    skfuzzy = pytest.importorskip("skfuzzy")
+    from skfuzzy import control as ctrl
+
+    cfg = DEFAULT_BIAS
+    depth_u = np.linspace(0.0, 2.0, 2001)
+    angle_u = np.linspace(-math.pi, math.pi, 6283)
+    step = W / 200
+    turn_u = np.arange(-W - 2 * step, W + 2.5 * step, step)  # singletons clear of the edges
+    regions = [ctrl.Antecedent(depth_u, name) for name in ("rc", "r", "f", "l", "lc")]
+    for var in regions:
+        var["n"] = skfuzzy.trapmf(depth_u, [-1.0, -1.0, cfg.near_full_m, cfg.near_zero_m])
+        var["f"] = skfuzzy.trapmf(depth_u, [cfg.near_full_m, cfg.near_zero_m, 3.0, 3.0])
+    goal = ctrl.Antecedent(angle_u, "goal")
+    g = cfg.goal_full_rad
+    goal["left"] = skfuzzy.trapmf(angle_u, [0.0, g, 4.0, 4.0])
+    goal["front"] = skfuzzy.trimf(angle_u, [-g, 0.0, g])
+    goal["right"] = skfuzzy.trapmf(angle_u, [-4.0, -4.0, -g, 0.0])
+    turn = ctrl.Consequent(turn_u, "turn", defuzzify_method="centroid")
+    turn.accumulation_method = np.add
+    for name, value in zip(OUTPUTS, (W, 0.0, -W), strict=True):
+        mf = np.zeros_like(turn_u)
+        mf[np.argmin(np.abs(turn_u - value))] = 1.0
+        turn[name] = mf
+    rules = []
+    for ante, cons in zip(RULE_ANTECEDENTS, RULE_CONSEQUENTS, strict=True):
+        if not cons.any():
+            continue  # the all-far rule names no output set
+        antecedent = regions[0]["n" if ante[0] else "f"]
+        for var, bit in zip(regions[1:], ante[1:], strict=True):
+            antecedent = antecedent & var["n" if bit else "f"]
+        outs = [turn[name] % cfg.d_a for name, on in zip(OUTPUTS, cons, strict=True) if on]
+        rules.append(ctrl.Rule(antecedent, outs, and_func=np.multiply))
+    for term, out in (("left", "L"), ("front", "F"), ("right", "R")):
+        rules.append(ctrl.Rule(goal[term], turn[out] % cfg.d_g))
+    return ctrl.ControlSystemSimulation(ctrl.ControlSystem(rules)), step
+
+
+def test_matches_scikit_fuzzy() -> None:
+    """Rule firing, weighting and accumulation by scikit-fuzzy; then its centroid defuzzifier.
+
+    scikit-fuzzy's control API implies by clipping (min), which shrinks a clipped singleton's
+    area non-linearly in its activation; the paper's centroid of singletons weights each set by
+    its activation. So the activations of L, F, R come from scikit-fuzzy's rule engine and the
+    crisp value from ``skfuzzy.defuzz`` over singleton spikes of those heights.
+    """
+    skfuzzy = pytest.importorskip("skfuzzy")
+    sim, step = skfuzzy_system()
+    turn = sim.ctrl.consequents
+    (turn_var,) = list(turn)
+    rng = np.random.default_rng(2)
+    # depths and angles on the antecedents' grids, so no input interpolation differs
+    d = np.round(rng.uniform(0.0, 2.0, size=(300, 5)), 3)
+    theta = np.linspace(-math.pi, math.pi, 6283)[rng.integers(0, 6283, size=300)]
+    ours = bias_turn_rate(d, theta)
+    ours_alpha = blend(obstacle_activation(d), goal_memberships(theta))
+    spikes_at = [int(np.argmin(np.abs(turn_var.universe - v))) for v in (W, 0.0, -W)]
+    for k in range(300):
+        for name, value in zip(("rc", "r", "f", "l", "lc"), d[k], strict=True):
+            sim.input[name] = value
+        sim.input["goal"] = theta[k]
+        sim.compute()
+        alpha = np.array([turn_var.terms[n].membership_value[sim] or 0.0 for n in OUTPUTS])
+        assert alpha == pytest.approx(ours_alpha[k], abs=1e-9)
+        mf = np.zeros_like(turn_var.universe)
+        mf[spikes_at] = alpha
+        theirs = skfuzzy.defuzz(turn_var.universe, mf, "centroid")
+        assert abs(ours[k] - theirs) <= 1e-6

@@ -1,0 +1,171 @@
+"""The trial loop: sense, estimate, act, reinforce, on any backend of the robot interface.
+
+A trial starts at a pose (home), and ends at the goal, on a collision, on a virtual collision
+or at the step limit; the robot is relocated through the interface's ``reset``, which on a real
+robot is the operator's or the controller's job. A controller sees only an ``Observation``:
+the region depths, the estimated pose and the angle to the goal; the true pose is recorded
+for evaluation and never shown to it.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Protocol
+
+import numpy as np
+import numpy.typing as npt
+
+from hal import Command, Pose, Reading, Robot, World
+from trc.bias import DEFAULT_BIAS, BiasConfig, bias_turn_rate
+from trc.estimator import EstimatorConfig, PoseEstimator
+from trc.geometry import goal_angle, goal_distance
+from trc.regions import region_depths, region_masks
+from trc.trainer import DEFAULT_TRAINER, Outcome, TrainerConfig, outcome, reinforcement
+
+Array = npt.NDArray[np.float64]
+
+
+@dataclass(frozen=True, slots=True)
+class Observation:
+    """What a controller knows at one instant."""
+
+    depths: Array  # (5,) region depths D_1..D_5 [m] (eq. 1)
+    pose: Pose  # dead-reckoning estimate
+    theta: float  # angle from the heading to the goal [rad], positive to the left
+    goal_distance: float  # from the estimated position [m]
+    bumped: bool  # a bumper is pressed
+
+
+class Controller(Protocol):
+    """Chooses turn rates; a learning one also learns from the reinforcement."""
+
+    def begin(self, obs: Observation) -> None: ...
+
+    def act(self, obs: Observation) -> float: ...
+
+    def feedback(self, r: float, obs: Observation, outcome: Outcome) -> None: ...
+
+    def end(self, trial: Trial) -> None: ...
+
+
+class BiasController:
+    """The bias component alone (the paper's Figure 3)."""
+
+    def __init__(self, cfg: BiasConfig = DEFAULT_BIAS) -> None:
+        self.cfg = cfg
+        self.calls = 0
+
+    def begin(self, obs: Observation) -> None:
+        self.calls = 0
+
+    def act(self, obs: Observation) -> float:
+        self.calls += 1
+        return float(bias_turn_rate(obs.depths, obs.theta, self.cfg))
+
+    def feedback(self, r: float, obs: Observation, outcome: Outcome) -> None:
+        pass
+
+    def end(self, trial: Trial) -> None:
+        trial.bias_calls = self.calls
+
+
+@dataclass
+class Trial:
+    """What one trial did."""
+
+    outcome: Outcome
+    steps: int
+    total_reinforcement: float  # R (eq. 14) [1]
+    path_length_m: float  # along the true path [m]
+    final_error_m: float  # estimated against true final position [m]
+    true_path: Array  # (steps + 1, 3) true x, y, theta
+    estimated_path: Array  # (steps + 1, 3) estimated x, y, theta
+    actions: Array  # (steps,) turn rates commanded [rad/s]
+    rewards: Array  # (steps,) immediate reinforcements r
+    bias_calls: int = 0
+    neurons: int = 0
+    extra: dict[str, float] = field(default_factory=dict)
+
+
+@dataclass(frozen=True)
+class AgentConfig:
+    """The robot's task settings."""
+
+    speed_mps: float = 0.3  # constant forward speed v [m/s]
+
+    def __post_init__(self) -> None:
+        if not self.speed_mps > 0:
+            raise ValueError(f"AgentConfig.speed_mps: expected > 0, got {self.speed_mps!r}")
+
+
+class Agent:
+    """Runs trials of a controller on a robot in a world."""
+
+    def __init__(
+        self,
+        robot: Robot,
+        world: World,
+        trainer: TrainerConfig = DEFAULT_TRAINER,
+        estimator: EstimatorConfig | None = None,
+        config: AgentConfig | None = None,
+    ) -> None:
+        self.robot = robot
+        self.world = world
+        self.trainer = trainer
+        self.config = config or AgentConfig()
+        self.estimator = PoseEstimator(robot.spec, estimator)
+        self._masks = region_masks(robot.spec)
+
+    def observe(self, reading: Reading, pose: Pose) -> Observation:
+        return Observation(
+            depths=region_depths(reading.sonar_ranges, self._masks),
+            pose=pose,
+            theta=goal_angle(pose, self.world.goal),
+            goal_distance=goal_distance(pose, self.world.goal),
+            bumped=reading.bumped,
+        )
+
+    def run_trial(self, controller: Controller, start: Pose | None = None, seed: int | None = None) -> Trial:
+        """One trial from ``start`` (home by default)."""
+        start = start or self.world.home
+        robot, tr = self.robot, self.trainer
+        reading = robot.reset(start, seed=seed)
+        self.estimator.reset(start, reading)
+        obs = self.observe(reading, start)
+        truth0 = robot.true_pose() or start
+        true_path = [(truth0.x, truth0.y, truth0.theta)]
+        est_path = [(start.x, start.y, start.theta)]
+        actions: list[float] = []
+        rewards: list[float] = []
+        controller.begin(obs)
+        result = Outcome.RUNNING
+        step = 0
+        while not result.terminal:
+            action = controller.act(obs)
+            reading = robot.step(Command(self.config.speed_mps, action))
+            step += 1
+            pose = self.estimator.update(reading)
+            obs = self.observe(reading, pose)
+            r = reinforcement(obs.depths, obs.bumped, obs.theta, tr)
+            result = outcome(obs.bumped, obs.theta, obs.goal_distance, self.world.goal_radius, step, tr)
+            controller.feedback(r, obs, result)
+            actions.append(robot.command.turn_rate)
+            rewards.append(r)
+            truth = robot.true_pose() or pose
+            true_path.append((truth.x, truth.y, truth.theta))
+            est_path.append((pose.x, pose.y, pose.theta))
+        tp, ep = np.array(true_path), np.array(est_path)
+        trial = Trial(
+            outcome=result,
+            steps=step,
+            total_reinforcement=float(np.sum(rewards)),
+            path_length_m=float(np.hypot(*np.diff(tp[:, :2], axis=0).T).sum()),
+            final_error_m=float(math.hypot(*(tp[-1, :2] - ep[-1, :2]))),
+            true_path=tp,
+            estimated_path=ep,
+            actions=np.array(actions),
+            rewards=np.array(rewards),
+        )
+        controller.end(trial)
+        return trial

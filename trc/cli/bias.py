@@ -1,0 +1,79 @@
+"""``trc bias``: drive with the bias component alone (the paper's Figure 3)."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+from typing import Any
+
+from hal import Pose, World, load_world
+from trc.cli import add_json_argument, add_world_argument, print_json
+
+
+def register(sub: Any) -> None:
+    parser = sub.add_parser("bias", help="drive with the bias component alone; outcome, path, R")
+    add_world_argument(parser)
+    parser.add_argument("--trials", type=int, default=1, help="runs from each start (default 1)")
+    parser.add_argument("--starts", action="store_true", help="also from every start of the world")
+    parser.add_argument("--out", type=Path, help="directory for bias.png")
+    add_json_argument(parser)
+    parser.set_defaults(func=run)
+
+
+def bias_runs(world: World, trials: int = 1, starts: bool = False) -> tuple[list[dict[str, Any]], list[Any]]:
+    """Bias-only trials from home (and the starts): records and the trials themselves."""
+    from hal.sim import SimRobot
+    from trc.agent import Agent, BiasController
+
+    if trials < 1:
+        raise ValueError(f"bias: --trials: expected >= 1, got {trials}")
+    poses: list[tuple[str, Pose]] = [("home", world.home)]
+    if starts:
+        poses += [(f"start{i}", s) for i, s in enumerate(world.starts)]
+    records, runs = [], []
+    with SimRobot(world) as robot:
+        agent = Agent(robot, world)
+        for name, pose in poses:
+            for k in range(trials):
+                trial = agent.run_trial(BiasController(), pose, seed=k)
+                runs.append((name, trial))
+                records.append(
+                    {
+                        "start": name,
+                        "trial": k + 1,
+                        "outcome": trial.outcome.value,
+                        "steps": trial.steps,
+                        "path_length_m": round(trial.path_length_m, 3),
+                        "total_reinforcement": round(trial.total_reinforcement, 3),
+                    }
+                )
+    return records, runs
+
+
+def plot_bias(world: World, runs: list[Any], out: Path) -> Path:
+    from trc.plotting import draw_path, draw_robot, save_figure, world_axes
+
+    fig, ax = world_axes(world, f"{world.name}: the bias component alone")
+    for name, trial in runs:
+        draw_path(ax, trial.true_path, lw=1.5, label=f"{name}: {trial.outcome.value}")
+    draw_robot(ax, world.home)
+    ax.legend(loc="lower right", fontsize=7)
+    return save_figure(fig, out / "bias.png")
+
+
+def run(args: argparse.Namespace) -> int:
+    world = load_world(args.world)
+    records, runs = bias_runs(world, args.trials, args.starts)
+    if args.out:
+        path = plot_bias(world, runs, args.out)
+        if not args.json:
+            print(f"wrote {path}")
+    if args.json:
+        print_json(records)
+        return 0
+    for rec in records:
+        print(
+            f"{rec['start']:<7} #{rec['trial']}: {rec['outcome']:<17} {rec['steps']:4d} steps  "
+            f"{rec['path_length_m']:6.2f} m  R = {rec['total_reinforcement']:8.2f}"
+        )
+    return 0
