@@ -1,0 +1,166 @@
+"""The learner's update rules, one step each against hand-computed values, and its growth."""
+
+from __future__ import annotations
+
+import math
+from types import SimpleNamespace
+
+import numpy as np
+import pytest
+
+from hal import Pose
+from trc.learner import (
+    Learner,
+    LearnerConfig,
+    Network,
+    Step,
+    centre_shift,
+    eligibility,
+    search_width,
+    situation,
+    td_error,
+    temperature,
+    utility_update,
+    weight_update,
+    winner,
+)
+from trc.trainer import Outcome
+
+CFG = LearnerConfig()
+
+
+def test_situation_vector_eq3() -> None:
+    x = situation(np.array([2.0, 1.0, 0.5, 1.0, 2.0]), math.pi / 2, 5.0, 2.0, (10.0, 8.0))
+    assert x == pytest.approx([1.0, 0.5, 0.25, 0.5, 1.0, 0.5, 0.5, 0.25])
+
+
+def test_winner_eq7() -> None:
+    c = np.array([[0.0] * 8, [1.0] * 8, [0.5] * 8])
+    j, d = winner(c, np.full(8, 0.6))
+    assert j == 2 and d == pytest.approx(8 * 0.01)
+
+
+def test_td_error_eq8() -> None:
+    assert td_error(-0.5, -1.0, -2.0, 0.3) == pytest.approx(-0.5 - 0.3 + 2.0)
+
+
+def test_utility_update_eqs9_10_asymmetric() -> None:
+    assert utility_update(-1.0, 0.4, CFG) == pytest.approx(-1.0 + 0.5 * 0.4)
+    assert utility_update(-1.0, -0.4, CFG) == pytest.approx(-1.0 - 0.02 * 0.4)
+
+
+def test_weight_update_eqs11_12_asymmetric() -> None:
+    e = eligibility(s=0.05, mu=0.01, sigma=0.02)
+    assert e == pytest.approx(2.0)
+    assert weight_update(0.01, 0.4, e, CFG) == pytest.approx(0.01 + 0.05 * 0.4 * 2.0)
+    assert weight_update(0.01, -0.4, e, CFG) == pytest.approx(0.01 - 0.01 * 0.4 * 2.0)
+    assert eligibility(0.3, 0.0, 0.0) == 0.0
+
+
+def test_centre_shift_eq13() -> None:
+    assert centre_shift(np.zeros(8), np.ones(8), 0.05) == pytest.approx(np.full(8, 0.05))
+
+
+def test_search_width_eq6_falls_with_utility_and_trials() -> None:
+    assert temperature(2, CFG) == pytest.approx(0.3 * 0.93**2)
+    assert search_width(-1.0, 0, CFG) == pytest.approx(0.15)  # f(u0) = 1/2
+    assert search_width(-3.0, 0, CFG) > search_width(0.0, 0, CFG)
+    assert search_width(-1.0, 10, CFG) < search_width(-1.0, 0, CFG)
+
+
+def test_network_grows_past_its_capacity() -> None:
+    net = Network()
+    for k in range(200):
+        net.add(np.full(8, k), float(k), -float(k))
+    assert net.size == 200 and net.prototypes[150] == 150.0 and net.weights[199] == 0.0
+    assert net.winner(np.full(8, 120.2)) == (120, pytest.approx(8 * 0.04))
+
+
+def obs(depth: float = 2.0, x: float = 1.0, theta: float = 0.0) -> SimpleNamespace:
+    return SimpleNamespace(depths=np.full(5, depth), pose=Pose(x, 4.0, 0.0), theta=theta, bumped=False)
+
+
+def make_learner(**changes) -> Learner:
+    return Learner(
+        LearnerConfig(**changes),
+        (10.0, 8.0),
+        bias=lambda o: 0.1,
+        trainer_terms=lambda o: -0.2,
+        rng=np.random.default_rng(0),
+    )
+
+
+def test_distance_driven_neuron_initialization() -> None:
+    learner = make_learner()
+    learner.begin(obs())
+    assert learner.net.size == 1 and learner.bias_calls == 1
+    assert learner.net.prototypes[0] == 0.1 and learner.net.utilities[0] == -0.2
+    assert learner.net.weights[0] == 0.0
+    learner.act(obs())
+    learner.feedback(-0.1, obs(x=1.05), Outcome.RUNNING)  # 0.005 in x': within Σ
+    assert learner.net.size == 1
+    learner.act(obs(x=1.05))
+    learner.feedback(-0.1, obs(x=3.0), Outcome.RUNNING)  # 0.2 in x': 0.04 > Σ
+    assert learner.net.size == 2 and learner.bias_calls == 2
+
+
+def test_error_driven_split() -> None:
+    learner = make_learner()
+    learner.begin(obs())
+    learner.act(obs())
+    learner.feedback(-3.0, obs(x=1.05), Outcome.COLLISION)  # delta = -3 + 0 + 0.2 = -2.8 < Δ
+    assert learner.net.size == 2 and learner.net.utilities[0] == -0.2  # split, u_j untouched
+
+
+def test_td_step_updates_the_previous_winner() -> None:
+    learner = make_learner()
+    learner.begin(obs())
+    learner.act(obs())
+    s, mu, sigma = learner._s, learner._mu, learner._sigma
+    learner.feedback(-0.5, obs(x=1.05), Outcome.RUNNING)
+    delta = -0.5 + 0.3 * -0.2 - -0.2  # r + γ u_i - u_j, i = j
+    assert learner.net.utilities[0] == pytest.approx(-0.2 + 0.02 * delta)
+    assert learner.net.weights[0] == pytest.approx(0.01 * delta * (s - mu) / sigma)
+    x = situation(np.full(5, 2.0), 0.0, 1.0, 4.0, (10.0, 8.0))
+    assert learner.net.centres[0] == pytest.approx(x)  # shifted toward x, which is its centre
+
+
+def test_back_up_and_prototype_replacement_with_r_max() -> None:
+    learner = make_learner()
+    for k in range(3):
+        learner.net.add(np.full(8, k), 0.0, -1.0)
+    steps = [
+        Step(0, np.zeros(8), 0.2, -0.5),
+        Step(1, np.zeros(8), -0.1, -0.5),
+        Step(2, np.zeros(8), 0.05, -0.2),
+    ]
+    learner.back_up(steps)
+    # backward: u2: delta = -0.2 + 0 + 1 = 0.8 -> -1 + 0.4 = -0.6; u1: -0.5 + 0.3 * -0.6 + 1 = 0.32 -> -0.84
+    assert learner.net.utilities[2] == pytest.approx(-0.6)
+    assert learner.net.utilities[1] == pytest.approx(-1.0 + 0.5 * (-0.5 + 0.3 * -0.6 + 1.0))
+    learner._steps = steps
+    learner.net.weights[:3] = 0.3
+    trial = SimpleNamespace(outcome=Outcome.GOAL, bias_calls=0, neurons=0)
+    learner.end(trial)  # R = -1.2 beats R_max = -inf
+    assert learner.r_max == pytest.approx(-1.2)
+    assert list(learner.net.prototypes[:3]) == [0.2, -0.1, 0.05] and not learner.net.weights[:3].any()
+    learner._steps = [Step(0, np.zeros(8), 0.9, -5.0)]
+    learner.end(SimpleNamespace(outcome=Outcome.GOAL, bias_calls=0, neurons=0))  # R = -5 does not
+    assert learner.net.prototypes[0] == 0.2 and learner.r_max == pytest.approx(-1.2)
+
+
+def test_greedy_mode_neither_explores_nor_learns() -> None:
+    learner = make_learner()
+    learner.begin(obs())
+    learner.greedy = True
+    before = learner.net.utilities[0]
+    assert learner.act(obs()) == pytest.approx(0.1)
+    learner.feedback(-3.0, obs(x=5.0), Outcome.RUNNING)
+    assert learner.net.size == 1 and learner.net.utilities[0] == before
+
+
+def test_config_is_checked() -> None:
+    with pytest.raises(ValueError, match="eta_r > eta_p"):
+        LearnerConfig(eta_r=0.01, eta_p=0.02)
+    with pytest.raises(ValueError, match="delta_split: expected < 0"):
+        LearnerConfig(delta_split=1.0)

@@ -1,0 +1,323 @@
+"""The learning component (the paper's sections 3.2-3.3, eqs. 3 and 6-14).
+
+A growing network of RBF neurons, winner-take-all: neuron j has a centre c_j in situation
+space, a prototype action p_j (a turn rate, from the bias component), a utility u_j (the
+critic) and a weight w_j (the mean of the actor's Gaussian search around p_j). Each update rule
+is a small pure function named after its equation; ``Learner`` holds the state and plays the
+``trc.agent.Controller`` protocol.
+
+Open points, decided (see the parameters' comments for values):
+
+- Σ is compared with the squared distance of eq. 7, over inputs normalized as depth / 2 m,
+  heading / pi, position / arena size.
+- f(u) falls as the utility rises (Gullapalli's SRV): f(u) = 1 / (1 + exp(k (u - u_0))), so a
+  neuron that expects little punishment searches little.
+- The characteristic eligibility is (s - mu) / sigma (Williams' (s - mu) / sigma^2 blows up as
+  annealing shrinks sigma).
+- After a collision or at the goal the next state's utility is 0.
+- An error-driven split adds a neuron at the previous situation with the bias component's
+  action there; every call of the bias component counts as an intervention.
+- The back-up along a successful trajectory is a backward sweep of the same TD rule, optional.
+- Prototypes replaced by the actual actions along a trajectory whose R beats R_max get w = 0.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
+
+import numpy as np
+import numpy.typing as npt
+
+from trc.trainer import Outcome
+
+if TYPE_CHECKING:
+    from trc.agent import Observation, Trial
+
+Array = npt.NDArray[np.float64]
+
+N_INPUTS = 8  # eq. 3: five depths, heading, x, y
+
+
+@dataclass(frozen=True)
+class LearnerConfig:
+    """Parameters of the learner, with the paper's symbols."""
+
+    sigma_width: float = 0.01  # Σ, receptive field (squared distance, eq. 7) [normalized^2]
+    delta_split: float = -1.5  # Δ, TD error below which a neuron is split off (eq. 8) [1]
+    gamma: float = 0.3  # γ, discount of the TD utility (eq. 8) [1]
+    eta_r: float = 0.5  # η_r, utility rate for positive TD errors (eq. 10) [1]
+    eta_p: float = 0.02  # η_p, utility rate for negative TD errors, < η_r (eq. 10) [1]
+    beta_r: float = 0.05  # β_r, weight rate for positive TD errors (eq. 12) [rad/s]
+    beta_p: float = 0.01  # β_p, weight rate for negative TD errors, < β_r (eq. 12) [rad/s]
+    epsilon: float = 0.05  # ε, centre shift rate (eq. 13) [1]
+    t0: float = 0.3  # T(0), initial search temperature (eq. 6) [rad/s]
+    t_decay: float = 0.93  # T(n) = t0 * t_decay^n, per trial [1]
+    f_slope: float = 3.0  # k of f(u) = 1 / (1 + exp(k (u - u0))) [1]
+    f_center: float = -1.0  # u0 of f(u) [1]
+    backup: bool = True  # back up utilities along a trajectory that reached the goal
+    max_turn_rate_rps: float = math.pi / 9  # actions are clipped to +- this [rad/s]
+
+    def __post_init__(self) -> None:
+        if not self.sigma_width > 0:
+            raise ValueError(f"LearnerConfig.sigma_width: expected > 0, got {self.sigma_width!r}")
+        if not self.delta_split < 0:
+            raise ValueError(f"LearnerConfig.delta_split: expected < 0, got {self.delta_split!r}")
+        if not 0 <= self.gamma <= 1:
+            raise ValueError(f"LearnerConfig.gamma: expected in [0, 1], got {self.gamma!r}")
+        if not self.eta_r > self.eta_p >= 0:
+            raise ValueError(f"LearnerConfig: expected eta_r > eta_p >= 0, got {self.eta_r}, {self.eta_p}")
+        if not self.beta_r > self.beta_p >= 0:
+            raise ValueError(
+                f"LearnerConfig: expected beta_r > beta_p >= 0, got {self.beta_r}, {self.beta_p}"
+            )
+        if not 0 <= self.epsilon <= 1:
+            raise ValueError(f"LearnerConfig.epsilon: expected in [0, 1], got {self.epsilon!r}")
+        if not (self.t0 >= 0 and 0 < self.t_decay <= 1):
+            raise ValueError(
+                f"LearnerConfig: expected t0 >= 0, 0 < t_decay <= 1, got {self.t0}, {self.t_decay}"
+            )
+
+
+# -- the rules, as pure functions -----------------------------------------------------------------
+def situation(
+    depths: Array, heading: float, x: float, y: float, arena: tuple[float, float], max_range: float = 2.0
+) -> Array:
+    """Eq. 3: x = (D'_1..D'_5, theta', x'_r, y'_r), each normalized to about [0, 1] or [-1, 1]."""
+    out = np.empty(N_INPUTS)
+    out[:5] = depths / max_range
+    out[5] = heading / math.pi
+    out[6] = x / arena[0]
+    out[7] = y / arena[1]
+    return out
+
+
+def winner(centres: Array, x: Array) -> tuple[int, float]:
+    """Eq. 7: the neuron with the nearest centre and its squared distance d = (c - x)^T (c - x)."""
+    d = ((centres - x) ** 2).sum(axis=1)
+    j = int(np.argmin(d))
+    return j, float(d[j])
+
+
+def temperature(trial: int, cfg: LearnerConfig) -> float:
+    """T(n) = T(0) decay^n [rad/s], n the trial number from 0."""
+    return cfg.t0 * cfg.t_decay**trial
+
+
+def search_width(u: float, trial: int, cfg: LearnerConfig) -> float:
+    """Eq. 6: sigma = T(n) f(u_j), f falling from 1 to 0 as the utility rises."""
+    z = cfg.f_slope * (u - cfg.f_center)
+    f = 1.0 / (1.0 + math.exp(min(z, 700.0)))
+    return temperature(trial, cfg) * f
+
+
+def td_error(r: float, u_next: float, u_prev: float, gamma: float) -> float:
+    """Eq. 8: delta = r(t+1) + gamma u_i(t+1) - u_j(t)."""
+    return r + gamma * u_next - u_prev
+
+
+def utility_update(u: float, delta: float, cfg: LearnerConfig) -> float:
+    """Eqs. 9-10: u + eta_r delta if delta > 0, else u + eta_p delta."""
+    return u + (cfg.eta_r if delta > 0 else cfg.eta_p) * delta
+
+
+def eligibility(s: float, mu: float, sigma: float) -> float:
+    """Characteristic eligibility of w_j: (s - mu) / sigma, 0 where sigma is 0."""
+    return (s - mu) / sigma if sigma > 0 else 0.0
+
+
+def weight_update(w: float, delta: float, e: float, cfg: LearnerConfig) -> float:
+    """Eqs. 11-12: w + beta_r delta e if delta > 0, else w + beta_p delta e."""
+    return w + (cfg.beta_r if delta > 0 else cfg.beta_p) * delta * e
+
+
+def centre_shift(c: Array, x: Array, epsilon: float) -> Array:
+    """Eq. 13: c + epsilon (x - c)."""
+    return c + epsilon * (x - c)
+
+
+def total_reinforcement(rewards: Array) -> float:
+    """Eq. 14: R = sum_t r(t)."""
+    return float(np.sum(rewards))
+
+
+# -- the network ----------------------------------------------------------------------------------
+@dataclass
+class Network:
+    """Neuron parameters in growable arrays (capacity doubles)."""
+
+    centres: Array = field(default_factory=lambda: np.zeros((64, N_INPUTS)))
+    prototypes: Array = field(default_factory=lambda: np.zeros(64))
+    utilities: Array = field(default_factory=lambda: np.zeros(64))
+    weights: Array = field(default_factory=lambda: np.zeros(64))
+    size: int = 0
+
+    def add(self, c: Array, p: float, u: float) -> int:
+        """A new neuron (c, p, u, w = 0); its index."""
+        if self.size == len(self.prototypes):
+            grow = len(self.prototypes)
+            self.centres = np.vstack([self.centres, np.zeros((grow, N_INPUTS))])
+            for name in ("prototypes", "utilities", "weights"):
+                setattr(self, name, np.concatenate([getattr(self, name), np.zeros(grow)]))
+        j = self.size
+        self.centres[j] = c
+        self.prototypes[j] = p
+        self.utilities[j] = u
+        self.weights[j] = 0.0
+        self.size += 1
+        return j
+
+    def winner(self, x: Array) -> tuple[int, float]:
+        """Eq. 7 over the live neurons; (-1, inf) when there are none."""
+        if self.size == 0:
+            return -1, math.inf
+        return winner(self.centres[: self.size], x)
+
+
+# -- the learner ------------------------------------------------------------------------------------
+@dataclass
+class Step:
+    """What the learner remembers of one move along the trajectory."""
+
+    neuron: int
+    x: Array
+    action: float  # the actual (clipped) turn rate a = p_j + s [rad/s]
+    r: float = 0.0  # the reinforcement the move earned
+
+
+class Learner:
+    """The growing RBF actor-critic, as a ``trc.agent.Controller``.
+
+    Args:
+        arena: the world's extent, to normalize positions [m].
+        bias: the bias component's action for an observation (``None``: zero prototype, for
+            comparison runs without bias).
+        trainer_terms: the trainer's terms at an observation, to initialize utilities.
+        rng: the only source of exploration noise.
+    """
+
+    def __init__(
+        self,
+        cfg: LearnerConfig,
+        arena: tuple[float, float],
+        bias: Callable[[Observation], float] | None,
+        trainer_terms: Callable[[Observation], float],
+        rng: np.random.Generator,
+        max_range: float = 2.0,
+    ) -> None:
+        self.cfg = cfg
+        self.arena = arena
+        self.bias = bias
+        self.trainer_terms = trainer_terms
+        self.rng = rng
+        self.max_range = max_range
+        self.net = Network()
+        self.trial = 0  # n, trials begun so far
+        self.r_max = -math.inf  # best R of a trajectory that reached the goal
+        self.greedy = False  # deterministic mode: sigma = 0, no learning, no growth
+        self.bias_calls = 0
+        self._steps: list[Step] = []
+        self._current = -1  # winner for the current situation
+        self._x = np.zeros(N_INPUTS)
+        self._obs: Observation | None = None
+        self._s = self._mu = self._sigma = 0.0
+
+    # -- helpers -----------------------------------------------------------------------------
+    def situation_of(self, obs: Observation) -> Array:
+        p = obs.pose
+        return situation(obs.depths, p.theta, p.x, p.y, self.arena, self.max_range)
+
+    def _ask_bias(self, obs: Observation) -> float:
+        self.bias_calls += 1
+        return 0.0 if self.bias is None else float(self.bias(obs))
+
+    def _add(self, x: Array, obs: Observation) -> int:
+        return self.net.add(x, self._ask_bias(obs), float(self.trainer_terms(obs)))
+
+    def _winner_or_new(self, x: Array, obs: Observation) -> int:
+        """Eq. 7; a distance-driven new neuron when the situation is novel."""
+        j, d = self.net.winner(x)
+        if self.greedy:
+            return j if j >= 0 else self._add(x, obs)
+        if j < 0 or d > self.cfg.sigma_width:
+            j = self._add(x, obs)
+        return j
+
+    # -- Controller protocol ---------------------------------------------------------------------
+    def begin(self, obs: Observation) -> None:
+        self.bias_calls = 0
+        self._steps = []
+        self._x = self.situation_of(obs)
+        self._obs = obs
+        self._current = self._winner_or_new(self._x, obs)
+
+    def act(self, obs: Observation) -> float:
+        j, net, cfg = self._current, self.net, self.cfg
+        mu = float(net.weights[j])
+        sigma = 0.0 if self.greedy else search_width(float(net.utilities[j]), self.trial, cfg)
+        s = float(self.rng.normal(mu, sigma)) if sigma > 0 else mu
+        a = float(np.clip(net.prototypes[j] + s, -cfg.max_turn_rate_rps, cfg.max_turn_rate_rps))
+        self._s, self._mu, self._sigma = s, mu, sigma
+        self._steps.append(Step(j, self._x.copy(), a))
+        return a
+
+    def feedback(self, r: float, obs: Observation, outcome: Outcome) -> None:
+        self._steps[-1].r = r
+        if self.greedy:
+            if not outcome.terminal:
+                self._x = self.situation_of(obs)
+                self._current = self._winner_or_new(self._x, obs)
+            return
+        if outcome is Outcome.ABORTED:
+            return
+        net, cfg = self.net, self.cfg
+        j = self._current
+        x_next = self.situation_of(obs)
+        final = outcome in (Outcome.GOAL, Outcome.COLLISION, Outcome.VIRTUAL_COLLISION)
+        if final:
+            i, u_next = -1, 0.0
+        else:
+            i = self._winner_or_new(x_next, obs)
+            u_next = float(net.utilities[i])
+        delta = td_error(r, u_next, float(net.utilities[j]), cfg.gamma)
+        if delta < cfg.delta_split:
+            assert self._obs is not None
+            self._add(self._x, self._obs)  # error driven: split the situation off neuron j
+        else:
+            net.utilities[j] = utility_update(float(net.utilities[j]), delta, cfg)
+            e = eligibility(self._s, self._mu, self._sigma)
+            net.weights[j] = weight_update(float(net.weights[j]), delta, e, cfg)
+            net.centres[j] = centre_shift(net.centres[j], self._x, cfg.epsilon)
+        self._x, self._obs, self._current = x_next, obs, i
+
+    def end(self, trial: Trial) -> None:
+        trial.bias_calls = self.bias_calls
+        trial.neurons = self.net.size
+        if not self.greedy and trial.outcome is not Outcome.ABORTED:
+            if trial.outcome is Outcome.GOAL:
+                if self.cfg.backup:
+                    self.back_up(self._steps)
+                big_r = total_reinforcement(np.array([s.r for s in self._steps]))
+                if big_r > self.r_max:
+                    self.replace_prototypes(self._steps)
+                    self.r_max = big_r
+            self.trial += 1
+
+    # -- along a successful trajectory ------------------------------------------------------------
+    def back_up(self, steps: list[Step]) -> None:
+        """Back up utilities from the goal: a backward sweep of eqs. 8-10 (u = 0 at the goal)."""
+        u_next = 0.0
+        for st in reversed(steps):
+            u = float(self.net.utilities[st.neuron])
+            self.net.utilities[st.neuron] = utility_update(
+                u, td_error(st.r, u_next, u, self.cfg.gamma), self.cfg
+            )
+            u_next = float(self.net.utilities[st.neuron])
+
+    def replace_prototypes(self, steps: list[Step]) -> None:
+        """p_j := the actual action taken, w_j := 0, for the neurons along the trajectory."""
+        for st in steps:
+            self.net.prototypes[st.neuron] = st.action
+            self.net.weights[st.neuron] = 0.0
