@@ -45,6 +45,7 @@ import numpy.typing as npt
 from filterpy.kalman import ExtendedKalmanFilter
 
 from hal import Pose, Reading, RobotSpec, wrap_angle
+from trc import odometry
 
 Array = npt.NDArray[np.float64]
 
@@ -68,11 +69,10 @@ class EstimatorConfig:
 
 # -- the model, as pure functions ---------------------------------------------------------------
 def motion_model(s: Array, u: tuple[float, float], wheel_base: float) -> Array:
-    """State after wheel travels u = (d_l, d_r) [m]."""
+    """State after wheel travels u = (d_l, d_r) [m]: ``trc.odometry``'s model, theta_prev = theta."""
     d_l, d_r = u
-    d, dth = (d_l + d_r) / 2, (d_r - d_l) / wheel_base
-    m = s[2] + dth / 2
-    return np.array([s[0] + d * math.cos(m), s[1] + d * math.sin(m), wrap_angle(s[2] + dth), s[2]])
+    p = odometry.motion_model(Pose(s[0], s[1], s[2]), (d_l + d_r) / 2, (d_r - d_l) / wheel_base)
+    return np.array([p.x, p.y, p.theta, s[2]])
 
 
 def jacobian_f(s: Array, u: tuple[float, float], wheel_base: float) -> Array:
@@ -162,7 +162,7 @@ class PoseEstimator:
         d_ticks = reading.encoder_ticks - self._ticks
         self._ticks = reading.encoder_ticks.copy()
         self._stamp = reading.stamp
-        u = (float(d_ticks[0]) * spec.meters_per_tick, float(d_ticks[1]) * spec.meters_per_tick)
+        u = odometry.wheel_travel(spec, d_ticks)
         self.predict(u, dt)
         self.correct(reading.gyro_z * dt, dt)
         return self.pose

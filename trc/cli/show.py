@@ -31,36 +31,36 @@ def register(sub: Any) -> None:
 
 def show(world: World, out: Path, pose: Pose | None = None) -> Path:
     """Draw ``world`` with the robot at ``pose`` (home) and every sonar ray as cast."""
-    from hal.sim import SimRobot
+    from hal.sim import RAY_START_OFFSET_M, SimRobot
     from trc.plotting import draw_robot, save_figure, world_axes
 
     pose = pose or world.home
     with SimRobot(world) as robot:
         robot.reset(pose)
-        ranges = robot.sonar_ray_ranges()  # (n_sonars, rays) [m]
+        ranges = robot.sonar_ray_ranges()  # (n_sonars, rays) [m], from the sensor face
         spec, k = robot.spec, robot.config.rays_per_sonar
+        ray_from, ray_to = robot.ray_from, robot.ray_to  # base frame [m]
     fig, ax = world_axes(world, f"{world.name}: robot at home, sonar cones as cast")
     draw_robot(ax, pose, color="tab:blue")
     c, s = math.cos(pose.theta), math.sin(pose.theta)
-    half = spec.sonar_cone_half_angle
-    offsets = np.linspace(-half, half, k) if k > 1 else np.zeros(1)
+    rot = np.array([[c, -s], [s, c]])
+    start = ray_from[:, :2] @ rot.T + (pose.x, pose.y)  # (n_rays, 2) in the world [m]
+    direction = (ray_to[:, :2] - ray_from[:, :2]) @ rot.T
+    direction /= np.linalg.norm(direction, axis=1, keepdims=True)
+    end = start + direction * (ranges.reshape(-1) - RAY_START_OFFSET_M)[:, None]
     seen = set()
     for i, sonar in enumerate(spec.sonars):
-        ox = pose.x + c * sonar.x - s * sonar.y
-        oy = pose.y + s * sonar.x + c * sonar.y
         color = REGION_COLORS[REGIONS.index(sonar.region)]
         label = None if sonar.region in seen else sonar.region.value
         seen.add(sonar.region)
-        for j, off in enumerate(offsets):
-            a = pose.theta + sonar.yaw + off
-            r = ranges[i, j]
+        for j in range(i * k, (i + 1) * k):
             ax.plot(
-                [ox, ox + r * math.cos(a)],
-                [oy, oy + r * math.sin(a)],
+                [start[j, 0], end[j, 0]],
+                [start[j, 1], end[j, 1]],
                 color=color,
                 lw=0.7,
                 alpha=0.8,
-                label=label if j == 0 else None,
+                label=label if j == i * k else None,
             )
     ax.legend(loc="upper left", fontsize=7, title="sonar region", title_fontsize=7)
     return save_figure(fig, out)
