@@ -38,42 +38,24 @@ from hal.world import WALL_HEIGHT_M, WALL_THICKNESS_M, World, load_world
 
 
 @contextlib.contextmanager
-def _stdout_silenced() -> Iterator[None]:
-    """Silence C-level stdout while PyBullet connects (the GUI prints to it)."""
-    sys.stdout.flush()
-    try:
-        fd = sys.stdout.fileno()
-    except (AttributeError, OSError, ValueError):  # stdout is not a real file (pytest capture)
-        yield
-        return
-    saved = os.dup(fd)
-    try:
-        with open(os.devnull, "wb") as null:
-            os.dup2(null.fileno(), fd)
-        yield
-    finally:
-        sys.stdout.flush()
-        os.dup2(saved, fd)
-        os.close(saved)
+def _captured_output(fds: tuple[int, ...] = (1, 2)) -> Iterator[list[str]]:
+    """Collect what C code writes to the file descriptors ``fds`` meanwhile.
 
-
-@contextlib.contextmanager
-def _captured_output() -> Iterator[list[str]]:
-    """Collect what C code writes to fd 1 and 2 meanwhile (PyBullet's loader talks there)."""
+    PyBullet's loader talks on stdout and stderr, and its GUI prints to stdout on connect.
+    """
     lines: list[str] = []
     sys.stdout.flush()
     sys.stderr.flush()
-    saved = [os.dup(1), os.dup(2)]
+    saved = [os.dup(fd) for fd in fds]
     with tempfile.TemporaryFile() as tmp:
         try:
-            os.dup2(tmp.fileno(), 1)
-            os.dup2(tmp.fileno(), 2)
+            for fd in fds:
+                os.dup2(tmp.fileno(), fd)
             yield lines
         finally:
-            os.dup2(saved[0], 1)
-            os.dup2(saved[1], 2)
-            for fd in saved:
-                os.close(fd)
+            for fd, keep in zip(fds, saved, strict=True):
+                os.dup2(keep, fd)
+                os.close(keep)
             tmp.seek(0)
             lines.extend(tmp.read().decode(errors="replace").splitlines())
 
@@ -108,7 +90,7 @@ class SimConfig:
             raise ValueError(f"SimConfig.motor_force_nm: expected > 0 [N m], got {self.motor_force_nm!r}")
 
 
-_RAY_START_OFFSET_M = 0.001  # rays start this far outside the sensor face [m]
+RAY_START_OFFSET_M = 0.001  # rays start this far outside the sensor face [m]
 _SETTLE_S = 0.25  # physics time a relocated robot is left to settle, wheels stopped [s]
 
 
@@ -126,8 +108,8 @@ def sonar_rays(
     pos = np.array([(s.x, s.y, s.z) for s in spec.sonars])
     yaw = np.array([s.yaw for s in spec.sonars])[:, None] + offsets[None, :]
     d = np.stack([np.cos(yaw), np.sin(yaw), np.zeros_like(yaw)], axis=-1)  # (n, k, 3)
-    start = pos[:, None, :] + _RAY_START_OFFSET_M * d
-    end = start + (spec.sonar_max_range_m - _RAY_START_OFFSET_M) * d
+    start = pos[:, None, :] + RAY_START_OFFSET_M * d
+    end = start + (spec.sonar_max_range_m - RAY_START_OFFSET_M) * d
     return start.reshape(-1, 3), end.reshape(-1, 3)
 
 
@@ -176,7 +158,7 @@ class SimRobot(Robot):
         self._ray_length = float(np.linalg.norm(self.ray_to[0] - self.ray_from[0]))
         self._rng = np.random.default_rng(seed)
         self._draw_calibration()
-        with _stdout_silenced():
+        with _captured_output(fds=(1,)):  # dropped: the GUI's OpenGL report
             self.client = p.connect(p.GUI if self.config.gui else p.DIRECT)
         if self.client < 0:
             raise RuntimeError("SimRobot: cannot connect to PyBullet")
@@ -184,7 +166,6 @@ class SimRobot(Robot):
         self._tick_offset = np.zeros(2, dtype=np.int64)
         self._last_ticks = np.zeros(2, dtype=np.int64)
         self._build(self.world.home)
-        self._yaw = self.true_pose().theta
 
     # -- scene ------------------------------------------------------------------------------------
     def _build(self, pose: Pose) -> None:
@@ -231,6 +212,7 @@ class SimRobot(Robot):
         self._apply_wheels(Command(0.0, 0.0))
         for _ in range(self._settle_steps):  # let the robot come to rest on its wheels
             p.stepSimulation(physicsClientId=c)
+        self._yaw = self.true_pose().theta  # the gyro's reference for the next period
 
     def _base_position(self, pose: Pose) -> tuple[float, float, float]:
         return (pose.x, pose.y, self.spec.base_height_m + 0.001)
@@ -311,7 +293,6 @@ class SimRobot(Robot):
             self._draw_calibration()
         self._tick_offset = self._last_ticks.copy()
         self._build(pose)
-        self._yaw = self.true_pose().theta
         return self._sense()
 
     def _write(self, command: Command) -> None:
@@ -356,7 +337,7 @@ class SimRobot(Robot):
         """(n_sonars, rays_per_sonar) ranges [m] of every ray, the time-out range for no hit."""
         hits = self.cast_rays()
         frac = np.fromiter((h[2] if h[0] >= 0 else 1.0 for h in hits), dtype=np.float64, count=len(hits))
-        r = frac * self._ray_length + _RAY_START_OFFSET_M
+        r = frac * self._ray_length + RAY_START_OFFSET_M
         return r.reshape(self.spec.n_sonars, self.config.rays_per_sonar)
 
     def contacts(self) -> tuple[npt.NDArray[np.bool_], bool]:

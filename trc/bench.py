@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import math
 import time
-from collections.abc import Callable, Iterator
+from collections.abc import Callable
 from typing import Any
 
 import pybullet as p
@@ -116,27 +116,20 @@ def bench_estimator(calls: int = 5000, rounds: int = 5) -> dict[str, Any]:
     ]
     est = PoseEstimator(spec)
     odo = Odometry(spec, Pose(0.0, 0.0, 0.0), readings[0])
-    it: Iterator[Reading] = iter(())
 
-    def ekf() -> None:
-        est.update(next(it))
-
-    def plain() -> None:
-        odo.update(next(it))
-
-    results = {}
-    for name, fn, reset in (
-        ("ekf_update_us", ekf, lambda: est.reset(Pose(0, 0, 0), readings[0])),
-        ("odometry_update_us", plain, lambda: None),
-    ):
+    def timed(update: Callable[[Reading], object], reset: Callable[[], None]) -> float:
         best = math.inf
         for _ in range(rounds):
             reset()
-            it = iter(readings[1:])
             t0 = time.perf_counter()
-            for _ in range(calls):
-                fn()
+            for reading in readings[1:]:
+                update(reading)
             best = min(best, time.perf_counter() - t0)
-        results[name] = best / calls * 1e6
+        return best / calls * 1e6
+
+    results: dict[str, Any] = {
+        "ekf_update_us": timed(est.update, lambda: est.reset(Pose(0.0, 0.0, 0.0), readings[0])),
+        "odometry_update_us": timed(odo.update, lambda: None),
+    }
     results["target_us"] = 100.0
     return results
