@@ -24,7 +24,7 @@ from trc.learner import (
     weight_update,
     winner,
 )
-from trc.trainer import Outcome
+from trc.trainer import Outcome, total_reinforcement
 
 CFG = LearnerConfig()
 
@@ -140,12 +140,18 @@ def test_back_up_and_prototype_replacement_with_r_max() -> None:
     assert learner.net.utilities[1] == pytest.approx(-1.0 + 0.5 * (-0.5 + 0.3 * -0.6 + 1.0))
     learner._steps = steps
     learner.net.weights[:3] = 0.3
-    trial = SimpleNamespace(outcome=Outcome.GOAL, bias_calls=0, neurons=0)
+    trial = SimpleNamespace(
+        outcome=Outcome.GOAL,
+        bias_calls=0,
+        neurons=0,
+        total_reinforcement=total_reinforcement([st.r for st in steps]),
+    )
     learner.end(trial)  # R = -1.2 beats R_max = -inf
     assert learner.r_max == pytest.approx(-1.2)
     assert list(learner.net.prototypes[:3]) == [0.2, -0.1, 0.05] and not learner.net.weights[:3].any()
     learner._steps = [Step(0, np.zeros(8), 0.9, -5.0)]
-    learner.end(SimpleNamespace(outcome=Outcome.GOAL, bias_calls=0, neurons=0))  # R = -5 does not
+    worse = SimpleNamespace(outcome=Outcome.GOAL, bias_calls=0, neurons=0, total_reinforcement=-5.0)
+    learner.end(worse)  # R = -5 does not beat R_max
     assert learner.net.prototypes[0] == 0.2 and learner.r_max == pytest.approx(-1.2)
 
 

@@ -7,7 +7,16 @@ import math
 import numpy as np
 import pytest
 
-from trc.trainer import DEFAULT_TRAINER, Outcome, TrainerConfig, f1_obstacles, f2_goal, outcome, reinforcement
+from trc.trainer import (
+    DEFAULT_TRAINER,
+    Outcome,
+    TrainerConfig,
+    f1_obstacles,
+    f2_goal,
+    outcome,
+    reinforcement,
+    total_reinforcement,
+)
 
 CFG = DEFAULT_TRAINER
 
@@ -44,6 +53,10 @@ def test_r_is_the_sum() -> None:
     depths = np.array([2.0, 0.4, 1.0, 2.0, 2.0])
     assert reinforcement(depths, False, math.radians(60)) == pytest.approx(-0.375 - 0.5)
     assert reinforcement(depths, True, math.radians(150)) == pytest.approx(-6.0)
+
+
+def test_total_reinforcement_eq14() -> None:
+    assert total_reinforcement([-0.5, -0.5, -0.2]) == pytest.approx(-1.2)
 
 
 def test_outcomes_and_their_order() -> None:

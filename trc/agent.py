@@ -21,7 +21,7 @@ from trc.bias import DEFAULT_BIAS, BiasConfig, bias_turn_rate
 from trc.estimator import EstimatorConfig, PoseEstimator
 from trc.geometry import goal_angle, goal_distance
 from trc.regions import region_depths, region_masks
-from trc.trainer import DEFAULT_TRAINER, Outcome, TrainerConfig, outcome, reinforcement
+from trc.trainer import DEFAULT_TRAINER, Outcome, TrainerConfig, outcome, reinforcement, total_reinforcement
 
 Array = npt.NDArray[np.float64]
 
@@ -159,7 +159,7 @@ class Agent:
         trial = Trial(
             outcome=result,
             steps=step,
-            total_reinforcement=float(np.sum(rewards)),
+            total_reinforcement=total_reinforcement(rewards),
             path_length_m=float(np.hypot(*np.diff(tp[:, :2], axis=0).T).sum()),
             final_error_m=float(math.hypot(*(tp[-1, :2] - ep[-1, :2]))),
             true_path=tp,

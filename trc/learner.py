@@ -138,11 +138,6 @@ def centre_shift(c: Array, x: Array, epsilon: float) -> Array:
     return c + epsilon * (x - c)
 
 
-def total_reinforcement(rewards: Array) -> float:
-    """Eq. 14: R = sum_t r(t)."""
-    return float(np.sum(rewards))
-
-
 # -- the network ----------------------------------------------------------------------------------
 @dataclass
 class Network:
@@ -299,10 +294,9 @@ class Learner:
             if trial.outcome is Outcome.GOAL:
                 if self.cfg.backup:
                     self.back_up(self._steps)
-                big_r = total_reinforcement(np.array([s.r for s in self._steps]))
-                if big_r > self.r_max:
+                if trial.total_reinforcement > self.r_max:
                     self.replace_prototypes(self._steps)
-                    self.r_max = big_r
+                    self.r_max = trial.total_reinforcement
             self.trial += 1
 
     # -- along a successful trajectory ------------------------------------------------------------

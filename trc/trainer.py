@@ -90,6 +90,11 @@ def reinforcement(
     return f1_obstacles(depths, collided, cfg) + f2_goal(theta, cfg)
 
 
+def total_reinforcement(rewards: npt.ArrayLike) -> float:
+    """Eq. 14: R = sum_t r(t) over a trial."""
+    return float(np.sum(rewards))
+
+
 def outcome(
     collided: bool,
     theta: float,
