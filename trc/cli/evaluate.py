@@ -1,0 +1,45 @@
+"""``trc evaluate``: greedy runs of a trained learner from home and every start."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+from typing import Any
+
+from hal import load_world
+from trc.cli import add_json_argument, print_json
+
+
+def register(sub: Any) -> None:
+    parser = sub.add_parser("evaluate", help="greedy runs of a trained learner; outcome, path, R")
+    parser.add_argument("dir", type=Path, help="a run directory of trc train")
+    parser.add_argument("--world", help="world file (default: the run's)")
+    add_json_argument(parser)
+    parser.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    from trc import checkpoint
+    from trc.cli.train import sim_factory
+    from trc.training import TrainConfig, evaluate, make_learner, record
+
+    meta = checkpoint.read_meta(args.dir)
+    world = load_world(args.world or meta["world"])
+    learner = make_learner(world, TrainConfig(seed=int(meta["seed"]), no_bias=bool(meta["no_bias"])))
+    checkpoint.restore(args.dir, learner)
+    records = []
+    for name, greedy, bias in evaluate(world, learner, sim_factory()):
+        rec = record(name, greedy)
+        rec["bias_path_length_m"] = round(bias.path_length_m, 4)
+        rec["bias_outcome"] = bias.outcome.value
+        records.append(rec)
+    if args.json:
+        print_json(records)
+        return 0
+    for r in records:
+        print(
+            f"{r['start']:<7} {r['outcome']:<17} {r['steps']:4d} steps  {r['path_length_m']:6.2f} m  "
+            f"R = {r['total_reinforcement']:8.2f}   "
+            f"(bias alone: {r['bias_outcome']}, {r['bias_path_length_m']:.2f} m)"
+        )
+    return 0

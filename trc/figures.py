@@ -1,0 +1,85 @@
+"""The paper's Figures 5-7 from a training run."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from hal import World
+from trc.agent import Trial
+from trc.plotting import draw_path, draw_robot, plt, save_figure, world_axes
+from trc.training import TrialRow, success
+
+OUTCOME_STYLE = {
+    "collision": ("x", "tab:red"),
+    "virtual_collision": ("v", "tab:orange"),
+    "step_limit": ("s", "tab:gray"),
+    "aborted": ("D", "black"),
+}
+
+
+def _summary(trial: Trial) -> str:
+    return f"{trial.outcome.value}, {trial.path_length_m:.2f} m, R = {trial.total_reinforcement:.1f}"
+
+
+def trajectory_figure(world: World, greedy: Trial, bias: Trial, out: Path) -> Path:
+    """Figure 5: the final greedy trajectory, with the bias component's path beside it."""
+    fig, ax = world_axes(world, f"{world.name}: learned greedy trajectory (Figure 5)")
+    draw_path(
+        ax,
+        bias.true_path,
+        color="tab:gray",
+        ls="--",
+        lw=1.5,
+        label=f"bias alone: {_summary(bias)}",
+    )
+    draw_path(
+        ax,
+        greedy.true_path,
+        color="tab:blue",
+        lw=2.0,
+        label=f"learner: {_summary(greedy)}",
+    )
+    draw_robot(ax, world.home)
+    ax.legend(loc="lower right", fontsize=7)
+    return save_figure(fig, out)
+
+
+def learning_figure(rows: list[TrialRow], out: Path, title: str = "") -> Path:
+    """Figure 6: neurons per trial above; R of successful trials below, failures marked."""
+    fig, (top, bottom) = plt.subplots(2, 1, figsize=(7, 6), sharex=True)
+    n = np.array([r.trial for r in rows])
+    top.plot(n, [r.neurons for r in rows], color="tab:blue", marker=".")
+    top.set_ylabel("neurons")
+    top.set_title(title or "network size and total reinforcement (Figure 6)")
+    ok = [r for r in rows if success(r.outcome)]
+    bottom.plot(
+        [r.trial for r in ok],
+        [r.total_reinforcement for r in ok],
+        color="tab:green",
+        marker="o",
+        ms=4,
+        label="reached the goal: R (eq. 14)",
+    )
+    floor = min([r.total_reinforcement for r in ok], default=-3.0)
+    for outcome, (marker, color) in OUTCOME_STYLE.items():
+        xs = [r.trial for r in rows if r.outcome == outcome]
+        if xs:
+            bottom.plot(xs, [floor - 2.0] * len(xs), ls="", marker=marker, color=color, label=outcome)
+    bottom.axhspan(-3.0, 3.0, color="tab:green", alpha=0.08, label="paper: within +-3 after trial 30")
+    bottom.set_xlabel("trial")
+    bottom.set_ylabel("total reinforcement R")
+    bottom.legend(fontsize=7, loc="lower right")
+    return save_figure(fig, out)
+
+
+def starts_figure(world: World, runs: list[tuple[str, Trial]], out: Path) -> Path:
+    """Figure 7: greedy trajectories from the world's other start points."""
+    fig, ax = world_axes(world, f"{world.name}: greedy trajectories from other starts (Figure 7)")
+    for name, trial in runs:
+        draw_path(
+            ax, trial.true_path, lw=1.5, label=f"{name}: {trial.outcome.value}, {trial.path_length_m:.2f} m"
+        )
+    ax.legend(loc="lower right", fontsize=7)
+    return save_figure(fig, out)

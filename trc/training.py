@@ -1,0 +1,252 @@
+"""Training runs: the paper's experiment (section 4) as a function the CLI and the tests call.
+
+``train`` runs trials of the learner on a robot from the world's home, writing after every
+trial, atomically: ``trials.csv``, ``trajectories.npz`` and the checkpoint (``learner.npz`` +
+``learner.json``). A run resumed from its directory continues exactly as the uninterrupted run
+would: the learner's state and its exploration generator's state are in the checkpoint, each
+trial's simulator noise is seeded from (seed, trial), and the simulator rebuilds its scene on
+every reset.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import io
+import sys
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, TextIO
+
+import numpy as np
+
+from hal import Pose, Robot, World
+from trc import checkpoint
+from trc.agent import Agent, BiasController, Observation, Trial
+from trc.atomic import atomic_path, write_text
+from trc.bias import DEFAULT_BIAS, BiasConfig, bias_turn_rate
+from trc.learner import Learner, LearnerConfig
+from trc.trainer import DEFAULT_TRAINER, Outcome, TrainerConfig, f1_obstacles, f2_goal
+
+CSV_HEADER = "trial,outcome,steps,total_reinforcement,neurons,bias_calls,path_length_m,final_error_m"
+CSV, TRAJECTORIES = "trials.csv", "trajectories.npz"
+
+
+@dataclass(frozen=True)
+class TrainConfig:
+    """Everything that defines a training run besides the world and the robot."""
+
+    trials: int = 50
+    seed: int = 0
+    no_bias: bool = False  # replace the bias component by a zero prototype
+    learner: LearnerConfig = field(default_factory=LearnerConfig)
+    trainer: TrainerConfig = DEFAULT_TRAINER
+    bias: BiasConfig = DEFAULT_BIAS
+
+    def __post_init__(self) -> None:
+        if self.trials < 1:
+            raise ValueError(f"TrainConfig.trials: expected >= 1, got {self.trials!r}")
+
+
+@dataclass
+class TrialRow:
+    """One line of ``trials.csv``."""
+
+    trial: int
+    outcome: str
+    steps: int
+    total_reinforcement: float
+    neurons: int
+    bias_calls: int
+    path_length_m: float
+    final_error_m: float
+
+    def csv(self) -> str:
+        return (
+            f"{self.trial},{self.outcome},{self.steps},{self.total_reinforcement:.6f},{self.neurons},"
+            f"{self.bias_calls},{self.path_length_m:.4f},{self.final_error_m:.4f}"
+        )
+
+    @classmethod
+    def parse(cls, line: str) -> TrialRow:
+        f = line.split(",")
+        return cls(int(f[0]), f[1], int(f[2]), float(f[3]), int(f[4]), int(f[5]), float(f[6]), float(f[7]))
+
+
+def read_rows(path: Path) -> list[TrialRow]:
+    """The rows of a ``trials.csv``."""
+    lines = path.read_text().splitlines()
+    if not lines or lines[0] != CSV_HEADER:
+        raise ValueError(f"{path}: header: expected {CSV_HEADER!r}, got {lines[0] if lines else ''!r}")
+    try:
+        return [TrialRow.parse(line) for line in lines[1:] if line]
+    except (IndexError, ValueError) as exc:
+        raise ValueError(f"{path}: damaged row: {exc}") from None
+
+
+def trial_seed(seed: int, trial: int) -> int:
+    """Seed of the simulator's noise in trial ``trial`` (from 1) of run ``seed``."""
+    return int(np.random.SeedSequence([seed, trial]).generate_state(1)[0])
+
+
+def make_learner(world: World, cfg: TrainConfig) -> Learner:
+    """A fresh learner for ``world``, seeded from ``cfg.seed``."""
+    trainer, bias_cfg = cfg.trainer, cfg.bias
+
+    def bias(obs: Observation) -> float:
+        return float(bias_turn_rate(obs.depths, obs.theta, bias_cfg))
+
+    def terms(obs: Observation) -> float:
+        return f1_obstacles(obs.depths, obs.bumped, trainer) + f2_goal(obs.theta, trainer)
+
+    return Learner(
+        cfg.learner,
+        world.arena,
+        None if cfg.no_bias else bias,
+        terms,
+        np.random.default_rng(cfg.seed),
+        trainer.max_range_m,
+    )
+
+
+def _meta(world: World, cfg: TrainConfig, rows: int) -> dict[str, Any]:
+    return {
+        "world": world.path,
+        "world_name": world.name,
+        "seed": cfg.seed,
+        "no_bias": cfg.no_bias,
+        "trials_recorded": rows,
+        "trainer": dataclasses.asdict(cfg.trainer),
+        "bias": dataclasses.asdict(cfg.bias),
+    }
+
+
+def _write_trajectories(path: Path, paths: dict[str, np.ndarray]) -> None:
+    buf = io.BytesIO()
+    np.savez_compressed(buf, **paths)  # type: ignore[arg-type]
+    with atomic_path(path) as tmp:
+        tmp.write_bytes(buf.getvalue())
+
+
+def _load_trajectories(path: Path) -> dict[str, np.ndarray]:
+    if not path.exists():
+        return {}
+    with np.load(path) as data:
+        return {k: np.array(data[k]) for k in data.files}
+
+
+@dataclass
+class TrainResult:
+    rows: list[TrialRow]
+    learner: Learner
+    out: Path
+
+
+def train(
+    world: World,
+    out: str | Path,
+    cfg: TrainConfig,
+    robot_factory: Callable[[World], Robot],
+    resume: bool = False,
+    progress: TextIO | None = None,
+) -> TrainResult:
+    """Train for ``cfg.trials`` trials in all (with ``resume``, the ones still missing)."""
+    out = Path(out)
+    learner = make_learner(world, cfg)
+    rows: list[TrialRow] = []
+    paths: dict[str, np.ndarray] = {}
+    if resume and (out / checkpoint.META).exists():
+        meta = checkpoint.restore(out, learner)
+        for key, want in (("seed", cfg.seed), ("no_bias", cfg.no_bias), ("world_name", world.name)):
+            if meta.get(key) != want:
+                raise ValueError(
+                    f"{out / checkpoint.META}: {key}: the run has {meta.get(key)!r}, resumed with {want!r}"
+                )
+        rows = read_rows(out / CSV)[: int(meta["trials_recorded"])]
+        paths = _load_trajectories(out / TRAJECTORIES)
+    elif not resume and (out / CSV).exists():
+        raise ValueError(f"{out}: holds a run already; pass --resume to continue it or choose another --out")
+    with robot_factory(world) as robot:
+        agent = Agent(robot, world, trainer=cfg.trainer)
+        for n in range(len(rows) + 1, cfg.trials + 1):
+            trial = agent.run_trial(learner, seed=trial_seed(cfg.seed, n))
+            rows.append(
+                TrialRow(
+                    n,
+                    trial.outcome.value,
+                    trial.steps,
+                    trial.total_reinforcement,
+                    trial.neurons,
+                    trial.bias_calls,
+                    trial.path_length_m,
+                    trial.final_error_m,
+                )
+            )
+            paths[f"true_{n:04d}"] = trial.true_path
+            paths[f"estimated_{n:04d}"] = trial.estimated_path
+            write_text(out / CSV, "\n".join([CSV_HEADER, *(r.csv() for r in rows)]) + "\n")
+            _write_trajectories(out / TRAJECTORIES, paths)
+            checkpoint.save(out, learner, _meta(world, cfg, len(rows)))
+            if progress is not None:
+                _progress(progress, rows[-1], cfg.trials)
+    if progress is not None:
+        progress.write("\n")
+    return TrainResult(rows, learner, out)
+
+
+def _progress(stream: TextIO, row: TrialRow, total: int) -> None:
+    width = 30
+    done = round(width * row.trial / total)
+    stream.write(
+        f"\r[{'#' * done}{'.' * (width - done)}] trial {row.trial}/{total}  {row.outcome:<17} "
+        f"R = {row.total_reinforcement:8.2f}  neurons {row.neurons:4d}"
+    )
+    stream.flush()
+
+
+# -- evaluation -------------------------------------------------------------------------------------
+def greedy_trial(agent: Agent, learner: Learner, start: Pose) -> Trial:
+    """A deterministic run (sigma = 0, no learning) of ``learner`` from ``start``."""
+    learner.greedy = True
+    try:
+        return agent.run_trial(learner, start)
+    finally:
+        learner.greedy = False
+
+
+def bias_trial(agent: Agent, start: Pose, cfg: BiasConfig = DEFAULT_BIAS) -> Trial:
+    return agent.run_trial(BiasController(cfg), start)
+
+
+def starts_of(world: World) -> list[tuple[str, Pose]]:
+    return [("home", world.home), *((f"start{i}", s) for i, s in enumerate(world.starts))]
+
+
+def record(name: str, trial: Trial) -> dict[str, Any]:
+    return {
+        "start": name,
+        "outcome": trial.outcome.value,
+        "steps": trial.steps,
+        "path_length_m": round(trial.path_length_m, 4),
+        "total_reinforcement": round(trial.total_reinforcement, 4),
+    }
+
+
+def evaluate(
+    world: World, learner: Learner, robot_factory: Callable[[World], Robot]
+) -> list[tuple[str, Trial, Trial]]:
+    """Greedy runs of ``learner`` and runs of the bias alone, from home and every start."""
+    with robot_factory(world) as robot:
+        agent = Agent(robot, world)
+        return [
+            (name, greedy_trial(agent, learner, pose), bias_trial(agent, pose))
+            for name, pose in starts_of(world)
+        ]
+
+
+def success(outcome: str) -> bool:
+    return outcome == Outcome.GOAL.value
+
+
+def default_progress() -> TextIO:
+    return sys.stderr
