@@ -65,3 +65,14 @@ def test_errors_are_one_line(tmp_path: Path, capsys: pytest.CaptureFixture[str])
     assert main(["sense", "--world", str(bad)]) == 2
     err = capsys.readouterr().err
     assert err.startswith("error: bad.toml: arena.size: expected 2 positive numbers") and err.count("\n") == 1
+
+
+def test_train_then_evaluate(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    out = tmp_path / "run"
+    summary = run_json(capsys, "train", "--world", OPEN, "--trials", "2", "--out", str(out))
+    assert summary["trials"] == 2 and (out / "trials.csv").exists()
+    for name in ("trajectory", "learning", "starts"):
+        assert Path(summary["figures"][name]).read_bytes()[:4] == b"\x89PNG"
+    records = run_json(capsys, "evaluate", str(out))
+    assert [r["start"] for r in records] == ["home", "start0", "start1"]
+    assert {"outcome", "steps", "path_length_m", "total_reinforcement"} <= set(records[0])

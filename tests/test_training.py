@@ -1,0 +1,95 @@
+"""Training runs: determinism, resume equals uninterrupted, checkpoints refused when damaged."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from hal import WORLDS_DIR, load_world
+from trc import checkpoint
+from trc.cli.train import sim_factory
+from trc.training import CSV, CSV_HEADER, TRAJECTORIES, TrainConfig, make_learner, read_rows, train
+from trc.trainer import TrainerConfig
+
+WORLD = load_world(WORLDS_DIR / "paper.toml")
+SHORT = TrainConfig(trials=4, seed=5, trainer=TrainerConfig(max_steps=40))
+
+
+def run(out: Path, cfg: TrainConfig = SHORT, resume: bool = False):
+    return train(WORLD, out, cfg, sim_factory(), resume=resume)
+
+
+def test_writes_the_csv_and_the_checkpoint(tmp_path: Path) -> None:
+    result = run(tmp_path / "a")
+    lines = (tmp_path / "a" / CSV).read_text().splitlines()
+    assert lines[0] == CSV_HEADER and len(lines) == 5
+    rows = read_rows(tmp_path / "a" / CSV)
+    assert [r.trial for r in rows] == [1, 2, 3, 4]
+    assert {r.outcome for r in rows} <= {"goal", "collision", "virtual_collision", "step_limit"}
+    assert rows[0].bias_calls == rows[0].neurons > 0  # every first-trial neuron asked the bias
+    meta = json.loads((tmp_path / "a" / checkpoint.META).read_text())
+    assert meta["format_version"] == checkpoint.FORMAT_VERSION and meta["seed"] == 5
+    assert meta["trials_recorded"] == 4 and meta["neurons"] == result.learner.net.size
+    with np.load(tmp_path / "a" / TRAJECTORIES) as paths:
+        assert paths["true_0004"].shape[1] == 3 and paths["estimated_0001"].shape == paths["true_0001"].shape
+
+
+def test_same_seed_gives_a_byte_identical_csv(tmp_path: Path) -> None:
+    run(tmp_path / "a")
+    run(tmp_path / "b")
+    assert (tmp_path / "a" / CSV).read_bytes() == (tmp_path / "b" / CSV).read_bytes()
+    run(tmp_path / "c", TrainConfig(trials=4, seed=6, trainer=SHORT.trainer))
+    a, c = read_rows(tmp_path / "a" / CSV), read_rows(tmp_path / "c" / CSV)
+    assert [r.total_reinforcement for r in a] != [r.total_reinforcement for r in c]
+
+
+def test_resume_equals_uninterrupted(tmp_path: Path) -> None:
+    run(tmp_path / "whole")
+    run(tmp_path / "split", TrainConfig(trials=2, seed=5, trainer=SHORT.trainer))
+    run(tmp_path / "split", resume=True)
+    assert (tmp_path / "whole" / CSV).read_bytes() == (tmp_path / "split" / CSV).read_bytes()
+    for name in ("learner.npz",):
+        assert (tmp_path / "whole" / name).read_bytes() == (tmp_path / "split" / name).read_bytes()
+
+
+def test_refuses_to_overwrite_or_resume_another_run(tmp_path: Path) -> None:
+    run(tmp_path / "a", TrainConfig(trials=1, seed=5, trainer=SHORT.trainer))
+    with pytest.raises(ValueError, match="holds a run already"):
+        run(tmp_path / "a")
+    with pytest.raises(ValueError, match="seed: the run has 5, resumed with 7"):
+        run(tmp_path / "a", TrainConfig(trials=2, seed=7, trainer=SHORT.trainer), resume=True)
+
+
+def test_damaged_or_other_version_checkpoints_are_refused(tmp_path: Path) -> None:
+    run(tmp_path / "a", TrainConfig(trials=1, seed=5, trainer=SHORT.trainer))
+    learner = make_learner(WORLD, SHORT)
+    meta_path = tmp_path / "a" / checkpoint.META
+    meta = json.loads(meta_path.read_text())
+    checkpoint.restore(tmp_path / "a", learner)
+    assert learner.net.size == meta["neurons"] and learner.trial == 1
+
+    npz = tmp_path / "a" / checkpoint.NPZ
+    good = npz.read_bytes()
+    npz.write_bytes(good[:-10])
+    with pytest.raises(checkpoint.CheckpointError, match="checksum differs"):
+        checkpoint.restore(tmp_path / "a", learner)
+    npz.write_bytes(good)
+    meta_path.write_text(json.dumps({**meta, "format_version": 99}))
+    with pytest.raises(checkpoint.CheckpointError, match="format_version: expected 1, got 99"):
+        checkpoint.restore(tmp_path / "a", learner)
+    meta_path.write_text("{not json")
+    with pytest.raises(checkpoint.CheckpointError, match="damaged"):
+        checkpoint.restore(tmp_path / "a", learner)
+    with pytest.raises(checkpoint.CheckpointError, match="no checkpoint here"):
+        checkpoint.restore(tmp_path / "nothing", learner)
+
+
+def test_no_bias_uses_zero_prototypes(tmp_path: Path) -> None:
+    result = run(tmp_path / "a", TrainConfig(trials=1, seed=5, no_bias=True, trainer=SHORT.trainer))
+    net = result.learner.net
+    # prototypes start at 0; only a trajectory to the goal may replace them
+    if read_rows(tmp_path / "a" / CSV)[0].outcome != "goal":
+        assert not net.prototypes[: net.size].any()
