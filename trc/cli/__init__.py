@@ -16,7 +16,7 @@ from typing import Any
 
 from hal import DEFAULT_WORLD, HalError
 
-SUBCOMMANDS = ("sense", "drive", "show", "bias", "train", "evaluate", "bench")
+SUBCOMMANDS = ("sense", "drive", "show", "bias", "train", "evaluate", "reproduce", "bench")
 
 
 def add_world_argument(parser: argparse.ArgumentParser) -> None:

@@ -1,0 +1,45 @@
+"""``trc reproduce``: the paper's experiment over K seeds, and a table beside the paper's figures."""
+
+from __future__ import annotations
+
+import argparse
+import os
+from pathlib import Path
+from typing import Any
+
+from hal import load_world
+from trc.cli import add_json_argument, add_world_argument, print_json
+
+
+def register(sub: Any) -> None:
+    parser = sub.add_parser("reproduce", help="train K seeds in parallel; reproduce.md / .json")
+    add_world_argument(parser)
+    parser.add_argument("--seeds", type=int, default=10, help="number of seeds (default 10)")
+    parser.add_argument("--trials", type=int, default=50, help="trials per seed (default 50)")
+    parser.add_argument("--no-bias", action="store_true", help="zero prototypes instead of the bias")
+    parser.add_argument("--out", type=Path, default=Path("runs/reproduce"), help="output directory")
+    parser.add_argument("--workers", type=int, default=os.cpu_count() or 1, help="processes (default: cores)")
+    add_json_argument(parser)
+    parser.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    from trc.reproduce import markdown, reproduce
+    from trc.training import TrainConfig
+
+    if args.seeds < 1:
+        raise ValueError(f"reproduce: --seeds: expected >= 1, got {args.seeds}")
+    world = load_world(args.world)
+    summary = reproduce(
+        world,
+        args.out,
+        args.seeds,
+        TrainConfig(trials=args.trials, no_bias=args.no_bias),
+        workers=args.workers,
+    )
+    if args.json:
+        print_json(summary)
+    else:
+        print(markdown(world, summary))
+        print(f"wrote {args.out / 'reproduce.md'} and {args.out / 'reproduce.json'}")
+    return 0

@@ -1,0 +1,192 @@
+"""The paper's experiment over several seeds, and the table that sets it beside the paper."""
+
+from __future__ import annotations
+
+import json
+import statistics
+from concurrent.futures import ProcessPoolExecutor
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from hal import World, load_world
+from trc.atomic import write_text
+from trc.training import TrainConfig, TrialRow, evaluate, success, train
+
+PAPER = {
+    "first_success": "9",
+    "bias_quiet_after": "12",
+    "neurons": "saturates (about 130 in Fig. 6)",
+    "success_31_50": "consistent after trial 30 (one dip, at 41)",
+    "r_spread_31_50": "within +-3 (spread <= 6)",
+    "bias_calls_from_20": "practically none",
+    "greedy_vs_bias_path": "shorter, smooth, 'planned-like'",
+}
+
+
+def first_success(rows: list[TrialRow]) -> int | None:
+    """Trial of the first success, ``None`` if none."""
+    return next((r.trial for r in rows if success(r.outcome)), None)
+
+
+def bias_quiet_after(rows: list[TrialRow], at_most: int = 1) -> int:
+    """The trial after which every trial calls the bias at most ``at_most`` times (0: from the start)."""
+    last = 0
+    for r in rows:
+        if r.bias_calls > at_most:
+            last = r.trial
+    return last
+
+
+def window(rows: list[TrialRow], first: int, last: int) -> list[TrialRow]:
+    return [r for r in rows if first <= r.trial <= last]
+
+
+def success_rate(rows: list[TrialRow], first: int = 31, last: int = 50) -> float:
+    w = window(rows, first, last)
+    return sum(success(r.outcome) for r in w) / len(w) if w else float("nan")
+
+
+def r_spread(rows: list[TrialRow], first: int = 31, last: int = 50) -> float | None:
+    """max - min of R over the successful trials in the window, ``None`` with fewer than two."""
+    rs = [r.total_reinforcement for r in window(rows, first, last) if success(r.outcome)]
+    return max(rs) - min(rs) if len(rs) >= 2 else None
+
+
+@dataclass
+class SeedResult:
+    seed: int
+    rows: list[TrialRow]
+    greedy_outcome: str
+    greedy_path_m: float
+    greedy_r: float
+    bias_outcome: str
+    bias_path_m: float
+
+    def metrics(self) -> dict[str, Any]:
+        late = [r.bias_calls for r in self.rows if r.trial >= 20]
+        return {
+            "seed": self.seed,
+            "first_success": first_success(self.rows),
+            "bias_quiet_after": bias_quiet_after(self.rows),
+            "neurons": self.rows[-1].neurons,
+            "success_31_50": success_rate(self.rows),
+            "r_spread_31_50": r_spread(self.rows),
+            "bias_calls_from_20": statistics.median(late) if late else None,
+            "greedy_outcome": self.greedy_outcome,
+            "greedy_path_m": self.greedy_path_m,
+            "greedy_r": self.greedy_r,
+            "bias_outcome": self.bias_outcome,
+            "bias_path_m": self.bias_path_m,
+        }
+
+
+def run_seed(world_path: str, out: str, cfg: TrainConfig) -> SeedResult:
+    """One seed's training run and its greedy evaluation from home (a worker of ``reproduce``)."""
+    from trc.cli.train import sim_factory
+
+    world = load_world(world_path)
+    result = train(world, out, cfg, sim_factory(), resume=Path(out, "learner.json").exists())
+    _, greedy, bias = evaluate(world, result.learner, sim_factory())[0]
+    return SeedResult(
+        cfg.seed,
+        result.rows,
+        greedy.outcome.value,
+        greedy.path_length_m,
+        greedy.total_reinforcement,
+        bias.outcome.value,
+        bias.path_length_m,
+    )
+
+
+def _median(values: list[Any]) -> float | None:
+    vs = [v for v in values if v is not None]
+    return statistics.median(vs) if vs else None
+
+
+def summarize(results: list[SeedResult]) -> dict[str, Any]:
+    per_seed = [r.metrics() for r in results]
+    fails = sum(m["first_success"] is None for m in per_seed)
+    shorter = sum(m["greedy_outcome"] == "goal" and m["greedy_path_m"] < m["bias_path_m"] for m in per_seed)
+    return {
+        "seeds": len(per_seed),
+        "first_success": _median([m["first_success"] for m in per_seed]),
+        "never_succeeded": fails,
+        "bias_quiet_after": _median([m["bias_quiet_after"] for m in per_seed]),
+        "neurons": _median([m["neurons"] for m in per_seed]),
+        "success_31_50": _median([m["success_31_50"] for m in per_seed]),
+        "r_spread_31_50": _median([m["r_spread_31_50"] for m in per_seed]),
+        "bias_calls_from_20": _median([m["bias_calls_from_20"] for m in per_seed]),
+        "greedy_path_m": _median([m["greedy_path_m"] for m in per_seed if m["greedy_outcome"] == "goal"]),
+        "greedy_reached": sum(m["greedy_outcome"] == "goal" for m in per_seed),
+        "bias_path_m": _median([m["bias_path_m"] for m in per_seed]),
+        "greedy_shorter_than_bias": shorter,
+        "per_seed": per_seed,
+    }
+
+
+def _fmt(v: Any, digits: int = 2) -> str:
+    if v is None:
+        return "-"
+    if isinstance(v, float):
+        return f"{v:.{digits}f}"
+    return str(v)
+
+
+def markdown(world: World, summary: dict[str, Any]) -> str:
+    s, k = summary, summary["seeds"]
+    lines = [
+        f"# Reproduction on `{world.name}` ({k} seeds, medians)",
+        "",
+        "| figure | trc | paper |",
+        "| --- | --- | --- |",
+        f"| trial of first success | {_fmt(s['first_success'])} ({s['never_succeeded']} seeds never) "
+        f"| {PAPER['first_success']} |",
+        f"| trial after which the bias is called at most once per trial | {_fmt(s['bias_quiet_after'])} "
+        f"| {PAPER['bias_quiet_after']} |",
+        f"| network size after the run | {_fmt(s['neurons'])} | {PAPER['neurons']} |",
+        f"| success rate, trials 31-50 | {_fmt(s['success_31_50'])} | {PAPER['success_31_50']} |",
+        f"| spread (max - min) of R, successful trials 31-50 | {_fmt(s['r_spread_31_50'])} "
+        f"| {PAPER['r_spread_31_50']} |",
+        f"| bias calls per trial, trials 20-50 | {_fmt(s['bias_calls_from_20'])} "
+        f"| {PAPER['bias_calls_from_20']} |",
+        f"| greedy path from home [m] (reached on {s['greedy_reached']}/{k} seeds) "
+        f"| {_fmt(s['greedy_path_m'])} | {PAPER['greedy_vs_bias_path']} |",
+        f"| bias component's path from home [m] | {_fmt(s['bias_path_m'])} | longer, non-optimal (Fig. 3) |",
+        f"| seeds whose greedy path is shorter than the bias's | {s['greedy_shorter_than_bias']}/{k} | - |",
+        "",
+        "Per seed:",
+        "",
+        "| seed | first success | bias quiet after | neurons | success 31-50 | R spread 31-50 | greedy "
+        "| path [m] |",
+        "| --- | --- | --- | --- | --- | --- | --- | --- |",
+    ]
+    for m in s["per_seed"]:
+        lines.append(
+            f"| {m['seed']} | {_fmt(m['first_success'])} | {m['bias_quiet_after']} | {m['neurons']} "
+            f"| {_fmt(m['success_31_50'])} | {_fmt(m['r_spread_31_50'])} | {m['greedy_outcome']} "
+            f"| {_fmt(m['greedy_path_m'])} |"
+        )
+    return "\n".join(lines) + "\n"
+
+
+def reproduce(
+    world: World, out: str | Path, seeds: int = 10, cfg: TrainConfig | None = None, workers: int = 2
+) -> dict[str, Any]:
+    """Train ``seeds`` runs (seeds 0..K-1) in parallel; write ``reproduce.md`` and ``.json``."""
+    out = Path(out)
+    base = cfg or TrainConfig()
+    configs = [
+        TrainConfig(base.trials, seed, base.no_bias, base.learner, base.trainer, base.bias)
+        for seed in range(seeds)
+    ]
+    dirs = [str(out / f"seed_{seed}") for seed in range(seeds)]
+    if workers > 1 and seeds > 1:
+        with ProcessPoolExecutor(max_workers=workers) as pool:
+            results = list(pool.map(run_seed, [world.path] * seeds, dirs, configs))
+    else:
+        results = [run_seed(world.path, d, c) for d, c in zip(dirs, configs, strict=True)]
+    summary = summarize(results)
+    write_text(out / "reproduce.json", json.dumps({"world": world.name, **summary}, indent=2) + "\n")
+    write_text(out / "reproduce.md", markdown(world, summary))
+    return summary
