@@ -165,6 +165,7 @@ class SimRobot(Robot):
         self._time = 0.0
         self._tick_offset = np.zeros(2, dtype=np.int64)
         self._last_ticks = np.zeros(2, dtype=np.int64)
+        self.physics_seconds = 0.0  # wall time spent stepping the physics, for profiles [s]
         self._build(self.world.home)
 
     # -- scene ------------------------------------------------------------------------------------
@@ -313,6 +314,7 @@ class SimRobot(Robot):
         start = time.perf_counter()
         for _ in range(self.substeps):
             p.stepSimulation(physicsClientId=self.client)
+        self.physics_seconds += time.perf_counter() - start
         self._time += self.substeps * self.dt
         if self.config.gui and self.config.realtime:
             time.sleep(max(0.0, self.spec.control_period_s - (time.perf_counter() - start)))

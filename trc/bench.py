@@ -133,3 +133,81 @@ def bench_estimator(calls: int = 5000, rounds: int = 5) -> dict[str, Any]:
     }
     results["target_us"] = 100.0
     return results
+
+
+def bench_learner(
+    sizes: tuple[int, ...] = (100, 1000, 5000), steps: int = 2000, rounds: int = 3
+) -> dict[str, Any]:
+    """Cost of one learner step (act, then the TD update of eqs. 8-13) by network size."""
+    from types import SimpleNamespace
+
+    import numpy as np
+
+    from hal import Pose
+    from trc.learner import Learner, LearnerConfig, Network
+    from trc.trainer import Outcome
+
+    out: dict[str, Any] = {}
+    for n in sizes:
+        rng = np.random.default_rng(n)
+        cfg = LearnerConfig()
+        learner = Learner(cfg, (10.0, 8.0), bias=lambda o: 0.0, trainer_terms=lambda o: -0.1, rng=rng)
+        learner.net = Network()
+        centres = rng.uniform(0.0, 1.0, size=(n, 8))
+        for c in centres:
+            learner.net.add(c, 0.0, -0.5)
+        # observations whose situations lie on existing centres: every step is a known situation
+        picks = rng.integers(0, n, size=steps + 1)
+        obs = [
+            SimpleNamespace(
+                depths=centres[k, :5] * 2.0,
+                pose=Pose(centres[k, 6] * 10.0, centres[k, 7] * 8.0, centres[k, 5] * math.pi),
+                theta=0.1,
+                bumped=False,
+            )
+            for k in picks
+        ]
+
+        def one_round(learner: Learner = learner, obs: list[Any] = obs) -> float:
+            learner.begin(obs[0])
+            t0 = time.perf_counter()
+            for o in obs[1:]:
+                learner.act(o)
+                learner.feedback(-0.2, o, Outcome.RUNNING)
+            return time.perf_counter() - t0
+
+        best = min(one_round() for _ in range(rounds))
+        out[f"step_us_{n}_neurons"] = best / steps * 1e6
+        out[f"neurons_added_{n}"] = learner.net.size - n
+    out["target_us_1000"] = 50.0
+    return out
+
+
+def bench_run(world: World, trials: int = 50, seed: int = 0) -> dict[str, Any]:
+    """A whole training run (no files written): wall time and the physics' share of it."""
+    import tempfile
+
+    from hal.sim import SimRobot
+    from trc.training import TrainConfig, train
+
+    robots: list[SimRobot] = []
+
+    def factory(w: World) -> SimRobot:
+        robots.append(SimRobot(w))
+        return robots[-1]
+
+    with tempfile.TemporaryDirectory() as tmp:
+        t0 = time.perf_counter()
+        result = train(world, tmp, TrainConfig(trials=trials, seed=seed), factory)
+        wall = time.perf_counter() - t0
+    physics = sum(r.physics_seconds for r in robots)
+    periods = sum(r.steps for r in result.rows)
+    return {
+        "world": world.name,
+        "trials": trials,
+        "control_periods": periods,
+        "wall_s": wall,
+        "physics_s": physics,
+        "physics_share": physics / wall,
+        "target_wall_s": 60.0,
+    }

@@ -97,15 +97,6 @@ def restore(directory: str | Path, learner: Learner) -> dict[str, Any]:
         raise CheckpointError(f"{directory / META}: damaged: {exc}") from None
     if fields["centres"].shape[0] != n:
         raise CheckpointError(f"{npz_path}: expected {n} neurons, got {fields['centres'].shape[0]}")
-    capacity = max(64, 1 << max(n - 1, 0).bit_length())
-    net = Network(
-        centres=np.zeros((capacity, fields["centres"].shape[1])),
-        prototypes=np.zeros(capacity),
-        utilities=np.zeros(capacity),
-        weights=np.zeros(capacity),
-        size=n,
-    )
-    net.centres[:n], net.prototypes[:n] = fields["centres"], fields["prototypes"]
-    net.utilities[:n], net.weights[:n] = fields["utilities"], fields["weights"]
+    net = Network.from_arrays(fields["centres"], fields["prototypes"], fields["utilities"], fields["weights"])
     learner.cfg, learner.net, learner.trial, learner.r_max = cfg, net, trials, r_max
     return meta

@@ -141,34 +141,55 @@ def centre_shift(c: Array, x: Array, epsilon: float) -> Array:
 # -- the network ----------------------------------------------------------------------------------
 @dataclass
 class Network:
-    """Neuron parameters in growable arrays (capacity doubles)."""
+    """Neuron parameters in growable arrays (capacity doubles).
+
+    The squared norms |c_j|^2 are kept beside the centres, so eq. 7's distances are one
+    matrix-vector product: d_j = |c_j|^2 - 2 c_j . x + |x|^2.
+    """
 
     centres: Array = field(default_factory=lambda: np.zeros((64, N_INPUTS)))
     prototypes: Array = field(default_factory=lambda: np.zeros(64))
     utilities: Array = field(default_factory=lambda: np.zeros(64))
     weights: Array = field(default_factory=lambda: np.zeros(64))
+    sq_norms: Array = field(default_factory=lambda: np.zeros(64))
     size: int = 0
+
+    @classmethod
+    def from_arrays(cls, centres: Array, prototypes: Array, utilities: Array, weights: Array) -> Network:
+        """A network holding the given neurons (as saved in a checkpoint)."""
+        net = cls()
+        for c, p, u, w in zip(centres, prototypes, utilities, weights, strict=True):
+            net.weights[net.add(c, float(p), float(u))] = w
+        return net
 
     def add(self, c: Array, p: float, u: float) -> int:
         """A new neuron (c, p, u, w = 0); its index."""
         if self.size == len(self.prototypes):
             grow = len(self.prototypes)
             self.centres = np.vstack([self.centres, np.zeros((grow, N_INPUTS))])
-            for name in ("prototypes", "utilities", "weights"):
+            for name in ("prototypes", "utilities", "weights", "sq_norms"):
                 setattr(self, name, np.concatenate([getattr(self, name), np.zeros(grow)]))
         j = self.size
-        self.centres[j] = c
         self.prototypes[j] = p
         self.utilities[j] = u
         self.weights[j] = 0.0
         self.size += 1
+        self.move(j, c)
         return j
+
+    def move(self, j: int, c: Array) -> None:
+        """Set neuron j's centre to ``c``."""
+        self.centres[j] = c
+        self.sq_norms[j] = float(c @ c)
 
     def winner(self, x: Array) -> tuple[int, float]:
         """Eq. 7 over the live neurons; (-1, inf) when there are none."""
         if self.size == 0:
             return -1, math.inf
-        return winner(self.centres[: self.size], x)
+        n = self.size
+        d = self.sq_norms[:n] - 2.0 * (self.centres[:n] @ x)
+        j = int(np.argmin(d))
+        return j, max(float(d[j] + x @ x), 0.0)
 
 
 # -- the learner ------------------------------------------------------------------------------------
@@ -284,7 +305,7 @@ class Learner:
             net.utilities[j] = utility_update(float(net.utilities[j]), delta, cfg)
             e = eligibility(self._s, self._mu, self._sigma)
             net.weights[j] = weight_update(float(net.weights[j]), delta, e, cfg)
-            net.centres[j] = centre_shift(net.centres[j], self._x, cfg.epsilon)
+            net.move(j, centre_shift(net.centres[j], self._x, cfg.epsilon))
         self._x, self._obs, self._current = x_next, obs, i
 
     def end(self, trial: Trial) -> None:

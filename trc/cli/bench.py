@@ -8,7 +8,7 @@ from typing import Any
 from hal import load_world
 from trc.cli import add_json_argument, add_world_argument, print_json
 
-TARGETS = ("sim", "bias", "estimator")
+TARGETS = ("sim", "bias", "estimator", "learner", "run")
 
 
 def register(sub: Any) -> None:
@@ -30,8 +30,12 @@ def run(args: argparse.Namespace) -> int:
         out = bench.bench_sim(load_world(args.world), args.periods, args.rounds)
     elif args.target == "bias":
         out = bench.bench_bias(rounds=args.rounds)
-    else:
+    elif args.target == "estimator":
         out = bench.bench_estimator(rounds=args.rounds)
+    elif args.target == "learner":
+        out = bench.bench_learner(rounds=args.rounds)
+    else:
+        out = bench.bench_run(load_world(args.world))
     if args.json:
         print_json(out)
         return 0
