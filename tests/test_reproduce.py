@@ -1,0 +1,40 @@
+"""The reproduction table's figures, computed from trial rows."""
+
+from __future__ import annotations
+
+import pytest
+
+from trc.reproduce import SeedResult, bias_quiet_after, first_success, r_spread, success_rate, summarize
+from trc.training import TrialRow
+
+
+def rows(outcomes: list[str], calls: list[int], rs: list[float] | None = None) -> list[TrialRow]:
+    rs = rs or [-1.0] * len(outcomes)
+    return [TrialRow(i + 1, o, 10, r, 5 + i, c, 3.0, 0.01)
+            for i, (o, c, r) in enumerate(zip(outcomes, calls, rs, strict=True))]
+
+
+def test_first_success_and_bias_quiet() -> None:
+    rr = rows(["collision", "collision", "goal", "goal", "collision"], [9, 4, 2, 1, 0])
+    assert first_success(rr) == 3
+    assert bias_quiet_after(rr) == 3  # trial 3 still called it twice; from trial 4 on at most once
+    assert first_success(rows(["collision"], [3])) is None
+    assert bias_quiet_after(rows(["goal", "goal"], [1, 0])) == 0
+
+
+def test_window_figures() -> None:
+    outcomes = ["goal"] * 30 + ["goal", "collision"] * 10
+    rs = [-5.0] * 30 + [v for k in range(10) for v in (-1.0 - k * 0.1, -9.0)]
+    rr = rows(outcomes, [0] * 50, rs)
+    assert success_rate(rr) == pytest.approx(0.5)
+    assert r_spread(rr) == pytest.approx(0.9)
+    assert r_spread(rows(["goal"], [0])) is None
+
+
+def test_summary_medians() -> None:
+    a = SeedResult(0, rows(["collision", "goal"], [5, 0]), "goal", 9.0, -3.0, "goal", 11.0)
+    b = SeedResult(1, rows(["goal", "goal"], [5, 3]), "collision", 2.0, -4.0, "goal", 11.0)
+    s = summarize([a, b])
+    assert s["first_success"] == pytest.approx(1.5)
+    assert s["greedy_reached"] == 1 and s["greedy_path_m"] == 9.0 and s["greedy_shorter_than_bias"] == 1
+    assert s["bias_quiet_after"] == pytest.approx(1.5)  # seed 0: 1; seed 1: calls 3 > 1 at trial 2 -> 2
