@@ -46,7 +46,8 @@ def test_td_error_eq8() -> None:
 
 def test_utility_update_eqs9_10_asymmetric() -> None:
     assert utility_update(-1.0, 0.4, CFG) == pytest.approx(-1.0 + 0.5 * 0.4)
-    assert utility_update(-1.0, -0.4, CFG) == pytest.approx(-1.0 - 0.02 * 0.4)
+    assert utility_update(-1.0, -0.4, CFG) == pytest.approx(-1.0 - CFG.eta_p * 0.4)
+    assert CFG.eta_p < CFG.eta_r
 
 
 def test_weight_update_eqs11_12_asymmetric() -> None:
@@ -119,7 +120,7 @@ def test_td_step_updates_the_previous_winner() -> None:
     s, mu, sigma = learner._s, learner._mu, learner._sigma
     learner.feedback(-0.5, obs(x=1.05), Outcome.RUNNING)
     delta = -0.5 + 0.3 * -0.2 - -0.2  # r + γ u_i - u_j, i = j
-    assert learner.net.utilities[0] == pytest.approx(-0.2 + 0.02 * delta)
+    assert learner.net.utilities[0] == pytest.approx(-0.2 + CFG.eta_p * delta)
     assert learner.net.weights[0] == pytest.approx(0.01 * delta * (s - mu) / sigma)
     x = situation(np.full(5, 2.0), 0.0, 1.0, 4.0, (10.0, 8.0))
     assert learner.net.centres[0] == pytest.approx(x)  # shifted toward x, which is its centre

@@ -17,7 +17,14 @@ Open points, decided (see the parameters' comments for values):
 - After a collision or at the goal the next state's utility is 0.
 - An error-driven split adds a neuron at the previous situation with the bias component's
   action there; every call of the bias component counts as an intervention.
-- The back-up along a successful trajectory is a backward sweep of the same TD rule, optional.
+- The back-up along a successful trajectory is a backward sweep of the same TD rule, off by
+  default: with it the bias went quiet later (trial 35 against 24, median of 4 seeds).
+- Σ = 0.005 and η_p = 0.25, measured with ``experiments/sweep_learner.py`` on paper.toml: with
+  Σ = 0.01 a neuron spans about 0.7 m of the arena, its stale prototype steers the robot into
+  the box, and 2 of 4 seeds collapsed into colliding every trial; with η_p = 0.02 the cost of
+  a crash barely reached the neurons before it, so the robot crashed at the same place 46
+  trials running. Σ = 0.005, η_p = 0.25: success over trials 31-50 on 9 of 10 seeds all, the
+  tenth 0.75.
 - Prototypes replaced by the actual actions along a trajectory whose R beats R_max get w = 0.
 """
 
@@ -45,11 +52,11 @@ N_INPUTS = 8  # eq. 3: five depths, heading, x, y
 class LearnerConfig:
     """Parameters of the learner, with the paper's symbols."""
 
-    sigma_width: float = 0.01  # Σ, receptive field (squared distance, eq. 7) [normalized^2]
+    sigma_width: float = 0.005  # Σ, receptive field (squared distance, eq. 7) [normalized^2]
     delta_split: float = -1.5  # Δ, TD error below which a neuron is split off (eq. 8) [1]
     gamma: float = 0.3  # γ, discount of the TD utility (eq. 8) [1]
     eta_r: float = 0.5  # η_r, utility rate for positive TD errors (eq. 10) [1]
-    eta_p: float = 0.02  # η_p, utility rate for negative TD errors, < η_r (eq. 10) [1]
+    eta_p: float = 0.25  # η_p, utility rate for negative TD errors, < η_r (eq. 10) [1]
     beta_r: float = 0.05  # β_r, weight rate for positive TD errors (eq. 12) [rad/s]
     beta_p: float = 0.01  # β_p, weight rate for negative TD errors, < β_r (eq. 12) [rad/s]
     epsilon: float = 0.05  # ε, centre shift rate (eq. 13) [1]
@@ -57,7 +64,7 @@ class LearnerConfig:
     t_decay: float = 0.93  # T(n) = t0 * t_decay^n, per trial [1]
     f_slope: float = 3.0  # k of f(u) = 1 / (1 + exp(k (u - u0))) [1]
     f_center: float = -1.0  # u0 of f(u) [1]
-    backup: bool = True  # back up utilities along a trajectory that reached the goal
+    backup: bool = False  # back up utilities along a trajectory that reached the goal
     max_turn_rate_rps: float = math.pi / 9  # actions are clipped to +- this [rad/s]
 
     def __post_init__(self) -> None:

@@ -1,0 +1,51 @@
+"""Compare learner settings by the reproduction figures: one ``trc reproduce`` per setting.
+
+Usage::
+
+    python experiments/sweep_learner.py --world experiments/worlds/paper.toml --seeds 4 \\
+        --out runs/sweep '{"sigma_width": 0.01}' '{"sigma_width": 0.005, "eta_p": 0.25}'
+
+Each argument is a JSON object of ``LearnerConfig`` fields changed from the defaults; the
+table ``OUT/sweep.md`` has one row per setting (medians over the seeds).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+from pathlib import Path
+
+from hal import load_world
+from trc.atomic import write_text
+from trc.learner import LearnerConfig
+from trc.reproduce import reproduce
+from trc.training import TrainConfig
+
+COLUMNS = ("first_success", "never_succeeded", "bias_quiet_after", "neurons", "success_31_50",
+           "r_spread_31_50", "bias_calls_from_20", "greedy_reached", "greedy_path_m", "bias_path_m")
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--world", default="experiments/worlds/paper.toml")
+    parser.add_argument("--seeds", type=int, default=4)
+    parser.add_argument("--trials", type=int, default=50)
+    parser.add_argument("--no-bias", action="store_true")
+    parser.add_argument("--out", type=Path, default=Path("runs/sweep"))
+    parser.add_argument("settings", nargs="+", help="JSON objects of LearnerConfig changes")
+    args = parser.parse_args()
+    world = load_world(args.world)
+    lines = [f"# Learner settings on `{world.name}`, {args.seeds} seeds (medians)", "",
+             "| setting | " + " | ".join(COLUMNS) + " |", "|" + " --- |" * (len(COLUMNS) + 1)]
+    for k, text in enumerate(args.settings):
+        changes = json.loads(text)
+        cfg = TrainConfig(trials=args.trials, no_bias=args.no_bias, learner=LearnerConfig(**changes))
+        s = reproduce(world, args.out / f"setting_{k}", args.seeds, cfg)
+        cells = [f"{s[c]:.2f}" if isinstance(s[c], float) else str(s[c]) for c in COLUMNS]
+        lines.append(f"| `{text}` | " + " | ".join(cells) + " |")
+        print(lines[-1], flush=True)
+    write_text(args.out / "sweep.md", "\n".join(lines) + "\n")
+
+
+if __name__ == "__main__":
+    main()
