@@ -32,7 +32,7 @@ import pybullet as p
 
 from hal.noise import SensorNoise
 from hal.robot import Robot
-from hal.spec import RobotSpec
+from hal.spec import RobotSpec, quantize
 from hal.types import Command, Pose, Reading, wrap_angle
 from hal.world import WALL_HEIGHT_M, WALL_THICKNESS_M, World, load_world
 
@@ -394,7 +394,7 @@ class SimRobot(Robot):
             sonar_ranges=ranges,
             bumpers=bumpers,
             encoder_ticks=self._last_ticks.copy(),
-            gyro_z=round(gyro / gq) * gq,
+            gyro_z=quantize(gyro, gq),
         )
 
     # -- evaluation only ----------------------------------------------------------------------------

@@ -62,6 +62,8 @@ class RobotSpec:
     sonar_cone_half_angle: float = math.radians(10.0)  # half the sonar beam width [rad]
     sonar_resolution_m: float = 0.001  # range quantum [m]
     gyro_resolution_rps: float = 1e-4  # yaw-rate quantum [rad/s]
+    speed_resolution_mps: float = 0.001  # commanded speed quantum [m/s]
+    turn_rate_resolution_rps: float = 1e-4  # commanded turn rate quantum [rad/s]
     max_speed_mps: float = 0.5  # |v| limit [m/s]
     max_turn_rate_rps: float = math.pi / 9  # |omega| limit, the paper's pi/9 [rad/s]
     control_period_s: float = 0.5  # one read/write cycle [s]
@@ -104,9 +106,18 @@ class RobotSpec:
         return 2.0 * math.pi * self.wheel_radius_m / self.ticks_per_rev
 
     def clamp(self, command: Command) -> Command:
-        """``command`` with speed and turn rate clipped to the limits."""
-        v = min(max(command.speed, -self.max_speed_mps), self.max_speed_mps)
+        """``command`` clipped to the limits and quantized to the controller's resolution.
+
+        Quantized as the CAN protocol carries it (raw = round(value / q), value = raw * q),
+        so every backend applies the same numbers.
+        """
+        v = quantize(
+            min(max(command.speed, -self.max_speed_mps), self.max_speed_mps), self.speed_resolution_mps
+        )
         w = min(max(command.turn_rate, -self.max_turn_rate_rps), self.max_turn_rate_rps)
+        w = quantize(w, self.turn_rate_resolution_rps)
+        if abs(w) > self.max_turn_rate_rps:  # rounding stepped over the limit: one quantum back
+            w = quantize(w - math.copysign(self.turn_rate_resolution_rps, w), self.turn_rate_resolution_rps)
         if v == command.speed and w == command.turn_rate:
             return command
         return Command(v, w)
@@ -197,6 +208,11 @@ class RobotSpec:
             urdf=str(path),
             **overrides,
         )
+
+
+def quantize(value: float, quantum: float) -> float:
+    """``value`` on a grid of ``quantum``, as a CAN signal carries it: round(value / q) * q."""
+    return round(value / quantum) * quantum
 
 
 def _region_of(path: Path, name: str, prefix: str, *, numbered: bool) -> Region:

@@ -81,7 +81,13 @@ def test_stop_stops(robot: Robot) -> None:
 def test_commands_are_clamped_and_checked(robot: Robot) -> None:
     robot.reset(Pose(2.0, 2.0, 0.0))
     clamped = robot.write(Command(10.0, -10.0))
-    assert clamped == Command(robot.spec.max_speed_mps, -robot.spec.max_turn_rate_rps)
+    spec = robot.spec
+    assert clamped.speed == spec.max_speed_mps
+    assert (
+        -spec.max_turn_rate_rps
+        <= clamped.turn_rate
+        <= -spec.max_turn_rate_rps + spec.turn_rate_resolution_rps
+    )
     assert robot.command == clamped
     with pytest.raises(TypeError, match="expected a hal.Command"):
         robot.write((0.3, 0.0))  # type: ignore[arg-type]

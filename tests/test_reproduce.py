@@ -10,8 +10,10 @@ from trc.training import TrialRow
 
 def rows(outcomes: list[str], calls: list[int], rs: list[float] | None = None) -> list[TrialRow]:
     rs = rs or [-1.0] * len(outcomes)
-    return [TrialRow(i + 1, o, 10, r, 5 + i, c, 3.0, 0.01)
-            for i, (o, c, r) in enumerate(zip(outcomes, calls, rs, strict=True))]
+    return [
+        TrialRow(i + 1, o, 10, r, 5 + i, c, 3.0, 0.01)
+        for i, (o, c, r) in enumerate(zip(outcomes, calls, rs, strict=True))
+    ]
 
 
 def test_first_success_and_bias_quiet() -> None:

@@ -106,7 +106,8 @@ def test_gyro_reads_the_turn_rate(open_world: World) -> None:
 def test_command_is_clamped_to_the_limits(open_world: World) -> None:
     with SimRobot(open_world) as robot:
         robot.reset(open_world.home)
-        assert robot.write(Command(0.3, 1.0)).turn_rate == pytest.approx(math.pi / 9)
+        w = robot.write(Command(0.3, 1.0)).turn_rate
+        assert math.pi / 9 - robot.spec.turn_rate_resolution_rps <= w <= math.pi / 9
         for _ in range(2):
             reading = robot.read()
         assert reading.gyro_z == pytest.approx(math.pi / 9, abs=0.005)

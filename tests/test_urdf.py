@@ -52,8 +52,11 @@ def test_other_sonar_counts(tmp_path: Path) -> None:
 def test_clamp_to_limits() -> None:
     spec = RobotSpec.from_urdf()
     c = spec.clamp(Command(2.0, -1.0))
-    assert c.speed == spec.max_speed_mps and c.turn_rate == -math.pi / 9
+    assert c.speed == spec.max_speed_mps
+    assert -math.pi / 9 <= c.turn_rate <= -math.pi / 9 + spec.turn_rate_resolution_rps  # inside, on the grid
     assert spec.clamp(Command(0.3, 0.1)) == Command(0.3, 0.1)
+    q = spec.clamp(Command(0.12345, -0.123456))  # quantized as the CAN protocol carries it
+    assert q == Command(123 * 0.001, -1235 * 1e-4)
     with pytest.raises(ValueError, match="finite"):
         Command(float("nan"), 0.0)
 

@@ -13,6 +13,8 @@ from hal import World, load_world
 from trc.atomic import write_text
 from trc.training import TrainConfig, TrialRow, evaluate, success, train
 
+SHORTER = 0.99  # a greedy path counts as shorter than the bias's below this fraction of it
+
 PAPER = {
     "first_success": "9",
     "bias_quiet_after": "12",
@@ -107,7 +109,9 @@ def _median(values: list[Any]) -> float | None:
 def summarize(results: list[SeedResult]) -> dict[str, Any]:
     per_seed = [r.metrics() for r in results]
     fails = sum(m["first_success"] is None for m in per_seed)
-    shorter = sum(m["greedy_outcome"] == "goal" and m["greedy_path_m"] < m["bias_path_m"] for m in per_seed)
+    shorter = sum(
+        m["greedy_outcome"] == "goal" and m["greedy_path_m"] < SHORTER * m["bias_path_m"] for m in per_seed
+    )
     return {
         "seeds": len(per_seed),
         "first_success": _median([m["first_success"] for m in per_seed]),
@@ -153,7 +157,8 @@ def markdown(world: World, summary: dict[str, Any]) -> str:
         f"| greedy path from home [m] (reached on {s['greedy_reached']}/{k} seeds) "
         f"| {_fmt(s['greedy_path_m'])} | {PAPER['greedy_vs_bias_path']} |",
         f"| bias component's path from home [m] | {_fmt(s['bias_path_m'])} | longer, non-optimal (Fig. 3) |",
-        f"| seeds whose greedy path is shorter than the bias's | {s['greedy_shorter_than_bias']}/{k} | - |",
+        f"| seeds whose greedy path is at least 1 % shorter than the bias's "
+        f"| {s['greedy_shorter_than_bias']}/{k} | - |",
         "",
         "Per seed:",
         "",
