@@ -13,7 +13,15 @@ import importlib
 from enum import StrEnum
 from typing import Any
 
-from hal.errors import HalError, RobotClosedError, SpecError, WorldError
+from hal.errors import (
+    CanBusError,
+    HalError,
+    HardwareTimeout,
+    ProtocolError,
+    RobotClosedError,
+    SpecError,
+    WorldError,
+)
 from hal.noise import SensorNoise
 from hal.robot import Robot
 from hal.spec import DEFAULT_URDF, BumperSpec, RobotSpec, SonarSpec
@@ -30,7 +38,7 @@ class Backend(StrEnum):
 
 BACKENDS: dict[str, tuple[str, str]] = {
     Backend.SIM: ("hal.sim", "SimRobot"),
-    Backend.CAN: ("hal.can", "CanRobot"),
+    Backend.CAN: ("hal.canbus", "CanRobot"),
 }
 
 
@@ -54,6 +62,9 @@ __all__ = [
     "WORLDS_DIR",
     "Backend",
     "BumperSpec",
+    "CanBusError",
+    "HardwareTimeout",
+    "ProtocolError",
     "Command",
     "HalError",
     "Obstacle",

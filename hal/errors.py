@@ -15,3 +15,18 @@ class SpecError(HalError, ValueError):
 
 class WorldError(HalError, ValueError):
     """A world file is malformed; the message names the file and the field."""
+
+
+class HardwareTimeout(HalError):
+    """The controller did not answer in time (no heartbeat, or a period's frames missing).
+
+    The robot interface has commanded a stop before raising it.
+    """
+
+
+class CanBusError(HalError):
+    """The CAN bus failed (python-can's ``CanError``, bus off, interface gone)."""
+
+
+class ProtocolError(HalError, ValueError):
+    """A frame that does not decode as its ID says."""

@@ -171,3 +171,17 @@ def test_config_is_checked() -> None:
         LearnerConfig(eta_r=0.01, eta_p=0.02)
     with pytest.raises(ValueError, match="delta_split: expected < 0"):
         LearnerConfig(delta_split=1.0)
+
+
+def test_network_copy_keeps_every_neuron() -> None:
+    net = Network()
+    for k in range(130):
+        j = net.add(np.full(8, k * 0.01), float(k), -float(k))
+        net.weights[j] = 0.5 * k
+    twin = net.copy()
+    assert twin.size == 130
+    assert np.array_equal(twin.weights[:130], net.weights[:130])
+    assert np.array_equal(twin.centres[:130], net.centres[:130])
+    assert twin.winner(np.full(8, 1.0)) == net.winner(np.full(8, 1.0))
+    twin.weights[0] = 9.0
+    assert net.weights[0] == 0.0

@@ -10,7 +10,7 @@ import pytest
 
 from hal import WORLDS_DIR, load_world
 from trc import checkpoint
-from trc.cli.train import sim_factory
+from trc.cli.backends import sim_factory
 from trc.training import CSV, CSV_HEADER, TRAJECTORIES, TrainConfig, make_learner, read_rows, train
 from trc.trainer import TrainerConfig
 

@@ -16,7 +16,7 @@ from typing import Protocol
 import numpy as np
 import numpy.typing as npt
 
-from hal import Command, Pose, Reading, Robot, World
+from hal import Command, HardwareTimeout, Pose, Reading, Robot, World
 from trc.bias import DEFAULT_BIAS, BiasConfig, bias_turn_rate
 from trc.estimator import EstimatorConfig, PoseEstimator
 from trc.geometry import goal_angle, goal_distance
@@ -130,7 +130,10 @@ class Agent:
         """One trial from ``start`` (home by default)."""
         start = start or self.world.home
         robot, tr = self.robot, self.trainer
-        reading = robot.reset(start, seed=seed)
+        try:
+            reading = robot.reset(start, seed=seed)
+        except HardwareTimeout:
+            return self._aborted(controller, start)
         self.estimator.reset(start, reading)
         obs = self.observe(reading, start)
         truth0 = robot.true_pose() or start
@@ -143,7 +146,11 @@ class Agent:
         step = 0
         while not result.terminal:
             action = controller.act(obs)
-            reading = robot.step(Command(self.config.speed_mps, action))
+            try:
+                reading = robot.step(Command(self.config.speed_mps, action))
+            except HardwareTimeout:  # the robot interface has stopped the robot
+                result = Outcome.ABORTED
+                break
             step += 1
             pose = self.estimator.update(reading)
             obs = self.observe(reading, pose)
@@ -155,6 +162,22 @@ class Agent:
             truth = robot.true_pose() or pose
             true_path.append((truth.x, truth.y, truth.theta))
             est_path.append((pose.x, pose.y, pose.theta))
+        return self._finish(controller, result, step, true_path, est_path, actions, rewards)
+
+    def _aborted(self, controller: Controller, start: Pose) -> Trial:
+        pose = [(start.x, start.y, start.theta)]
+        return self._finish(controller, Outcome.ABORTED, 0, pose, pose, [], [])
+
+    def _finish(
+        self,
+        controller: Controller,
+        result: Outcome,
+        step: int,
+        true_path: list[tuple[float, float, float]],
+        est_path: list[tuple[float, float, float]],
+        actions: list[float],
+        rewards: list[float],
+    ) -> Trial:
         tp, ep = np.array(true_path), np.array(est_path)
         trial = Trial(
             outcome=result,

@@ -33,7 +33,7 @@ from __future__ import annotations
 import math
 from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 import numpy.typing as npt
@@ -164,9 +164,23 @@ class Network:
     @classmethod
     def from_arrays(cls, centres: Array, prototypes: Array, utilities: Array, weights: Array) -> Network:
         """A network holding the given neurons (as saved in a checkpoint)."""
-        net = cls()
-        for c, p, u, w in zip(centres, prototypes, utilities, weights, strict=True):
-            net.weights[net.add(c, float(p), float(u))] = w
+        n = len(prototypes)
+        capacity = max(64, 1 << max(n - 1, 0).bit_length())
+        net = cls(
+            np.zeros((capacity, N_INPUTS)),
+            np.zeros(capacity),
+            np.zeros(capacity),
+            np.zeros(capacity),
+            np.zeros(capacity),
+            n,
+        )
+        net.centres[:n], net.prototypes[:n], net.utilities[:n], net.weights[:n] = (
+            centres,
+            prototypes,
+            utilities,
+            weights,
+        )
+        net.sq_norms[:n] = np.einsum("ij,ij->i", net.centres[:n], net.centres[:n])
         return net
 
     def add(self, c: Array, p: float, u: float) -> int:
@@ -184,6 +198,13 @@ class Network:
         self.move(j, c)
         return j
 
+    def copy(self) -> Network:
+        """An independent copy of the live neurons."""
+        n = self.size
+        return Network.from_arrays(
+            self.centres[:n], self.prototypes[:n], self.utilities[:n], self.weights[:n]
+        )
+
     def move(self, j: int, c: Array) -> None:
         """Set neuron j's centre to ``c``."""
         self.centres[j] = c
@@ -197,6 +218,16 @@ class Network:
         d = self.sq_norms[:n] - 2.0 * (self.centres[:n] @ x)
         j = int(np.argmin(d))
         return j, max(float(d[j] + x @ x), 0.0)
+
+
+@dataclass(frozen=True)
+class Snapshot:
+    """The learner's state between trials."""
+
+    net: Network
+    trial: int
+    r_max: float
+    rng_state: dict[str, Any]
 
 
 # -- the learner ------------------------------------------------------------------------------------
@@ -326,6 +357,17 @@ class Learner:
                     self.replace_prototypes(self._steps)
                     self.r_max = trial.total_reinforcement
             self.trial += 1
+
+    # -- snapshots: a trial the hardware aborted must not teach anything ---------------------------
+    def snapshot(self) -> Snapshot:
+        """A copy of everything a trial can change."""
+        return Snapshot(self.net.copy(), self.trial, self.r_max, dict(self.rng.bit_generator.state))
+
+    def restore(self, snap: Snapshot) -> None:
+        """Undo everything since ``snap`` was taken."""
+        self.net = snap.net.copy()
+        self.trial, self.r_max = snap.trial, snap.r_max
+        self.rng.bit_generator.state = snap.rng_state
 
     # -- along a successful trajectory ------------------------------------------------------------
     def back_up(self, steps: list[Step]) -> None:

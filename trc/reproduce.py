@@ -85,7 +85,7 @@ class SeedResult:
 
 def run_seed(world_path: str, out: str, cfg: TrainConfig) -> SeedResult:
     """One seed's training run and its greedy evaluation from home (a worker of ``reproduce``)."""
-    from trc.cli.train import sim_factory
+    from trc.cli.backends import sim_factory
 
     world = load_world(world_path)
     result = train(world, out, cfg, sim_factory(), resume=Path(out, "learner.json").exists())

@@ -169,7 +169,11 @@ def train(
     with robot_factory(world) as robot:
         agent = Agent(robot, world, trainer=cfg.trainer)
         for n in range(len(rows) + 1, cfg.trials + 1):
+            before = learner.snapshot()
             trial = agent.run_trial(learner, seed=trial_seed(cfg.seed, n))
+            if trial.outcome is Outcome.ABORTED:  # the hardware stopped answering: learn nothing
+                learner.restore(before)
+                trial.neurons = learner.net.size
             rows.append(
                 TrialRow(
                     n,

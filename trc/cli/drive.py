@@ -7,8 +7,9 @@ import math
 from enum import StrEnum
 from typing import Any
 
-from hal import Command, Pose, SensorNoise, World, load_world
+from hal import Command, Pose, Robot, SensorNoise, World, load_world
 from trc.cli import add_json_argument, add_world_argument, print_json
+from trc.cli.backends import RobotFactory, add_backend_arguments, robot_factory
 from trc.estimator import PoseEstimator
 from trc.odometry import Odometry
 
@@ -40,6 +41,7 @@ def register(sub: Any) -> None:
         help="simulated sensor errors (default none)",
     )
     parser.add_argument("--seed", type=int, default=0, help="seed of the sensor errors")
+    add_backend_arguments(parser)
     add_json_argument(parser)
     parser.set_defaults(func=run)
 
@@ -60,16 +62,22 @@ def drive(
     speed: float = 0.3,
     noise: SensorNoise | None = None,
     seed: int = 0,
+    factory: RobotFactory | None = None,
 ) -> dict[str, Any]:
     """Drive for ``seconds`` (rounded up to whole control periods).
 
-    Returns the truth, plain encoder odometry and the EKF's estimate at the end.
+    Returns the truth (``None`` on hardware), plain encoder odometry and the EKF's estimate at
+    the end. ``noise`` applies to the default simulated robot; ``factory`` makes another.
     """
-    from hal.sim import SimRobot
-
     if not seconds >= 0:
         raise ValueError(f"drive: --seconds: expected >= 0, got {seconds}")
-    with SimRobot(world, noise=noise, seed=seed) as robot:
+    if factory is None:
+        from hal.sim import SimRobot
+
+        def factory(w: World) -> Robot:
+            return SimRobot(w, noise=noise, seed=seed)
+
+    with factory(world) as robot:
         reading = robot.reset(pose, seed=seed)
         odometry = Odometry(robot.spec, pose, reading)
         estimator = PoseEstimator(robot.spec)
@@ -81,9 +89,10 @@ def drive(
             reading = robot.step(command)
             odometry.update(reading)
             estimator.update(reading)
-            collided = collided or reading.bumped or robot.touching
+            collided = collided or reading.bumped or getattr(robot, "touching", False)
+        truth = robot.true_pose()
         return {
-            "truth": robot.true_pose().as_dict(),
+            "truth": truth.as_dict() if truth is not None else None,
             "odometry": odometry.pose.as_dict(),
             "estimate": {**estimator.pose.as_dict(), "cov_xy_m2": estimator.covariance[:2, :2].tolist()},
             "collided": collided,
@@ -94,13 +103,15 @@ def drive(
 def run(args: argparse.Namespace) -> int:
     world = load_world(args.world)
     pose = Pose.from_degrees(*args.pose) if args.pose else world.home
-    out = drive(world, pose, args.turn_rate, args.seconds, args.speed, args.noise.noise(), args.seed)
+    factory = robot_factory(args) if args.backend != "sim" else None
+    out = drive(world, pose, args.turn_rate, args.seconds, args.speed, args.noise.noise(), args.seed, factory)
     if args.json:
         print_json(out)
         return 0
     t, o = out["truth"], out["odometry"]
     print(f"after {out['time_s']:.1f} s{' (collided)' if out['collided'] else ''}:")
-    print(f"  truth     x={t['x']:.3f} m  y={t['y']:.3f} m  heading {t['heading_deg']:.1f} deg")
+    if t is not None:
+        print(f"  truth     x={t['x']:.3f} m  y={t['y']:.3f} m  heading {t['heading_deg']:.1f} deg")
     print(f"  odometry  x={o['x']:.3f} m  y={o['y']:.3f} m  heading {o['heading_deg']:.1f} deg")
     e = out["estimate"]
     print(f"  estimate  x={e['x']:.3f} m  y={e['y']:.3f} m  heading {e['heading_deg']:.1f} deg")

@@ -8,19 +8,20 @@ from typing import Any
 
 from hal import load_world
 from trc.cli import add_json_argument, print_json
+from trc.cli.backends import add_backend_arguments, robot_factory
 
 
 def register(sub: Any) -> None:
     parser = sub.add_parser("evaluate", help="greedy runs of a trained learner; outcome, path, R")
     parser.add_argument("dir", type=Path, help="a run directory of trc train")
     parser.add_argument("--world", help="world file (default: the run's)")
+    add_backend_arguments(parser)
     add_json_argument(parser)
     parser.set_defaults(func=run)
 
 
 def run(args: argparse.Namespace) -> int:
     from trc import checkpoint
-    from trc.cli.train import sim_factory
     from trc.training import TrainConfig, evaluate, make_learner, record
 
     meta = checkpoint.read_meta(args.dir)
@@ -28,7 +29,7 @@ def run(args: argparse.Namespace) -> int:
     learner = make_learner(world, TrainConfig(seed=int(meta["seed"]), no_bias=bool(meta["no_bias"])))
     checkpoint.restore(args.dir, learner)
     records = []
-    for name, greedy, bias in evaluate(world, learner, sim_factory()):
+    for name, greedy, bias in evaluate(world, learner, robot_factory(args)):
         rec = record(name, greedy)
         rec["bias_path_length_m"] = round(bias.path_length_m, 4)
         rec["bias_outcome"] = bias.outcome.value

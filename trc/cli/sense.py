@@ -7,6 +7,7 @@ from typing import Any
 
 from hal import Pose, World, load_world
 from trc.cli import add_json_argument, add_world_argument, print_json
+from trc.cli.backends import RobotFactory, add_backend_arguments, robot_factory, sim_factory
 from trc.regions import region_depths, region_dict, region_masks
 
 
@@ -20,15 +21,17 @@ def register(sub: Any) -> None:
         metavar=("X", "Y", "HEADING_DEG"),
         help="robot pose [m, m, deg]; default the world's home",
     )
+    add_backend_arguments(parser)
     add_json_argument(parser)
     parser.set_defaults(func=run)
 
 
-def sense(world: World, pose: Pose) -> dict[str, Any]:
-    """The readings at ``pose``: per sonar, per region (eq. 1), bumpers, collision."""
-    from hal.sim import SimRobot
+def sense(world: World, pose: Pose, factory: RobotFactory | None = None) -> dict[str, Any]:
+    """The readings at ``pose``: per sonar, per region (eq. 1), bumpers, collision.
 
-    with SimRobot(world) as robot:
+    ``collision`` is a pressed bumper, or, in the simulator, any contact of the robot.
+    """
+    with (factory or sim_factory())(world) as robot:
         reading = robot.reset(pose)
         spec = robot.spec
         return {
@@ -38,14 +41,14 @@ def sense(world: World, pose: Pose) -> dict[str, Any]:
             ],
             "regions": region_dict(region_depths(reading.sonar_ranges, region_masks(spec))),
             "bumpers": {b.name: bool(v) for b, v in zip(spec.bumpers, reading.bumpers, strict=True)},
-            "collision": bool(reading.bumped or robot.touching),
+            "collision": bool(reading.bumped or getattr(robot, "touching", False)),
         }
 
 
 def run(args: argparse.Namespace) -> int:
     world = load_world(args.world)
     pose = Pose.from_degrees(*args.pose) if args.pose else world.home
-    out = sense(world, pose)
+    out = sense(world, pose, robot_factory(args))
     if args.json:
         print_json(out)
         return 0

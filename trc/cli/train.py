@@ -7,8 +7,9 @@ import sys
 from pathlib import Path
 from typing import Any
 
-from hal import Robot, World, load_world
+from hal import World, load_world
 from trc.cli import add_json_argument, add_world_argument, print_json
+from trc.cli.backends import add_backend_arguments, robot_factory
 
 
 def register(sub: Any) -> None:
@@ -32,17 +33,9 @@ def register(sub: Any) -> None:
     )
     parser.add_argument("--gui", action="store_true", help="watch in PyBullet's GUI, in real time")
     parser.add_argument("--no-figures", action="store_true", help="skip the figures")
+    add_backend_arguments(parser)
     add_json_argument(parser)
     parser.set_defaults(func=run)
-
-
-def sim_factory(gui: bool = False):  # type: ignore[no-untyped-def]
-    from hal.sim import SimConfig, SimRobot
-
-    def make(world: World) -> Robot:
-        return SimRobot(world, config=SimConfig(gui=gui, realtime=gui))
-
-    return make
 
 
 def figures(world: World, result: Any, factory: Any) -> dict[str, str]:
@@ -67,7 +60,7 @@ def run(args: argparse.Namespace) -> int:
     out = Path(args.resume) if isinstance(args.resume, str) else args.out
     world = load_world(args.world)
     cfg = TrainConfig(trials=args.trials, seed=args.seed, no_bias=args.no_bias)
-    factory = sim_factory(args.gui)
+    factory = robot_factory(args, gui=args.gui)
     result = train(
         world, out, cfg, factory, resume=bool(args.resume), progress=None if args.json else sys.stderr
     )

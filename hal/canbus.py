@@ -1,0 +1,215 @@
+"""The CAN backend: the robot interface over a CAN bus to the TRC's controller (python-can).
+
+Each ``read`` sends ``DRIVE_CMD`` with the held command and a new sequence number and collects
+the period's sensor frames tagged with it; a repeated request recovers lost frames. Bus
+settings come from the arguments or from python-can's own configuration (``CAN_INTERFACE``,
+``CAN_CHANNEL``, ``can.ini``). Unknown IDs and malformed frames are counted and ignored; a
+python-can error surfaces as one ``CanBusError``; a controller that stays silent raises
+``HardwareTimeout`` after a stop command.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import time
+from collections import Counter
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any
+
+import can
+import numpy as np
+
+from hal.errors import CanBusError, HardwareTimeout, ProtocolError
+from hal.protocol import Codec, PeriodAssembler
+from hal.robot import Robot
+from hal.spec import RobotSpec
+from hal.types import STOP, Command, Pose, Reading
+
+
+def open_bus(
+    interface: str | None = None, channel: str | None = None, bitrate: int | None = None, **kwargs: Any
+) -> can.BusABC:
+    """A python-can bus; settings left ``None`` come from python-can's configuration."""
+    config: dict[str, Any] = {
+        k: v
+        for k, v in (("interface", interface), ("channel", channel), ("bitrate", bitrate))
+        if v is not None
+    }
+    try:
+        return can.Bus(**config, **kwargs)
+    except (can.CanError, OSError, ValueError, ImportError) as exc:
+        raise CanBusError(
+            f"cannot open the CAN bus {config or '(python-can configuration)'}: {exc}"
+        ) from None
+
+
+class CanLog:
+    """All traffic of a bus into a python-can log file (.asc, .blf or candump .log by suffix)."""
+
+    def __init__(self, path: str | Path) -> None:
+        self.path = Path(path)
+        self.path.parent.mkdir(parents=True, exist_ok=True)
+        self._logger = can.Logger(str(self.path))
+
+    def __call__(self, msg: can.Message, sent: bool) -> None:
+        if sent:
+            msg = can.Message(
+                timestamp=time.time(),
+                arbitration_id=msg.arbitration_id,
+                data=msg.data,
+                is_extended_id=msg.is_extended_id,
+                is_rx=False,
+                channel=msg.channel,
+            )
+        self._logger.on_message_received(msg)
+
+    def close(self) -> None:
+        self._logger.stop()
+
+
+class CanRobot(Robot):
+    """The TRC robot behind its controller on a CAN bus.
+
+    Args:
+        spec: the robot; default ``RobotSpec.from_urdf()`` (the controller's robot).
+        interface, channel, bitrate: python-can bus settings (``None``: its configuration).
+        bus: an open bus to use instead (it is not shut down on close).
+        timeout_s: how long a period's frames may take before ``HardwareTimeout``; default
+            three control periods.
+        retry_s: after this long without the full set, the request is sent again.
+        log: a path for ``CanLog``.
+        on_close: called after the robot is closed (e.g. to stop an in-process mock).
+    """
+
+    def __init__(
+        self,
+        spec: RobotSpec | None = None,
+        *,
+        interface: str | None = None,
+        channel: str | None = None,
+        bitrate: int | None = None,
+        bus: can.BusABC | None = None,
+        timeout_s: float | None = None,
+        retry_s: float = 0.2,
+        log: str | Path | None = None,
+        on_close: Callable[[], None] | None = None,
+        **bus_kwargs: Any,
+    ) -> None:
+        super().__init__(spec or RobotSpec.from_urdf())
+        self.codec = Codec(self.spec)
+        self._own_bus = bus is None
+        self.bus = bus if bus is not None else open_bus(interface, channel, bitrate, **bus_kwargs)
+        self.timeout_s = timeout_s if timeout_s is not None else 3 * self.spec.control_period_s
+        self.retry_s = retry_s
+        self.counters: Counter[str] = Counter()
+        self.controller_status: dict[str, Any] = {}
+        self._log = CanLog(log) if log is not None else None
+        self._seq = 0
+        self._heartbeats = 0
+        self._ticks: np.ndarray | None = None
+        self._on_close = on_close
+
+    # -- traffic ------------------------------------------------------------------------------
+    def _send(self, msg: can.Message) -> None:
+        try:
+            self.bus.send(msg)
+        except can.CanError as exc:
+            raise CanBusError(f"CAN send failed on {self.bus.channel_info}: {exc}") from None
+        self.counters["sent"] += 1
+        if self._log is not None:
+            self._log(msg, sent=True)
+
+    def _recv(self, timeout: float) -> can.Message | None:
+        try:
+            msg = self.bus.recv(timeout=max(timeout, 0.0))
+        except can.CanError as exc:
+            raise CanBusError(f"CAN receive failed on {self.bus.channel_info}: {exc}") from None
+        if msg is not None:
+            self.counters["received"] += 1
+            if self._log is not None:
+                self._log(msg, sent=False)
+        return msg
+
+    def _request(self, frames: list[can.Message], want_ack: bool, timeout: float | None) -> Reading:
+        """Send ``frames`` (tagged ``self._seq``) and wait for the answer; resend on silence."""
+        seq = self._seq
+        deadline = time.monotonic() + (timeout if timeout is not None else self.timeout_s)
+        assembler = PeriodAssembler(self.codec, seq)
+        acked = not want_ack
+        for frame in frames:
+            self._send(frame)
+        next_retry = time.monotonic() + self.retry_s
+        while True:
+            now = time.monotonic()
+            if now >= deadline:
+                self.counters["timeouts"] += 1
+                with contextlib.suppress(CanBusError):
+                    self._send(self.codec.drive((seq + 1) % 256, STOP))
+                missing = sorted(set(self.codec.period_frames) - set(assembler.frames))
+                raise HardwareTimeout(
+                    f"CAN: no answer to request {seq} within {timeout or self.timeout_s:.2f} s "
+                    f"(missing {', '.join(missing) if missing else 'RESET_ACK'}); stop commanded"
+                )
+            if now >= next_retry:
+                self.counters["retries"] += 1
+                for frame in frames:
+                    self._send(frame)
+                next_retry = now + self.retry_s
+            msg = self._recv(min(deadline, next_retry) - now)
+            if msg is None:
+                continue
+            try:
+                decoded = self.codec.decode(msg)
+            except ProtocolError:
+                self.counters["malformed"] += 1
+                continue
+            if decoded is None:
+                self.counters["unknown_id"] += 1
+                continue
+            name, signals = decoded
+            if int(signals.get("seq", -1)) != seq:
+                self.counters["stale"] += 1
+                continue
+            if name == "RESET_ACK":
+                acked = True
+            else:
+                assembler.add(name, signals)
+            if acked and assembler.complete:
+                self.controller_status = dict(assembler.status)
+                reading = assembler.reading(self._ticks)
+                self._ticks = reading.encoder_ticks.copy()
+                return reading
+
+    def _next_seq(self) -> int:
+        self._seq = (self._seq + 1) % 256
+        return self._seq
+
+    # -- backend hooks ------------------------------------------------------------------------------
+    def _reset(self, pose: Pose, seed: int | None) -> Reading:
+        seq = self._next_seq()
+        frames = []  # the controller stops the wheels itself to relocate
+        if seed is not None:
+            frames.append(self.codec.seed(seq, seed))
+        frames.append(self.codec.reset(seq, pose))
+        return self._request(frames, want_ack=True, timeout=None)
+
+    def _write(self, command: Command) -> None:
+        pass  # held, and sent with the next period's request
+
+    def _read(self, timeout: float | None) -> Reading:
+        seq = self._next_seq()
+        self._heartbeats += 1
+        frames = [self.codec.drive(seq, self.command), self.codec.heartbeat(self._heartbeats)]
+        return self._request(frames, want_ack=False, timeout=timeout)
+
+    def _close(self) -> None:
+        with contextlib.suppress(Exception):
+            self._send(self.codec.drive(self._next_seq(), STOP))
+        if self._log is not None:
+            self._log.close()
+        if self._own_bus:
+            with contextlib.suppress(Exception):
+                self.bus.shutdown()
+        if self._on_close is not None:
+            self._on_close()

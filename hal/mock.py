@@ -1,0 +1,201 @@
+"""A mock TRC controller: the PyBullet simulation answering on a CAN bus, as the robot would.
+
+Hardware in the loop without the hardware. In lockstep mode one ``DRIVE_CMD`` with a new
+sequence number advances the simulation by one control period and is answered with that
+period's frames (deterministic, for tests and fast training); in real-time mode the controller
+runs periods from its own clock, applying the latest command. Either way it stops the wheels
+when no valid command has arrived for ``command_timeout_periods`` periods (the watchdog of
+ODrive and VESC, ROS diff_drive_controller's ``cmd_vel_timeout``) and says so in ``STATUS``.
+
+Usable from Python, in a thread (``with MockController(world, bus): ...``), or as
+``trc mock-controller``.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import threading
+import time
+from collections import Counter
+from pathlib import Path
+
+import can
+import numpy as np
+
+from hal.errors import ProtocolError
+from hal.noise import SensorNoise
+from hal.protocol import Codec, Errors, State
+from hal.sim import SimConfig, SimRobot
+from hal.spec import RobotSpec
+from hal.types import STOP, Command, Pose, Reading
+from hal.world import World, load_world
+
+
+class MockController:
+    """The controller's side of the protocol, over a ``SimRobot``.
+
+    Args:
+        world: the world to simulate (a ``World`` or a path).
+        bus: the bus to answer on (not shut down by the mock).
+        lockstep: one period per new command, else real time.
+        command_timeout_periods: the watchdog, in control periods.
+        drop_rate: fraction of frames lost at random, both ways (a lossy bus, for tests).
+        seed: seeds the frame losses.
+    """
+
+    def __init__(
+        self,
+        world: World | str | Path,
+        bus: can.BusABC,
+        *,
+        spec: RobotSpec | None = None,
+        lockstep: bool = True,
+        noise: SensorNoise | None = None,
+        sim_config: SimConfig | None = None,
+        command_timeout_periods: float = 2.0,
+        drop_rate: float = 0.0,
+        seed: int = 0,
+    ) -> None:
+        self.world = world if isinstance(world, World) else load_world(world)
+        self.sim = SimRobot(self.world, spec=spec, config=sim_config, noise=noise)
+        self.spec = self.sim.spec
+        self.codec = Codec(self.spec)
+        self.bus = bus
+        self.lockstep = lockstep
+        self.period_s = self.spec.control_period_s
+        self.command_timeout_s = command_timeout_periods * self.period_s
+        self.drop_rate = drop_rate
+        self._drops = np.random.default_rng(seed)
+        self.counters: Counter[str] = Counter()
+        self.state = State.IDLE
+        self.errors = Errors.NONE
+        self._seq = -1  # last request answered
+        self._answer: list[can.Message] = []
+        self._pending_seed: int | None = None
+        self._command = STOP
+        self._command_seq = 0
+        self._command_time = -float("inf")
+        self._reading: Reading | None = None
+        self._stop = threading.Event()
+        self._thread: threading.Thread | None = None
+
+    # -- bus ----------------------------------------------------------------------------------------
+    def _lost(self) -> bool:
+        return self.drop_rate > 0 and bool(self._drops.random() < self.drop_rate)
+
+    def _send(self, frames: list[can.Message]) -> None:
+        for frame in frames:
+            if self._lost():
+                self.counters["dropped_out"] += 1
+                continue
+            try:
+                self.bus.send(frame)
+                self.counters["sent"] += 1
+            except can.CanError:
+                self.counters["send_errors"] += 1
+
+    def _answer_period(self, seq: int, reading: Reading, extra: list[can.Message] | None = None) -> None:
+        self._reading = reading
+        self._answer = [
+            *(extra or []),
+            *self.codec.period(seq, reading, self.state, self.errors, self.counters["bad_frames"]),
+        ]
+        self._seq = seq
+        self._send(self._answer)
+
+    # -- handling -------------------------------------------------------------------------------------
+    def handle(self, frame: can.Message) -> None:
+        """React to one frame from the host."""
+        if self._lost():
+            self.counters["dropped_in"] += 1
+            return
+        try:
+            decoded = self.codec.decode(frame)
+        except ProtocolError:
+            decoded = None
+        if decoded is None:
+            self.counters["bad_frames"] += 1
+            self.errors |= Errors.BAD_FRAME
+            return
+        name, sig = decoded
+        self.counters[name] += 1
+        if name == "HOST_HEARTBEAT":
+            return
+        seq = int(sig["seq"])
+        if name == "SIM_SEED":
+            self._pending_seed = int(sig["seed"])
+            return
+        if seq == self._seq:  # the host lost our answer: repeat it, do not act twice
+            self.errors |= Errors.REPEATED_SEQ
+            self.counters["repeats"] += 1
+            self._send(self._answer)
+            return
+        if name == "RESET_REQ":
+            pose = Pose(float(sig["x"]), float(sig["y"]), float(sig["heading"]))
+            self._command, self._command_time = STOP, time.monotonic()
+            reading = self.sim.reset(pose, seed=self._pending_seed)
+            self._pending_seed = None
+            self.state, self.errors = State.IDLE, Errors.NONE
+            self._answer_period(seq, reading, [self.codec.reset_ack(seq)])
+        elif name == "DRIVE_CMD":
+            self._command = Command(float(sig["speed"]), float(sig["turn_rate"]))
+            self._command_seq, self._command_time = seq, time.monotonic()
+            if self.state == State.STOPPED:
+                self.state, self.errors = State.DRIVING, self.errors & ~Errors.COMMAND_TIMEOUT
+            if self.lockstep:
+                self.state = State.DRIVING
+                self._answer_period(seq, self.sim.step(self._command))
+
+    def run_period(self) -> None:
+        """One real-time control period: the watchdog, then the physics, then the frames."""
+        if time.monotonic() - self._command_time > self.command_timeout_s:
+            if self._command != STOP or self.state != State.STOPPED:
+                self.counters["command_timeouts"] += 1
+            self._command = STOP
+            self.state = State.STOPPED
+            self.errors |= Errors.COMMAND_TIMEOUT
+        elif self.state != State.STOPPED:
+            self.state = State.DRIVING
+        self._answer_period(self._command_seq, self.sim.step(self._command))
+
+    def serve(self, stop: threading.Event | None = None, poll_s: float = 0.005) -> None:
+        """Answer until ``stop`` is set."""
+        stop = stop or self._stop
+        next_period = time.monotonic() + self.period_s
+        while not stop.is_set():
+            wait = poll_s if self.lockstep else max(0.0, min(poll_s, next_period - time.monotonic()))
+            try:
+                frame = self.bus.recv(timeout=wait)
+            except can.CanError:
+                self.counters["recv_errors"] += 1
+                frame = None
+            if frame is not None:
+                self.handle(frame)
+            if not self.lockstep and time.monotonic() >= next_period:
+                self.run_period()
+                next_period += self.period_s
+
+    # -- thread ---------------------------------------------------------------------------------------
+    def start(self) -> MockController:
+        self._stop.clear()
+        self._thread = threading.Thread(target=self.serve, name="trc-mock-controller", daemon=True)
+        self._thread.start()
+        return self
+
+    def stop(self) -> None:
+        self._stop.set()
+        if self._thread is not None:
+            self._thread.join(timeout=5.0)
+            self._thread = None
+        with contextlib.suppress(Exception):
+            self.sim.close()
+
+    def __enter__(self) -> MockController:
+        return self.start()
+
+    def __exit__(self, *exc: object) -> None:
+        self.stop()
+
+    def true_pose(self) -> Pose:
+        """The simulator's truth (the test's view, not the host's)."""
+        return self.sim.true_pose()
