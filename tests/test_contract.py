@@ -14,6 +14,7 @@ import pytest
 
 from hal import Command, Pose, Reading, Robot, RobotClosedError, World, load_world, make_robot
 from hal.world import WORLDS_DIR
+from tests.canfixtures import can_robot, socketcan_available
 
 WORLD = load_world(WORLDS_DIR / "open.toml")
 
@@ -22,11 +23,23 @@ def sim_robot(world: World) -> Robot:
     return make_robot("sim", world=world)
 
 
-BACKENDS: dict[str, Callable[[World], Robot]] = {"sim": sim_robot}
+def socketcan_robot(world: World) -> Robot:
+    if not socketcan_available("vcan0"):
+        pytest.skip("SocketCAN vcan0 is not available on this host")
+    return can_robot(world, interface="socketcan", channel="vcan0")
+
+
+BACKENDS: dict[str, Callable[[World], Robot]] = {
+    "sim": sim_robot,
+    "can-virtual": can_robot,  # the CAN backend with the mock controller in a thread
+    "can-socketcan": socketcan_robot,
+}
 
 
 @pytest.fixture(params=sorted(BACKENDS))
 def robot(request: pytest.FixtureRequest) -> Iterator[Robot]:
+    if request.param == "can-socketcan":
+        request.applymarker(pytest.mark.socketcan)
     with BACKENDS[request.param](WORLD) as r:
         yield r
 

@@ -1,0 +1,288 @@
+"""The CAN protocol, backend and mock controller: codecs, fuzzing, equivalence, faults."""
+
+from __future__ import annotations
+
+import math
+import time
+from pathlib import Path
+
+import can
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from hal import Command, HardwareTimeout, Pose, RobotSpec, WORLDS_DIR, load_world
+from hal.canbus import CanRobot
+from hal.errors import CanBusError, ProtocolError
+from hal.mock import MockController
+from hal.protocol import Codec, Errors, State, bus_load, unwrap_ticks, wrap_ticks
+from hal.types import Reading
+from tests.canfixtures import can_robot, virtual_channel
+
+SPEC = RobotSpec.from_urdf()
+CODEC = Codec(SPEC)
+OPEN = load_world(WORLDS_DIR / "open.toml")
+PAPER = load_world(WORLDS_DIR / "paper.toml")
+
+# (frame, signals) with the limits of each signal
+CASES = [
+    ("DRIVE_CMD", {"seq": 0, "speed": 0.0, "turn_rate": 0.0}),
+    ("DRIVE_CMD", {"seq": 255, "speed": -32.768, "turn_rate": 3.2767}),
+    ("DRIVE_CMD", {"seq": 7, "speed": 0.3, "turn_rate": -0.349}),
+    ("HOST_HEARTBEAT", {"counter": 255, "state": 0}),
+    ("RESET_REQ", {"seq": 1, "x": 32.767, "y": -32.768, "heading": -3.1415}),
+    ("SIM_SEED", {"seq": 2, "seed": 4294967295}),
+    ("RESET_ACK", {"seq": 3, "result": 0}),
+    *[(f"SONAR_{c}", {"seq": 4, "range_0": 0.0, "range_1": 2.0, "range_2": 65.535}) for c in "ABCDE"],
+    ("BUMPER_GYRO", {"seq": 5, "bumpers": 0b11111, "gyro_z": -3.2768}),
+    ("ENCODERS", {"seq": 6, "left": -8388608, "right": 8388607}),
+    ("STATUS", {"seq": 8, "state": 4, "errors": 7, "bad_frames": 255, "stamp_ms": 4294967295}),
+]
+
+
+@pytest.mark.parametrize(("name", "signals"), CASES, ids=[f"{n}-{i}" for i, (n, _) in enumerate(CASES)])
+def test_every_frame_round_trips(name: str, signals: dict) -> None:
+    frame = CODEC.encode(name, signals)
+    decoded_name, decoded = CODEC.decode(frame)
+    assert decoded_name == name
+    assert decoded == pytest.approx(signals, abs=1e-9)
+
+
+def test_out_of_range_values_are_refused_with_the_signal_named() -> None:
+    with pytest.raises(ProtocolError, match="DRIVE_CMD.*speed"):
+        CODEC.encode("DRIVE_CMD", {"seq": 0, "speed": 40.0, "turn_rate": 0.0})
+    with pytest.raises(ProtocolError, match="ENCODERS"):
+        CODEC.encode("ENCODERS", {"seq": 0, "left": 1 << 23, "right": 0})
+
+
+def test_short_payload_and_unknown_ids() -> None:
+    with pytest.raises(ProtocolError, match="STATUS: expected 8 bytes, got 3"):
+        CODEC.decode(can.Message(arbitration_id=0x220, data=b"abc", is_extended_id=False))
+    assert CODEC.decode(can.Message(arbitration_id=0x7FF, data=b"", is_extended_id=False)) is None
+
+
+def test_encoder_counts_wrap_and_unwrap() -> None:
+    for start in (0, 8388000, -8388000, 10**9):
+        for step in (0, 700, -700, 3_000_000):
+            assert unwrap_ticks(start, wrap_ticks(start + step)) == start + step
+
+
+def test_a_period_round_trips_to_the_same_reading() -> None:
+    reading = Reading(
+        12.5,
+        np.round(np.linspace(0.05, 2.0, SPEC.n_sonars) / 0.001) * 0.001,
+        np.array([True, False, True, False, True]),
+        np.array([123456, -42], dtype=np.int64),
+        round(0.1234 / 1e-4) * 1e-4,
+    )
+    frames = CODEC.period(9, reading, State.DRIVING, Errors.NONE, 0)
+    assert [CODEC.decode(f)[0] for f in frames][-1] == "STATUS"
+    from hal.protocol import PeriodAssembler
+
+    asm = PeriodAssembler(CODEC, 9)
+    for f in frames:
+        asm.add(*CODEC.decode(f))
+    assert asm.complete and asm.reading(np.array([123000, 0])).equals(reading)
+
+
+def test_bus_load_under_ten_percent() -> None:
+    for bitrate in (500_000, 1_000_000):
+        assert bus_load(CODEC, bitrate, SPEC.control_period_s) < 0.10
+
+
+def test_readings_over_can_equal_the_simulators() -> None:
+    from hal.sim import SimRobot
+
+    commands = [Command(0.3, 0.3 * math.sin(k)) for k in range(8)]
+    with can_robot(OPEN) as over_can, SimRobot(OPEN) as sim:
+        a = [over_can.reset(OPEN.home, seed=4)] + [over_can.step(c) for c in commands]
+        b = [sim.reset(OPEN.home, seed=4)] + [sim.step(c) for c in commands]
+    assert all(x.equals(y) for x, y in zip(a, b, strict=True))
+
+
+def test_ten_training_trials_over_can_match_the_simulator(tmp_path: Path) -> None:
+    from trc.cli.backends import sim_factory
+    from trc.training import TrainConfig, read_rows, train
+
+    cfg = TrainConfig(trials=10, seed=2)
+    train(PAPER, tmp_path / "sim", cfg, sim_factory())
+    train(PAPER, tmp_path / "can", cfg, lambda w: can_robot(w))
+    sim_rows, can_rows = (
+        read_rows(tmp_path / "sim" / "trials.csv"),
+        read_rows(tmp_path / "can" / "trials.csv"),
+    )
+    assert [(r.outcome, r.steps, r.neurons, r.bias_calls) for r in sim_rows] == [
+        (r.outcome, r.steps, r.neurons, r.bias_calls) for r in can_rows
+    ]
+    assert [r.total_reinforcement for r in sim_rows] == [r.total_reinforcement for r in can_rows]
+
+
+# -- faults -------------------------------------------------------------------------------------
+def test_watchdog_stops_the_wheels_when_commands_stop() -> None:
+    """diff_drive_controller's test: one command, then 3 s of silence."""
+    channel = virtual_channel()
+    host, ctrl = can.Bus(interface="virtual", channel=channel), can.Bus(interface="virtual", channel=channel)
+    codec = CODEC
+    try:
+        with MockController(OPEN, ctrl, lockstep=False) as mock:
+            start = mock.true_pose()
+            host.send(codec.drive(1, Command(0.3, 0.0)))
+            time.sleep(3.0)
+            end = mock.true_pose()
+            travelled = math.hypot(end.x - start.x, end.y - start.y)
+            assert travelled < 0.3 * (mock.command_timeout_s + mock.period_s)
+            assert travelled > 0.1  # it did drive on the one command
+            assert mock.state is State.STOPPED and mock.errors & Errors.COMMAND_TIMEOUT
+            statuses = []
+            while (msg := host.recv(timeout=0.0)) is not None:
+                decoded = codec.decode(msg)
+                if decoded and decoded[0] == "STATUS":
+                    statuses.append(decoded[1])
+            assert statuses[-1]["state"] == State.STOPPED and statuses[-1]["errors"] & Errors.COMMAND_TIMEOUT
+    finally:
+        host.shutdown()
+        ctrl.shutdown()
+
+
+def test_silent_controller_raises_hardware_timeout_within_the_timeout() -> None:
+    with CanRobot(interface="virtual", channel=virtual_channel(), timeout_s=0.6) as robot:
+        t0 = time.monotonic()
+        with pytest.raises(HardwareTimeout, match="no answer.*stop commanded"):
+            robot.step(Command(0.3, 0.0))
+        assert time.monotonic() - t0 < 0.6 + 0.2
+        assert robot.counters["timeouts"] == 1 and robot.counters["retries"] >= 1
+
+
+def test_training_goes_on_when_ten_percent_of_frames_are_lost(tmp_path: Path) -> None:
+    from trc.training import TrainConfig, read_rows, train
+
+    robots: list[CanRobot] = []
+
+    def lossy(world):
+        robots.append(can_robot(world, drop_rate=0.10, seed=1))
+        return robots[-1]
+
+    result = train(PAPER, tmp_path / "lossy", TrainConfig(trials=3, seed=2), lossy)
+    rows = read_rows(tmp_path / "lossy" / "trials.csv")
+    assert len(rows) == 3 and result.learner.net.size > 0
+    mock = robots[0].mock
+    assert mock.counters["dropped_out"] + mock.counters["dropped_in"] > 0
+    assert robots[0].counters["retries"] > 0 and mock.counters["repeats"] > 0
+
+
+def test_aborted_trial_is_recorded_and_teaches_nothing(tmp_path: Path) -> None:
+    from trc.training import TrainConfig, read_rows, train
+
+    def dead(world):
+        return CanRobot(interface="virtual", channel=virtual_channel(), timeout_s=0.3)
+
+    result = train(PAPER, tmp_path / "dead", TrainConfig(trials=2, seed=2), dead)
+    assert [r.outcome for r in read_rows(tmp_path / "dead" / "trials.csv")] == ["aborted", "aborted"]
+    assert result.learner.net.size == 0 and result.learner.trial == 0
+
+
+def test_garbage_burst_is_ignored_and_counted() -> None:
+    rng = np.random.default_rng(0)
+    with can_robot(OPEN) as robot:
+        robot.reset(OPEN.home)
+        junk = can.Bus(interface="virtual", channel=robot.channel_name)
+        try:
+            for k in range(200):
+                ident = int(rng.choice([0x100, 0x110, 0x200, 0x220, 0x7FF, 0x123]))
+                junk.send(
+                    can.Message(
+                        arbitration_id=ident, data=rng.bytes(int(rng.integers(0, 9))), is_extended_id=False
+                    )
+                )
+            reading = robot.step(Command(0.3, 0.0))
+        finally:
+            junk.shutdown()
+        assert reading.encoder_ticks.shape == (2,)
+        ignored = robot.counters["malformed"] + robot.counters["unknown_id"] + robot.counters["stale"]
+        assert ignored > 0 and robot.mock.counters["bad_frames"] > 0
+
+
+def test_can_errors_surface_as_one_error(tmp_path: Path) -> None:
+    from trc.training import TrainConfig, read_rows, train
+
+    class BrokenBus(can.BusABC):
+        def __init__(self, fail_after: int) -> None:
+            self.left = fail_after
+            self.channel_info = "broken"
+            super().__init__(channel="broken")
+
+        def send(self, msg, timeout=None):
+            raise can.CanOperationError("bus off")
+
+        def _recv_internal(self, timeout):
+            return None, False
+
+    with pytest.raises(CanBusError, match="CAN send failed on broken: bus off"):
+        CanRobot(bus=BrokenBus(0)).step(Command(0.3, 0.0))
+
+    out = tmp_path / "run"
+    train(PAPER, out, TrainConfig(trials=1, seed=2), lambda w: can_robot(w))
+    before = (out / "trials.csv").read_bytes(), (out / "learner.npz").read_bytes()
+    with pytest.raises(CanBusError):
+        train(PAPER, out, TrainConfig(trials=2, seed=2), lambda w: CanRobot(bus=BrokenBus(0)), resume=True)
+    assert ((out / "trials.csv").read_bytes(), (out / "learner.npz").read_bytes()) == before
+    assert len(read_rows(out / "trials.csv")) == 1
+
+
+@settings(max_examples=150, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(frames=st.lists(st.tuples(st.integers(0, 0x7FF), st.binary(max_size=8)), min_size=1, max_size=20))
+def test_fuzzed_frames_never_crash_the_controller(frames: list[tuple[int, bytes]]) -> None:
+    mock = FUZZ_MOCK
+    before = mock.counters["bad_frames"] + sum(mock.counters[n] for n in CODEC.messages)
+    for ident, data in frames:
+        mock.handle(can.Message(arbitration_id=ident, data=data, is_extended_id=False))
+    after = mock.counters["bad_frames"] + sum(mock.counters[n] for n in CODEC.messages)
+    assert after >= before + len(frames)
+
+
+@settings(max_examples=100, deadline=None)
+@given(frames=st.lists(st.tuples(st.integers(0, 0x7FF), st.binary(max_size=8)), min_size=1, max_size=20))
+def test_fuzzed_frames_never_crash_the_host(frames: list[tuple[int, bytes]]) -> None:
+    robot = FUZZ_HOST
+    before = sum(robot.counters[k] for k in ("malformed", "unknown_id", "stale"))
+    for ident, data in frames:
+        robot.bus.inject.append(can.Message(arbitration_id=ident, data=data, is_extended_id=False))
+    with pytest.raises(HardwareTimeout):
+        robot.step(Command(0.3, 0.0), timeout=0.05)
+    after = sum(robot.counters[k] for k in ("malformed", "unknown_id", "stale"))
+    assert after >= before + len(frames) - sum(1 for i, d in frames if _could_be_ours(i, d))
+
+
+def _could_be_ours(ident: int, data: bytes) -> bool:
+    """A random frame that happens to decode as a current answer is not counted as junk."""
+    msg = CODEC.by_id.get(ident)
+    return msg is not None and len(data) == msg.length
+
+
+class InjectBus(can.BusABC):
+    """A bus that hands out injected frames and swallows what is sent."""
+
+    def __init__(self) -> None:
+        self.inject: list[can.Message] = []
+        self.channel_info = "inject"
+        super().__init__(channel="inject")
+
+    def send(self, msg, timeout=None):
+        pass
+
+    def _recv_internal(self, timeout):
+        if self.inject:
+            return self.inject.pop(0), False
+        return None, False
+
+
+FUZZ_HOST = CanRobot(bus=InjectBus(), retry_s=1.0)
+FUZZ_MOCK = MockController(OPEN, InjectBus())
+
+
+def teardown_module() -> None:
+    FUZZ_HOST.close()
+    FUZZ_MOCK.stop()
+    for bus in (FUZZ_HOST.bus, FUZZ_MOCK.bus):
+        bus.shutdown()
