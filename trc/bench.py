@@ -211,3 +211,65 @@ def bench_run(world: World, trials: int = 50, seed: int = 0) -> dict[str, Any]:
         "physics_share": physics / wall,
         "target_wall_s": 60.0,
     }
+
+
+def bench_can(world: World, trials: int = 5, rounds: int = 2, seed: int = 0) -> dict[str, Any]:
+    """Lockstep training over python-can's virtual bus against the sim backend, in one run.
+
+    Both train the same ``trials`` trials from the same seed (so the same control periods);
+    the figure is control periods per second, and their ratio.
+    """
+    import itertools
+    import tempfile
+
+    import can
+
+    from hal import RobotSpec
+    from hal.canbus import CanRobot
+    from hal.mock import MockController
+    from hal.protocol import Codec, bus_load, frames_per_period
+    from hal.sim import SimRobot
+    from trc.training import TrainConfig, train
+
+    cfg = TrainConfig(trials=trials, seed=seed)
+    names = itertools.count()
+    periods = 0
+
+    def over_can(w: World) -> CanRobot:
+        channel = f"bench-can-{next(names)}"
+        mock_bus = can.Bus(interface="virtual", channel=channel)
+        mock = MockController(w, mock_bus).start()
+
+        def stop() -> None:
+            mock.stop()
+            mock_bus.shutdown()
+
+        return CanRobot(interface="virtual", channel=channel, on_close=stop)
+
+    def timed(factory: Callable[[World], Any]) -> Callable[[], float]:
+        def run() -> float:
+            nonlocal periods
+            with tempfile.TemporaryDirectory() as tmp:
+                t0 = time.perf_counter()
+                result = train(world, tmp, cfg, factory)
+                elapsed = time.perf_counter() - t0
+            periods = sum(r.steps for r in result.rows)
+            return elapsed
+
+        return run
+
+    t_sim, t_can = _best_of(rounds, timed(SimRobot), timed(over_can))
+    spec = RobotSpec.from_urdf()
+    codec = Codec(spec)
+    return {
+        "world": world.name,
+        "trials": trials,
+        "control_periods": periods,
+        "sim_periods_per_s": periods / t_sim,
+        "can_periods_per_s": periods / t_can,
+        "ratio": t_sim / t_can,
+        "frames_per_period": frames_per_period(codec),
+        "bus_load_500k": bus_load(codec, 500_000, spec.control_period_s),
+        "bus_load_1M": bus_load(codec, 1_000_000, spec.control_period_s),
+        "target_ratio": 0.7,
+    }

@@ -16,7 +16,18 @@ from typing import Any
 
 from hal import DEFAULT_WORLD, HalError
 
-SUBCOMMANDS = ("sense", "drive", "show", "bias", "train", "evaluate", "reproduce", "bench")
+SUBCOMMANDS = (
+    "sense",
+    "drive",
+    "show",
+    "bias",
+    "train",
+    "evaluate",
+    "reproduce",
+    "mock-controller",
+    "replay",
+    "bench",
+)
 
 
 def add_world_argument(parser: argparse.ArgumentParser) -> None:
@@ -41,7 +52,7 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--debug", action="store_true", help="show tracebacks on errors")
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
     for name in SUBCOMMANDS:
-        importlib.import_module(f"trc.cli.{name}").register(sub)
+        importlib.import_module(f"trc.cli.{name.replace('-', '_')}").register(sub)
     return parser
 
 

@@ -8,7 +8,7 @@ from typing import Any
 from hal import load_world
 from trc.cli import add_json_argument, add_world_argument, print_json
 
-TARGETS = ("sim", "bias", "estimator", "learner", "run")
+TARGETS = ("sim", "bias", "estimator", "learner", "run", "can")
 
 
 def register(sub: Any) -> None:
@@ -34,8 +34,10 @@ def run(args: argparse.Namespace) -> int:
         out = bench.bench_estimator(rounds=args.rounds)
     elif args.target == "learner":
         out = bench.bench_learner(rounds=args.rounds)
-    else:
+    elif args.target == "run":
         out = bench.bench_run(load_world(args.world))
+    else:
+        out = bench.bench_can(load_world(args.world), rounds=args.rounds)
     if args.json:
         print_json(out)
         return 0

@@ -1,0 +1,53 @@
+"""``trc mock-controller``: play the TRC's controller on a CAN bus, with the simulation behind it."""
+
+from __future__ import annotations
+
+import argparse
+import contextlib
+import sys
+from typing import Any
+
+from trc.cli import add_world_argument
+
+
+def register(sub: Any) -> None:
+    parser = sub.add_parser("mock-controller", help="answer on a CAN bus as the robot's controller would")
+    add_world_argument(parser)
+    parser.add_argument("--interface", help="python-can interface (default: its configuration)")
+    parser.add_argument("--channel", help="CAN channel, e.g. vcan0 (default: its configuration)")
+    parser.add_argument("--bitrate", type=int, help="CAN bitrate [bit/s]")
+    parser.add_argument(
+        "--lockstep",
+        action="store_true",
+        help="one control period per command (deterministic); default real time",
+    )
+    parser.add_argument("--seconds", type=float, help="stop after this long (default: until interrupted)")
+    parser.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    import threading
+
+    from hal import load_world
+    from hal.canbus import open_bus
+    from hal.mock import MockController
+
+    world = load_world(args.world)
+    bus = open_bus(args.interface, args.channel, args.bitrate)
+    stop = threading.Event()
+    try:
+        mock = MockController(world, bus, lockstep=args.lockstep)
+        mode = "lockstep" if args.lockstep else f"real time, {mock.period_s} s periods"
+        print(
+            f"mock controller on {bus.channel_info} ({mode}), world {world.name}; Ctrl-C stops",
+            file=sys.stderr,
+        )
+        if args.seconds is not None:
+            threading.Timer(args.seconds, stop.set).start()
+        with contextlib.suppress(KeyboardInterrupt):
+            mock.serve(stop)
+        print(f"served: {dict(mock.counters)}", file=sys.stderr)
+        mock.stop()
+    finally:
+        bus.shutdown()
+    return 0

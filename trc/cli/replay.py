@@ -1,0 +1,32 @@
+"""``trc replay``: a recorded run's sensor frames through the estimator; the estimated path."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+from typing import Any
+
+from trc.cli import add_json_argument, print_json
+
+
+def register(sub: Any) -> None:
+    parser = sub.add_parser("replay", help="estimate the path of a recorded CAN log (--can-log)")
+    parser.add_argument("file", type=Path, help="a CAN log: .asc, .blf or candump .log")
+    add_json_argument(parser)
+    parser.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    from trc.replay import replay_file
+
+    path = replay_file(args.file)
+    if args.json:
+        print_json(path)
+        return 0
+    for p in path:
+        print(
+            f"trial {p['trial']:3d}  t = {p['stamp']:8.2f} s  x = {p['x']:6.3f} m  y = {p['y']:6.3f} m  "
+            f"heading {p['heading_deg']:7.1f} deg{'  bumped' if p['bumped'] else ''}"
+        )
+    print(f"{len(path)} control periods in {len({p['trial'] for p in path})} trials")
+    return 0
