@@ -286,3 +286,36 @@ def teardown_module() -> None:
     FUZZ_MOCK.stop()
     for bus in (FUZZ_HOST.bus, FUZZ_MOCK.bus):
         bus.shutdown()
+
+
+def test_sim_trained_network_goes_on_training_over_can(tmp_path: Path) -> None:
+    from trc.cli.backends import sim_factory
+    from trc.training import TrainConfig, read_rows, train
+
+    out = tmp_path / "run"
+    first = train(PAPER, out, TrainConfig(trials=2, seed=3), sim_factory())
+    size = first.learner.net.size
+    resumed = train(PAPER, out, TrainConfig(trials=3, seed=3), lambda w: can_robot(w), resume=True)
+    assert [r.trial for r in read_rows(out / "trials.csv")] == [1, 2, 3]
+    assert resumed.learner.net.size >= size and resumed.learner.trial == 3
+
+
+@pytest.mark.parametrize("suffix", [".asc", ".log", ".blf"])
+def test_logged_run_replays_to_the_live_estimate(tmp_path: Path, suffix: str) -> None:
+    from trc.estimator import PoseEstimator
+    from trc.replay import replay_file
+
+    log = tmp_path / f"run{suffix}"
+    channel = virtual_channel()
+    mock_bus = can.Bus(interface="virtual", channel=channel)
+    with MockController(OPEN, mock_bus):
+        with CanRobot(interface="virtual", channel=channel, log=log) as robot:
+            est = PoseEstimator(robot.spec)
+            est.reset(OPEN.home, robot.reset(OPEN.home))
+            for k in range(6):
+                est.update(robot.step(Command(0.3, 0.05 * k)))
+    mock_bus.shutdown()
+    path = replay_file(log)
+    assert len(path) == 7 and {p["trial"] for p in path} == {1}
+    assert path[-1]["x"] == pytest.approx(est.pose.x, abs=1e-9)
+    assert path[-1]["y"] == pytest.approx(est.pose.y, abs=1e-9)
