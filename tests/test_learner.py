@@ -157,13 +157,29 @@ def test_back_up_and_prototype_replacement_with_r_max() -> None:
 
 
 def test_greedy_mode_neither_explores_nor_learns() -> None:
-    learner = make_learner()
-    learner.begin(obs())
+    learner = Learner(
+        LearnerConfig(),
+        (10.0, 8.0),
+        bias=lambda o: 0.1 * o.pose.x,
+        trainer_terms=lambda o: -0.2,
+        rng=np.random.default_rng(0),
+    )
+    learner.begin(obs(x=1.0))
+    learner.net.prototypes[0] = -0.2
     learner.greedy = True
     before = learner.net.utilities[0]
-    assert learner.act(obs()) == pytest.approx(0.1)
-    learner.feedback(-3.0, obs(x=5.0), Outcome.RUNNING)
-    assert learner.net.size == 1 and learner.net.utilities[0] == before
+    calls = learner.bias_calls
+    learner.begin(obs(x=1.0))
+    assert learner.act(obs(x=1.0)) == pytest.approx(-0.2)  # p + w, no noise
+    learner.feedback(-3.0, obs(x=3.0), Outcome.RUNNING)  # novel: the bias acts, the net does not grow
+    assert learner.act(obs(x=3.0)) == pytest.approx(0.3)
+    learner.feedback(-0.1, obs(x=1.0), Outcome.RUNNING)
+    assert learner.act(obs(x=1.0)) == pytest.approx(-0.2)  # back on the known neuron
+    learner.feedback(-0.1, obs(x=1.0), Outcome.GOAL)
+    trials = learner.trial
+    learner.end(SimpleNamespace(outcome=Outcome.GOAL, bias_calls=0, neurons=0, total_reinforcement=-3.2))
+    assert learner.net.prototypes[0] == -0.2 and learner.trial == trials  # no replacement, no count and learner.net.utilities[0] == before
+    assert learner.bias_calls == 1 and calls == 1
 
 
 def test_config_is_checked() -> None:

@@ -277,6 +277,7 @@ class Learner:
         self._x = np.zeros(N_INPUTS)
         self._obs: Observation | None = None
         self._s = self._mu = self._sigma = 0.0
+        self._greedy_bias = 0.0  # the bias's action for a novel situation in greedy mode
 
     # -- helpers -----------------------------------------------------------------------------
     def situation_of(self, obs: Observation) -> Array:
@@ -291,11 +292,19 @@ class Learner:
         return self.net.add(x, self._ask_bias(obs), float(self.trainer_terms(obs)))
 
     def _winner_or_new(self, x: Array, obs: Observation) -> int:
-        """Eq. 7; a distance-driven new neuron when the situation is novel."""
+        """Eq. 7; a distance-driven new neuron when the situation is novel.
+
+        In greedy mode the network does not grow: a novel situation is left to the bias
+        component (-1 marks it), as the learner would consult it there.
+        """
         j, d = self.net.winner(x)
+        novel = j < 0 or d > self.cfg.sigma_width
         if self.greedy:
-            return j if j >= 0 else self._add(x, obs)
-        if j < 0 or d > self.cfg.sigma_width:
+            if novel:
+                self._greedy_bias = self._ask_bias(obs)
+                return -1
+            return j
+        if novel:
             j = self._add(x, obs)
         return j
 
@@ -309,6 +318,10 @@ class Learner:
 
     def act(self, obs: Observation) -> float:
         j, net, cfg = self._current, self.net, self.cfg
+        if j < 0:  # greedy mode, novel situation: the bias component's action
+            a = float(np.clip(self._greedy_bias, -cfg.max_turn_rate_rps, cfg.max_turn_rate_rps))
+            self._steps.append(Step(j, self._x.copy(), a))
+            return a
         mu = float(net.weights[j])
         sigma = 0.0 if self.greedy else search_width(float(net.utilities[j]), self.trial, cfg)
         s = float(self.rng.normal(mu, sigma)) if sigma > 0 else mu
