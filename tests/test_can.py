@@ -319,3 +319,34 @@ def test_logged_run_replays_to_the_live_estimate(tmp_path: Path, suffix: str) ->
     assert len(path) == 7 and {p["trial"] for p in path} == {1}
     assert path[-1]["x"] == pytest.approx(est.pose.x, abs=1e-9)
     assert path[-1]["y"] == pytest.approx(est.pose.y, abs=1e-9)
+
+
+def test_mock_controller_command_serves_a_host(capsys: pytest.CaptureFixture[str]) -> None:
+    import threading
+
+    from trc.cli import main
+
+    channel = virtual_channel()
+    args = [
+        "mock-controller",
+        "--world",
+        str(WORLDS_DIR / "open.toml"),
+        "--interface",
+        "virtual",
+        "--channel",
+        channel,
+        "--lockstep",
+        "--seconds",
+        "2",
+    ]
+    server = threading.Thread(target=main, args=(args,))
+    server.start()
+    try:
+        time.sleep(0.5)  # the simulator loads
+        with CanRobot(interface="virtual", channel=channel) as robot:
+            start = robot.reset(OPEN.home)
+            moved = robot.step(Command(0.3, 0.0))
+        assert (moved.encoder_ticks - start.encoder_ticks).min() > 500
+    finally:
+        server.join(timeout=5)
+    assert "mock controller on" in capsys.readouterr().err

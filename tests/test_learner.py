@@ -178,7 +178,9 @@ def test_greedy_mode_neither_explores_nor_learns() -> None:
     learner.feedback(-0.1, obs(x=1.0), Outcome.GOAL)
     trials = learner.trial
     learner.end(SimpleNamespace(outcome=Outcome.GOAL, bias_calls=0, neurons=0, total_reinforcement=-3.2))
-    assert learner.net.prototypes[0] == -0.2 and learner.trial == trials  # no replacement, no count and learner.net.utilities[0] == before
+    assert (
+        learner.net.prototypes[0] == -0.2 and learner.trial == trials
+    )  # no replacement, no count and learner.net.utilities[0] == before
     assert learner.bias_calls == 1 and calls == 1
 
 
