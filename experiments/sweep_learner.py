@@ -21,8 +21,18 @@ from trc.learner import LearnerConfig
 from trc.reproduce import reproduce
 from trc.training import TrainConfig
 
-COLUMNS = ("first_success", "never_succeeded", "bias_quiet_after", "neurons", "success_31_50",
-           "r_spread_31_50", "bias_calls_from_20", "greedy_reached", "greedy_path_m", "bias_path_m")
+COLUMNS = (
+    "first_success",
+    "never_succeeded",
+    "bias_quiet_after",
+    "neurons",
+    "success_31_50",
+    "r_spread_31_50",
+    "bias_calls_from_20",
+    "greedy_reached",
+    "greedy_path_m",
+    "bias_path_m",
+)
 
 
 def main() -> None:
@@ -35,8 +45,12 @@ def main() -> None:
     parser.add_argument("settings", nargs="+", help="JSON objects of LearnerConfig changes")
     args = parser.parse_args()
     world = load_world(args.world)
-    lines = [f"# Learner settings on `{world.name}`, {args.seeds} seeds (medians)", "",
-             "| setting | " + " | ".join(COLUMNS) + " |", "|" + " --- |" * (len(COLUMNS) + 1)]
+    lines = [
+        f"# Learner settings on `{world.name}`, {args.seeds} seeds (medians)",
+        "",
+        "| setting | " + " | ".join(COLUMNS) + " |",
+        "|" + " --- |" * (len(COLUMNS) + 1),
+    ]
     for k, text in enumerate(args.settings):
         changes = json.loads(text)
         cfg = TrainConfig(trials=args.trials, no_bias=args.no_bias, learner=LearnerConfig(**changes))

@@ -12,7 +12,7 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from hal import Command, HardwareTimeout, Pose, RobotSpec, WORLDS_DIR, load_world
+from hal import WORLDS_DIR, Command, HardwareTimeout, RobotSpec, load_world
 from hal.canbus import CanRobot
 from hal.errors import CanBusError, ProtocolError
 from hal.mock import MockController
@@ -188,7 +188,7 @@ def test_garbage_burst_is_ignored_and_counted() -> None:
         robot.reset(OPEN.home)
         junk = can.Bus(interface="virtual", channel=robot.channel_name)
         try:
-            for k in range(200):
+            for _ in range(200):
                 ident = int(rng.choice([0x100, 0x110, 0x200, 0x220, 0x7FF, 0x123]))
                 junk.send(
                     can.Message(
@@ -308,12 +308,11 @@ def test_logged_run_replays_to_the_live_estimate(tmp_path: Path, suffix: str) ->
     log = tmp_path / f"run{suffix}"
     channel = virtual_channel()
     mock_bus = can.Bus(interface="virtual", channel=channel)
-    with MockController(OPEN, mock_bus):
-        with CanRobot(interface="virtual", channel=channel, log=log) as robot:
-            est = PoseEstimator(robot.spec)
-            est.reset(OPEN.home, robot.reset(OPEN.home))
-            for k in range(6):
-                est.update(robot.step(Command(0.3, 0.05 * k)))
+    with MockController(OPEN, mock_bus), CanRobot(interface="virtual", channel=channel, log=log) as robot:
+        est = PoseEstimator(robot.spec)
+        est.reset(OPEN.home, robot.reset(OPEN.home))
+        for k in range(6):
+            est.update(robot.step(Command(0.3, 0.05 * k)))
     mock_bus.shutdown()
     path = replay_file(log)
     assert len(path) == 7 and {p["trial"] for p in path} == {1}

@@ -178,9 +178,8 @@ def test_greedy_mode_neither_explores_nor_learns() -> None:
     learner.feedback(-0.1, obs(x=1.0), Outcome.GOAL)
     trials = learner.trial
     learner.end(SimpleNamespace(outcome=Outcome.GOAL, bias_calls=0, neurons=0, total_reinforcement=-3.2))
-    assert (
-        learner.net.prototypes[0] == -0.2 and learner.trial == trials
-    )  # no replacement, no count and learner.net.utilities[0] == before
+    assert learner.net.prototypes[0] == -0.2 and learner.trial == trials  # no replacement, no count
+    assert learner.net.utilities[0] == before  # no TD update
     assert learner.bias_calls == 1 and calls == 1
 
 
@@ -189,6 +188,12 @@ def test_config_is_checked() -> None:
         LearnerConfig(eta_r=0.01, eta_p=0.02)
     with pytest.raises(ValueError, match="delta_split: expected < 0"):
         LearnerConfig(delta_split=1.0)
+    with pytest.raises(ValueError, match="exploration: expected 'step' or 'correlated', got 'ou'"):
+        LearnerConfig(exploration="ou")
+    with pytest.raises(ValueError, match="anneal: expected 'trial' or 'success'"):
+        LearnerConfig(anneal="never")
+    with pytest.raises(ValueError, match=r"rho: expected in \[0, 1\), got 1.0"):
+        LearnerConfig(rho=1.0)
 
 
 def test_network_copy_keeps_every_neuron() -> None:
@@ -203,3 +208,48 @@ def test_network_copy_keeps_every_neuron() -> None:
     assert twin.winner(np.full(8, 1.0)) == net.winner(np.full(8, 1.0))
     twin.weights[0] = 9.0
     assert net.weights[0] == 0.0
+
+
+def test_correlated_search_follows_its_recursion() -> None:
+    learner = make_learner(exploration="correlated", rho=0.8)
+    replay = np.random.default_rng(0)
+    learner.begin(obs())
+    z = 0.0
+    for _ in range(5):
+        a = learner.act(obs())
+        sigma = search_width(-0.2, 0, learner.cfg)
+        z = 0.8 * z + math.sqrt(1 - 0.8**2) * replay.standard_normal()
+        assert learner._sigma == pytest.approx(sigma)
+        assert a == pytest.approx(0.1 + sigma * z)  # p + w + sigma z, w = 0 (no feedback yet)
+
+
+def test_correlated_search_keeps_unit_variance_and_its_correlation() -> None:
+    learner = make_learner(exploration="correlated", rho=0.9)
+    learner.begin(obs())
+    zs = np.array([learner._draw(0.0, 1.0) for _ in range(20000)])
+    assert abs(zs.std() - 1.0) < 0.05 and abs(zs.mean()) < 0.1
+    assert np.corrcoef(zs[:-1], zs[1:])[0, 1] == pytest.approx(0.9, abs=0.02)
+    white = make_learner()
+    ws = np.array([white._draw(0.0, 1.0) for _ in range(20000)])
+    assert abs(np.corrcoef(ws[:-1], ws[1:])[0, 1]) < 0.03
+
+
+def test_success_annealing_cools_only_the_neurons_of_goal_trials() -> None:
+    learner = make_learner(anneal="success")
+    for k in range(3):
+        learner.net.add(np.full(8, k), 0.0, -1.0)
+    learner.trial = 40  # the run's T(40) would be tiny; neurons off every goal path keep T(0)
+    learner._steps = [Step(0, np.zeros(8), 0.0, -0.5), Step(0, np.zeros(8), 0.0, -0.5)]
+    learner._steps.append(Step(1, np.zeros(8), 0.0, -0.5))
+    learner.end(SimpleNamespace(outcome=Outcome.GOAL, bias_calls=0, neurons=0, total_reinforcement=-1.5))
+    assert list(learner.net.cooled[:3]) == [1.0, 1.0, 0.0]  # once per trial, however often visited
+    learner._steps = [Step(2, np.zeros(8), 0.0, -3.0)]
+    learner.end(SimpleNamespace(outcome=Outcome.COLLISION, bias_calls=0, neurons=0, total_reinforcement=-3.0))
+    assert learner.net.cooled[2] == 0.0  # a collision cools nothing
+    learner._current = 2
+    learner.act(obs())
+    assert learner._sigma == pytest.approx(search_width(-1.0, 0, learner.cfg))
+    learner._current = 0
+    learner.act(obs())
+    assert learner._sigma == pytest.approx(search_width(-1.0, 1, learner.cfg))
+    assert learner.net.copy().cooled[1] == 1.0

@@ -11,8 +11,9 @@ import pytest
 from hal import WORLDS_DIR, load_world
 from trc import checkpoint
 from trc.cli.backends import sim_factory
-from trc.training import CSV, CSV_HEADER, TRAJECTORIES, TrainConfig, make_learner, read_rows, train
+from trc.learner import LearnerConfig
 from trc.trainer import TrainerConfig
+from trc.training import CSV, CSV_HEADER, TRAJECTORIES, TrainConfig, make_learner, read_rows, train
 
 WORLD = load_world(WORLDS_DIR / "paper.toml")
 SHORT = TrainConfig(trials=4, seed=5, trainer=TrainerConfig(max_steps=40))
@@ -55,6 +56,21 @@ def test_resume_equals_uninterrupted(tmp_path: Path) -> None:
         assert (tmp_path / "whole" / name).read_bytes() == (tmp_path / "split" / name).read_bytes()
 
 
+def test_resume_equals_uninterrupted_with_success_annealing(tmp_path: Path) -> None:
+    world = load_world(WORLDS_DIR / "open.toml")  # the goal is reached, so neurons are cooled
+    learner = LearnerConfig(anneal="success", exploration="correlated")
+    cfg = TrainConfig(trials=3, seed=2, learner=learner)
+    whole = train(world, tmp_path / "whole", cfg, sim_factory())
+    assert whole.learner.net.cooled[: whole.learner.net.size].any()
+    train(world, tmp_path / "split", TrainConfig(trials=1, seed=2, learner=learner), sim_factory())
+    split = train(world, tmp_path / "split", cfg, sim_factory(), resume=True)
+    assert (tmp_path / "whole" / CSV).read_bytes() == (tmp_path / "split" / CSV).read_bytes()
+    assert (tmp_path / "whole" / "learner.npz").read_bytes() == (
+        tmp_path / "split" / "learner.npz"
+    ).read_bytes()
+    assert split.learner.cfg == learner
+
+
 def test_refuses_to_overwrite_or_resume_another_run(tmp_path: Path) -> None:
     run(tmp_path / "a", TrainConfig(trials=1, seed=5, trainer=SHORT.trainer))
     with pytest.raises(ValueError, match="holds a run already"):
@@ -78,7 +94,7 @@ def test_damaged_or_other_version_checkpoints_are_refused(tmp_path: Path) -> Non
         checkpoint.restore(tmp_path / "a", learner)
     npz.write_bytes(good)
     meta_path.write_text(json.dumps({**meta, "format_version": 99}))
-    with pytest.raises(checkpoint.CheckpointError, match="format_version: expected 1, got 99"):
+    with pytest.raises(checkpoint.CheckpointError, match="format_version: expected 2, got 99"):
         checkpoint.restore(tmp_path / "a", learner)
     meta_path.write_text("{not json")
     with pytest.raises(checkpoint.CheckpointError, match="damaged"):

@@ -21,8 +21,9 @@ import numpy as np
 from trc.atomic import atomic_path, write_text
 from trc.learner import Learner, LearnerConfig, Network
 
-FORMAT_VERSION = 1
+FORMAT_VERSION = 2  # 2: per-neuron ``cooled`` counts (success annealing)
 NPZ, META = "learner.npz", "learner.json"
+NET_FIELDS = ("centres", "prototypes", "utilities", "weights", "cooled")
 
 
 class CheckpointError(ValueError):
@@ -40,6 +41,7 @@ def save(directory: str | Path, learner: Learner, meta: dict[str, Any]) -> Path:
         prototypes=net.prototypes[: net.size],
         utilities=net.utilities[: net.size],
         weights=net.weights[: net.size],
+        cooled=net.cooled[: net.size],
     )
     data = buf.getvalue()
     with atomic_path(directory / NPZ) as tmp:
@@ -87,7 +89,7 @@ def restore(directory: str | Path, learner: Learner) -> dict[str, Any]:
         raise CheckpointError(f"{npz_path}: damaged or not the one {META} describes (checksum differs)")
     try:
         with np.load(io.BytesIO(data)) as arrays:
-            fields = {k: np.array(arrays[k]) for k in ("centres", "prototypes", "utilities", "weights")}
+            fields = {k: np.array(arrays[k]) for k in NET_FIELDS}
         cfg = LearnerConfig(**meta["learner"])
         n = int(meta["neurons"])
         trials = int(meta["trials_done"])
@@ -97,6 +99,8 @@ def restore(directory: str | Path, learner: Learner) -> dict[str, Any]:
         raise CheckpointError(f"{directory / META}: damaged: {exc}") from None
     if fields["centres"].shape[0] != n:
         raise CheckpointError(f"{npz_path}: expected {n} neurons, got {fields['centres'].shape[0]}")
-    net = Network.from_arrays(fields["centres"], fields["prototypes"], fields["utilities"], fields["weights"])
+    net = Network.from_arrays(
+        fields["centres"], fields["prototypes"], fields["utilities"], fields["weights"], fields["cooled"]
+    )
     learner.cfg, learner.net, learner.trial, learner.r_max = cfg, net, trials, r_max
     return meta

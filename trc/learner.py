@@ -26,6 +26,18 @@ Open points, decided (see the parameters' comments for values):
   trials running. Σ = 0.005, η_p = 0.25: success over trials 31-50 on 9 of 10 seeds all, the
   tenth 0.75.
 - Prototypes replaced by the actual actions along a trajectory whose R beats R_max get w = 0.
+
+Two variants of the search, off by default (``exploration``, ``anneal``), for the worlds where
+the paper's white, globally annealed search does not leave the bias component's route:
+
+- ``exploration = "correlated"``: the standard normal behind s follows an AR(1) process
+  (correlation rho per period), so a deviation lasts long enough to move the path, as a
+  white draw of sigma = 0.01-0.04 rad/s every 0.5 s (the measured median after trial 10)
+  cannot.
+- ``anneal = "success"``: n of T(n) counts, per neuron, the trials that reached the goal with
+  that neuron on the path. Neurons on a route that works cool down; the ones before a crash
+  that keeps repeating keep their search width, where the global T(n) had made it too small
+  to escape.
 """
 
 from __future__ import annotations
@@ -65,6 +77,9 @@ class LearnerConfig:
     f_slope: float = 3.0  # k of f(u) = 1 / (1 + exp(k (u - u0))) [1]
     f_center: float = -1.0  # u0 of f(u) [1]
     backup: bool = False  # back up utilities along a trajectory that reached the goal
+    anneal: str = "trial"  # n of T(n): "trial" (trials of the run) or "success" (goal trials neuron j was on)
+    exploration: str = "step"  # the search noise of eq. 6: "step" (white) or "correlated" (see Learner._draw)
+    rho: float = 0.9  # correlation of successive search draws with exploration "correlated" [1 per period]
     max_turn_rate_rps: float = math.pi / 9  # actions are clipped to +- this [rad/s]
 
     def __post_init__(self) -> None:
@@ -82,6 +97,14 @@ class LearnerConfig:
             )
         if not 0 <= self.epsilon <= 1:
             raise ValueError(f"LearnerConfig.epsilon: expected in [0, 1], got {self.epsilon!r}")
+        if self.anneal not in ("trial", "success"):
+            raise ValueError(f"LearnerConfig.anneal: expected 'trial' or 'success', got {self.anneal!r}")
+        if self.exploration not in ("step", "correlated"):
+            raise ValueError(
+                f"LearnerConfig.exploration: expected 'step' or 'correlated', got {self.exploration!r}"
+            )
+        if not 0 <= self.rho < 1:
+            raise ValueError(f"LearnerConfig.rho: expected in [0, 1), got {self.rho!r}")
         if not (self.t0 >= 0 and 0 < self.t_decay <= 1):
             raise ValueError(
                 f"LearnerConfig: expected t0 >= 0, 0 < t_decay <= 1, got {self.t0}, {self.t_decay}"
@@ -159,15 +182,19 @@ class Network:
     utilities: Array = field(default_factory=lambda: np.zeros(64))
     weights: Array = field(default_factory=lambda: np.zeros(64))
     sq_norms: Array = field(default_factory=lambda: np.zeros(64))
+    cooled: Array = field(default_factory=lambda: np.zeros(64))  # successful trials each neuron took part in
     size: int = 0
 
     @classmethod
-    def from_arrays(cls, centres: Array, prototypes: Array, utilities: Array, weights: Array) -> Network:
+    def from_arrays(
+        cls, centres: Array, prototypes: Array, utilities: Array, weights: Array, cooled: Array | None = None
+    ) -> Network:
         """A network holding the given neurons (as saved in a checkpoint)."""
         n = len(prototypes)
         capacity = max(64, 1 << max(n - 1, 0).bit_length())
         net = cls(
             np.zeros((capacity, N_INPUTS)),
+            np.zeros(capacity),
             np.zeros(capacity),
             np.zeros(capacity),
             np.zeros(capacity),
@@ -181,6 +208,8 @@ class Network:
             weights,
         )
         net.sq_norms[:n] = np.einsum("ij,ij->i", net.centres[:n], net.centres[:n])
+        if cooled is not None:
+            net.cooled[:n] = cooled
         return net
 
     def add(self, c: Array, p: float, u: float) -> int:
@@ -188,12 +217,13 @@ class Network:
         if self.size == len(self.prototypes):
             grow = len(self.prototypes)
             self.centres = np.vstack([self.centres, np.zeros((grow, N_INPUTS))])
-            for name in ("prototypes", "utilities", "weights", "sq_norms"):
+            for name in ("prototypes", "utilities", "weights", "sq_norms", "cooled"):
                 setattr(self, name, np.concatenate([getattr(self, name), np.zeros(grow)]))
         j = self.size
         self.prototypes[j] = p
         self.utilities[j] = u
         self.weights[j] = 0.0
+        self.cooled[j] = 0.0
         self.size += 1
         self.move(j, c)
         return j
@@ -202,7 +232,7 @@ class Network:
         """An independent copy of the live neurons."""
         n = self.size
         return Network.from_arrays(
-            self.centres[:n], self.prototypes[:n], self.utilities[:n], self.weights[:n]
+            self.centres[:n], self.prototypes[:n], self.utilities[:n], self.weights[:n], self.cooled[:n]
         )
 
     def move(self, j: int, c: Array) -> None:
@@ -278,6 +308,7 @@ class Learner:
         self._obs: Observation | None = None
         self._s = self._mu = self._sigma = 0.0
         self._greedy_bias = 0.0  # the bias's action for a novel situation in greedy mode
+        self._z = 0.0  # the correlated search's standard normal state
 
     # -- helpers -----------------------------------------------------------------------------
     def situation_of(self, obs: Observation) -> Array:
@@ -308,10 +339,27 @@ class Learner:
             j = self._add(x, obs)
         return j
 
+    def _draw(self, mu: float, sigma: float) -> float:
+        """s ~ N(mu, sigma) of eq. 6, as mu + sigma z with z standard normal.
+
+        ``exploration = "step"`` draws z afresh every period; ``"correlated"`` lets z follow
+        z(t) = rho z(t-1) + sqrt(1 - rho^2) eps(t) from z = 0 at the start of each trial, so the
+        search keeps one direction for about 1 / (1 - rho) periods while each draw stays N(0, 1).
+        """
+        if sigma <= 0:
+            return mu
+        eps = float(self.rng.standard_normal())
+        if self.cfg.exploration == "correlated":
+            rho = self.cfg.rho
+            self._z = rho * self._z + math.sqrt(1.0 - rho * rho) * eps
+            return mu + sigma * self._z
+        return mu + sigma * eps
+
     # -- Controller protocol ---------------------------------------------------------------------
     def begin(self, obs: Observation) -> None:
         self.bias_calls = 0
         self._steps = []
+        self._z = 0.0
         self._x = self.situation_of(obs)
         self._obs = obs
         self._current = self._winner_or_new(self._x, obs)
@@ -323,8 +371,9 @@ class Learner:
             self._steps.append(Step(j, self._x.copy(), a))
             return a
         mu = float(net.weights[j])
-        sigma = 0.0 if self.greedy else search_width(float(net.utilities[j]), self.trial, cfg)
-        s = float(self.rng.normal(mu, sigma)) if sigma > 0 else mu
+        age = int(net.cooled[j]) if cfg.anneal == "success" else self.trial
+        sigma = 0.0 if self.greedy else search_width(float(net.utilities[j]), age, cfg)
+        s = self._draw(mu, sigma)
         a = float(np.clip(net.prototypes[j] + s, -cfg.max_turn_rate_rps, cfg.max_turn_rate_rps))
         self._s, self._mu, self._sigma = s, mu, sigma
         self._steps.append(Step(j, self._x.copy(), a))
@@ -364,6 +413,8 @@ class Learner:
         trial.neurons = self.net.size
         if not self.greedy and trial.outcome is not Outcome.ABORTED:
             if trial.outcome is Outcome.GOAL:
+                on_path = np.unique([st.neuron for st in self._steps if st.neuron >= 0])
+                self.net.cooled[on_path] += 1.0
                 if self.cfg.backup:
                     self.back_up(self._steps)
                 if trial.total_reinforcement > self.r_max:

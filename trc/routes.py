@@ -1,0 +1,66 @@
+"""Hand-made routes, to see what the trainer's reward prefers (``experiments/routes.py``).
+
+A route is a list of waypoints followed by pure pursuit (turn rate = the angle to the next
+waypoint, clipped to the robot's limit) and then the goal. It runs through the same trial
+loop, estimator and trainer as the learner, so its R (eq. 14) compares with the learner's and
+the bias component's.
+"""
+
+from __future__ import annotations
+
+import math
+
+from hal import Pose, World
+from trc.agent import BiasController, Observation
+from trc.trainer import Outcome, f2_goal
+
+
+class Pursuit(BiasController):
+    """Pure pursuit through waypoints, then to the goal; sums f2 to split R into its terms."""
+
+    def __init__(self, waypoints: list[tuple[float, float]], world: World, reach_m: float = 0.4) -> None:
+        super().__init__()
+        self.targets = [*waypoints, world.goal]
+        self.reach_m = reach_m
+        self.limit = math.pi / 9
+        self.f2 = 0.0
+        self.next = 0
+
+    def begin(self, obs: Observation) -> None:
+        super().begin(obs)
+        self.f2, self.next = 0.0, 0
+
+    def act(self, obs: Observation) -> float:
+        p: Pose = obs.pose
+        last = len(self.targets) - 1
+        while self.next < last and math.dist(self.targets[self.next], (p.x, p.y)) < self.reach_m:
+            self.next += 1
+        tx, ty = self.targets[self.next]
+        angle = math.atan2(ty - p.y, tx - p.x) - p.theta
+        angle = math.atan2(math.sin(angle), math.cos(angle))
+        return max(-self.limit, min(self.limit, angle))
+
+    def feedback(self, r: float, obs: Observation, outcome: Outcome) -> None:
+        self.f2 += f2_goal(obs.theta)
+
+
+class BiasTerms(BiasController):
+    """The bias component alone, summing f2 as ``Pursuit`` does."""
+
+    def begin(self, obs: Observation) -> None:
+        super().begin(obs)
+        self.f2 = 0.0
+
+    def feedback(self, r: float, obs: Observation, outcome: Outcome) -> None:
+        self.f2 += f2_goal(obs.theta)
+
+
+def parse_route(text: str) -> list[tuple[float, float]]:
+    """Waypoints from ``'x,y x,y ...'`` [m]."""
+    try:
+        points = [tuple(float(v) for v in pair.split(",")) for pair in text.split()]
+    except ValueError:
+        points = []
+    if not points or any(len(p) != 2 for p in points):
+        raise ValueError(f"route {text!r}: expected waypoints as 'x,y x,y ...' in metres")
+    return [(p[0], p[1]) for p in points]
