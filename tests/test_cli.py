@@ -76,3 +76,19 @@ def test_train_then_evaluate(tmp_path: Path, capsys: pytest.CaptureFixture[str])
     records = run_json(capsys, "evaluate", str(out))
     assert [r["start"] for r in records] == ["home", "start0", "start1"]
     assert {"outcome", "steps", "path_length_m", "total_reinforcement"} <= set(records[0])
+
+
+def test_train_with_a_learner_variant_and_resume(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    out = tmp_path / "run"
+    variant = '{"exploration": "correlated", "anneal": "success"}'
+    base = ["train", "--world", OPEN, "--out", str(out), "--no-figures", "--learner", variant]
+    run_json(capsys, *base, "--trials", "1")
+    meta = json.loads((out / "learner.json").read_text())
+    assert meta["learner"]["exploration"] == "correlated" and meta["learner"]["anneal"] == "success"
+    assert run_json(capsys, *base, "--trials", "2", "--resume")["trials"] == 2
+    assert main(["train", "--world", OPEN, "--out", str(out), "--trials", "3", "--resume"]) == 2
+    err = capsys.readouterr().err
+    assert "learner.json: learner: the run has" in err and err.count("\n") == 1
+    assert main(["train", "--learner", '{"rho": 1.5}', "--out", str(tmp_path / "other")]) == 2
+    err = capsys.readouterr().err
+    assert err == "error: --learner: LearnerConfig.rho: expected in [0, 1), got 1.5\n"

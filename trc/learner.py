@@ -42,6 +42,8 @@ the paper's white, globally annealed search does not leave the bias component's 
 
 from __future__ import annotations
 
+import dataclasses
+import json
 import math
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -109,6 +111,24 @@ class LearnerConfig:
             raise ValueError(
                 f"LearnerConfig: expected t0 >= 0, 0 < t_decay <= 1, got {self.t0}, {self.t_decay}"
             )
+
+
+def learner_config(text: str, where: str = "--learner") -> LearnerConfig:
+    """A ``LearnerConfig`` from a JSON object of fields changed from the defaults."""
+    try:
+        changes = json.loads(text)
+    except json.JSONDecodeError:
+        changes = None
+    if not isinstance(changes, dict):
+        raise ValueError(f"{where}: expected a JSON object of LearnerConfig fields, got {text!r}")
+    names = {f.name for f in dataclasses.fields(LearnerConfig)}
+    unknown = sorted(set(changes) - names)
+    if unknown:
+        raise ValueError(f"{where}: {unknown[0]}: expected one of {', '.join(sorted(names))}")
+    try:
+        return LearnerConfig(**changes)
+    except (TypeError, ValueError) as exc:
+        raise ValueError(f"{where}: {exc}") from None
 
 
 # -- the rules, as pure functions -----------------------------------------------------------------

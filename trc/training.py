@@ -157,7 +157,13 @@ def train(
     paths: dict[str, np.ndarray] = {}
     if resume and (out / checkpoint.META).exists():
         meta = checkpoint.restore(out, learner)
-        for key, want in (("seed", cfg.seed), ("no_bias", cfg.no_bias), ("world_name", world.name)):
+        checks = (
+            ("seed", cfg.seed),
+            ("no_bias", cfg.no_bias),
+            ("world_name", world.name),
+            ("learner", dataclasses.asdict(cfg.learner)),
+        )
+        for key, want in checks:
             if meta.get(key) != want:
                 raise ValueError(
                     f"{out / checkpoint.META}: {key}: the run has {meta.get(key)!r}, resumed with {want!r}"

@@ -36,6 +36,15 @@ def add_world_argument(parser: argparse.ArgumentParser) -> None:
     )
 
 
+def add_learner_argument(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument(
+        "--learner",
+        default="{}",
+        metavar="JSON",
+        help='LearnerConfig fields changed from the defaults, e.g. \'{"exploration": "correlated"}\'',
+    )
+
+
 def add_json_argument(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--json", action="store_true", help="print one JSON value on stdout")
 

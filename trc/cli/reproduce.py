@@ -8,7 +8,7 @@ from pathlib import Path
 from typing import Any
 
 from hal import load_world
-from trc.cli import add_json_argument, add_world_argument, print_json
+from trc.cli import add_json_argument, add_learner_argument, add_world_argument, print_json
 
 
 def register(sub: Any) -> None:
@@ -17,6 +17,7 @@ def register(sub: Any) -> None:
     parser.add_argument("--seeds", type=int, default=10, help="number of seeds (default 10)")
     parser.add_argument("--trials", type=int, default=50, help="trials per seed (default 50)")
     parser.add_argument("--no-bias", action="store_true", help="zero prototypes instead of the bias")
+    add_learner_argument(parser)
     parser.add_argument("--out", type=Path, default=Path("runs/reproduce"), help="output directory")
     parser.add_argument("--workers", type=int, default=os.cpu_count() or 1, help="processes (default: cores)")
     add_json_argument(parser)
@@ -24,6 +25,7 @@ def register(sub: Any) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    from trc.learner import learner_config
     from trc.reproduce import markdown, reproduce
     from trc.training import TrainConfig
 
@@ -34,7 +36,7 @@ def run(args: argparse.Namespace) -> int:
         world,
         args.out,
         args.seeds,
-        TrainConfig(trials=args.trials, no_bias=args.no_bias),
+        TrainConfig(trials=args.trials, no_bias=args.no_bias, learner=learner_config(args.learner)),
         workers=args.workers,
     )
     if args.json:

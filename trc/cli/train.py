@@ -8,7 +8,7 @@ from pathlib import Path
 from typing import Any
 
 from hal import World, load_world
-from trc.cli import add_json_argument, add_world_argument, print_json
+from trc.cli import add_json_argument, add_learner_argument, add_world_argument, print_json
 from trc.cli.backends import add_backend_arguments, robot_factory
 
 
@@ -31,6 +31,7 @@ def register(sub: Any) -> None:
         metavar="DIR",
         help="continue the run in --out (or in DIR) from its checkpoint",
     )
+    add_learner_argument(parser)
     parser.add_argument("--gui", action="store_true", help="watch in PyBullet's GUI, in real time")
     parser.add_argument("--no-figures", action="store_true", help="skip the figures")
     add_backend_arguments(parser)
@@ -55,11 +56,14 @@ def figures(world: World, result: Any, factory: Any) -> dict[str, str]:
 
 
 def run(args: argparse.Namespace) -> int:
+    from trc.learner import learner_config
     from trc.training import TrainConfig, train
 
     out = Path(args.resume) if isinstance(args.resume, str) else args.out
     world = load_world(args.world)
-    cfg = TrainConfig(trials=args.trials, seed=args.seed, no_bias=args.no_bias)
+    cfg = TrainConfig(
+        trials=args.trials, seed=args.seed, no_bias=args.no_bias, learner=learner_config(args.learner)
+    )
     factory = robot_factory(args, gui=args.gui)
     result = train(
         world, out, cfg, factory, resume=bool(args.resume), progress=None if args.json else sys.stderr
