@@ -38,6 +38,12 @@ the paper's white, globally annealed search does not leave the bias component's 
   that neuron on the path. Neurons on a route that works cool down; the ones before a crash
   that keeps repeating keep their search width, where the global T(n) had made it too small
   to escape.
+
+Measured together (t_decay 0.7, rho 0.8; 10 seeds, README's Results): on shortcut.toml 9 of
+10 seeds succeed in every trial 31-50 against 5 with the defaults, and the greedy path is
+shorter than the bias's on 7 seeds (median 9.14 against 9.44 m); on paper.toml 10 of 10
+against 9, the path not shortened either way. Each alone, or with t_decay 0.8-0.93, did
+worse on some figure (4-seed sweeps): more neurons and bias calls, or collapses.
 """
 
 from __future__ import annotations
