@@ -4,7 +4,18 @@ from __future__ import annotations
 
 import pytest
 
-from trc.reproduce import SeedResult, bias_quiet_after, first_success, r_spread, success_rate, summarize
+from hal import WORLDS_DIR, load_world
+from trc.learner import LearnerConfig
+from trc.reproduce import (
+    SeedResult,
+    bias_quiet_after,
+    first_success,
+    learner_changes,
+    markdown,
+    r_spread,
+    success_rate,
+    summarize,
+)
 from trc.training import TrialRow
 
 
@@ -40,3 +51,16 @@ def test_summary_medians() -> None:
     assert s["first_success"] == pytest.approx(1.5)
     assert s["greedy_reached"] == 1 and s["greedy_path_m"] == 9.0 and s["greedy_shorter_than_bias"] == 1
     assert s["bias_quiet_after"] == pytest.approx(1.5)  # seed 0: 1; seed 1: calls 3 > 1 at trial 2 -> 2
+
+
+def test_the_table_names_a_learner_variant() -> None:
+    assert learner_changes(LearnerConfig()) == {}
+    changes = learner_changes(LearnerConfig(exploration="correlated", t_decay=0.7))
+    assert changes == {"t_decay": 0.7, "exploration": "correlated"}
+    a = SeedResult(0, rows(["collision", "goal"], [5, 0]), "goal", 9.0, -3.0, "goal", 11.0)
+    s = {**summarize([a]), "learner_changes": changes, "no_bias": True}
+    title = markdown(load_world(WORLDS_DIR / "open.toml"), s).splitlines()[0]
+    assert title == (
+        "# Reproduction on `open` (1 seeds, medians) with `--no-bias`, "
+        """with `--learner '{"t_decay": 0.7, "exploration": "correlated"}'`"""
+    )

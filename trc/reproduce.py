@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import statistics
 from concurrent.futures import ProcessPoolExecutor
@@ -11,6 +12,7 @@ from typing import Any
 
 from hal import World, load_world
 from trc.atomic import write_text
+from trc.learner import LearnerConfig
 from trc.training import TrainConfig, TrialRow, evaluate, success, train
 
 SHORTER = 0.99  # a greedy path counts as shorter than the bias's below this fraction of it
@@ -137,10 +139,19 @@ def _fmt(v: Any, digits: int = 2) -> str:
     return str(v)
 
 
+def learner_changes(cfg: LearnerConfig) -> dict[str, Any]:
+    """The fields of ``cfg`` that differ from the defaults."""
+    default = dataclasses.asdict(LearnerConfig())
+    return {k: v for k, v in dataclasses.asdict(cfg).items() if default[k] != v}
+
+
 def markdown(world: World, summary: dict[str, Any]) -> str:
     s, k = summary, summary["seeds"]
+    setting = " with `--no-bias`" if s.get("no_bias") else ""
+    if s.get("learner_changes"):
+        setting += f", with `--learner '{json.dumps(s['learner_changes'])}'`"
     lines = [
-        f"# Reproduction on `{world.name}` ({k} seeds, medians)",
+        f"# Reproduction on `{world.name}` ({k} seeds, medians){setting}",
         "",
         "| figure | trc | paper |",
         "| --- | --- | --- |",
@@ -192,6 +203,8 @@ def reproduce(
     else:
         results = [run_seed(world.path, d, c) for d, c in zip(dirs, configs, strict=True)]
     summary = summarize(results)
+    summary["learner_changes"] = learner_changes(base.learner)
+    summary["no_bias"] = base.no_bias
     write_text(out / "reproduce.json", json.dumps({"world": world.name, **summary}, indent=2) + "\n")
     write_text(out / "reproduce.md", markdown(world, summary))
     return summary
