@@ -16,6 +16,8 @@ from trc.learner import (
     Step,
     centre_shift,
     eligibility,
+    field_anchors,
+    search_field,
     search_width,
     situation,
     td_error,
@@ -188,7 +190,7 @@ def test_config_is_checked() -> None:
         LearnerConfig(eta_r=0.01, eta_p=0.02)
     with pytest.raises(ValueError, match="delta_split: expected < 0"):
         LearnerConfig(delta_split=1.0)
-    with pytest.raises(ValueError, match="exploration: expected 'step' or 'correlated', got 'ou'"):
+    with pytest.raises(ValueError, match="exploration: expected 'step', 'correlated' or 'field', got 'ou'"):
         LearnerConfig(exploration="ou")
     with pytest.raises(ValueError, match="anneal: expected 'trial' or 'success'"):
         LearnerConfig(anneal="never")
@@ -226,11 +228,11 @@ def test_correlated_search_follows_its_recursion() -> None:
 def test_correlated_search_keeps_unit_variance_and_its_correlation() -> None:
     learner = make_learner(exploration="correlated", rho=0.9)
     learner.begin(obs())
-    zs = np.array([learner._draw(0.0, 1.0) for _ in range(20000)])
+    zs = np.array([learner._draw(0.0, 1.0, obs()) for _ in range(20000)])
     assert abs(zs.std() - 1.0) < 0.05 and abs(zs.mean()) < 0.1
     assert np.corrcoef(zs[:-1], zs[1:])[0, 1] == pytest.approx(0.9, abs=0.02)
     white = make_learner()
-    ws = np.array([white._draw(0.0, 1.0) for _ in range(20000)])
+    ws = np.array([white._draw(0.0, 1.0, obs()) for _ in range(20000)])
     assert abs(np.corrcoef(ws[:-1], ws[1:])[0, 1]) < 0.03
 
 
@@ -253,3 +255,31 @@ def test_success_annealing_cools_only_the_neurons_of_goal_trials() -> None:
     learner.act(obs())
     assert learner._sigma == pytest.approx(search_width(-1.0, 1, learner.cfg))
     assert learner.net.copy().cooled[1] == 1.0
+
+
+def test_search_field_is_standard_normal_and_smooth_in_space() -> None:
+    anchors = field_anchors((10.0, 8.0))
+    eps = np.random.default_rng(3).standard_normal((4000, len(anchors)))
+
+    def z(x: float, y: float) -> np.ndarray:
+        return np.array([search_field(anchors, e, x, y, 1.0) for e in eps])
+
+    here, near, far = z(4.3, 2.7), z(4.5, 2.7), z(8.3, 2.7)
+    assert abs(here.std() - 1.0) < 0.05 and abs(here.mean()) < 0.1
+    assert np.corrcoef(here, near)[0, 1] > 0.97 and abs(np.corrcoef(here, far)[0, 1]) < 0.1
+
+
+def test_field_search_is_drawn_once_per_trial_and_not_in_greedy_mode() -> None:
+    learner = make_learner(exploration="field")
+    learner.begin(obs(x=1.0))
+    field = learner._field.copy()
+    a1 = learner.act(obs(x=1.0))
+    a2 = learner.act(obs(x=1.0))
+    assert a1 == a2  # the same place in the same trial: the same deviation
+    sigma = learner._sigma
+    want = search_field(learner._anchors, field, 1.0, 4.0, 1.0)
+    assert a1 == pytest.approx(0.1 + sigma * want)
+    state = dict(learner.rng.bit_generator.state)
+    learner.greedy = True
+    learner.begin(obs(x=1.0))
+    assert learner.rng.bit_generator.state == state and (learner._field == field).all()

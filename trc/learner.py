@@ -86,8 +86,9 @@ class LearnerConfig:
     f_center: float = -1.0  # u0 of f(u) [1]
     backup: bool = False  # back up utilities along a trajectory that reached the goal
     anneal: str = "trial"  # n of T(n): "trial" (trials of the run) or "success" (goal trials neuron j was on)
-    exploration: str = "step"  # the search noise of eq. 6: "step" (white) or "correlated" (see Learner._draw)
+    exploration: str = "step"  # the search noise of eq. 6: "step", "correlated" or "field" (Learner._draw)
     rho: float = 0.9  # correlation of successive search draws with exploration "correlated" [1 per period]
+    field_length_m: float = 1.0  # length scale of the search field with exploration "field" [m]
     max_turn_rate_rps: float = math.pi / 9  # actions are clipped to +- this [rad/s]
 
     def __post_init__(self) -> None:
@@ -107,10 +108,13 @@ class LearnerConfig:
             raise ValueError(f"LearnerConfig.epsilon: expected in [0, 1], got {self.epsilon!r}")
         if self.anneal not in ("trial", "success"):
             raise ValueError(f"LearnerConfig.anneal: expected 'trial' or 'success', got {self.anneal!r}")
-        if self.exploration not in ("step", "correlated"):
+        if self.exploration not in ("step", "correlated", "field"):
             raise ValueError(
-                f"LearnerConfig.exploration: expected 'step' or 'correlated', got {self.exploration!r}"
+                "LearnerConfig.exploration: expected 'step', 'correlated' or 'field', "
+                f"got {self.exploration!r}"
             )
+        if not self.field_length_m > 0:
+            raise ValueError(f"LearnerConfig.field_length_m: expected > 0, got {self.field_length_m!r}")
         if not 0 <= self.rho < 1:
             raise ValueError(f"LearnerConfig.rho: expected in [0, 1), got {self.rho!r}")
         if not (self.t0 >= 0 and 0 < self.t_decay <= 1):
@@ -192,6 +196,23 @@ def weight_update(w: float, delta: float, e: float, cfg: LearnerConfig) -> float
 def centre_shift(c: Array, x: Array, epsilon: float) -> Array:
     """Eq. 13: c + epsilon (x - c)."""
     return c + epsilon * (x - c)
+
+
+def field_anchors(arena: tuple[float, float], spacing_m: float = 1.0) -> Array:
+    """Anchor points of the search field: a grid over the arena [m]."""
+    gx, gy = np.meshgrid(
+        np.arange(0.0, arena[0] + 1e-9, spacing_m), np.arange(0.0, arena[1] + 1e-9, spacing_m)
+    )
+    return np.stack([gx.ravel(), gy.ravel()], axis=1)
+
+
+def search_field(anchors: Array, weights: Array, x: float, y: float, length_m: float) -> float:
+    """z(x, y) = sum_k g_k eps_k / sqrt(sum_k g_k^2), g_k = exp(-|p - q_k|^2 / (2 l^2)).
+
+    With eps_k standard normal, z is N(0, 1) at every point and correlated over about l.
+    """
+    g = np.exp(-((anchors[:, 0] - x) ** 2 + (anchors[:, 1] - y) ** 2) / (2.0 * length_m * length_m))
+    return float(g @ weights / math.sqrt(float(g @ g)))
 
 
 # -- the network ----------------------------------------------------------------------------------
@@ -335,6 +356,8 @@ class Learner:
         self._s = self._mu = self._sigma = 0.0
         self._greedy_bias = 0.0  # the bias's action for a novel situation in greedy mode
         self._z = 0.0  # the correlated search's standard normal state
+        self._anchors = field_anchors(arena)  # the search field's anchor points [m]
+        self._field = np.zeros(len(self._anchors))  # this trial's field weights
 
     # -- helpers -----------------------------------------------------------------------------
     def situation_of(self, obs: Observation) -> Array:
@@ -365,17 +388,24 @@ class Learner:
             j = self._add(x, obs)
         return j
 
-    def _draw(self, mu: float, sigma: float) -> float:
+    def _draw(self, mu: float, sigma: float, obs: Observation) -> float:
         """s ~ N(mu, sigma) of eq. 6, as mu + sigma z with z standard normal.
 
         ``exploration = "step"`` draws z afresh every period; ``"correlated"`` lets z follow
         z(t) = rho z(t-1) + sqrt(1 - rho^2) eps(t) from z = 0 at the start of each trial, so the
-        search keeps one direction for about 1 / (1 - rho) periods while each draw stays N(0, 1).
+        search keeps one direction for about 1 / (1 - rho) periods; ``"field"`` reads z from a
+        smooth random field over the arena, drawn once per trial (``search_field``), so the
+        whole path bends where the field says. Each z is N(0, 1).
         """
         if sigma <= 0:
             return mu
+        mode = self.cfg.exploration
+        if mode == "field":
+            return mu + sigma * search_field(
+                self._anchors, self._field, obs.pose.x, obs.pose.y, self.cfg.field_length_m
+            )
         eps = float(self.rng.standard_normal())
-        if self.cfg.exploration == "correlated":
+        if mode == "correlated":
             rho = self.cfg.rho
             self._z = rho * self._z + math.sqrt(1.0 - rho * rho) * eps
             return mu + sigma * self._z
@@ -386,6 +416,8 @@ class Learner:
         self.bias_calls = 0
         self._steps = []
         self._z = 0.0
+        if self.cfg.exploration == "field" and not self.greedy:
+            self._field = self.rng.standard_normal(len(self._anchors))
         self._x = self.situation_of(obs)
         self._obs = obs
         self._current = self._winner_or_new(self._x, obs)
@@ -399,7 +431,7 @@ class Learner:
         mu = float(net.weights[j])
         age = int(net.cooled[j]) if cfg.anneal == "success" else self.trial
         sigma = 0.0 if self.greedy else search_width(float(net.utilities[j]), age, cfg)
-        s = self._draw(mu, sigma)
+        s = self._draw(mu, sigma, obs)
         a = float(np.clip(net.prototypes[j] + s, -cfg.max_turn_rate_rps, cfg.max_turn_rate_rps))
         self._s, self._mu, self._sigma = s, mu, sigma
         self._steps.append(Step(j, self._x.copy(), a))
