@@ -27,9 +27,16 @@ Open points, decided (see the parameters' comments for values):
   tenth 0.75.
 - Prototypes replaced by the actual actions along a trajectory whose R beats R_max get w = 0.
 
-Two variants of the search, off by default (``exploration``, ``anneal``), for the worlds where
-the paper's white, globally annealed search does not leave the bias component's route:
+Variants of the search, off by default, for the worlds where the paper's white, globally
+annealed search does not leave the bias component's route (each draw of s stays N(w_j, sigma);
+only its structure over time and space changes):
 
+- ``exploration = "field"``: one smooth random field z(x, y) over the arena per trial
+  (``search_field``), s = w_j + sigma z at the estimated position, so a trial bends the whole
+  path one way (state-dependent exploration). With t_decay 0.9 and f_center 0 it shortened the
+  greedy path on paper.toml (median 10.65 against 10.95 m, 7 of 10 seeds; 10.80 m, 6 of 10,
+  on seeds 10-19) and is the only search that ever reached the goal in bias_trap.toml (3 of
+  10 seeds), at about three times the neurons and 1-2 bias calls per trial after trial 20.
 - ``exploration = "correlated"``: the standard normal behind s follows an AR(1) process
   (correlation rho per period), so a deviation lasts long enough to move the path, as a
   white draw of sigma = 0.01-0.04 rad/s every 0.5 s (the measured median after trial 10)
@@ -37,13 +44,8 @@ the paper's white, globally annealed search does not leave the bias component's 
 - ``anneal = "success"``: n of T(n) counts, per neuron, the trials that reached the goal with
   that neuron on the path. Neurons on a route that works cool down; the ones before a crash
   that keeps repeating keep their search width, where the global T(n) had made it too small
-  to escape.
-
-Measured together (t_decay 0.7, rho 0.8; 10 seeds, README's Results): on shortcut.toml 9 of
-10 seeds succeed in every trial 31-50 against 5 with the defaults, and the greedy path is
-shorter than the bias's on 7 seeds (median 9.14 against 9.44 m); on paper.toml 10 of 10
-against 9, the path not shortened either way. Each alone, or with t_decay 0.8-0.93, did
-worse on some figure (4-seed sweeps): more neurons and bias calls, or collapses.
+  to escape. With "correlated", t_decay 0.7, rho 0.8: on shortcut.toml 9 of 10 seeds succeed
+  in every trial 31-50 against 5 with the defaults; on paper.toml 10 of 10 against 9.
 """
 
 from __future__ import annotations
