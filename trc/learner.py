@@ -35,8 +35,9 @@ only its structure over time and space changes):
   (``search_field``), s = w_j + sigma z at the estimated position, so a trial bends the whole
   path one way (state-dependent exploration). With t_decay 0.9 and f_center 0 it shortened the
   greedy path on paper.toml (median 10.65 against 10.95 m, 7 of 10 seeds; 10.80 m, 6 of 10,
-  on seeds 10-19) and is the only search that ever reached the goal in bias_trap.toml (3 of
-  10 seeds), at about three times the neurons and 1-2 bias calls per trial after trial 20.
+  on seeds 10-19 and on 20-29) and is the only search that ever reached the goal in bias_trap.toml (3 of
+  10 seeds), at two to three times the neurons and 1-2 bias calls per trial after trial 20 (t_decay 0.85:
+  no calls, no gain).
 - ``exploration = "correlated"``: the standard normal behind s follows an AR(1) process
   (correlation rho per period), so a deviation lasts long enough to move the path, as a
   white draw of sigma = 0.01-0.04 rad/s every 0.5 s (the measured median after trial 10)
