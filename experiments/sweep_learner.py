@@ -12,12 +12,11 @@ table ``OUT/sweep.md`` has one row per setting (medians over the seeds).
 from __future__ import annotations
 
 import argparse
-import json
 from pathlib import Path
 
 from hal import load_world
 from trc.atomic import write_text
-from trc.learner import LearnerConfig
+from trc.learner import learner_config
 from trc.reproduce import reproduce
 from trc.training import TrainConfig
 
@@ -52,8 +51,11 @@ def main() -> None:
         "|" + " --- |" * (len(COLUMNS) + 1),
     ]
     for k, text in enumerate(args.settings):
-        changes = json.loads(text)
-        cfg = TrainConfig(trials=args.trials, no_bias=args.no_bias, learner=LearnerConfig(**changes))
+        try:
+            learner = learner_config(text, where=f"setting {text}")
+        except ValueError as exc:
+            parser.error(str(exc))
+        cfg = TrainConfig(trials=args.trials, no_bias=args.no_bias, learner=learner)
         s = reproduce(world, args.out / f"setting_{k}", args.seeds, cfg)
         cells = [f"{s[c]:.2f}" if isinstance(s[c], float) else str(s[c]) for c in COLUMNS]
         lines.append(f"| `{text}` | " + " | ".join(cells) + " |")

@@ -35,9 +35,9 @@ only its structure over time and space changes):
   (``search_field``), s = w_j + sigma z at the estimated position, so a trial bends the whole
   path one way (state-dependent exploration). With t_decay 0.9 and f_center 0 it shortened the
   greedy path on paper.toml (median 10.65 against 10.95 m, 7 of 10 seeds; 10.80 m, 6 of 10,
-  on seeds 10-19 and on 20-29) and is the only search that ever reached the goal in bias_trap.toml (3 of
-  10 seeds), at two to three times the neurons and 1-2 bias calls per trial after trial 20 (t_decay 0.85:
-  no calls, no gain).
+  on seeds 10-19 and on 20-29) and is the only search that ever reached the goal in
+  bias_trap.toml (3 of 10 seeds), at two to three times the neurons and 1-2 bias calls per
+  trial after trial 20 (t_decay 0.85: no calls, no gain).
 - ``exploration = "correlated"``: the standard normal behind s follows an AR(1) process
   (correlation rho per period), so a deviation lasts long enough to move the path, as a
   white draw of sigma = 0.01-0.04 rad/s every 0.5 s (the measured median after trial 10)
@@ -88,7 +88,7 @@ class LearnerConfig:
     f_slope: float = 3.0  # k of f(u) = 1 / (1 + exp(k (u - u0))) [1]
     f_center: float = -1.0  # u0 of f(u) [1]
     backup: bool = False  # back up utilities along a trajectory that reached the goal
-    anneal: str = "trial"  # n of T(n): "trial" (trials of the run) or "success" (goal trials neuron j was on)
+    anneal: str = "trial"  # n of T(n): "trial" (of the run) or "success" (goal trials neuron j was on)
     exploration: str = "step"  # the search noise of eq. 6: "step", "correlated" or "field" (Learner._draw)
     rho: float = 0.9  # correlation of successive search draws with exploration "correlated" [1 per period]
     field_length_m: float = 1.0  # length scale of the search field with exploration "field" [m]
@@ -232,7 +232,7 @@ class Network:
     utilities: Array = field(default_factory=lambda: np.zeros(64))
     weights: Array = field(default_factory=lambda: np.zeros(64))
     sq_norms: Array = field(default_factory=lambda: np.zeros(64))
-    cooled: Array = field(default_factory=lambda: np.zeros(64))  # successful trials each neuron took part in
+    cooled: Array = field(default_factory=lambda: np.zeros(64))  # goal trials each neuron was on
     size: int = 0
 
     @classmethod

@@ -10,49 +10,43 @@ from __future__ import annotations
 
 import math
 
-from hal import Pose, World
+from hal import World
 from trc.agent import BiasController, Observation
+from trc.geometry import goal_angle, goal_distance
 from trc.trainer import Outcome, f2_goal
 
 
-class Pursuit(BiasController):
-    """Pure pursuit through waypoints, then to the goal; sums f2 to split R into its terms."""
+class BiasTerms(BiasController):
+    """The bias component alone, summing the f2 part of R (eq. 5) over the trial."""
+
+    def begin(self, obs: Observation) -> None:
+        super().begin(obs)
+        self.f2 = 0.0
+
+    def feedback(self, r: float, obs: Observation, outcome: Outcome) -> None:
+        self.f2 += f2_goal(obs.theta)
+
+
+class Pursuit(BiasTerms):
+    """Pure pursuit through waypoints, then to the goal, summing f2 as ``BiasTerms`` does."""
 
     def __init__(self, waypoints: list[tuple[float, float]], world: World, reach_m: float = 0.4) -> None:
         super().__init__()
         self.targets = [*waypoints, world.goal]
         self.reach_m = reach_m
-        self.limit = math.pi / 9
-        self.f2 = 0.0
+        self.limit = math.pi / 9  # the robot's turn-rate limit [rad/s]
         self.next = 0
 
     def begin(self, obs: Observation) -> None:
         super().begin(obs)
-        self.f2, self.next = 0.0, 0
+        self.next = 0
 
     def act(self, obs: Observation) -> float:
-        p: Pose = obs.pose
         last = len(self.targets) - 1
-        while self.next < last and math.dist(self.targets[self.next], (p.x, p.y)) < self.reach_m:
+        while self.next < last and goal_distance(obs.pose, self.targets[self.next]) < self.reach_m:
             self.next += 1
-        tx, ty = self.targets[self.next]
-        angle = math.atan2(ty - p.y, tx - p.x) - p.theta
-        angle = math.atan2(math.sin(angle), math.cos(angle))
+        angle = goal_angle(obs.pose, self.targets[self.next])
         return max(-self.limit, min(self.limit, angle))
-
-    def feedback(self, r: float, obs: Observation, outcome: Outcome) -> None:
-        self.f2 += f2_goal(obs.theta)
-
-
-class BiasTerms(BiasController):
-    """The bias component alone, summing f2 as ``Pursuit`` does."""
-
-    def begin(self, obs: Observation) -> None:
-        super().begin(obs)
-        self.f2 = 0.0
-
-    def feedback(self, r: float, obs: Observation, outcome: Outcome) -> None:
-        self.f2 += f2_goal(obs.theta)
 
 
 def parse_route(text: str) -> list[tuple[float, float]]:
