@@ -8,9 +8,7 @@ the bias component's.
 
 from __future__ import annotations
 
-import math
-
-from hal import World
+from hal import RobotSpec, World
 from trc.agent import BiasController, Observation
 from trc.geometry import goal_angle, goal_distance
 from trc.trainer import Outcome, f2_goal
@@ -30,11 +28,17 @@ class BiasTerms(BiasController):
 class Pursuit(BiasTerms):
     """Pure pursuit through waypoints, then to the goal, summing f2 as ``BiasTerms`` does."""
 
-    def __init__(self, waypoints: list[tuple[float, float]], world: World, reach_m: float = 0.4) -> None:
+    def __init__(
+        self,
+        waypoints: list[tuple[float, float]],
+        world: World,
+        reach_m: float = 0.4,
+        max_turn_rate_rps: float = RobotSpec.max_turn_rate_rps,
+    ) -> None:
         super().__init__()
         self.targets = [*waypoints, world.goal]
         self.reach_m = reach_m
-        self.limit = math.pi / 9  # the robot's turn-rate limit [rad/s]
+        self.limit = max_turn_rate_rps  # the robot's limit, from its spec by default [rad/s]
         self.next = 0
 
     def begin(self, obs: Observation) -> None:

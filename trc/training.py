@@ -224,8 +224,9 @@ def greedy_trial(agent: Agent, learner: Learner, start: Pose) -> Trial:
         learner.greedy = False
 
 
-def bias_trial(agent: Agent, start: Pose, cfg: BiasConfig = DEFAULT_BIAS) -> Trial:
-    return agent.run_trial(BiasController(cfg), start)
+def bias_trial(agent: Agent, start: Pose, cfg: BiasConfig = DEFAULT_BIAS, seed: int | None = None) -> Trial:
+    """A run of the bias component alone from ``start`` (``seed``: the robot's noise)."""
+    return agent.run_trial(BiasController(cfg), start, seed=seed)
 
 
 def starts_of(world: World) -> list[tuple[str, Pose]]:

@@ -23,7 +23,8 @@ def register(sub: Any) -> None:
 def bias_runs(world: World, trials: int = 1, starts: bool = False) -> tuple[list[dict[str, Any]], list[Any]]:
     """Bias-only trials from home (and the starts): records and the trials themselves."""
     from hal.sim import SimRobot
-    from trc.agent import Agent, BiasController
+    from trc.agent import Agent
+    from trc.training import bias_trial
 
     if trials < 1:
         raise ValueError(f"bias: --trials: expected >= 1, got {trials}")
@@ -35,7 +36,7 @@ def bias_runs(world: World, trials: int = 1, starts: bool = False) -> tuple[list
         agent = Agent(robot, world)
         for name, pose in poses:
             for k in range(trials):
-                trial = agent.run_trial(BiasController(), pose, seed=k)
+                trial = bias_trial(agent, pose, seed=k)
                 runs.append((name, trial))
                 records.append(
                     {
