@@ -34,6 +34,8 @@ CFG = LearnerConfig()
 def test_situation_vector_eq3() -> None:
     x = situation(np.array([2.0, 1.0, 0.5, 1.0, 2.0]), math.pi / 2, 5.0, 2.0, (10.0, 8.0))
     assert x == pytest.approx([1.0, 0.5, 0.25, 0.5, 1.0, 0.5, 0.5, 0.25])
+    wide = situation(np.array([2.0, 1.0, 0.5, 1.0, 2.0]), math.pi / 2, 5.0, 2.0, (10.0, 8.0), 4.0)
+    assert wide == pytest.approx([0.5, 0.25, 0.125, 0.25, 0.5, 0.5, 0.5, 0.25])
 
 
 def test_winner_eq7() -> None:
@@ -105,6 +107,16 @@ def test_distance_driven_neuron_initialization() -> None:
     learner.act(obs(x=1.05))
     learner.feedback(-0.1, obs(x=3.0), Outcome.RUNNING)  # 0.2 in x': 0.04 > Σ
     assert learner.net.size == 2 and learner.bias_calls == 2
+
+
+def test_depth_scale_sets_how_far_a_depth_change_is_novel() -> None:
+    # a 0.2 m change of every depth: 5 (0.2 / 2)^2 = 0.05 > Σ over 2 m; 5 (0.2 / 8)^2 = 0.003 < Σ over 8 m
+    for scale, novel in ((2.0, True), (8.0, False)):
+        learner = make_learner(depth_scale_m=scale)
+        learner.begin(obs(depth=1.0))
+        learner.act(obs(depth=1.0))
+        learner.feedback(-0.1, obs(depth=1.2), Outcome.RUNNING)
+        assert learner.net.size == (2 if novel else 1)
 
 
 def test_error_driven_split() -> None:
@@ -196,6 +208,8 @@ def test_config_is_checked() -> None:
         LearnerConfig(anneal="never")
     with pytest.raises(ValueError, match=r"rho: expected in \[0, 1\), got 1.0"):
         LearnerConfig(rho=1.0)
+    with pytest.raises(ValueError, match="depth_scale_m: expected > 0, got 0.0"):
+        LearnerConfig(depth_scale_m=0.0)
 
 
 def test_network_copy_keeps_every_neuron() -> None:

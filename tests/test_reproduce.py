@@ -64,3 +64,25 @@ def test_the_table_names_a_learner_variant() -> None:
         "# Reproduction on `open` (1 seeds, medians) with `--no-bias`, "
         """with `--learner '{"t_decay": 0.7, "exploration": "correlated"}'`"""
     )
+
+
+def test_the_table_names_held_out_seeds() -> None:
+    world = load_world(WORLDS_DIR / "open.toml")
+    runs = [SeedResult(k, rows(["goal"], [0]), "goal", 9.0, -3.0, "goal", 11.0) for k in (30, 31)]
+    assert (
+        markdown(world, summarize(runs)).splitlines()[0]
+        == "# Reproduction on `open` (2 seeds, 30-31, medians)"
+    )
+    runs = [SeedResult(k, rows(["goal"], [0]), "goal", 9.0, -3.0, "goal", 11.0) for k in (0, 1)]
+    assert markdown(world, summarize(runs)).splitlines()[0] == "# Reproduction on `open` (2 seeds, medians)"
+
+
+def test_reproduce_runs_the_seeds_it_is_given(tmp_path) -> None:  # type: ignore[no-untyped-def]
+    from trc.reproduce import reproduce
+    from trc.training import TrainConfig, read_rows
+
+    world = load_world(WORLDS_DIR / "open.toml")
+    s = reproduce(world, tmp_path, seeds=1, cfg=TrainConfig(trials=1), workers=1, first_seed=7)
+    assert [m["seed"] for m in s["per_seed"]] == [7]
+    assert len(read_rows(tmp_path / "seed_7" / "trials.csv")) == 1
+    assert not (tmp_path / "seed_0").exists()

@@ -93,6 +93,7 @@ class LearnerConfig:
     rho: float = 0.9  # correlation of successive search draws with exploration "correlated" [1 per period]
     field_length_m: float = 1.0  # length scale of the search field with exploration "field" [m]
     max_turn_rate_rps: float = math.pi / 9  # actions are clipped to +- this [rad/s]
+    depth_scale_m: float = 2.0  # D' = D / this in the situation of eq. 3 (the sonar range) [m]
 
     def __post_init__(self) -> None:
         if not self.sigma_width > 0:
@@ -116,6 +117,8 @@ class LearnerConfig:
                 "LearnerConfig.exploration: expected 'step', 'correlated' or 'field', "
                 f"got {self.exploration!r}"
             )
+        if not self.depth_scale_m > 0:
+            raise ValueError(f"LearnerConfig.depth_scale_m: expected > 0, got {self.depth_scale_m!r}")
         if not self.field_length_m > 0:
             raise ValueError(f"LearnerConfig.field_length_m: expected > 0, got {self.field_length_m!r}")
         if not 0 <= self.rho < 1:
@@ -146,11 +149,12 @@ def learner_config(text: str, where: str = "--learner") -> LearnerConfig:
 
 # -- the rules, as pure functions -----------------------------------------------------------------
 def situation(
-    depths: Array, heading: float, x: float, y: float, arena: tuple[float, float], max_range: float = 2.0
+    depths: Array, heading: float, x: float, y: float, arena: tuple[float, float], depth_scale_m: float = 2.0
 ) -> Array:
-    """Eq. 3: x = (D'_1..D'_5, theta', x'_r, y'_r), each normalized to about [0, 1] or [-1, 1]."""
+    """Eq. 3: x = (D'_1..D'_5, theta', x'_r, y'_r): depths / depth_scale_m, heading / pi, position
+    / arena size."""
     out = np.empty(N_INPUTS)
-    out[:5] = depths / max_range
+    out[:5] = depths / depth_scale_m
     out[5] = heading / math.pi
     out[6] = x / arena[0]
     out[7] = y / arena[1]
@@ -339,14 +343,12 @@ class Learner:
         bias: Callable[[Observation], float] | None,
         trainer_terms: Callable[[Observation], float],
         rng: np.random.Generator,
-        max_range: float = 2.0,
     ) -> None:
         self.cfg = cfg
         self.arena = arena
         self.bias = bias
         self.trainer_terms = trainer_terms
         self.rng = rng
-        self.max_range = max_range
         self.net = Network()
         self.trial = 0  # n, trials begun so far
         self.r_max = -math.inf  # best R of a trajectory that reached the goal
@@ -365,7 +367,7 @@ class Learner:
     # -- helpers -----------------------------------------------------------------------------
     def situation_of(self, obs: Observation) -> Array:
         p = obs.pose
-        return situation(obs.depths, p.theta, p.x, p.y, self.arena, self.max_range)
+        return situation(obs.depths, p.theta, p.x, p.y, self.arena, self.cfg.depth_scale_m)
 
     def _ask_bias(self, obs: Observation) -> float:
         self.bias_calls += 1

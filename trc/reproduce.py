@@ -147,11 +147,13 @@ def learner_changes(cfg: LearnerConfig) -> dict[str, Any]:
 
 def markdown(world: World, summary: dict[str, Any]) -> str:
     s, k = summary, summary["seeds"]
+    numbers = [m["seed"] for m in s["per_seed"]]
+    seeds = f"{k} seeds" if numbers == list(range(k)) else f"{k} seeds, {min(numbers)}-{max(numbers)}"
     setting = " with `--no-bias`" if s.get("no_bias") else ""
     if s.get("learner_changes"):
         setting += f", with `--learner '{json.dumps(s['learner_changes'])}'`"
     lines = [
-        f"# Reproduction on `{world.name}` ({k} seeds, medians){setting}",
+        f"# Reproduction on `{world.name}` ({seeds}, medians){setting}",
         "",
         "| figure | trc | paper |",
         "| --- | --- | --- |",
@@ -187,16 +189,23 @@ def markdown(world: World, summary: dict[str, Any]) -> str:
 
 
 def reproduce(
-    world: World, out: str | Path, seeds: int = 10, cfg: TrainConfig | None = None, workers: int = 2
+    world: World,
+    out: str | Path,
+    seeds: int = 10,
+    cfg: TrainConfig | None = None,
+    workers: int = 2,
+    first_seed: int = 0,
 ) -> dict[str, Any]:
-    """Train ``seeds`` runs (seeds 0..K-1) in parallel; write ``reproduce.md`` and ``.json``."""
+    """Train ``seeds`` runs (seeds first_seed..first_seed + K - 1) in parallel; write
+    ``reproduce.md`` and ``.json``."""
     out = Path(out)
     base = cfg or TrainConfig()
+    numbers = range(first_seed, first_seed + seeds)
     configs = [
         TrainConfig(base.trials, seed, base.no_bias, base.learner, base.trainer, base.bias)
-        for seed in range(seeds)
+        for seed in numbers
     ]
-    dirs = [str(out / f"seed_{seed}") for seed in range(seeds)]
+    dirs = [str(out / f"seed_{seed}") for seed in numbers]
     if workers > 1 and seeds > 1:
         with ProcessPoolExecutor(max_workers=workers) as pool:
             results = list(pool.map(run_seed, [world.path] * seeds, dirs, configs))

@@ -105,7 +105,6 @@ def make_learner(world: World, cfg: TrainConfig) -> Learner:
         None if cfg.no_bias else bias,
         terms,
         np.random.default_rng(cfg.seed),
-        trainer.max_range_m,
     )
 
 

@@ -15,6 +15,9 @@ def register(sub: Any) -> None:
     parser = sub.add_parser("reproduce", help="train K seeds in parallel; reproduce.md / .json")
     add_world_argument(parser)
     parser.add_argument("--seeds", type=int, default=10, help="number of seeds (default 10)")
+    parser.add_argument(
+        "--first-seed", type=int, default=0, help="seeds FIRST..FIRST+K-1, e.g. held-out ones (default 0)"
+    )
     parser.add_argument("--trials", type=int, default=50, help="trials per seed (default 50)")
     parser.add_argument("--no-bias", action="store_true", help="zero prototypes instead of the bias")
     add_learner_argument(parser)
@@ -31,6 +34,8 @@ def run(args: argparse.Namespace) -> int:
 
     if args.seeds < 1:
         raise ValueError(f"reproduce: --seeds: expected >= 1, got {args.seeds}")
+    if args.first_seed < 0:
+        raise ValueError(f"reproduce: --first-seed: expected >= 0, got {args.first_seed}")
     world = load_world(args.world)
     summary = reproduce(
         world,
@@ -38,6 +43,7 @@ def run(args: argparse.Namespace) -> int:
         args.seeds,
         TrainConfig(trials=args.trials, no_bias=args.no_bias, learner=learner_config(args.learner)),
         workers=args.workers,
+        first_seed=args.first_seed,
     )
     if args.json:
         print_json(summary)
