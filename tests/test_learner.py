@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from types import SimpleNamespace
 
@@ -10,6 +11,7 @@ import pytest
 
 from hal import Pose
 from trc.learner import (
+    PRESETS,
     Learner,
     LearnerConfig,
     Network,
@@ -17,6 +19,7 @@ from trc.learner import (
     centre_shift,
     eligibility,
     field_anchors,
+    learner_config,
     search_field,
     search_width,
     situation,
@@ -28,11 +31,12 @@ from trc.learner import (
 )
 from trc.trainer import Outcome, total_reinforcement
 
-CFG = LearnerConfig()
+# hand-computed values below use the paper preset's numbers: beta 0.05 / 0.01, T(n) = 0.3 * 0.93^n, u0 = -1
+CFG = LearnerConfig(**PRESETS["paper"])
 
 
 def test_situation_vector_eq3() -> None:
-    x = situation(np.array([2.0, 1.0, 0.5, 1.0, 2.0]), math.pi / 2, 5.0, 2.0, (10.0, 8.0))
+    x = situation(np.array([2.0, 1.0, 0.5, 1.0, 2.0]), math.pi / 2, 5.0, 2.0, (10.0, 8.0), 2.0)
     assert x == pytest.approx([1.0, 0.5, 0.25, 0.5, 1.0, 0.5, 0.5, 0.25])
     wide = situation(np.array([2.0, 1.0, 0.5, 1.0, 2.0]), math.pi / 2, 5.0, 2.0, (10.0, 8.0), 4.0)
     assert wide == pytest.approx([0.5, 0.25, 0.125, 0.25, 0.5, 0.5, 0.5, 0.25])
@@ -87,7 +91,7 @@ def obs(depth: float = 2.0, x: float = 1.0, theta: float = 0.0) -> SimpleNamespa
 
 def make_learner(**changes) -> Learner:
     return Learner(
-        LearnerConfig(**changes),
+        LearnerConfig(**{**PRESETS["paper"], **changes}),
         (10.0, 8.0),
         bias=lambda o: 0.1,
         trainer_terms=lambda o: -0.2,
@@ -136,7 +140,7 @@ def test_td_step_updates_the_previous_winner() -> None:
     delta = -0.5 + 0.3 * -0.2 - -0.2  # r + γ u_i - u_j, i = j
     assert learner.net.utilities[0] == pytest.approx(-0.2 + CFG.eta_p * delta)
     assert learner.net.weights[0] == pytest.approx(0.01 * delta * (s - mu) / sigma)
-    x = situation(np.full(5, 2.0), 0.0, 1.0, 4.0, (10.0, 8.0))
+    x = situation(np.full(5, 2.0), 0.0, 1.0, 4.0, (10.0, 8.0), CFG.depth_scale_m)
     assert learner.net.centres[0] == pytest.approx(x)  # shifted toward x, which is its centre
 
 
@@ -212,6 +216,22 @@ def test_config_is_checked() -> None:
         LearnerConfig(depth_scale_m=0.0)
 
 
+def test_learner_config_from_a_preset_or_json() -> None:
+    paper = learner_config("paper")
+    assert paper.exploration == "step" and paper.depth_scale_m == 2.0 and paper.beta_r == 0.05
+    assert paper.t_decay == 0.93 and paper.f_center == -1.0 and paper.beta_p == 0.01
+    assert learner_config("{}") == LearnerConfig() != paper
+    mixed = learner_config('{"preset": "paper", "anneal": "success", "t_decay": 0.7}')
+    assert mixed == dataclasses.replace(paper, anneal="success", t_decay=0.7)
+    assert learner_config('{"rho": 0.5}') == LearnerConfig(rho=0.5)
+    with pytest.raises(ValueError, match=r"^--learner: expected a preset \(paper\) or a JSON object"):
+        learner_config("papper")
+    with pytest.raises(ValueError, match="^--learner: preset: expected one of paper, got 'fast'$"):
+        learner_config('{"preset": "fast"}')
+    with pytest.raises(ValueError, match="^--learner: sigma: expected one of "):
+        learner_config('{"sigma": 0.1}')
+
+
 def test_network_copy_keeps_every_neuron() -> None:
     net = Network()
     for k in range(130):
@@ -284,7 +304,7 @@ def test_search_field_is_standard_normal_and_smooth_in_space() -> None:
 
 
 def test_field_search_is_drawn_once_per_trial_and_not_in_greedy_mode() -> None:
-    learner = make_learner(exploration="field")
+    learner = make_learner(exploration="field", t0=0.01)  # sigma small enough not to clip
     learner.begin(obs(x=1.0))
     field = learner._field.copy()
     a1 = learner.act(obs(x=1.0))

@@ -5,7 +5,7 @@ from __future__ import annotations
 import pytest
 
 from hal import WORLDS_DIR, load_world
-from trc.learner import LearnerConfig
+from trc.learner import LearnerConfig, learner_config
 from trc.reproduce import (
     SeedResult,
     bias_quiet_after,
@@ -64,6 +64,9 @@ def test_the_table_names_a_learner_variant() -> None:
         "# Reproduction on `open` (1 seeds, medians) with `--no-bias`, "
         """with `--learner '{"t_decay": 0.7, "exploration": "correlated"}'`"""
     )
+    s["learner_changes"], s["no_bias"] = learner_changes(learner_config("paper")), False
+    title = markdown(load_world(WORLDS_DIR / "open.toml"), s).splitlines()[0]
+    assert title == "# Reproduction on `open` (1 seeds, medians), with `--learner paper`"
 
 
 def test_the_table_names_held_out_seeds() -> None:

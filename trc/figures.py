@@ -67,7 +67,17 @@ def learning_figure(rows: list[TrialRow], out: Path, title: str = "") -> Path:
         xs = [r.trial for r in rows if r.outcome == outcome]
         if xs:
             bottom.plot(xs, [floor - 2.0] * len(xs), ls="", marker=marker, color=color, label=outcome)
-    bottom.axhspan(-3.0, 3.0, color="tab:green", alpha=0.08, label="paper: within +-3 after trial 30")
+    late = [r.total_reinforcement for r in ok if r.trial > 30]
+    if late:  # the paper's band: R within +-3 of its level after trial 30 (here: the median)
+        level = float(np.median(late))
+        bottom.fill_between(
+            [30.5, rows[-1].trial + 0.5],
+            level - 3.0,
+            level + 3.0,
+            color="tab:green",
+            alpha=0.1,
+            label="the paper's +-3 after trial 30, around this run's median",
+        )
     bottom.set_xlabel("trial")
     bottom.set_ylabel("total reinforcement R")
     bottom.legend(fontsize=7, loc="lower right")

@@ -8,8 +8,8 @@ is a small pure function named after its equation; ``Learner`` holds the state a
 
 Open points, decided (see the parameters' comments for values):
 
-- Σ is compared with the squared distance of eq. 7, over inputs normalized as depth / 2 m,
-  heading / pi, position / arena size.
+- Σ is compared with the squared distance of eq. 7, over inputs normalized as depth / 6 m
+  (``depth_scale_m``), heading / pi, position / arena size.
 - f(u) falls as the utility rises (Gullapalli's SRV): f(u) = 1 / (1 + exp(k (u - u_0))), so a
   neuron that expects little punishment searches little.
 - The characteristic eligibility is (s - mu) / sigma (Williams' (s - mu) / sigma^2 blows up as
@@ -19,34 +19,46 @@ Open points, decided (see the parameters' comments for values):
   action there; every call of the bias component counts as an intervention.
 - The back-up along a successful trajectory is a backward sweep of the same TD rule, off by
   default: with it the bias went quiet later (trial 35 against 24, median of 4 seeds).
-- Σ = 0.005 and η_p = 0.25, measured with ``experiments/sweep_learner.py`` on paper.toml: with
-  Σ = 0.01 a neuron spans about 0.7 m of the arena, its stale prototype steers the robot into
-  the box, and 2 of 4 seeds collapsed into colliding every trial; with η_p = 0.02 the cost of
-  a crash barely reached the neurons before it, so the robot crashed at the same place 46
-  trials running. Σ = 0.005, η_p = 0.25: success over trials 31-50 on 9 of 10 seeds all, the
-  tenth 0.75.
 - Prototypes replaced by the actual actions along a trajectory whose R beats R_max get w = 0.
+- The search (``exploration = "field"``): every draw of eq. 6 is s ~ N(w_j, sigma), but the
+  standard normal behind it is read from one smooth random field z(x, y) over the arena, drawn
+  once per trial (``search_field``), so a trial bends its whole path one way and tries one
+  alternative route (state-dependent exploration, Rückstieß et al. 2008). The paper draws s
+  afresh every move (``exploration = "step"``, the preset ``PRESETS["paper"]``).
 
-Variants of the search, off by default, for the worlds where the paper's white, globally
-annealed search does not leave the bias component's route (each draw of s stays N(w_j, sigma);
-only its structure over time and space changes):
+The defaults, measured with ``trc reproduce`` on paper.toml (medians of 10 seeds; the setting
+was chosen with seeds 0-49 and judged on seeds 50-69, used for nothing else):
 
-- ``exploration = "field"``: one smooth random field z(x, y) over the arena per trial
-  (``search_field``), s = w_j + sigma z at the estimated position, so a trial bends the whole
-  path one way (state-dependent exploration). With t_decay 0.9 and f_center 0 it shortened the
-  greedy path on paper.toml (median 10.65 against 10.95 m, 7 of 10 seeds; 10.80 m, 6 of 10,
-  on seeds 10-19 and on 20-29) and is the only search that ever reached the goal in
-  bias_trap.toml (3 of 10 seeds), at two to three times the neurons and 1-2 bias calls per
-  trial after trial 20 (t_decay 0.85: no calls, no gain).
+- With the paper's white search (preset "paper": depth / 2 m, T(n) = 0.3 * 0.93^n, f_center -1,
+  beta 0.05 / 0.01) the learner keeps the bias's route: greedy 10.95 m = the bias's 10.95 m
+  (3 of 10 seeds 1 % shorter). Its s, median 0.01-0.04 rad/s after trial 10 and white over
+  0.5 s periods, cannot move a path by a metre.
+- The field search with t_decay 0.9 and f_center 0 shortens it (10.80 m, 6 of 10 seeds on
+  seeds 10-29) but moves the path through situations the network has not seen: 1.5-2 bias
+  calls per trial after trial 20, 550-600 neurons. Most of that novelty is in the depths
+  (80-90 % of the squared distance of late novel situations): over 2 m a 0.14 m change of one
+  sonar is novel by itself. Over 6 m the calls fall to 0 and the network to about 230 neurons.
+- REINFORCE's weights then make the greedy path worse: with the field, the eligibility z is the
+  same sign over a stretch of the path and the per-step TD errors are noisy, so w_j gathers a
+  coherent drift; zeroing w after training raised the greedy R on 7 of 8 seeds. With beta_r
+  0.01, beta_p 0.002 the prototype replacement does the optimization: on seeds 50-59 greedy
+  10.72 m against the bias's 10.95 (7 of 10 seeds 1 % shorter), first success 4, success over
+  trials 31-50 1.00, no bias calls after trial 20; seeds 60-69: 10.80 m, 7 of 10, 9.5, 1.00, 0.
+- Σ = 0.005, η_p = 0.25 (with the paper's search): with Σ = 0.01 a neuron spans about 0.7 m of
+  the arena, its stale prototype steers the robot into the box; with η_p = 0.02 the cost of a
+  crash barely reached the neurons before it, and the robot crashed at the same place 46
+  trials running.
+
+Other variants of the search, off by default:
+
 - ``exploration = "correlated"``: the standard normal behind s follows an AR(1) process
-  (correlation rho per period), so a deviation lasts long enough to move the path, as a
-  white draw of sigma = 0.01-0.04 rad/s every 0.5 s (the measured median after trial 10)
-  cannot.
+  (correlation rho per period), so a deviation lasts long enough to move the path.
 - ``anneal = "success"``: n of T(n) counts, per neuron, the trials that reached the goal with
   that neuron on the path. Neurons on a route that works cool down; the ones before a crash
   that keeps repeating keep their search width, where the global T(n) had made it too small
-  to escape. With "correlated", t_decay 0.7, rho 0.8: on shortcut.toml 9 of 10 seeds succeed
-  in every trial 31-50 against 5 with the defaults; on paper.toml 10 of 10 against 9.
+  to escape. With the paper's search, "correlated", t_decay 0.7, rho 0.8: on shortcut.toml 9
+  of 10 seeds succeed in every trial 31-50 against 5 with the paper's settings. With the field
+  search (depth / 2 m) it failed: new neurons search at T(0) for ever (success 0.05, 4 seeds).
 """
 
 from __future__ import annotations
@@ -80,20 +92,20 @@ class LearnerConfig:
     gamma: float = 0.3  # γ, discount of the TD utility (eq. 8) [1]
     eta_r: float = 0.5  # η_r, utility rate for positive TD errors (eq. 10) [1]
     eta_p: float = 0.25  # η_p, utility rate for negative TD errors, < η_r (eq. 10) [1]
-    beta_r: float = 0.05  # β_r, weight rate for positive TD errors (eq. 12) [rad/s]
-    beta_p: float = 0.01  # β_p, weight rate for negative TD errors, < β_r (eq. 12) [rad/s]
+    beta_r: float = 0.01  # β_r, weight rate for positive TD errors (eq. 12) [rad/s]
+    beta_p: float = 0.002  # β_p, weight rate for negative TD errors, < β_r (eq. 12) [rad/s]
     epsilon: float = 0.05  # ε, centre shift rate (eq. 13) [1]
     t0: float = 0.3  # T(0), initial search temperature (eq. 6) [rad/s]
-    t_decay: float = 0.93  # T(n) = t0 * t_decay^n, per trial [1]
+    t_decay: float = 0.9  # T(n) = t0 * t_decay^n, per trial [1]
     f_slope: float = 3.0  # k of f(u) = 1 / (1 + exp(k (u - u0))) [1]
-    f_center: float = -1.0  # u0 of f(u) [1]
+    f_center: float = 0.0  # u0 of f(u) [1]
     backup: bool = False  # back up utilities along a trajectory that reached the goal
     anneal: str = "trial"  # n of T(n): "trial" (of the run) or "success" (goal trials neuron j was on)
-    exploration: str = "step"  # the search noise of eq. 6: "step", "correlated" or "field" (Learner._draw)
+    exploration: str = "field"  # the search noise of eq. 6: "field", "step" or "correlated" (Learner._draw)
     rho: float = 0.9  # correlation of successive search draws with exploration "correlated" [1 per period]
     field_length_m: float = 1.0  # length scale of the search field with exploration "field" [m]
     max_turn_rate_rps: float = math.pi / 9  # actions are clipped to +- this [rad/s]
-    depth_scale_m: float = 2.0  # D' = D / this in the situation of eq. 3 (the sonar range) [m]
+    depth_scale_m: float = 6.0  # D' = D / this in the situation of eq. 3 [m]
 
     def __post_init__(self) -> None:
         if not self.sigma_width > 0:
@@ -129,27 +141,49 @@ class LearnerConfig:
             )
 
 
+PRESETS: dict[str, dict[str, Any]] = {
+    # the paper's search: a fresh draw of s every move, and the settings measured with it
+    "paper": {
+        "exploration": "step",
+        "t_decay": 0.93,
+        "f_center": -1.0,
+        "depth_scale_m": 2.0,
+        "beta_r": 0.05,
+        "beta_p": 0.01,
+    },
+}
+
+
 def learner_config(text: str, where: str = "--learner") -> LearnerConfig:
-    """A ``LearnerConfig`` from a JSON object of fields changed from the defaults."""
+    """A ``LearnerConfig`` from a preset's name or a JSON object of fields changed from the
+    defaults; the object's ``"preset"`` names the preset its other fields change."""
+    if text in PRESETS:
+        return LearnerConfig(**PRESETS[text])
     try:
         changes = json.loads(text)
     except json.JSONDecodeError:
         changes = None
     if not isinstance(changes, dict):
-        raise ValueError(f"{where}: expected a JSON object of LearnerConfig fields, got {text!r}")
+        raise ValueError(
+            f"{where}: expected a preset ({', '.join(PRESETS)}) or a JSON object of LearnerConfig "
+            f"fields, got {text!r}"
+        )
+    preset = changes.pop("preset", None)
+    if preset is not None and preset not in PRESETS:
+        raise ValueError(f"{where}: preset: expected one of {', '.join(PRESETS)}, got {preset!r}")
     names = {f.name for f in dataclasses.fields(LearnerConfig)}
     unknown = sorted(set(changes) - names)
     if unknown:
         raise ValueError(f"{where}: {unknown[0]}: expected one of {', '.join(sorted(names))}")
     try:
-        return LearnerConfig(**changes)
+        return LearnerConfig(**{**PRESETS.get(preset, {}), **changes})
     except (TypeError, ValueError) as exc:
         raise ValueError(f"{where}: {exc}") from None
 
 
 # -- the rules, as pure functions -----------------------------------------------------------------
 def situation(
-    depths: Array, heading: float, x: float, y: float, arena: tuple[float, float], depth_scale_m: float = 2.0
+    depths: Array, heading: float, x: float, y: float, arena: tuple[float, float], depth_scale_m: float
 ) -> Array:
     """Eq. 3: x = (D'_1..D'_5, theta', x'_r, y'_r): depths / depth_scale_m, heading / pi, position
     / arena size."""

@@ -12,7 +12,7 @@ from typing import Any
 
 from hal import World, load_world
 from trc.atomic import write_text
-from trc.learner import LearnerConfig
+from trc.learner import PRESETS, LearnerConfig
 from trc.training import TrainConfig, TrialRow, evaluate, success, train
 
 SHORTER = 0.99  # a greedy path counts as shorter than the bias's below this fraction of it
@@ -150,8 +150,12 @@ def markdown(world: World, summary: dict[str, Any]) -> str:
     numbers = [m["seed"] for m in s["per_seed"]]
     seeds = f"{k} seeds" if numbers == list(range(k)) else f"{k} seeds, {min(numbers)}-{max(numbers)}"
     setting = " with `--no-bias`" if s.get("no_bias") else ""
-    if s.get("learner_changes"):
-        setting += f", with `--learner '{json.dumps(s['learner_changes'])}'`"
+    changes = s.get("learner_changes")
+    preset = next((name for name, fields in PRESETS.items() if changes == fields), None)
+    if preset:
+        setting += f", with `--learner {preset}`"
+    elif changes:
+        setting += f", with `--learner '{json.dumps(changes)}'`"
     lines = [
         f"# Reproduction on `{world.name}` ({seeds}, medians){setting}",
         "",

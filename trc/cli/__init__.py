@@ -41,7 +41,8 @@ def add_learner_argument(parser: argparse.ArgumentParser) -> None:
         "--learner",
         default="{}",
         metavar="JSON",
-        help='LearnerConfig fields changed from the defaults, e.g. \'{"exploration": "correlated"}\'',
+        help="a preset ('paper': the paper's search) or LearnerConfig fields changed from the defaults, "
+        'e.g. \'{"exploration": "correlated"}\' or \'{"preset": "paper", "anneal": "success"}\'',
     )
 
 
