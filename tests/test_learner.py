@@ -208,7 +208,7 @@ def test_config_is_checked() -> None:
         LearnerConfig(delta_split=1.0)
     with pytest.raises(ValueError, match="exploration: expected 'step', 'correlated' or 'field', got 'ou'"):
         LearnerConfig(exploration="ou")
-    with pytest.raises(ValueError, match="anneal: expected 'trial' or 'success'"):
+    with pytest.raises(ValueError, match="anneal: expected 'trial', 'goal' or 'success', got 'never'"):
         LearnerConfig(anneal="never")
     with pytest.raises(ValueError, match=r"rho: expected in \[0, 1\), got 1.0"):
         LearnerConfig(rho=1.0)
@@ -257,6 +257,23 @@ def test_correlated_search_follows_its_recursion() -> None:
         z = 0.8 * z + math.sqrt(1 - 0.8**2) * replay.standard_normal()
         assert learner._sigma == pytest.approx(sigma)
         assert a == pytest.approx(0.1 + sigma * z)  # p + w + sigma z, w = 0 (no feedback yet)
+
+
+def test_goal_annealing_cools_with_the_trials_that_reached_the_goal() -> None:
+    learner = make_learner(anneal="goal")
+    learner.net.add(np.zeros(8), 0.0, -1.0)
+    for outcome in (Outcome.COLLISION, Outcome.GOAL, Outcome.VIRTUAL_COLLISION, Outcome.COLLISION):
+        learner._steps = [Step(0, np.zeros(8), 0.0, -1.0)]
+        learner.end(SimpleNamespace(outcome=outcome, bias_calls=0, neurons=1, total_reinforcement=-1.0))
+    assert learner.trial == 4 and learner.goals == 1
+    learner._current = 0
+    learner.act(obs())
+    assert learner._sigma == pytest.approx(search_width(-1.0, 1, learner.cfg))  # T(1), not T(4)
+    snap = learner.snapshot()
+    learner.end(SimpleNamespace(outcome=Outcome.GOAL, bias_calls=0, neurons=1, total_reinforcement=-1.0))
+    assert learner.goals == 2
+    learner.restore(snap)
+    assert learner.goals == 1 and learner.trial == 4
 
 
 def test_correlated_search_keeps_unit_variance_and_its_correlation() -> None:

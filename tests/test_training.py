@@ -71,6 +71,18 @@ def test_resume_equals_uninterrupted_with_success_annealing(tmp_path: Path) -> N
     assert split.learner.cfg == learner
 
 
+def test_resume_equals_uninterrupted_with_goal_annealing(tmp_path: Path) -> None:
+    world = load_world(WORLDS_DIR / "open.toml")
+    learner = LearnerConfig(anneal="goal")
+    cfg = TrainConfig(trials=3, seed=2, learner=learner)
+    whole = train(world, tmp_path / "whole", cfg, sim_factory())
+    assert whole.learner.goals == sum(r.outcome == "goal" for r in whole.rows) > 0
+    train(world, tmp_path / "split", TrainConfig(trials=1, seed=2, learner=learner), sim_factory())
+    split = train(world, tmp_path / "split", cfg, sim_factory(), resume=True)
+    assert (tmp_path / "whole" / CSV).read_bytes() == (tmp_path / "split" / CSV).read_bytes()
+    assert split.learner.goals == whole.learner.goals
+
+
 def test_refuses_to_overwrite_or_resume_another_run(tmp_path: Path) -> None:
     run(tmp_path / "a", TrainConfig(trials=1, seed=5, trainer=SHORT.trainer))
     with pytest.raises(ValueError, match="holds a run already"):

@@ -51,6 +51,7 @@ def save(directory: str | Path, learner: Learner, meta: dict[str, Any]) -> Path:
         **meta,
         "learner": dataclasses.asdict(learner.cfg),
         "trials_done": learner.trial,
+        "goal_trials": learner.goals,
         "r_max": None if math.isinf(learner.r_max) else learner.r_max,
         "neurons": net.size,
         "rng_state": learner.rng.bit_generator.state,
@@ -93,6 +94,7 @@ def restore(directory: str | Path, learner: Learner) -> dict[str, Any]:
         cfg = LearnerConfig(**meta["learner"])
         n = int(meta["neurons"])
         trials = int(meta["trials_done"])
+        goals = int(meta.get("goal_trials", 0))  # absent before anneal "goal" existed, where unused
         r_max = -math.inf if meta["r_max"] is None else float(meta["r_max"])
         learner.rng.bit_generator.state = meta["rng_state"]
     except (KeyError, TypeError, ValueError) as exc:
@@ -103,4 +105,5 @@ def restore(directory: str | Path, learner: Learner) -> dict[str, Any]:
         fields["centres"], fields["prototypes"], fields["utilities"], fields["weights"], fields["cooled"]
     )
     learner.cfg, learner.net, learner.trial, learner.r_max = cfg, net, trials, r_max
+    learner.goals = goals
     return meta

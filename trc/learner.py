@@ -59,6 +59,10 @@ Other variants of the search, off by default:
   to escape. With the paper's search, "correlated", t_decay 0.7, rho 0.8: on shortcut.toml 9
   of 10 seeds succeed in every trial 31-50 against 5 with the paper's settings. With the field
   search (depth / 2 m) it failed: new neurons search at T(0) for ever (success 0.05, 4 seeds).
+- ``anneal = "goal"``: n of T(n) counts the run's trials that reached the goal, so the search
+  stays at T(0) until the first success. On bias_trap.toml (seeds 10-17) 6 of 8 seeds reached
+  the goal within 50 trials against 2 of 8, but late (median first success trial 37), and
+  success over trials 31-50 stayed at 0.08-0.12 (t_decay 0.7-0.9).
 """
 
 from __future__ import annotations
@@ -100,7 +104,7 @@ class LearnerConfig:
     f_slope: float = 3.0  # k of f(u) = 1 / (1 + exp(k (u - u0))) [1]
     f_center: float = 0.0  # u0 of f(u) [1]
     backup: bool = False  # back up utilities along a trajectory that reached the goal
-    anneal: str = "trial"  # n of T(n): "trial" (of the run) or "success" (goal trials neuron j was on)
+    anneal: str = "trial"  # n of T(n): trials of the run; "goal": its goal trials; "success": neuron j's
     exploration: str = "field"  # the search noise of eq. 6: "field", "step" or "correlated" (Learner._draw)
     rho: float = 0.9  # correlation of successive search draws with exploration "correlated" [1 per period]
     field_length_m: float = 1.0  # length scale of the search field with exploration "field" [m]
@@ -122,8 +126,10 @@ class LearnerConfig:
             )
         if not 0 <= self.epsilon <= 1:
             raise ValueError(f"LearnerConfig.epsilon: expected in [0, 1], got {self.epsilon!r}")
-        if self.anneal not in ("trial", "success"):
-            raise ValueError(f"LearnerConfig.anneal: expected 'trial' or 'success', got {self.anneal!r}")
+        if self.anneal not in ("trial", "goal", "success"):
+            raise ValueError(
+                f"LearnerConfig.anneal: expected 'trial', 'goal' or 'success', got {self.anneal!r}"
+            )
         if self.exploration not in ("step", "correlated", "field"):
             raise ValueError(
                 "LearnerConfig.exploration: expected 'step', 'correlated' or 'field', "
@@ -346,6 +352,7 @@ class Snapshot:
     trial: int
     r_max: float
     rng_state: dict[str, Any]
+    goals: int = 0
 
 
 # -- the learner ------------------------------------------------------------------------------------
@@ -385,6 +392,7 @@ class Learner:
         self.rng = rng
         self.net = Network()
         self.trial = 0  # n, trials begun so far
+        self.goals = 0  # trials that reached the goal
         self.r_max = -math.inf  # best R of a trajectory that reached the goal
         self.greedy = False  # deterministic mode: sigma = 0, no learning, no growth
         self.bias_calls = 0
@@ -450,6 +458,12 @@ class Learner:
             return mu + sigma * self._z
         return mu + sigma * eps
 
+    def _age(self, j: int) -> int:
+        """n of T(n) for neuron j (``LearnerConfig.anneal``)."""
+        if self.cfg.anneal == "success":
+            return int(self.net.cooled[j])
+        return self.goals if self.cfg.anneal == "goal" else self.trial
+
     # -- Controller protocol ---------------------------------------------------------------------
     def begin(self, obs: Observation) -> None:
         self.bias_calls = 0
@@ -468,8 +482,7 @@ class Learner:
             self._steps.append(Step(j, self._x.copy(), a))
             return a
         mu = float(net.weights[j])
-        age = int(net.cooled[j]) if cfg.anneal == "success" else self.trial
-        sigma = 0.0 if self.greedy else search_width(float(net.utilities[j]), age, cfg)
+        sigma = 0.0 if self.greedy else search_width(float(net.utilities[j]), self._age(j), cfg)
         s = self._draw(mu, sigma, obs)
         a = float(np.clip(net.prototypes[j] + s, -cfg.max_turn_rate_rps, cfg.max_turn_rate_rps))
         self._s, self._mu, self._sigma = s, mu, sigma
@@ -510,6 +523,7 @@ class Learner:
         trial.neurons = self.net.size
         if not self.greedy and trial.outcome is not Outcome.ABORTED:
             if trial.outcome is Outcome.GOAL:
+                self.goals += 1
                 on_path = np.unique([st.neuron for st in self._steps if st.neuron >= 0])
                 self.net.cooled[on_path] += 1.0
                 if self.cfg.backup:
@@ -522,12 +536,14 @@ class Learner:
     # -- snapshots: a trial the hardware aborted must not teach anything ---------------------------
     def snapshot(self) -> Snapshot:
         """A copy of everything a trial can change."""
-        return Snapshot(self.net.copy(), self.trial, self.r_max, dict(self.rng.bit_generator.state))
+        return Snapshot(
+            self.net.copy(), self.trial, self.r_max, dict(self.rng.bit_generator.state), self.goals
+        )
 
     def restore(self, snap: Snapshot) -> None:
         """Undo everything since ``snap`` was taken."""
         self.net = snap.net.copy()
-        self.trial, self.r_max = snap.trial, snap.r_max
+        self.trial, self.r_max, self.goals = snap.trial, snap.r_max, snap.goals
         self.rng.bit_generator.state = snap.rng_state
 
     # -- along a successful trajectory ------------------------------------------------------------
