@@ -60,8 +60,8 @@ Other variants of the search, off by default:
   of 10 seeds succeed in every trial 31-50 against 5 with the paper's settings. With the field
   search (depth / 2 m) it failed: new neurons search at T(0) for ever (success 0.05, 4 seeds).
 - ``anneal = "goal"``: n of T(n) counts the run's trials that reached the goal, so the search
-  stays at T(0) until the first success. On bias_trap.toml (seeds 10-17) 6 of 8 seeds reached
-  the goal within 50 trials against 2 of 8, but late (median first success trial 37), and
+  stays at T(0) until the first success. On bias_trap.toml (seeds 10-17) 7 of 8 seeds reached
+  the goal within 50 trials against 3 of 8, but late (median first success trial 37), and
   success over trials 31-50 stayed at 0.08-0.12 (t_decay 0.7-0.9).
 """
 
