@@ -92,3 +92,19 @@ def test_train_with_a_learner_variant_and_resume(tmp_path: Path, capsys: pytest.
     assert main(["train", "--learner", '{"rho": 1.5}', "--out", str(tmp_path / "other")]) == 2
     err = capsys.readouterr().err
     assert err == "error: --learner: LearnerConfig.rho: expected in [0, 1), got 1.5\n"
+    paper = tmp_path / "paper"
+    run_json(
+        capsys,
+        "train",
+        "--world",
+        OPEN,
+        "--out",
+        str(paper),
+        "--no-figures",
+        "--learner",
+        "paper",
+        "--trials",
+        "1",
+    )
+    meta = json.loads((paper / "learner.json").read_text())["learner"]
+    assert meta["exploration"] == "step" and meta["depth_scale_m"] == 2.0 and meta["beta_r"] == 0.05
