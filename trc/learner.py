@@ -44,6 +44,10 @@ was chosen with seeds 0-49 and judged on seeds 50-69, used for nothing else):
   0.01, beta_p 0.002 the prototype replacement does the optimization: on seeds 50-59 greedy
   10.72 m against the bias's 10.95 (7 of 10 seeds 1 % shorter), first success 4, success over
   trials 31-50 1.00, no bias calls after trial 20; seeds 60-69: 10.80 m, 7 of 10, 9.5, 1.00, 0.
+- Around them (seeds 20-27): depth / 4 m or / 8 m, 4 and 3 of 8 seeds shorter against 6.
+  t_decay 0.85 is better on paper.toml (seeds 70-79: 10.65 m, 10 of 10 shorter, bias quiet
+  after trial 19, 167 neurons; 0.9 on them: 10.72 m, 7 of 10, 27, 210) but reaches the goal
+  on bias_trap.toml on 1 of 10 seeds against 3.
 - Σ = 0.005, η_p = 0.25 (with the paper's search): with Σ = 0.01 a neuron spans about 0.7 m of
   the arena, its stale prototype steers the robot into the box; with η_p = 0.02 the cost of a
   crash barely reached the neurons before it, and the robot crashed at the same place 46
