@@ -285,7 +285,7 @@ class Network:
 
     @classmethod
     def from_arrays(
-        cls, centres: Array, prototypes: Array, utilities: Array, weights: Array, cooled: Array | None = None
+        cls, centres: Array, prototypes: Array, utilities: Array, weights: Array, cooled: Array
     ) -> Network:
         """A network holding the given neurons (as saved in a checkpoint)."""
         n = len(prototypes)
@@ -299,15 +299,14 @@ class Network:
             np.zeros(capacity),
             n,
         )
-        net.centres[:n], net.prototypes[:n], net.utilities[:n], net.weights[:n] = (
+        net.centres[:n], net.prototypes[:n], net.utilities[:n], net.weights[:n], net.cooled[:n] = (
             centres,
             prototypes,
             utilities,
             weights,
+            cooled,
         )
         net.sq_norms[:n] = np.einsum("ij,ij->i", net.centres[:n], net.centres[:n])
-        if cooled is not None:
-            net.cooled[:n] = cooled
         return net
 
     def add(self, c: Array, p: float, u: float) -> int:
@@ -356,7 +355,7 @@ class Snapshot:
     trial: int
     r_max: float
     rng_state: dict[str, Any]
-    goals: int = 0
+    goals: int
 
 
 # -- the learner ------------------------------------------------------------------------------------

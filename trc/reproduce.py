@@ -205,10 +205,7 @@ def reproduce(
     out = Path(out)
     base = cfg or TrainConfig()
     numbers = range(first_seed, first_seed + seeds)
-    configs = [
-        TrainConfig(base.trials, seed, base.no_bias, base.learner, base.trainer, base.bias)
-        for seed in numbers
-    ]
+    configs = [dataclasses.replace(base, seed=seed) for seed in numbers]
     dirs = [str(out / f"seed_{seed}") for seed in numbers]
     if workers > 1 and seeds > 1:
         with ProcessPoolExecutor(max_workers=workers) as pool:
