@@ -19,9 +19,9 @@ from __future__ import annotations
 import argparse
 
 from hal import load_world
-from trc.agent import Agent, Trial
 from trc.cli.backends import sim_factory
-from trc.routes import BiasTerms, Pursuit, parse_route
+from trc.experiment.routes import BiasTerms, Pursuit, parse_route
+from trc.method.agent import Agent, Trial
 
 
 def row(name: str, trial: Trial, f2: float) -> str:

@@ -17,10 +17,10 @@ import argparse
 from pathlib import Path
 
 from hal import load_world
-from trc.atomic import write_text
-from trc.learner import learner_config
-from trc.reproduce import reproduce
-from trc.training import TrainConfig
+from trc.experiment.atomic import write_text
+from trc.experiment.reproduce import reproduce
+from trc.experiment.training import TrainConfig
+from trc.method.learner import learner_config
 
 COLUMNS = (
     "first_success",

@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from trc.bias import (
+from trc.method.bias import (
     DEFAULT_BIAS,
     OUTPUTS,
     RULE_ANTECEDENTS,

@@ -7,11 +7,11 @@ import math
 import pytest
 
 from hal import WORLDS_DIR, load_world
-from trc.agent import Agent
 from trc.cli.backends import sim_factory
 from trc.cli.bias import bias_runs
-from trc.routes import Pursuit, parse_route
-from trc.trainer import Outcome
+from trc.experiment.routes import Pursuit, parse_route
+from trc.method.agent import Agent
+from trc.method.trainer import Outcome
 
 
 def home_run(name: str):

@@ -103,7 +103,7 @@ def test_readings_over_can_equal_the_simulators() -> None:
 
 def test_ten_training_trials_over_can_match_the_simulator(tmp_path: Path) -> None:
     from trc.cli.backends import sim_factory
-    from trc.training import TrainConfig, read_rows, train
+    from trc.experiment.training import TrainConfig, read_rows, train
 
     cfg = TrainConfig(trials=10, seed=2)
     train(PAPER, tmp_path / "sim", cfg, sim_factory())
@@ -155,7 +155,7 @@ def test_silent_controller_raises_hardware_timeout_within_the_timeout() -> None:
 
 
 def test_training_goes_on_when_ten_percent_of_frames_are_lost(tmp_path: Path) -> None:
-    from trc.training import TrainConfig, read_rows, train
+    from trc.experiment.training import TrainConfig, read_rows, train
 
     robots: list[CanRobot] = []
 
@@ -172,7 +172,7 @@ def test_training_goes_on_when_ten_percent_of_frames_are_lost(tmp_path: Path) ->
 
 
 def test_aborted_trial_is_recorded_and_teaches_nothing(tmp_path: Path) -> None:
-    from trc.training import TrainConfig, read_rows, train
+    from trc.experiment.training import TrainConfig, read_rows, train
 
     def dead(world):
         return CanRobot(interface="virtual", channel=virtual_channel(), timeout_s=0.3)
@@ -204,7 +204,7 @@ def test_garbage_burst_is_ignored_and_counted() -> None:
 
 
 def test_can_errors_surface_as_one_error(tmp_path: Path) -> None:
-    from trc.training import TrainConfig, read_rows, train
+    from trc.experiment.training import TrainConfig, read_rows, train
 
     class BrokenBus(can.BusABC):
         def __init__(self, fail_after: int) -> None:
@@ -290,7 +290,7 @@ def teardown_module() -> None:
 
 def test_sim_trained_network_goes_on_training_over_can(tmp_path: Path) -> None:
     from trc.cli.backends import sim_factory
-    from trc.training import TrainConfig, read_rows, train
+    from trc.experiment.training import TrainConfig, read_rows, train
 
     out = tmp_path / "run"
     first = train(PAPER, out, TrainConfig(trials=2, seed=3), sim_factory())
@@ -302,8 +302,8 @@ def test_sim_trained_network_goes_on_training_over_can(tmp_path: Path) -> None:
 
 @pytest.mark.parametrize("suffix", [".asc", ".log", ".blf"])
 def test_logged_run_replays_to_the_live_estimate(tmp_path: Path, suffix: str) -> None:
-    from trc.estimator import PoseEstimator
-    from trc.replay import replay_file
+    from trc.experiment.replay import replay_file
+    from trc.method.estimator import PoseEstimator
 
     log = tmp_path / f"run{suffix}"
     channel = virtual_channel()

@@ -10,7 +10,7 @@ from scipy.stats import chi2
 
 from hal import Command, Pose, Reading, RobotSpec, SensorNoise, World
 from hal.sim import SimRobot
-from trc.estimator import (
+from trc.method.estimator import (
     EstimatorConfig,
     PoseEstimator,
     angle_residual,
@@ -19,7 +19,7 @@ from trc.estimator import (
     motion_model,
     wheel_travel_variance,
 )
-from trc.odometry import Odometry
+from trc.method.odometry import Odometry
 
 SPEC = RobotSpec.from_urdf()
 B = SPEC.wheel_base_m

@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from hal import Pose
-from trc.learner import (
+from trc.method.learner import (
     PRESETS,
     Learner,
     LearnerConfig,
@@ -29,7 +29,7 @@ from trc.learner import (
     weight_update,
     winner,
 )
-from trc.trainer import Outcome, total_reinforcement
+from trc.method.trainer import Outcome, total_reinforcement
 
 # hand-computed values below use the paper preset's numbers: beta 0.05 / 0.01, T(n) = 0.3 * 0.93^n, u0 = -1
 CFG = LearnerConfig(**PRESETS["paper"])

@@ -5,8 +5,7 @@ from __future__ import annotations
 import pytest
 
 from hal import WORLDS_DIR, load_world
-from trc.learner import LearnerConfig, learner_config
-from trc.reproduce import (
+from trc.experiment.reproduce import (
     SeedResult,
     bias_quiet_after,
     first_success,
@@ -16,7 +15,8 @@ from trc.reproduce import (
     success_rate,
     summarize,
 )
-from trc.training import TrialRow
+from trc.experiment.training import TrialRow
+from trc.method.learner import LearnerConfig, learner_config
 
 
 def rows(outcomes: list[str], calls: list[int], rs: list[float] | None = None) -> list[TrialRow]:
@@ -81,8 +81,8 @@ def test_the_table_names_held_out_seeds() -> None:
 
 
 def test_reproduce_runs_the_seeds_it_is_given(tmp_path) -> None:  # type: ignore[no-untyped-def]
-    from trc.reproduce import reproduce
-    from trc.training import TrainConfig, read_rows
+    from trc.experiment.reproduce import reproduce
+    from trc.experiment.training import TrainConfig, read_rows
 
     world = load_world(WORLDS_DIR / "open.toml")
     s = reproduce(world, tmp_path, seeds=1, cfg=TrainConfig(trials=1), workers=1, first_seed=7)

@@ -9,8 +9,8 @@ import pytest
 
 from hal import REGIONS, Command, Pose, SensorNoise, World
 from hal.sim import SimConfig, SimRobot
-from trc.odometry import Odometry
-from trc.regions import region_depths, region_masks
+from trc.method.odometry import Odometry
+from trc.method.regions import region_depths, region_masks
 
 
 def test_front_sonar_sees_a_wall_at_a_known_distance(open_world: World) -> None:

@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from trc.trainer import (
+from trc.method.trainer import (
     DEFAULT_TRAINER,
     Outcome,
     TrainerConfig,

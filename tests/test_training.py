@@ -9,11 +9,11 @@ import numpy as np
 import pytest
 
 from hal import WORLDS_DIR, load_world
-from trc import checkpoint
 from trc.cli.backends import sim_factory
-from trc.learner import LearnerConfig
-from trc.trainer import TrainerConfig
-from trc.training import CSV, CSV_HEADER, TRAJECTORIES, TrainConfig, make_learner, read_rows, train
+from trc.experiment import checkpoint
+from trc.experiment.training import CSV, CSV_HEADER, TRAJECTORIES, TrainConfig, make_learner, read_rows, train
+from trc.method.learner import LearnerConfig
+from trc.method.trainer import TrainerConfig
 
 WORLD = load_world(WORLDS_DIR / "paper.toml")
 SHORT = TrainConfig(trials=4, seed=5, trainer=TrainerConfig(max_steps=40))

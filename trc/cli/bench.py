@@ -22,7 +22,7 @@ def register(sub: Any) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from trc import bench
+    from trc.experiment import bench
 
     if args.periods < 1 or args.rounds < 1:
         raise ValueError("bench: --periods and --rounds: expected positive integers")

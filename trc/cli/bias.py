@@ -23,8 +23,8 @@ def register(sub: Any) -> None:
 def bias_runs(world: World, trials: int = 1, starts: bool = False) -> tuple[list[dict[str, Any]], list[Any]]:
     """Bias-only trials from home (and the starts): records and the trials themselves."""
     from hal.sim import SimRobot
-    from trc.agent import Agent
-    from trc.training import bias_trial
+    from trc.experiment.training import bias_trial
+    from trc.method.agent import Agent
 
     if trials < 1:
         raise ValueError(f"bias: --trials: expected >= 1, got {trials}")
@@ -52,7 +52,7 @@ def bias_runs(world: World, trials: int = 1, starts: bool = False) -> tuple[list
 
 
 def plot_bias(world: World, runs: list[Any], out: Path) -> Path:
-    from trc.plotting import draw_path, draw_robot, save_figure, world_axes
+    from trc.experiment.plotting import draw_path, draw_robot, save_figure, world_axes
 
     fig, ax = world_axes(world, f"{world.name}: the bias component alone")
     for name, trial in runs:

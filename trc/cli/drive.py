@@ -10,8 +10,8 @@ from typing import Any
 from hal import Command, Pose, Robot, SensorNoise, World, load_world
 from trc.cli import add_json_argument, add_world_argument, print_json
 from trc.cli.backends import RobotFactory, add_backend_arguments, robot_factory
-from trc.estimator import PoseEstimator
-from trc.odometry import Odometry
+from trc.method.estimator import PoseEstimator
+from trc.method.odometry import Odometry
 
 
 def register(sub: Any) -> None:

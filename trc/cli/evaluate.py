@@ -21,8 +21,8 @@ def register(sub: Any) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from trc import checkpoint
-    from trc.training import TrainConfig, evaluate, make_learner, record
+    from trc.experiment import checkpoint
+    from trc.experiment.training import TrainConfig, evaluate, make_learner, record
 
     meta = checkpoint.read_meta(args.dir)
     world = load_world(args.world or meta["world"])

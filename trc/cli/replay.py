@@ -17,7 +17,7 @@ def register(sub: Any) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from trc.replay import replay_file
+    from trc.experiment.replay import replay_file
 
     path = replay_file(args.file)
     if args.json:

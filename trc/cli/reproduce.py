@@ -28,9 +28,9 @@ def register(sub: Any) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from trc.learner import learner_config
-    from trc.reproduce import markdown, reproduce
-    from trc.training import TrainConfig
+    from trc.experiment.reproduce import markdown, reproduce
+    from trc.experiment.training import TrainConfig
+    from trc.method.learner import learner_config
 
     if args.seeds < 1:
         raise ValueError(f"reproduce: --seeds: expected >= 1, got {args.seeds}")

@@ -8,7 +8,7 @@ from typing import Any
 from hal import Pose, World, load_world
 from trc.cli import add_json_argument, add_world_argument, print_json
 from trc.cli.backends import RobotFactory, add_backend_arguments, robot_factory, sim_factory
-from trc.regions import region_depths, region_dict, region_masks
+from trc.method.regions import region_depths, region_dict, region_masks
 
 
 def register(sub: Any) -> None:

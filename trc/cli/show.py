@@ -32,7 +32,7 @@ def register(sub: Any) -> None:
 def show(world: World, out: Path, pose: Pose | None = None) -> Path:
     """Draw ``world`` with the robot at ``pose`` (home) and every sonar ray as cast."""
     from hal.sim import RAY_START_OFFSET_M, SimRobot
-    from trc.plotting import draw_robot, save_figure, world_axes
+    from trc.experiment.plotting import draw_robot, save_figure, world_axes
 
     pose = pose or world.home
     with SimRobot(world) as robot:

@@ -41,8 +41,8 @@ def register(sub: Any) -> None:
 
 def figures(world: World, result: Any, factory: Any) -> dict[str, str]:
     """Figures 5-7 of a finished run into ``DIR/figures``."""
-    from trc.figures import learning_figure, starts_figure, trajectory_figure
-    from trc.training import evaluate
+    from trc.experiment.figures import learning_figure, starts_figure, trajectory_figure
+    from trc.experiment.training import evaluate
 
     runs = evaluate(world, result.learner, factory)
     out = result.out / "figures"
@@ -56,8 +56,8 @@ def figures(world: World, result: Any, factory: Any) -> dict[str, str]:
 
 
 def run(args: argparse.Namespace) -> int:
-    from trc.learner import learner_config
-    from trc.training import TrainConfig, train
+    from trc.experiment.training import TrainConfig, train
+    from trc.method.learner import learner_config
 
     out = Path(args.resume) if isinstance(args.resume, str) else args.out
     world = load_world(args.world)

@@ -17,11 +17,18 @@ import numpy as np
 import numpy.typing as npt
 
 from hal import Command, HardwareTimeout, Pose, Reading, Robot, World
-from trc.bias import DEFAULT_BIAS, BiasConfig, bias_turn_rate
-from trc.estimator import EstimatorConfig, PoseEstimator
-from trc.geometry import goal_angle, goal_distance
-from trc.regions import region_depths, region_masks
-from trc.trainer import DEFAULT_TRAINER, Outcome, TrainerConfig, outcome, reinforcement, total_reinforcement
+from trc.method.bias import DEFAULT_BIAS, BiasConfig, bias_turn_rate
+from trc.method.estimator import EstimatorConfig, PoseEstimator
+from trc.method.geometry import goal_angle, goal_distance
+from trc.method.regions import region_depths, region_masks
+from trc.method.trainer import (
+    DEFAULT_TRAINER,
+    Outcome,
+    TrainerConfig,
+    outcome,
+    reinforcement,
+    total_reinforcement,
+)
 
 Array = npt.NDArray[np.float64]
 

@@ -21,12 +21,12 @@ from typing import Any, TextIO
 import numpy as np
 
 from hal import Pose, Robot, World
-from trc import checkpoint
-from trc.agent import Agent, BiasController, Observation, Trial
-from trc.atomic import atomic_path, write_text
-from trc.bias import DEFAULT_BIAS, BiasConfig, bias_turn_rate
-from trc.learner import Learner, LearnerConfig
-from trc.trainer import DEFAULT_TRAINER, Outcome, TrainerConfig, f1_obstacles, f2_goal
+from trc.experiment import checkpoint
+from trc.experiment.atomic import atomic_path, write_text
+from trc.method.agent import Agent, BiasController, Observation, Trial
+from trc.method.bias import DEFAULT_BIAS, BiasConfig, bias_turn_rate
+from trc.method.learner import Learner, LearnerConfig
+from trc.method.trainer import DEFAULT_TRAINER, Outcome, TrainerConfig, f1_obstacles, f2_goal
 
 CSV_HEADER = "trial,outcome,steps,total_reinforcement,neurons,bias_calls,path_length_m,final_error_m"
 CSV, TRAJECTORIES = "trials.csv", "trajectories.npz"

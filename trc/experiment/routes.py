@@ -9,9 +9,9 @@ the bias component's.
 from __future__ import annotations
 
 from hal import RobotSpec, World
-from trc.agent import BiasController, Observation
-from trc.geometry import goal_angle, goal_distance
-from trc.trainer import Outcome, f2_goal
+from trc.method.agent import BiasController, Observation
+from trc.method.geometry import goal_angle, goal_distance
+from trc.method.trainer import Outcome, f2_goal
 
 
 class BiasTerms(BiasController):

@@ -84,7 +84,7 @@ def bench_bias(calls: int = 20000, rounds: int = 5) -> dict[str, Any]:
     """Cost of one bias decision (one situation), and per situation in a batch of 1000."""
     import numpy as np
 
-    from trc.bias import bias_turn_rate
+    from trc.method.bias import bias_turn_rate
 
     rng = np.random.default_rng(0)
     depths = rng.uniform(0.0, 2.0, size=(1000, 5))
@@ -100,8 +100,8 @@ def bench_estimator(calls: int = 5000, rounds: int = 5) -> dict[str, Any]:
     import numpy as np
 
     from hal import Pose, RobotSpec
-    from trc.estimator import PoseEstimator
-    from trc.odometry import Odometry
+    from trc.method.estimator import PoseEstimator
+    from trc.method.odometry import Odometry
 
     spec = RobotSpec.from_urdf()
     readings = [
@@ -144,8 +144,8 @@ def bench_learner(
     import numpy as np
 
     from hal import Pose
-    from trc.learner import Learner, LearnerConfig, Network
-    from trc.trainer import Outcome
+    from trc.method.learner import Learner, LearnerConfig, Network
+    from trc.method.trainer import Outcome
 
     out: dict[str, Any] = {}
     for n in sizes:
@@ -188,7 +188,7 @@ def bench_run(world: World, trials: int = 50, seed: int = 0) -> dict[str, Any]:
     import tempfile
 
     from hal.sim import SimRobot
-    from trc.training import TrainConfig, train
+    from trc.experiment.training import TrainConfig, train
 
     robots: list[SimRobot] = []
 
@@ -229,7 +229,7 @@ def bench_can(world: World, trials: int = 5, rounds: int = 2, seed: int = 0) -> 
     from hal.mock import MockController
     from hal.protocol import Codec, bus_load, frames_per_period
     from hal.sim import SimRobot
-    from trc.training import TrainConfig, train
+    from trc.experiment.training import TrainConfig, train
 
     cfg = TrainConfig(trials=trials, seed=seed)
     names = itertools.count()

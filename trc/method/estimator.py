@@ -7,7 +7,7 @@ An extended Kalman filter (filterpy's ``ExtendedKalmanFilter``) over the state
 with theta_prev the heading one control period earlier.
 
 Prediction, with the wheel travels u = (d_l, d_r) [m] of the period as the control input
-(the differential-drive model of ``trc.odometry``), d = (d_l + d_r) / 2, dtheta = (d_r - d_l) / B,
+(the differential-drive model of ``trc.method.odometry``), d = (d_l + d_r) / 2, dtheta = (d_r - d_l) / B,
 m = theta + dtheta / 2:
 
     x' = x + d cos m,  y' = y + d sin m,  theta' = theta + dtheta,  theta_prev' = theta
@@ -45,7 +45,7 @@ import numpy.typing as npt
 from filterpy.kalman import ExtendedKalmanFilter
 
 from hal import Pose, Reading, RobotSpec, wrap_angle
-from trc import odometry
+from trc.method import odometry
 
 Array = npt.NDArray[np.float64]
 
@@ -69,7 +69,7 @@ class EstimatorConfig:
 
 # -- the model, as pure functions ---------------------------------------------------------------
 def motion_model(s: Array, u: tuple[float, float], wheel_base: float) -> Array:
-    """State after wheel travels u = (d_l, d_r) [m]: ``trc.odometry``'s model, theta_prev = theta."""
+    """State after wheel travels u = (d_l, d_r) [m]: ``trc.method.odometry``'s model, theta_prev = theta."""
     d_l, d_r = u
     p = odometry.motion_model(Pose(s[0], s[1], s[2]), (d_l + d_r) / 2, (d_r - d_l) / wheel_base)
     return np.array([p.x, p.y, p.theta, s[2]])

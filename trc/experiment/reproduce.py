@@ -11,9 +11,9 @@ from pathlib import Path
 from typing import Any
 
 from hal import World, load_world
-from trc.atomic import write_text
-from trc.learner import PRESETS, LearnerConfig
-from trc.training import TrainConfig, TrialRow, evaluate, success, train
+from trc.experiment.atomic import write_text
+from trc.experiment.training import TrainConfig, TrialRow, evaluate, success, train
+from trc.method.learner import PRESETS, LearnerConfig
 
 SHORTER = 0.99  # a greedy path counts as shorter than the bias's below this fraction of it
 

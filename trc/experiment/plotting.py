@@ -17,7 +17,7 @@ from matplotlib.figure import Figure  # noqa: E402
 from matplotlib.patches import Circle, Polygon, Rectangle  # noqa: E402
 
 from hal import Pose, World  # noqa: E402
-from trc.atomic import atomic_path  # noqa: E402
+from trc.experiment.atomic import atomic_path  # noqa: E402
 
 ROBOT_HALF_M = 0.30
 

@@ -10,7 +10,7 @@ import can
 
 from hal import Pose, ProtocolError, RobotSpec
 from hal.protocol import Codec, PeriodAssembler
-from trc.estimator import PoseEstimator
+from trc.method.estimator import PoseEstimator
 
 
 def replay(messages: Iterable[can.Message], spec: RobotSpec | None = None) -> list[dict[str, Any]]:

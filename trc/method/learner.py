@@ -4,7 +4,7 @@ A growing network of RBF neurons, winner-take-all: neuron j has a centre c_j in 
 space, a prototype action p_j (a turn rate, from the bias component), a utility u_j (the
 critic) and a weight w_j (the mean of the actor's Gaussian search around p_j). Each update rule
 is a small pure function named after its equation; ``Learner`` holds the state and plays the
-``trc.agent.Controller`` protocol.
+``trc.method.agent.Controller`` protocol.
 
 Open points, decided (see the parameters' comments for values):
 
@@ -81,10 +81,10 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 import numpy.typing as npt
 
-from trc.trainer import Outcome
+from trc.method.trainer import Outcome
 
 if TYPE_CHECKING:
-    from trc.agent import Observation, Trial
+    from trc.method.agent import Observation, Trial
 
 Array = npt.NDArray[np.float64]
 
@@ -370,7 +370,7 @@ class Step:
 
 
 class Learner:
-    """The growing RBF actor-critic, as a ``trc.agent.Controller``.
+    """The growing RBF actor-critic, as a ``trc.method.agent.Controller``.
 
     Args:
         arena: the world's extent, to normalize positions [m].

@@ -7,9 +7,9 @@ from pathlib import Path
 import numpy as np
 
 from hal import World
-from trc.agent import Trial
-from trc.plotting import draw_path, draw_robot, plt, save_figure, world_axes
-from trc.training import TrialRow, success
+from trc.experiment.plotting import draw_path, draw_robot, plt, save_figure, world_axes
+from trc.experiment.training import TrialRow, success
+from trc.method.agent import Trial
 
 OUTCOME_STYLE = {
     "collision": ("x", "tab:red"),

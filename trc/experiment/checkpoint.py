@@ -18,8 +18,8 @@ from typing import Any
 
 import numpy as np
 
-from trc.atomic import atomic_path, write_text
-from trc.learner import Learner, LearnerConfig, Network
+from trc.experiment.atomic import atomic_path, write_text
+from trc.method.learner import Learner, LearnerConfig, Network
 
 FORMAT_VERSION = 2  # 2: per-neuron ``cooled`` counts (success annealing)
 NPZ, META = "learner.npz", "learner.json"
