@@ -12,6 +12,7 @@ from trc.method.bias import (
     OUTPUTS,
     RULE_ANTECEDENTS,
     RULE_CONSEQUENTS,
+    BiasConfig,
     bias_turn_rate,
     blend,
     defuzzify,
@@ -19,6 +20,7 @@ from trc.method.bias import (
     near_membership,
     obstacle_activation,
     parse_rules,
+    tie_side,
 )
 
 FAR, NEAR = 2.0, 0.2  # depths [m] fully far and fully near
@@ -80,8 +82,10 @@ def test_fused_inference_equals_the_pipeline() -> None:
     rng = np.random.default_rng(1)
     d = rng.uniform(0.0, 2.0, size=(500, 5))
     theta = rng.uniform(-math.pi, math.pi, size=500)
-    staged = defuzzify(blend(obstacle_activation(d), goal_memberships(theta)))
-    assert bias_turn_rate(d, theta) == pytest.approx(staged, abs=1e-12)
+    for cfg in (DEFAULT_BIAS, BiasConfig(tie_break="centroid"), BiasConfig(tie_break="left")):
+        side = tie_side(d, theta, cfg)
+        staged = defuzzify(blend(obstacle_activation(d, cfg, side), goal_memberships(theta)))
+        assert bias_turn_rate(d, theta, cfg) == pytest.approx(staged, abs=1e-12)
 
 
 def skfuzzy_system():
@@ -139,8 +143,10 @@ def test_matches_scikit_fuzzy() -> None:
     # depths and angles on the antecedents' grids, so no input interpolation differs
     d = np.round(rng.uniform(0.0, 2.0, size=(300, 5)), 3)
     theta = np.linspace(-math.pi, math.pi, 6283)[rng.integers(0, 6283, size=300)]
-    ours = bias_turn_rate(d, theta)
-    ours_alpha = blend(obstacle_activation(d), goal_memberships(theta))
+    # scikit-fuzzy's engine fires both sets of an L|R rule: the plain centroid's tie-break
+    centroid = BiasConfig(tie_break="centroid")
+    ours = bias_turn_rate(d, theta, centroid)
+    ours_alpha = blend(obstacle_activation(d, centroid), goal_memberships(theta))
     spikes_at = [int(np.argmin(np.abs(turn_var.universe - v))) for v in (W, 0.0, -W)]
     for k in range(300):
         for name, value in zip(("rc", "r", "f", "l", "lc"), d[k], strict=True):
