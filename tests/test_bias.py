@@ -15,12 +15,13 @@ from trc.method.bias import (
     BiasConfig,
     bias_turn_rate,
     blend,
+    decide,
     defuzzify,
     goal_memberships,
     near_membership,
     obstacle_activation,
+    open_side,
     parse_rules,
-    tie_side,
 )
 
 FAR, NEAR = 2.0, 0.2  # depths [m] fully far and fully near
@@ -50,7 +51,45 @@ def test_memberships_break_points() -> None:
 
 def test_near_in_front_free_on_the_left_turns_left() -> None:
     assert bias_turn_rate(depths(rc=NEAR, r=NEAR, f=NEAR), 0.0) > 0.8 * W
-    assert bias_turn_rate(depths(f=NEAR), math.radians(10)) > 0  # tie broken by the goal side
+    # the sides equally free: a decided turn to the left, whichever side the goal is on
+    assert bias_turn_rate(depths(f=NEAR), math.radians(10)) > 0.8 * W
+    assert bias_turn_rate(depths(f=NEAR), math.radians(-10)) > 0.5 * W
+
+
+def test_an_obstacle_ahead_always_gets_a_decided_turn() -> None:
+    """Mirror-symmetric depths with the front near: the plain centroid cancels L and R into
+    driving on; the decision turns hard to one side (left where the sides are equal)."""
+    rng = np.random.default_rng(3)
+    side, corner = rng.uniform(0.0, 2.0, size=(2, 500))
+    front = rng.uniform(0.0, DEFAULT_BIAS.near_full_m, size=500)  # fully near
+    d = np.stack([corner, side, front, side, corner], axis=1)
+    assert np.all(bias_turn_rate(d, np.zeros(500)) >= 0.8 * W)
+    assert bias_turn_rate(d, np.zeros(500), BiasConfig(tie_break="centroid")) == pytest.approx(0.0, abs=1e-12)
+    # the front partly near and the sides not quite equal: the turn goes to the more open side
+    d = rng.uniform(0.0, 2.0, size=(2000, 5))
+    d[:, 2] = rng.uniform(0.3, 1.39, size=2000)
+    turn = bias_turn_rate(d, rng.uniform(-0.5, 0.5, size=2000))
+    alpha = blend(obstacle_activation(d), goal_memberships(np.zeros(2000)))
+    pulled = (alpha[:, 0] > 0) & (alpha[:, 2] > 0)
+    assert np.all(np.sign(turn[pulled]) == open_side(d[pulled]))
+
+
+def test_the_decision_drops_the_less_open_side_only_with_the_front_near() -> None:
+    alpha = np.array([[0.3, 0.1, 0.4], [0.3, 0.1, 0.4], [0.3, 0.1, 0.4], [0.3, 0.1, 0.0]])
+    d = np.array(
+        [
+            [2.0, 2.0, 1.0, 1.0, 1.0],  # front near, right more open: drop L
+            [1.0, 1.0, 1.0, 2.0, 2.0],  # front near, left more open: drop R
+            [1.0, 1.0, 1.5, 2.0, 2.0],  # front far: keep both
+            [1.0, 1.0, 1.0, 2.0, 2.0],  # only L active: nothing to decide
+        ]
+    )
+    assert decide(alpha, d) == pytest.approx(
+        np.array([[0.0, 0.1, 0.4], [0.3, 0.1, 0.0], [0.3, 0.1, 0.4], [0.3, 0.1, 0.0]])
+    )
+    assert decide(alpha, d, BiasConfig(tie_break="centroid")) is alpha
+    with pytest.raises(ValueError, match="BiasConfig.tie_break: expected one of open, centroid, got 'mode'"):
+        BiasConfig(tie_break="mode")
 
 
 def test_near_on_the_left_turns_right() -> None:
@@ -82,10 +121,11 @@ def test_fused_inference_equals_the_pipeline() -> None:
     rng = np.random.default_rng(1)
     d = rng.uniform(0.0, 2.0, size=(500, 5))
     theta = rng.uniform(-math.pi, math.pi, size=500)
-    for cfg in (DEFAULT_BIAS, BiasConfig(tie_break="centroid"), BiasConfig(tie_break="left")):
-        side = tie_side(d, theta, cfg)
-        staged = defuzzify(blend(obstacle_activation(d, cfg, side), goal_memberships(theta)))
+    for cfg in (DEFAULT_BIAS, BiasConfig(tie_break="centroid")):
+        staged = defuzzify(decide(blend(obstacle_activation(d, cfg), goal_memberships(theta)), d, cfg))
         assert bias_turn_rate(d, theta, cfg) == pytest.approx(staged, abs=1e-12)
+        one = [float(bias_turn_rate(d[k], float(theta[k]), cfg)) for k in range(len(d))]
+        assert one == pytest.approx(staged, abs=1e-12)
 
 
 def skfuzzy_system():
@@ -143,10 +183,10 @@ def test_matches_scikit_fuzzy() -> None:
     # depths and angles on the antecedents' grids, so no input interpolation differs
     d = np.round(rng.uniform(0.0, 2.0, size=(300, 5)), 3)
     theta = np.linspace(-math.pi, math.pi, 6283)[rng.integers(0, 6283, size=300)]
-    # scikit-fuzzy's engine fires both sets of an L|R rule: the plain centroid's tie-break
+    # the engine's centroid, before the decision that ``bias_turn_rate`` adds
     centroid = BiasConfig(tie_break="centroid")
     ours = bias_turn_rate(d, theta, centroid)
-    ours_alpha = blend(obstacle_activation(d, centroid), goal_memberships(theta))
+    ours_alpha = blend(obstacle_activation(d, centroid), goal_memberships(theta))  # before the decision
     spikes_at = [int(np.argmin(np.abs(turn_var.universe - v))) for v in (W, 0.0, -W)]
     for k in range(300):
         for name, value in zip(("rc", "r", "f", "l", "lc"), d[k], strict=True):

@@ -45,19 +45,23 @@ def test_window_figures() -> None:
 
 
 def test_summary_medians() -> None:
-    a = SeedResult(0, rows(["collision", "goal"], [5, 0]), "goal", 9.0, -3.0, "goal", 11.0)
-    b = SeedResult(1, rows(["goal", "goal"], [5, 3]), "collision", 2.0, -4.0, "goal", 11.0)
+    a = SeedResult(0, rows(["collision", "goal"], [5, 0]), "goal", 9.0, -3.0, "goal", 11.0, 8.0)
+    b = SeedResult(1, rows(["goal", "goal"], [5, 3]), "collision", 2.0, -4.0, "goal", 11.0, 8.0)
     s = summarize([a, b])
     assert s["first_success"] == pytest.approx(1.5)
     assert s["greedy_reached"] == 1 and s["greedy_path_m"] == 9.0 and s["greedy_shorter_than_bias"] == 1
     assert s["bias_quiet_after"] == pytest.approx(1.5)  # seed 0: 1; seed 1: calls 3 > 1 at trial 2 -> 2
+    # efficiency = shortest / driven, for runs that reached the goal only
+    assert s["greedy_efficiency"] == pytest.approx(8.0 / 9.0)
+    assert s["bias_efficiency"] == pytest.approx(8.0 / 11.0)
+    assert [m["greedy_efficiency"] for m in s["per_seed"]] == [pytest.approx(8.0 / 9.0), None]
 
 
 def test_the_table_names_a_learner_variant() -> None:
     assert learner_changes(LearnerConfig()) == {}
     changes = learner_changes(LearnerConfig(exploration="correlated", t_decay=0.7))
     assert changes == {"t_decay": 0.7, "exploration": "correlated"}
-    a = SeedResult(0, rows(["collision", "goal"], [5, 0]), "goal", 9.0, -3.0, "goal", 11.0)
+    a = SeedResult(0, rows(["collision", "goal"], [5, 0]), "goal", 9.0, -3.0, "goal", 11.0, 8.0)
     s = {**summarize([a]), "learner_changes": changes, "no_bias": True}
     title = markdown(load_world(WORLDS_DIR / "open.toml"), s).splitlines()[0]
     assert title == (
@@ -71,12 +75,12 @@ def test_the_table_names_a_learner_variant() -> None:
 
 def test_the_table_names_held_out_seeds() -> None:
     world = load_world(WORLDS_DIR / "open.toml")
-    runs = [SeedResult(k, rows(["goal"], [0]), "goal", 9.0, -3.0, "goal", 11.0) for k in (30, 31)]
+    runs = [SeedResult(k, rows(["goal"], [0]), "goal", 9.0, -3.0, "goal", 11.0, 8.0) for k in (30, 31)]
     assert (
         markdown(world, summarize(runs)).splitlines()[0]
         == "# Reproduction on `open` (2 seeds, 30-31, medians)"
     )
-    runs = [SeedResult(k, rows(["goal"], [0]), "goal", 9.0, -3.0, "goal", 11.0) for k in (0, 1)]
+    runs = [SeedResult(k, rows(["goal"], [0]), "goal", 9.0, -3.0, "goal", 11.0, 8.0) for k in (0, 1)]
     assert markdown(world, summarize(runs)).splitlines()[0] == "# Reproduction on `open` (2 seeds, medians)"
 
 

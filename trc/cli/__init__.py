@@ -24,9 +24,11 @@ SUBCOMMANDS = (
     "train",
     "evaluate",
     "reproduce",
+    "benchmark",
     "mock-controller",
     "replay",
     "bench",
+    "worlds",
 )
 
 
@@ -53,6 +55,16 @@ def add_json_argument(parser: argparse.ArgumentParser) -> None:
 def print_json(value: Any) -> None:
     json.dump(value, sys.stdout, indent=2)
     sys.stdout.write("\n")
+
+
+def fmt_efficiency(value: float | None) -> str:
+    """A path efficiency for text output: ``-`` where the run did not reach the goal."""
+    return "-" if value is None else f"{value:.2f}"
+
+
+def fmt_length(value: float | None) -> str:
+    """A path length [m] for text output: ``none`` where no path exists."""
+    return "none" if value is None else f"{value:.2f} m"
 
 
 def build_parser() -> argparse.ArgumentParser:

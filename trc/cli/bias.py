@@ -7,7 +7,7 @@ from pathlib import Path
 from typing import Any
 
 from hal import Pose, World, load_world
-from trc.cli import add_json_argument, add_world_argument, print_json
+from trc.cli import add_json_argument, add_world_argument, fmt_efficiency, fmt_length, print_json
 
 
 def register(sub: Any) -> None:
@@ -23,7 +23,7 @@ def register(sub: Any) -> None:
 def bias_runs(world: World, trials: int = 1, starts: bool = False) -> tuple[list[dict[str, Any]], list[Any]]:
     """Bias-only trials from home (and the starts): records and the trials themselves."""
     from hal.sim import SimRobot
-    from trc.experiment.training import bias_trial
+    from trc.experiment.training import bias_trial, record
     from trc.method.agent import Agent
 
     if trials < 1:
@@ -38,16 +38,7 @@ def bias_runs(world: World, trials: int = 1, starts: bool = False) -> tuple[list
             for k in range(trials):
                 trial = bias_trial(agent, pose, seed=k)
                 runs.append((name, trial))
-                records.append(
-                    {
-                        "start": name,
-                        "trial": k + 1,
-                        "outcome": trial.outcome.value,
-                        "steps": trial.steps,
-                        "path_length_m": round(trial.path_length_m, 3),
-                        "total_reinforcement": round(trial.total_reinforcement, 3),
-                    }
-                )
+                records.append({"trial": k + 1, **record(name, pose, trial, world)})
     return records, runs
 
 
@@ -75,6 +66,7 @@ def run(args: argparse.Namespace) -> int:
     for rec in records:
         print(
             f"{rec['start']:<7} #{rec['trial']}: {rec['outcome']:<17} {rec['steps']:4d} steps  "
-            f"{rec['path_length_m']:6.2f} m  R = {rec['total_reinforcement']:8.2f}"
+            f"{rec['path_length_m']:6.2f} m  efficiency {fmt_efficiency(rec['path_efficiency'])}  "
+            f"R = {rec['total_reinforcement']:8.2f}  (shortest {fmt_length(rec['shortest_path_m'])})"
         )
     return 0

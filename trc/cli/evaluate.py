@@ -7,7 +7,7 @@ from pathlib import Path
 from typing import Any
 
 from hal import load_world
-from trc.cli import add_json_argument, print_json
+from trc.cli import add_json_argument, fmt_efficiency, fmt_length, print_json
 from trc.cli.backends import add_backend_arguments, robot_factory
 
 
@@ -29,10 +29,12 @@ def run(args: argparse.Namespace) -> int:
     learner = make_learner(world, TrainConfig(seed=int(meta["seed"]), no_bias=bool(meta["no_bias"])))
     checkpoint.restore(args.dir, learner)
     records = []
-    for name, greedy, bias in evaluate(world, learner, robot_factory(args)):
-        rec = record(name, greedy)
-        rec["bias_path_length_m"] = round(bias.path_length_m, 4)
-        rec["bias_outcome"] = bias.outcome.value
+    for ev in evaluate(world, learner, robot_factory(args)):
+        rec = record(ev.start, ev.pose, ev.greedy, world)
+        bias = record(ev.start, ev.pose, ev.bias, world)
+        rec["bias_outcome"] = bias["outcome"]
+        rec["bias_path_length_m"] = bias["path_length_m"]
+        rec["bias_path_efficiency"] = bias["path_efficiency"]
         records.append(rec)
     if args.json:
         print_json(records)
@@ -40,7 +42,9 @@ def run(args: argparse.Namespace) -> int:
     for r in records:
         print(
             f"{r['start']:<7} {r['outcome']:<17} {r['steps']:4d} steps  {r['path_length_m']:6.2f} m  "
-            f"R = {r['total_reinforcement']:8.2f}   "
-            f"(bias alone: {r['bias_outcome']}, {r['bias_path_length_m']:.2f} m)"
+            f"efficiency {fmt_efficiency(r['path_efficiency'])}  R = {r['total_reinforcement']:8.2f}   "
+            f"(bias alone: {r['bias_outcome']}, {r['bias_path_length_m']:.2f} m, "
+            f"efficiency {fmt_efficiency(r['bias_path_efficiency'])}; "
+            f"shortest {fmt_length(r['shortest_path_m'])})"
         )
     return 0

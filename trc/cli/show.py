@@ -26,13 +26,20 @@ def register(sub: Any) -> None:
         help="robot pose [m, m, deg]; default the world's home",
     )
     parser.add_argument("--out", required=True, type=Path, help="output picture (.png)")
+    parser.add_argument(
+        "--shortest",
+        action="store_true",
+        help="draw the shortest collision-free path from the pose to the goal, and the obstacles "
+        "grown by the robot's clearance",
+    )
     parser.set_defaults(func=run)
 
 
-def show(world: World, out: Path, pose: Pose | None = None) -> Path:
-    """Draw ``world`` with the robot at ``pose`` (home) and every sonar ray as cast."""
+def show(world: World, out: Path, pose: Pose | None = None, shortest: bool = False) -> Path:
+    """Draw ``world`` with the robot at ``pose`` (home) and every sonar ray as cast; with
+    ``shortest``, the shortest path from there to the goal over the grown obstacles."""
     from hal.sim import RAY_START_OFFSET_M, SimRobot
-    from trc.experiment.plotting import draw_robot, save_figure, world_axes
+    from trc.experiment.plotting import draw_robot, draw_shortest, save_figure, world_axes
 
     pose = pose or world.home
     with SimRobot(world) as robot:
@@ -62,6 +69,8 @@ def show(world: World, out: Path, pose: Pose | None = None) -> Path:
                 alpha=0.8,
                 label=label if j == i * k else None,
             )
+    if shortest:
+        draw_shortest(ax, world, pose)
     ax.legend(loc="upper left", fontsize=7, title="sonar region", title_fontsize=7)
     return save_figure(fig, out)
 
@@ -69,6 +78,6 @@ def show(world: World, out: Path, pose: Pose | None = None) -> Path:
 def run(args: argparse.Namespace) -> int:
     world = load_world(args.world)
     pose = Pose.from_degrees(*args.pose) if args.pose else None
-    path = show(world, args.out, pose)
+    path = show(world, args.out, pose, shortest=args.shortest)
     print(f"wrote {path}")
     return 0

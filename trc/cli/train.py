@@ -8,7 +8,14 @@ from pathlib import Path
 from typing import Any
 
 from hal import World, load_world
-from trc.cli import add_json_argument, add_learner_argument, add_world_argument, print_json
+from trc.cli import (
+    add_json_argument,
+    add_learner_argument,
+    add_world_argument,
+    fmt_efficiency,
+    fmt_length,
+    print_json,
+)
 from trc.cli.backends import add_backend_arguments, robot_factory
 
 
@@ -39,24 +46,22 @@ def register(sub: Any) -> None:
     parser.set_defaults(func=run)
 
 
-def figures(world: World, result: Any, factory: Any) -> dict[str, str]:
-    """Figures 5-7 of a finished run into ``DIR/figures``."""
+def figures(world: World, result: Any, runs: list[Any]) -> dict[str, str]:
+    """Figures 5-7 of a finished run into ``DIR/figures``, from its greedy evaluation ``runs``."""
     from trc.experiment.figures import learning_figure, starts_figure, trajectory_figure
-    from trc.experiment.training import evaluate
 
-    runs = evaluate(world, result.learner, factory)
     out = result.out / "figures"
-    _, greedy_home, bias_home = runs[0]
+    home = runs[0]
     paths = {
-        "trajectory": trajectory_figure(world, greedy_home, bias_home, out / "trajectory.png"),
+        "trajectory": trajectory_figure(world, home.greedy, home.bias, out / "trajectory.png"),
         "learning": learning_figure(result.rows, out / "learning.png", f"{world.name}: network size and R"),
-        "starts": starts_figure(world, [(n, g) for n, g, _ in runs], out / "starts.png"),
+        "starts": starts_figure(world, [(ev.start, ev.greedy) for ev in runs], out / "starts.png"),
     }
     return {k: str(v) for k, v in paths.items()}
 
 
 def run(args: argparse.Namespace) -> int:
-    from trc.experiment.training import TrainConfig, train
+    from trc.experiment.training import TrainConfig, evaluate, record, train
     from trc.method.learner import learner_config
 
     out = Path(args.resume) if isinstance(args.resume, str) else args.out
@@ -68,15 +73,23 @@ def run(args: argparse.Namespace) -> int:
     result = train(
         world, out, cfg, factory, resume=bool(args.resume), progress=None if args.json else sys.stderr
     )
-    figs = {} if args.no_figures else figures(world, result, factory)
+    runs = evaluate(world, result.learner, factory, home_only=args.no_figures)
+    figs = {} if args.no_figures else figures(world, result, runs)
     rows = result.rows
     ok = [r for r in rows if r.outcome == "goal"]
+    greedy = record(runs[0].start, runs[0].pose, runs[0].greedy, world)
+    bias = record(runs[0].start, runs[0].pose, runs[0].bias, world)
     summary = {
         "out": str(out),
         "trials": len(rows),
         "successes": len(ok),
         "first_success": ok[0].trial if ok else None,
         "neurons": rows[-1].neurons if rows else 0,
+        "shortest_path_m": greedy["shortest_path_m"],
+        "greedy": {
+            k: greedy[k] for k in ("outcome", "path_length_m", "path_efficiency", "total_reinforcement")
+        },
+        "bias": {k: bias[k] for k in ("outcome", "path_length_m", "path_efficiency", "total_reinforcement")},
         "figures": figs,
     }
     if args.json:
@@ -85,6 +98,12 @@ def run(args: argparse.Namespace) -> int:
     print(
         f"{len(ok)}/{len(rows)} trials reached the goal (first: {summary['first_success']}); "
         f"{summary['neurons']} neurons; results in {out}"
+    )
+    print(
+        f"greedy from home: {greedy['outcome']}, {greedy['path_length_m']:.2f} m, efficiency "
+        f"{fmt_efficiency(greedy['path_efficiency'])}; the bias alone: {bias['outcome']}, "
+        f"{bias['path_length_m']:.2f} m, efficiency {fmt_efficiency(bias['path_efficiency'])}; "
+        f"shortest path {fmt_length(summary['shortest_path_m'])}"
     )
     for name, path in figs.items():
         print(f"  {name}: {path}")

@@ -71,6 +71,24 @@ def draw_path(ax: Axes, xy: npt.ArrayLike, **style: Any) -> None:
         ax.plot(pts[:, 0], pts[:, 1], **style)
 
 
+def draw_shortest(ax: Axes, world: World, start: Pose, label: bool = True) -> float:
+    """The shortest collision-free path from ``start`` to the goal disc, and the obstacles grown
+    by the robot's clearance it keeps to; returns its length [m] (inf: none)."""
+    from shapely.geometry import MultiPolygon
+
+    from trc.worlds.planning import free_space, shortest_path
+
+    space = free_space(world)
+    for part in space.geoms if isinstance(space, MultiPolygon) else [space]:
+        for ring in part.interiors:
+            ax.add_patch(Polygon(np.asarray(ring.coords), closed=True, fill=False, ec="0.6", ls=":", lw=0.8))
+    path = shortest_path(world, start)
+    if path.exists:
+        text = f"shortest path: {path.length_m:.2f} m" if label else None
+        draw_path(ax, path.waypoints, color="tab:green", ls="-.", lw=1.2, label=text)
+    return path.length_m
+
+
 def save_figure(fig: Figure, path: str | Path) -> Path:
     """Write ``fig`` to ``path`` atomically (a temporary file, then a rename)."""
     try:

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import dataclasses
 import json
+import math
 import statistics
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass
@@ -14,6 +15,7 @@ from hal import World, load_world
 from trc.experiment.atomic import write_text
 from trc.experiment.training import TrainConfig, TrialRow, evaluate, success, train
 from trc.method.learner import PRESETS, LearnerConfig
+from trc.worlds.planning import path_efficiency, shortest_path
 
 SHORTER = 0.99  # a greedy path counts as shorter than the bias's below this fraction of it
 
@@ -66,6 +68,13 @@ class SeedResult:
     greedy_r: float
     bias_outcome: str
     bias_path_m: float
+    shortest_m: float | None  # the shortest path from home [m]; None where there is none
+
+    def efficiency(self, outcome: str, path_m: float) -> float | None:
+        """Shortest / driven length of a run from home that reached the goal, else ``None``."""
+        if not success(outcome) or self.shortest_m is None:
+            return None
+        return path_efficiency(self.shortest_m, path_m)
 
     def metrics(self) -> dict[str, Any]:
         late = [r.bias_calls for r in self.rows if r.trial >= 20]
@@ -80,8 +89,11 @@ class SeedResult:
             "greedy_outcome": self.greedy_outcome,
             "greedy_path_m": self.greedy_path_m,
             "greedy_r": self.greedy_r,
+            "greedy_efficiency": self.efficiency(self.greedy_outcome, self.greedy_path_m),
             "bias_outcome": self.bias_outcome,
             "bias_path_m": self.bias_path_m,
+            "bias_efficiency": self.efficiency(self.bias_outcome, self.bias_path_m),
+            "shortest_path_m": self.shortest_m,
         }
 
 
@@ -91,15 +103,17 @@ def run_seed(world_path: str, out: str, cfg: TrainConfig) -> SeedResult:
 
     world = load_world(world_path)
     result = train(world, out, cfg, sim_factory(), resume=Path(out, "learner.json").exists())
-    _, greedy, bias = evaluate(world, result.learner, sim_factory())[0]
+    home = evaluate(world, result.learner, sim_factory(), home_only=True)[0]
+    shortest = shortest_path(world, home.pose).length_m
     return SeedResult(
         cfg.seed,
         result.rows,
-        greedy.outcome.value,
-        greedy.path_length_m,
-        greedy.total_reinforcement,
-        bias.outcome.value,
-        bias.path_length_m,
+        home.greedy.outcome.value,
+        home.greedy.path_length_m,
+        home.greedy.total_reinforcement,
+        home.bias.outcome.value,
+        home.bias.path_length_m,
+        shortest if math.isfinite(shortest) else None,
     )
 
 
@@ -124,8 +138,12 @@ def summarize(results: list[SeedResult]) -> dict[str, Any]:
         "r_spread_31_50": _median([m["r_spread_31_50"] for m in per_seed]),
         "bias_calls_from_20": _median([m["bias_calls_from_20"] for m in per_seed]),
         "greedy_path_m": _median([m["greedy_path_m"] for m in per_seed if m["greedy_outcome"] == "goal"]),
+        "greedy_efficiency": _median([m["greedy_efficiency"] for m in per_seed]),
         "greedy_reached": sum(m["greedy_outcome"] == "goal" for m in per_seed),
         "bias_path_m": _median([m["bias_path_m"] for m in per_seed]),
+        "bias_efficiency": _median([m["bias_efficiency"] for m in per_seed]),
+        "bias_reached": sum(m["bias_outcome"] == "goal" for m in per_seed),
+        "shortest_path_m": _median([m["shortest_path_m"] for m in per_seed]),
         "greedy_shorter_than_bias": shorter,
         "per_seed": per_seed,
     }
@@ -171,23 +189,25 @@ def markdown(world: World, summary: dict[str, Any]) -> str:
         f"| {PAPER['r_spread_31_50']} |",
         f"| bias calls per trial, trials 20-50 | {_fmt(s['bias_calls_from_20'])} "
         f"| {PAPER['bias_calls_from_20']} |",
-        f"| greedy path from home [m] (reached on {s['greedy_reached']}/{k} seeds) "
-        f"| {_fmt(s['greedy_path_m'])} | {PAPER['greedy_vs_bias_path']} |",
-        f"| bias component's path from home [m] | {_fmt(s['bias_path_m'])} | longer, non-optimal (Fig. 3) |",
+        f"| greedy path from home [m] (reached on {s['greedy_reached']}/{k} seeds), efficiency "
+        f"| {_fmt(s['greedy_path_m'])}, {_fmt(s['greedy_efficiency'])} | {PAPER['greedy_vs_bias_path']} |",
+        f"| bias component's path from home [m] (reached on {s['bias_reached']}/{k}), efficiency "
+        f"| {_fmt(s['bias_path_m'])}, {_fmt(s['bias_efficiency'])} | longer, non-optimal (Fig. 3) |",
+        f"| shortest collision-free path from home [m] | {_fmt(s['shortest_path_m'])} | - |",
         f"| seeds whose greedy path is at least 1 % shorter than the bias's "
         f"| {s['greedy_shorter_than_bias']}/{k} | - |",
         "",
         "Per seed:",
         "",
         "| seed | first success | bias quiet after | neurons | success 31-50 | R spread 31-50 | greedy "
-        "| path [m] |",
-        "| --- | --- | --- | --- | --- | --- | --- | --- |",
+        "| path [m] | efficiency |",
+        "| --- | --- | --- | --- | --- | --- | --- | --- | --- |",
     ]
     for m in s["per_seed"]:
         lines.append(
             f"| {m['seed']} | {_fmt(m['first_success'])} | {m['bias_quiet_after']} | {m['neurons']} "
             f"| {_fmt(m['success_31_50'])} | {_fmt(m['r_spread_31_50'])} | {m['greedy_outcome']} "
-            f"| {_fmt(m['greedy_path_m'])} |"
+            f"| {_fmt(m['greedy_path_m'])} | {_fmt(m['greedy_efficiency'])} |"
         )
     return "\n".join(lines) + "\n"
 

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import dataclasses
 import io
+import math
 import sys
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -27,6 +28,7 @@ from trc.method.agent import Agent, BiasController, Observation, Trial
 from trc.method.bias import DEFAULT_BIAS, BiasConfig, bias_turn_rate
 from trc.method.learner import Learner, LearnerConfig
 from trc.method.trainer import DEFAULT_TRAINER, Outcome, TrainerConfig, f1_obstacles, f2_goal
+from trc.worlds.planning import path_efficiency, shortest_path
 
 CSV_HEADER = "trial,outcome,steps,total_reinforcement,neurons,bias_calls,path_length_m,final_error_m"
 CSV, TRAJECTORIES = "trials.csv", "trajectories.npz"
@@ -232,25 +234,48 @@ def starts_of(world: World) -> list[tuple[str, Pose]]:
     return [("home", world.home), *((f"start{i}", s) for i, s in enumerate(world.starts))]
 
 
-def record(name: str, trial: Trial) -> dict[str, Any]:
+def efficiency_of(trial: Trial, shortest_m: float) -> float | None:
+    """Path efficiency (shortest / driven length) of a trial that reached the goal, else ``None``."""
+    if trial.outcome is not Outcome.GOAL:
+        return None
+    return path_efficiency(shortest_m, trial.path_length_m)
+
+
+def record(name: str, start: Pose, trial: Trial, world: World) -> dict[str, Any]:
+    """A run's figures for reports, with the shortest path from its start and its efficiency."""
+    shortest = shortest_path(world, start).length_m
+    efficiency = efficiency_of(trial, shortest)
     return {
         "start": name,
         "outcome": trial.outcome.value,
         "steps": trial.steps,
         "path_length_m": round(trial.path_length_m, 4),
         "total_reinforcement": round(trial.total_reinforcement, 4),
+        "shortest_path_m": round(shortest, 4) if math.isfinite(shortest) else None,
+        "path_efficiency": None if efficiency is None else round(efficiency, 4),
     }
 
 
+@dataclass(frozen=True)
+class Evaluation:
+    """A greedy run of the learner and a run of the bias alone from one start."""
+
+    start: str  # "home", "start0", ...
+    pose: Pose
+    greedy: Trial
+    bias: Trial
+
+
 def evaluate(
-    world: World, learner: Learner, robot_factory: Callable[[World], Robot]
-) -> list[tuple[str, Trial, Trial]]:
+    world: World, learner: Learner, robot_factory: Callable[[World], Robot], home_only: bool = False
+) -> list[Evaluation]:
     """Greedy runs of ``learner`` and runs of the bias alone, from home and every start."""
+    starts = starts_of(world)[:1] if home_only else starts_of(world)
     with robot_factory(world) as robot:
         agent = Agent(robot, world)
         return [
-            (name, greedy_trial(agent, learner, pose), bias_trial(agent, pose))
-            for name, pose in starts_of(world)
+            Evaluation(name, pose, greedy_trial(agent, learner, pose), bias_trial(agent, pose))
+            for name, pose in starts
         ]
 
 

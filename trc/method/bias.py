@@ -14,7 +14,7 @@ Membership functions (break points in ``BiasConfig``):
   0 deg to 1 at +45 deg, ``right`` the mirror image, ``front = 1 - left - right`` (a triangle
   on [-45, 45] deg). The three form a partition of unity.
 - output: L, F, R are singletons at +pi/9, 0 and -pi/9 rad/s, so the centroid of the blended
-  activations is sum_k alpha_f,k y_k / sum_k alpha_f,k.
+  activations is sum_k alpha_f,k y_k / sum_k alpha_f,k (after the decision below).
 
 Inference: a rule fires with the product of its antecedents' memberships, so the 32 obstacle
 rules' firings sum to one; a behaviour's activation of an output set is the sum of the firings
@@ -28,27 +28,35 @@ The open points, decided:
   turning away from a wall into the arena's edge.
 - Otherwise the robot turns away from the side under more pressure (a near side region weighs
   2, a near corner 1). With the front far and both sides equally pressed it drives on (a
-  corridor).
-- With the front near and the sides equal (the four mirror-symmetric rules marked ``L|R``) the
-  table names a turn to either side, and the robot must take one: ``BiasConfig.tie_break``
-  (``TIE_BREAKS``). The default ``"open"`` takes the side with more free space, the larger sum of
-  the side and corner depths (left: D_4 + D_5, right: D_1 + D_2), and where those are equal the
-  side of the goal (left when it is dead ahead). Once the robot turns that way the obstacle moves
-  into the regions on the other side, whose rules keep the turn going, so the choice holds
-  without any memory. ``"centroid"`` is the plain centroid of both sets, the paper's defuzzifier
-  read literally: the two turns cancel and, with the goal ahead, goal following adds F, so the
-  robot drives into an obstacle on the straight line to the goal (a post, a wall, the back of a
-  U); ``"left"`` always turns left.
+  corridor); with the front near and the sides equal it names both L and R.
+- An obstacle ahead gets a decided turn (``BiasConfig.tie_break = "open"``, ``decide``): where
+  the front region is near at all and the blended activations name both L and R, the set on the
+  less open side is dropped before the centroid, the less open side being the one with the
+  smaller sum of side and corner depths (left: D_4 + D_5, right: D_1 + D_2; left where they are
+  equal). Once the robot turns that way the obstacle moves into the regions on the other side,
+  which keeps the turn going, so the choice holds without memory. Read literally, the paper's
+  centroid (``"centroid"``) averages the two: with the front near and the sides equal L and R
+  cancel and goal following adds F, so the robot drives into a post, a wall or a U on the
+  straight line to the goal; and where two rules pull to opposite sides the turn is too weak
+  to clear a wall.
 
-  Measured with the bias alone on 50 generated worlds (``trc worlds generate --seed 1``, the
-  development suite; the committed suite, seed 0, judged the choice) from home and from each
-  world's two other starts, 150 runs: reached 64 with "centroid", 79 with "open" (home 14 and
-  22 of 50; posts 5 and 10 of 10, boxes 8 and 10 of 10; walls with a gap, staggered walls and
-  U traps stay at 0-2 of 10 from home). Holding the side chosen at the first conflict until the
-  conflict ends gave the same runs as "open" but one; a defuzzifier keeping only the larger of
-  the L and R activations (all conflicts, not only the four rules) reached 82 but drove a 1.4 %
-  longer path on paper.toml and lost bias_trap's third start; "left" crashes from paper.toml's
-  home. "open" leaves paper.toml's Figure 3 as it was (10.95 m).
+  Measured with the bias alone on 50 generated worlds (the development suite,
+  ``trc worlds generate --seed 1``; the committed suite, seed 0, only judged the choice), from
+  home and from each world's two other starts, 150 runs, and on 31 worlds of one post (radius
+  0.15-0.8 m) or one wall (0.6-4 m) centred on the straight line 2-6 m ahead:
+
+  | decision | suite runs reached | of them from home | line worlds reached |
+  | --- | --- | --- | --- |
+  | centroid (the paper's, literally) | 64 | 14 | 0 |
+  | "open": drop the less open side where the front is near | 85 | 24 | 29 (4 m walls: virtual collisions) |
+  | the same wherever L and R are both active | 85 | 25 | 27 |
+  | the same, dropping in proportion to the front's nearness | 78 | 22 | 18 |
+  | keep the larger of L and R (mean of maxima) | 82 | 23 | 24 (small posts: it flips with the goal side) |
+  | resolve only the rules naming L and R, to the open side | 79 | 22 | 21 |
+
+  "open" leaves paper.toml's Figure 3 as it was (10.95 m). Walls with a gap, staggered walls and
+  U traps stay hard for any of them: the robot must guess the side of a gap it cannot see, and
+  turning away from a long wall takes it beyond Theta (a virtual collision).
 """
 
 from __future__ import annotations
@@ -64,15 +72,14 @@ Array = npt.NDArray[np.float64]
 OUTPUTS = ("L", "F", "R")  # output fuzzy sets, turn left / go straight / turn right
 
 # The obstacle avoidance behaviour's 32 rules, one per line: the depth set of each region
-# (n = near, f = far), right corner to left corner, then the output sets the rule names
-# ("-": none; "L|R": a turn to one side, which one ``BiasConfig.tie_break`` decides).
+# (n = near, f = far), right corner to left corner, then the output sets the rule names.
 OBSTACLE_RULES = """
 #   RC R  F  L  LC  -> output
     f  f  f  f  f   -
     f  f  f  f  n   F
     f  f  f  n  f   R
     f  f  f  n  n   R
-    f  f  n  f  f   L|R
+    f  f  n  f  f   L R
     f  f  n  f  n   R
     f  f  n  n  f   R
     f  f  n  n  n   R
@@ -82,14 +89,14 @@ OBSTACLE_RULES = """
     f  n  f  n  n   R
     f  n  n  f  f   L
     f  n  n  f  n   L
-    f  n  n  n  f   L|R
+    f  n  n  n  f   L R
     f  n  n  n  n   R
     n  f  f  f  f   F
     n  f  f  f  n   F
     n  f  f  n  f   R
     n  f  f  n  n   R
     n  f  n  f  f   L
-    n  f  n  f  n   L|R
+    n  f  n  f  n   L R
     n  f  n  n  f   R
     n  f  n  n  n   R
     n  n  f  f  f   L
@@ -99,7 +106,7 @@ OBSTACLE_RULES = """
     n  n  n  f  f   L
     n  n  n  f  n   L
     n  n  n  n  f   L
-    n  n  n  n  n   L|R
+    n  n  n  n  n   L R
 """
 
 # The goal following behaviour's 3 rules: goal angle set -> output set.
@@ -111,8 +118,7 @@ def parse_rules(text: str) -> tuple[npt.NDArray[np.int64], Array]:
 
     Returns:
         antecedents: (n_rules, 5) 1 where the rule wants the region near, 0 for far.
-        consequents: (n_rules, 3) 1 where the rule names the output set L, F, R (both L and R
-            for "L|R").
+        consequents: (n_rules, 3) 1 where the rule names the output set L, F, R.
     """
     antecedents, consequents = [], []
     for line in text.splitlines():
@@ -125,9 +131,7 @@ def parse_rules(text: str) -> tuple[npt.NDArray[np.int64], Array]:
             raise ValueError(f"rule table: expected 5 of n/f and an output, got {line!r}")
         antecedents.append([1 if s == "n" else 0 for s in sets])
         row = [0.0, 0.0, 0.0]
-        for out in (o for field in outs for o in field.split("|")):
-            if out not in ("-", *OUTPUTS):
-                raise ValueError(f"rule table: expected outputs among -, L, F, R, L|R, got {line!r}")
+        for out in outs:
             if out != "-":
                 row[OUTPUTS.index(out)] = 1.0
         consequents.append(row)
@@ -135,10 +139,9 @@ def parse_rules(text: str) -> tuple[npt.NDArray[np.int64], Array]:
 
 
 RULE_ANTECEDENTS, RULE_CONSEQUENTS = parse_rules(OBSTACLE_RULES)
-# The rules that name a turn to either side (L and R): the tie-break decides which.
-RULE_EITHER_SIDE = (RULE_CONSEQUENTS[:, 0] > 0) & (RULE_CONSEQUENTS[:, 2] > 0)
 
-TIE_BREAKS = ("open", "left", "centroid")  # BiasConfig.tie_break, see the module docstring
+
+TIE_BREAKS = ("open", "centroid")  # BiasConfig.tie_break
 
 
 @dataclass(frozen=True)
@@ -151,7 +154,7 @@ class BiasConfig:
     d_a: float = 0.9  # desirability of obstacle avoidance d_a (eq. 2)
     d_g: float = 0.1  # desirability of goal following d_g (eq. 2)
     max_turn_rate_rps: float = math.pi / 9  # the singletons L and R sit at +- this [rad/s]
-    tie_break: str = "open"  # which way an L|R rule turns: "open", "left" or "centroid" (TIE_BREAKS)
+    tie_break: str = "open"  # L and R both active with the front near: "open" or "centroid" (``decide``)
 
     def __post_init__(self) -> None:
         if self.tie_break not in TIE_BREAKS:
@@ -191,48 +194,42 @@ def goal_memberships(theta: npt.ArrayLike, cfg: BiasConfig = DEFAULT_BIAS) -> Ar
     return np.stack([left, 1.0 - left - right, right], axis=-1)
 
 
-def tie_side(depths: npt.ArrayLike, theta: npt.ArrayLike, cfg: BiasConfig = DEFAULT_BIAS) -> Array:
-    """(...) the side an L|R rule turns to: +1 left, -1 right, 0 both (the plain centroid).
-
-    "open": the side with the larger sum of side and corner depths, else the goal's side, else
-    left; "left": always left; "centroid": both.
-    """
-    d = np.asarray(depths, dtype=np.float64)
-    shape = np.broadcast_shapes(d.shape[:-1], np.shape(theta))
-    if cfg.tie_break == "centroid":
-        return np.zeros(shape)
-    if cfg.tie_break == "left":
-        return np.ones(shape)
-    room = np.sign((d[..., 3] + d[..., 4]) - (d[..., 0] + d[..., 1]))
-    goal = np.sign(np.asarray(theta, dtype=np.float64))
-    return np.broadcast_to(np.where(room != 0, room, np.where(goal != 0, goal, 1.0)), shape).copy()
-
-
-def _firing(depths: npt.ArrayLike, cfg: BiasConfig) -> Array:
-    """(..., 32) firing of each obstacle rule: the product of its antecedents' memberships."""
-    near = near_membership(depths, cfg)[..., None, :]  # (..., 1, 5)
-    return np.where(RULE_ANTECEDENTS.astype(bool), near, 1.0 - near).prod(axis=-1)  # type: ignore[no-any-return]
-
-
-def obstacle_activation(
-    depths: npt.ArrayLike, cfg: BiasConfig = DEFAULT_BIAS, side: npt.ArrayLike | None = None
-) -> Array:
-    """(..., 3) activations alpha_a of L, F, R by the 32 obstacle rules, from (..., 5) depths.
-
-    An L|R rule activates the set of ``side`` (+1 L, -1 R, 0 both); by default ``tie_side``
-    with the goal dead ahead.
-    """
-    firing = _firing(depths, cfg)
-    s = tie_side(depths, 0.0, cfg) if side is None else np.asarray(side, dtype=np.float64)
-    plain = firing[..., ~RULE_EITHER_SIDE] @ RULE_CONSEQUENTS[~RULE_EITHER_SIDE]
-    either = firing[..., RULE_EITHER_SIDE].sum(axis=-1)
-    chosen = np.stack([s >= 0, np.zeros_like(s, dtype=bool), s <= 0], axis=-1).astype(np.float64)
-    return plain + either[..., None] * chosen  # type: ignore[no-any-return]
+def obstacle_activation(depths: npt.ArrayLike, cfg: BiasConfig = DEFAULT_BIAS) -> Array:
+    """(..., 3) activations alpha_a of L, F, R by the 32 obstacle rules, from (..., 5) depths."""
+    near = near_membership(depths, cfg)  # (..., 5)
+    member = np.stack([1.0 - near, near], axis=-1)  # (..., 5, 2): far, near
+    # firing of rule r: prod_j member[..., j, A[r, j]]
+    chosen = member[..., np.arange(5)[None, :], RULE_ANTECEDENTS]  # (..., 32, 5)
+    firing = chosen.prod(axis=-1)  # (..., 32)
+    return firing @ RULE_CONSEQUENTS  # type: ignore[no-any-return]
 
 
 def blend(alpha_a: Array, alpha_g: Array, cfg: BiasConfig = DEFAULT_BIAS) -> Array:
     """alpha_f = d_g alpha_g + d_a alpha_a (eq. 2)."""
     return cfg.d_g * alpha_g + cfg.d_a * alpha_a
+
+
+def open_side(depths: npt.ArrayLike) -> Array:
+    """(...) +1 where the left is more open (D_4 + D_5 >= D_1 + D_2), -1 where the right is."""
+    d = np.asarray(depths, dtype=np.float64)
+    return np.where((d[..., 3] + d[..., 4]) >= (d[..., 0] + d[..., 1]), 1.0, -1.0)  # type: ignore[no-any-return]
+
+
+def decide(alpha_f: Array, depths: npt.ArrayLike, cfg: BiasConfig = DEFAULT_BIAS) -> Array:
+    """(..., 3) alpha_f with one of L and R dropped where both are active and the front is near.
+
+    With ``tie_break = "open"`` the set on the less open side (``open_side``) goes; with
+    ``"centroid"`` nothing changes.
+    """
+    if cfg.tie_break == "centroid":
+        return alpha_f
+    front_near = near_membership(np.asarray(depths, dtype=np.float64)[..., 2], cfg) > 0
+    both = front_near & (alpha_f[..., 0] > 0) & (alpha_f[..., 2] > 0)
+    left = open_side(depths) > 0
+    out = np.array(alpha_f, dtype=np.float64, copy=True)
+    out[..., 2] = np.where(both & left, 0.0, out[..., 2])
+    out[..., 0] = np.where(both & ~left, 0.0, out[..., 0])
+    return out
 
 
 def defuzzify(alpha_f: Array, cfg: BiasConfig = DEFAULT_BIAS) -> Array:
@@ -241,28 +238,16 @@ def defuzzify(alpha_f: Array, cfg: BiasConfig = DEFAULT_BIAS) -> Array:
 
 
 _RULE_NEAR = RULE_ANTECEDENTS.astype(bool)  # (32, 5)
-# Per rule that names one side or none: its net vote L - R and its number of named sets.
-_PLAIN_VOTES = np.where(
-    RULE_EITHER_SIDE[:, None],
-    0.0,
-    np.stack([RULE_CONSEQUENTS[:, 0] - RULE_CONSEQUENTS[:, 2], RULE_CONSEQUENTS.sum(axis=1)], axis=1),
-)
-_EITHER = RULE_EITHER_SIDE.astype(np.float64)
 
 
 def bias_turn_rate(depths: Array | float, theta: Array | float, cfg: BiasConfig = DEFAULT_BIAS) -> Array:
     """The bias component's crisp turn rate [rad/s], vectorized: eqs. 1-2 and the centroid.
 
-    This is ``defuzzify(blend(obstacle_activation(D, side), goal_memberships(theta)))`` fused,
-    with ``side = tie_side(D, theta)``: with singletons at (+w, 0, -w) the centroid is
-    w (a_L - a_R) / (a_L + a_F + a_R), and since the goal sets sum to one and left - right =
-    clip(theta / 45 deg, -1, 1),
-
-        turn = w (d_a (sum_r phi_r (C_rL - C_rR) + s phi_e) + d_g clip(theta / 45 deg, -1, 1))
-                 / (d_a (sum_r phi_r |C_r| + (2 - |s|) phi_e) + d_g)
-
-    with phi_r the firing of obstacle rule r over the rules naming one side or none, |C_r| the
-    number of sets it names, phi_e the firing of the L|R rules and s their side.
+    ``defuzzify(decide(blend(obstacle_activation(D), goal_memberships(theta)), D))``, computed
+    in one pass: the rules' firings are products of the memberships, the activations their sums
+    per output set (``RULE_CONSEQUENTS``), and goal following's left - right is
+    clip(theta / 45 deg, -1, 1) since its three sets sum to one. One situation ((5,) depths, a
+    scalar theta) takes a path in plain floats after the rule firings.
 
     Args:
         depths: (..., 5) region depths D_1..D_5 [m], right corner to left corner.
@@ -270,12 +255,20 @@ def bias_turn_rate(depths: Array | float, theta: Array | float, cfg: BiasConfig 
     Returns:
         (...) turn rates in [-max_turn_rate, max_turn_rate], positive to the left.
     """
-    near = np.asarray(np.interp(depths, (cfg.near_full_m, cfg.near_zero_m), (1.0, 0.0)))[..., None, :]
-    firing = np.where(_RULE_NEAR, near, 1.0 - near).prod(axis=-1)  # (..., 32)
-    votes = firing @ _PLAIN_VOTES  # (..., 2)
-    either = firing @ _EITHER  # (...)
-    s = tie_side(depths, theta, cfg)
-    g = np.interp(theta, (-cfg.goal_full_rad, cfg.goal_full_rad), (-1.0, 1.0))  # left - right
-    num = cfg.d_a * (votes[..., 0] + s * either) + cfg.d_g * g
-    den = cfg.d_a * (votes[..., 1] + (2.0 - np.abs(s)) * either) + cfg.d_g
-    return cfg.max_turn_rate_rps * num / den  # type: ignore[no-any-return]
+    near = np.asarray(np.interp(depths, (cfg.near_full_m, cfg.near_zero_m), (1.0, 0.0)))
+    firing = np.where(_RULE_NEAR, near[..., None, :], 1.0 - near[..., None, :]).prod(axis=-1)  # (..., 32)
+    alpha = firing @ RULE_CONSEQUENTS  # (..., 3)
+    if alpha.ndim == 1 and np.ndim(theta) == 0:
+        lr = min(max(float(theta) / cfg.goal_full_rad, -1.0), 1.0)  # goal following: left - right
+        a_l = cfg.d_a * float(alpha[0]) + cfg.d_g * max(lr, 0.0)
+        a_f = cfg.d_a * float(alpha[1]) + cfg.d_g * (1.0 - abs(lr))
+        a_r = cfg.d_a * float(alpha[2]) + cfg.d_g * max(-lr, 0.0)
+        if cfg.tie_break == "open" and near[2] > 0 and a_l > 0 and a_r > 0:
+            d = np.asarray(depths, dtype=np.float64)
+            if d[3] + d[4] >= d[0] + d[1]:
+                a_r = 0.0
+            else:
+                a_l = 0.0
+        return np.float64(cfg.max_turn_rate_rps * (a_l - a_r) / (a_l + a_f + a_r))  # type: ignore[return-value]
+    alpha_f = decide(blend(alpha, goal_memberships(theta, cfg), cfg), depths, cfg)
+    return defuzzify(alpha_f, cfg)

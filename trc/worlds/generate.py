@@ -237,7 +237,8 @@ def generate_world(index: int, seed: int) -> Generated:
     for _ in range(MAX_ATTEMPTS):
         d = _Draw(rng)
         obstacles = _BUILDERS[kind](d)
-        home = (float(d.home_xy[0]), float(d.home_xy[1]), d.heading_deg(float(d.home_xy[0]), float(d.home_xy[1]), 20.0))
+        hx, hy = float(d.home_xy[0]), float(d.home_xy[1])
+        home = (hx, hy, d.heading_deg(hx, hy, 20.0))
         starts = []
         for _ in range(2):
             x, y = _r(rng.uniform(0.8, 2.5)), _r(rng.uniform(0.8, d.ay - 0.8))
@@ -263,6 +264,16 @@ def generate_world(index: int, seed: int) -> Generated:
     raise RuntimeError(
         f"generate_world: no valid {kind} world in {MAX_ATTEMPTS} draws (seed {seed}, world {index})"
     )
+
+
+def kind_of(world: World) -> str:
+    """The kind of a generated world (from its description), ``"hand-made"`` for others."""
+    prefix = "Generated ("
+    if world.description.startswith(prefix):
+        kind = world.description[len(prefix) :].split(",", 1)[0]
+        if kind in KINDS:
+            return kind
+    return "hand-made"
 
 
 def generate_suite(count: int, seed: int) -> list[Generated]:

@@ -26,7 +26,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from functools import cached_property
+from functools import cached_property, lru_cache
 
 import networkx as nx
 import numpy as np
@@ -238,6 +238,7 @@ class Planner:
             idx = idx[self.visible(np.repeat(sp, len(idx), axis=0), v[idx])]
             g = self.graph.copy()
             source, sink = -1, -2
+            g.add_nodes_from((source, sink))
             for k in idx.tolist():
                 g.add_edge(source, k, weight=float(math.hypot(*d[k])))
             end_cost, end_at = self._vertex_ends
@@ -260,9 +261,15 @@ class Planner:
         return ShortestPath(best_len, tuple(best))
 
 
+@lru_cache(maxsize=64)
+def planner_for(world: World) -> Planner:
+    """The planner of ``world`` with the robot's clearance, built once per world."""
+    return Planner(world)
+
+
 def shortest_path(world: World, start: Pose | Point2 | None = None) -> ShortestPath:
     """The shortest collision-free path from ``start`` (home) to ``world``'s goal disc."""
-    return Planner(world).shortest(world.home if start is None else start)
+    return planner_for(world).shortest(world.home if start is None else start)
 
 
 def segment_blocked(world: World, a: Point2, b: Point2, clearance: float = ROBOT_CLEARANCE_M) -> list[int]:

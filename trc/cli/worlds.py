@@ -1,0 +1,117 @@
+"""``trc worlds``: generate a suite of worlds, and describe how hard worlds are."""
+
+from __future__ import annotations
+
+import argparse
+import math
+from pathlib import Path
+from typing import Any
+
+from trc.cli import add_json_argument, print_json
+
+
+def register(sub: Any) -> None:
+    parser = sub.add_parser("worlds", help="generate a suite of worlds; describe their difficulty")
+    verbs = parser.add_subparsers(dest="verb", required=True, metavar="VERB")
+    gen = verbs.add_parser("generate", help="write generated world files (posts, boxes, walls, traps)")
+    gen.add_argument("--count", type=int, default=50, help="number of worlds (default 50)")
+    gen.add_argument("--seed", type=int, default=0, help="seed of the suite (default 0)")
+    gen.add_argument("--out", type=Path, required=True, help="directory for the world files")
+    gen.add_argument("--force", action="store_true", help="replace world files that differ")
+    add_json_argument(gen)
+    gen.set_defaults(func=run_generate)
+    desc = verbs.add_parser("describe", help="difficulty of world files from home")
+    desc.add_argument("worlds", nargs="+", type=Path, help="world files or directories of them")
+    add_json_argument(desc)
+    desc.set_defaults(func=run_describe)
+
+
+def world_files(paths: list[Path]) -> list[Path]:
+    """The world files named, a directory standing for its ``*.toml`` files (sorted)."""
+    files: list[Path] = []
+    for path in paths:
+        if path.is_dir():
+            found = sorted(path.glob("*.toml"))
+            if not found:
+                raise ValueError(f"{path}: expected world files (*.toml) in the directory, found none")
+            files += found
+        elif path.exists():
+            files.append(path)
+        else:
+            raise ValueError(f"{path}: no such world file or directory")
+    return files
+
+
+def _record(name: str, kind: str, diff: Any) -> dict[str, Any]:
+    return {
+        "name": name,
+        "kind": kind,
+        "straight_m": round(diff.straight_m, 3),
+        "shortest_m": round(diff.shortest_m, 3) if math.isfinite(diff.shortest_m) else None,
+        "detour": round(diff.detour, 3) if math.isfinite(diff.shortest_m) else None,
+        "line_obstacles": diff.line_obstacles,
+        "narrowest_m": round(diff.narrowest_m, 3) if math.isfinite(diff.narrowest_m) else None,
+        "max_goal_angle_deg": round(diff.max_goal_angle_deg, 1)
+        if math.isfinite(diff.max_goal_angle_deg)
+        else None,
+    }
+
+
+def index_markdown(records: list[dict[str, Any]], title: str) -> str:
+    """A table of worlds and their difficulty."""
+    lines = [
+        f"# {title}",
+        "",
+        "| world | kind | straight line [m] | shortest path [m] | detour | obstacles on the line "
+        "| narrowest passage [m] | largest angle from the goal direction [deg] |",
+        "| --- | --- | --- | --- | --- | --- | --- | --- |",
+    ]
+    for r in records:
+        cells = [r[k] for k in ("straight_m", "shortest_m", "detour", "line_obstacles", "narrowest_m")]
+        cells.append(r["max_goal_angle_deg"])
+        lines.append(
+            f"| {r['name']} | {r['kind']} | " + " | ".join("-" if c is None else str(c) for c in cells) + " |"
+        )
+    return "\n".join(lines) + "\n"
+
+
+def run_generate(args: argparse.Namespace) -> int:
+    from trc.experiment.atomic import write_text
+    from trc.worlds.generate import generate_suite
+
+    if args.out.exists() and not args.out.is_dir():
+        raise ValueError(f"{args.out}: --out: expected a directory, got a file")
+    suite = generate_suite(args.count, args.seed)
+    for g in suite:
+        path = args.out / f"{g.world.name}.toml"
+        if path.exists() and path.read_text() != g.toml and not args.force:
+            raise ValueError(
+                f"{path}: exists and differs from the generated world; pass --force to replace it"
+            )
+    records = []
+    for g in suite:
+        write_text(args.out / f"{g.world.name}.toml", g.toml)
+        records.append(_record(g.world.name, g.kind, g.difficulty))
+    title = f"Generated worlds: `trc worlds generate --count {args.count} --seed {args.seed}`"
+    write_text(args.out / "index.md", index_markdown(records, title))
+    if args.json:
+        print_json(records)
+    else:
+        print(f"wrote {len(suite)} worlds and index.md to {args.out}")
+    return 0
+
+
+def run_describe(args: argparse.Namespace) -> int:
+    from hal import load_world
+    from trc.worlds.difficulty import difficulty
+    from trc.worlds.generate import kind_of
+
+    records = []
+    for path in world_files(args.worlds):
+        world = load_world(path)
+        records.append(_record(world.name, kind_of(world), difficulty(world)))
+    if args.json:
+        print_json(records)
+        return 0
+    print(index_markdown(records, "Worlds").split("\n", 2)[2], end="")
+    return 0
