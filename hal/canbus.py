@@ -1,7 +1,9 @@
 """The CAN backend: the robot interface over a CAN bus to the TRC's controller (python-can).
 
 Each ``read`` sends ``DRIVE_CMD`` with the held command and a new sequence number and collects
-the period's sensor frames tagged with it; a repeated request recovers lost frames. Bus
+the period's sensor frames tagged with it; a repeated request recovers lost frames. Every
+request takes a sequence number of its own, the stop commanded after a timeout too, so the
+controller never mistakes a new request for a repeat of one it answered. Bus
 settings come from the arguments or from python-can's own configuration (``CAN_INTERFACE``,
 ``CAN_CHANNEL``, ``can.ini``). Unknown IDs and malformed frames are counted and ignored; a
 python-can error surfaces as one ``CanBusError``; a controller that stays silent raises
@@ -121,15 +123,26 @@ class CanRobot(Robot):
             self._log(msg, sent=True)
 
     def _recv(self, timeout: float) -> can.Message | None:
-        try:
-            msg = self.bus.recv(timeout=max(timeout, 0.0))
-        except can.CanError as exc:
-            raise CanBusError(f"CAN receive failed on {self.bus.channel_info}: {exc}") from None
-        if msg is not None:
+        """The next frame from the controller's side within ``timeout`` [s], or ``None``.
+
+        Frames with a host's IDs are counted and skipped: on a bus that echoes every frame to
+        its sender (python-can's ``udp_multicast``) they are our own.
+        """
+        deadline = time.monotonic() + max(timeout, 0.0)
+        while True:
+            try:
+                msg = self.bus.recv(timeout=max(deadline - time.monotonic(), 0.0))
+            except can.CanError as exc:
+                raise CanBusError(f"CAN receive failed on {self.bus.channel_info}: {exc}") from None
+            if msg is None:
+                return None
             self.counters["received"] += 1
+            if self.codec.sent_by_host(msg):
+                self.counters["host_frames"] += 1
+                continue
             if self._log is not None:
                 self._log(msg, sent=False)
-        return msg
+            return msg
 
     def _request(self, frames: list[can.Message], want_ack: bool, timeout: float | None) -> Reading:
         """Send ``frames`` (tagged ``self._seq``) and wait for the answer; resend on silence."""
@@ -144,8 +157,10 @@ class CanRobot(Robot):
             now = time.monotonic()
             if now >= deadline:
                 self.counters["timeouts"] += 1
+                # The stop is a request of its own: with a fresh sequence number, or a
+                # controller that did answer would take the next request for a repeat.
                 with contextlib.suppress(CanBusError):
-                    self._send(self.codec.drive((seq + 1) % 256, STOP))
+                    self._send(self.codec.drive(self._next_seq(), STOP))
                 missing = sorted(set(self.codec.period_frames) - set(assembler.frames))
                 raise HardwareTimeout(
                     f"CAN: no answer to request {seq} within {timeout or self.timeout_s:.2f} s "

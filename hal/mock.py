@@ -71,7 +71,7 @@ class MockController:
         self.errors = Errors.NONE
         self._seq = -1  # last request answered
         self._answer: list[can.Message] = []
-        self._pending_seed: int | None = None
+        self._pending_seed: tuple[int, int] | None = None  # (seq, seed) of the next RESET_REQ
         self._command = STOP
         self._command_seq = 0
         self._command_time = -float("inf")
@@ -119,11 +119,17 @@ class MockController:
             return
         name, sig = decoded
         self.counters[name] += 1
+        if self.codec.sent_by_controller(frame):  # ours, echoed by the bus, or another controller's
+            self.counters["controller_frames"] += 1
+            return
         if name == "HOST_HEARTBEAT":
             return
         seq = int(sig["seq"])
         if name == "SIM_SEED":
-            self._pending_seed = int(sig["seed"])
+            # The seed belongs to the RESET_REQ of its seq; the seed of a reset already
+            # answered (the host's retry) is not kept for a later one.
+            if seq != self._seq:
+                self._pending_seed = (seq, int(sig["seed"]))
             return
         if seq == self._seq:  # the host lost our answer: repeat it, do not act twice
             self.errors |= Errors.REPEATED_SEQ
@@ -133,8 +139,10 @@ class MockController:
         if name == "RESET_REQ":
             pose = Pose(float(sig["x"]), float(sig["y"]), float(sig["heading"]))
             self._command, self._command_time = STOP, time.monotonic()
-            reading = self.sim.reset(pose, seed=self._pending_seed)
+            self._command_seq = seq  # real time: the periods from here on answer this request
+            seed = self._pending_seed[1] if self._pending_seed and self._pending_seed[0] == seq else None
             self._pending_seed = None
+            reading = self.sim.reset(pose, seed=seed)
             self.state, self.errors = State.IDLE, Errors.NONE
             self._answer_period(seq, reading, [self.codec.reset_ack(seq)])
         elif name == "DRIVE_CMD":

@@ -86,9 +86,21 @@ class Codec:
             )
         self.sonar_frames = SONAR_FRAMES[:frames]
         self.period_frames = (*self.sonar_frames, "BUMPER_GYRO", "ENCODERS", "STATUS")
+        # Who sends what, from the DBC's transmitters: a side ignores frames of its own kind
+        # (its own, where the bus echoes them, as python-can's udp_multicast does).
+        self.host_ids = frozenset(m.frame_id for m in self.db.messages if "HOST" in m.senders)
+        self.controller_ids = frozenset(m.frame_id for m in self.db.messages if "CONTROLLER" in m.senders)
 
     def id_of(self, name: str) -> int:
         return int(self.messages[name].frame_id)
+
+    def sent_by_host(self, frame: can.Message) -> bool:
+        """Whether ``frame`` has the ID of a frame the host sends (``DRIVE_CMD``, ...)."""
+        return not frame.is_extended_id and frame.arbitration_id in self.host_ids
+
+    def sent_by_controller(self, frame: can.Message) -> bool:
+        """Whether ``frame`` has the ID of a frame the controller sends (``SONAR_A``, ...)."""
+        return not frame.is_extended_id and frame.arbitration_id in self.controller_ids
 
     def encode(self, name: str, values: dict[str, Any]) -> can.Message:
         """A frame ``name`` with the signal ``values`` (physical units); limits are checked."""

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import itertools
 import os
+from typing import Any
 
 import can
 
@@ -20,18 +21,24 @@ def virtual_channel() -> str:
 
 
 def can_robot(
-    world: World, interface: str = "virtual", channel: str | None = None, **mock_kwargs
+    world: World,
+    interface: str = "virtual",
+    channel: str | None = None,
+    *,
+    controller: type[MockController] = MockController,
+    robot_kwargs: dict[str, Any] | None = None,
+    **mock_kwargs: Any,
 ) -> CanRobot:
-    """A CanRobot whose controller is a MockController in a thread; closing it stops both."""
+    """A CanRobot whose controller is a ``controller`` in a thread; closing it stops both."""
     channel = channel or virtual_channel()
     mock_bus = can.Bus(interface=interface, channel=channel)
-    mock = MockController(world, mock_bus, **mock_kwargs).start()
+    mock = controller(world, mock_bus, **mock_kwargs).start()
 
     def stop() -> None:
         mock.stop()
         mock_bus.shutdown()
 
-    robot = CanRobot(interface=interface, channel=channel, on_close=stop)
+    robot = CanRobot(interface=interface, channel=channel, on_close=stop, **(robot_kwargs or {}))
     robot.mock = mock  # type: ignore[attr-defined]  (for the tests' eyes only)
     robot.channel_name = channel  # type: ignore[attr-defined]
     return robot
@@ -39,3 +46,33 @@ def can_robot(
 
 def socketcan_available(channel: str = "vcan0") -> bool:
     return os.path.exists(f"/sys/class/net/{channel}")
+
+
+class DroppingController(MockController):
+    """A mock controller whose answers to the requests numbered ``drop`` are lost on the bus.
+
+    Every answer to such a request is lost, the repeats for the host's retries too, until the
+    controller answers another request; with ``once`` only the first answer is lost (a retry
+    gets through). The controller itself acts on the requests as usual.
+    """
+
+    def __init__(self, *args: Any, drop: set[int], once: bool = False, **kwargs: Any) -> None:
+        super().__init__(*args, **kwargs)
+        self.drop = set(drop)
+        self.once = once
+        self._dropping: int | None = None
+
+    def _send(self, frames: list[can.Message]) -> None:
+        decoded = self.codec.decode(frames[-1])  # STATUS, tagged like the whole answer
+        seq = int(decoded[1]["seq"]) if decoded else None
+        if self._dropping is not None and seq != self._dropping:
+            self._dropping = None
+        if seq in self.drop:
+            self.drop.discard(seq)
+            self._dropping = None if self.once else seq
+            self.counters["answers_lost"] += 1
+            return
+        if seq is not None and seq == self._dropping:
+            self.counters["answers_lost"] += 1
+            return
+        super()._send(frames)

@@ -12,13 +12,13 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from hal import WORLDS_DIR, Command, HardwareTimeout, RobotSpec, load_world
+from hal import WORLDS_DIR, Command, HardwareTimeout, Pose, RobotSpec, SensorNoise, load_world
 from hal.canbus import CanRobot
 from hal.errors import CanBusError, ProtocolError
 from hal.mock import MockController
 from hal.protocol import Codec, Errors, State, bus_load, unwrap_ticks, wrap_ticks
 from hal.types import Reading
-from tests.canfixtures import can_robot, virtual_channel
+from tests.canfixtures import DroppingController, can_robot, virtual_channel
 
 SPEC = RobotSpec.from_urdf()
 CODEC = Codec(SPEC)
@@ -182,6 +182,59 @@ def test_aborted_trial_is_recorded_and_teaches_nothing(tmp_path: Path) -> None:
     assert result.learner.net.size == 0 and result.learner.trial == 0
 
 
+def test_a_lost_period_times_out_and_the_next_request_is_answered_afresh() -> None:
+    """Every answer to one request lost on a live controller: a timeout, then a normal link."""
+    period = SPEC.control_period_s
+    with can_robot(OPEN, controller=DroppingController, drop={4}, robot_kwargs={"timeout_s": 0.5}) as robot:
+        robot.reset(OPEN.home)  # request 1
+        robot.step(Command(0.3, 0.0))
+        good = robot.step(Command(0.3, 0.0))  # request 3
+        with pytest.raises(HardwareTimeout, match="no answer to request 4"):
+            robot.step(Command(0.3, 0.0))
+        assert robot.mock.counters["answers_lost"] >= 2  # the answer and its repeats
+        # the controller ran request 4's period and the stop's; this is the period after them
+        after = robot.step(Command(0.3, 0.0))
+        assert after.stamp == pytest.approx(good.stamp + 3 * period, abs=1e-9)
+        start = robot.reset(Pose(2.0, 2.0, 0.0))
+        moved = robot.step(Command(0.3, 0.0))
+        assert moved.stamp == pytest.approx(start.stamp + period, abs=1e-9)
+        assert (moved.encoder_ticks - start.encoder_ticks).min() > 500
+    assert robot.counters["timeouts"] == 1
+
+
+def test_training_goes_on_after_a_lost_period_with_a_normal_trial(tmp_path: Path) -> None:
+    from trc.cli.backends import sim_factory
+    from trc.experiment.training import TrainConfig, read_rows, train
+
+    def lossy(world):  # request 6 is the fifth move of trial 1 (request 1 is its reset)
+        return can_robot(world, controller=DroppingController, drop={6}, robot_kwargs={"timeout_s": 0.5})
+
+    train(PAPER, tmp_path / "lost", TrainConfig(trials=3, seed=2), lossy)
+    train(PAPER, tmp_path / "clean", TrainConfig(trials=2, seed=2), sim_factory())
+    lost, clean = read_rows(tmp_path / "lost" / "trials.csv"), read_rows(tmp_path / "clean" / "trials.csv")
+    assert (lost[0].outcome, lost[0].steps) == ("aborted", 4)
+    # the aborted trial taught nothing, so the next ones are the clean run's first two
+    assert [(r.outcome, r.steps, r.total_reinforcement, r.neurons, r.bias_calls) for r in lost[1:]] == [
+        (r.outcome, r.steps, r.total_reinforcement, r.neurons, r.bias_calls) for r in clean
+    ]
+
+
+def test_a_retried_seeded_reset_leaves_no_seed_for_a_later_reset() -> None:
+    noise = SensorNoise.realistic()
+    there = Pose(2.0, 2.0, 0.0)
+    with can_robot(OPEN, controller=DroppingController, drop={1}, once=True, noise=noise) as robot:
+        robot.reset(OPEN.home, seed=7)  # the first answer is lost; the retry is answered
+        assert robot.counters["retries"] >= 1 and robot.mock.counters["repeats"] >= 1
+        robot.step(Command(0.3, 0.0))
+        later = robot.reset(there)  # unseeded: the noise generator goes on
+    with can_robot(OPEN, noise=noise) as reference:
+        reference.reset(OPEN.home)
+        seeded = reference.reset(there, seed=7)  # what a seed 7 left pending would give
+        again = reference.reset(there, seed=7)
+    assert np.array_equal(again.sonar_ranges, seeded.sonar_ranges) and again.gyro_z == seeded.gyro_z
+    assert not (np.array_equal(later.sonar_ranges, seeded.sonar_ranges) and later.gyro_z == seeded.gyro_z)
+
+
 def test_garbage_burst_is_ignored_and_counted() -> None:
     rng = np.random.default_rng(0)
     with can_robot(OPEN) as robot:
@@ -199,7 +252,7 @@ def test_garbage_burst_is_ignored_and_counted() -> None:
         finally:
             junk.shutdown()
         assert reading.encoder_ticks.shape == (2,)
-        ignored = robot.counters["malformed"] + robot.counters["unknown_id"] + robot.counters["stale"]
+        ignored = sum(robot.counters[k] for k in IGNORED)
         assert ignored > 0 and robot.mock.counters["bad_frames"] > 0
 
 
@@ -245,13 +298,16 @@ def test_fuzzed_frames_never_crash_the_controller(frames: list[tuple[int, bytes]
 @given(frames=st.lists(st.tuples(st.integers(0, 0x7FF), st.binary(max_size=8)), min_size=1, max_size=20))
 def test_fuzzed_frames_never_crash_the_host(frames: list[tuple[int, bytes]]) -> None:
     robot = FUZZ_HOST
-    before = sum(robot.counters[k] for k in ("malformed", "unknown_id", "stale"))
+    before = sum(robot.counters[k] for k in IGNORED)
     for ident, data in frames:
         robot.bus.inject.append(can.Message(arbitration_id=ident, data=data, is_extended_id=False))
     with pytest.raises(HardwareTimeout):
         robot.step(Command(0.3, 0.0), timeout=0.05)
-    after = sum(robot.counters[k] for k in ("malformed", "unknown_id", "stale"))
+    after = sum(robot.counters[k] for k in IGNORED)
     assert after >= before + len(frames) - sum(1 for i, d in frames if _could_be_ours(i, d))
+
+
+IGNORED = ("malformed", "unknown_id", "stale", "host_frames")  # the host's counters of frames it skips
 
 
 def _could_be_ours(ident: int, data: bytes) -> bool:
