@@ -147,7 +147,8 @@ class CanRobot(Robot):
     def _request(self, frames: list[can.Message], want_ack: bool, timeout: float | None) -> Reading:
         """Send ``frames`` (tagged ``self._seq``) and wait for the answer; resend on silence."""
         seq = self._seq
-        deadline = time.monotonic() + (timeout if timeout is not None else self.timeout_s)
+        wait = timeout if timeout is not None else self.timeout_s
+        deadline = time.monotonic() + wait
         assembler = PeriodAssembler(self.codec, seq)
         acked = not want_ack
         for frame in frames:
@@ -161,10 +162,13 @@ class CanRobot(Robot):
                 # controller that did answer would take the next request for a repeat.
                 with contextlib.suppress(CanBusError):
                     self._send(self.codec.drive(self._next_seq(), STOP))
-                missing = sorted(set(self.codec.period_frames) - set(assembler.frames))
+                missing = [n for n in self.codec.period_frames if n not in assembler.frames]
+                if not acked:
+                    missing.insert(0, "RESET_ACK")
+                expected = len(self.codec.period_frames) + int(want_ack)
+                got = "none of it arrived" if len(missing) == expected else f"missing {', '.join(missing)}"
                 raise HardwareTimeout(
-                    f"CAN: no answer to request {seq} within {timeout or self.timeout_s:.2f} s "
-                    f"(missing {', '.join(missing) if missing else 'RESET_ACK'}); stop commanded"
+                    f"CAN: no answer to request {seq} within {wait:.2f} s ({got}); stop commanded"
                 )
             if now >= next_retry:
                 self.counters["retries"] += 1

@@ -235,6 +235,49 @@ def test_a_retried_seeded_reset_leaves_no_seed_for_a_later_reset() -> None:
     assert not (np.array_equal(later.sonar_ranges, seeded.sonar_ranges) and later.gyro_z == seeded.gyro_z)
 
 
+def test_no_controller_stops_the_run_with_one_line_keeping_what_was_written(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    from trc.cli import main
+    from trc.experiment import checkpoint
+    from trc.experiment.training import TrainConfig, make_learner, read_rows
+
+    out = tmp_path / "run"
+    base = ["train", "--world", str(PAPER.path), "--seed", "2", "--out", str(out), "--no-figures", "--json"]
+    assert main([*base, "--trials", "2"]) == 0  # in the simulator
+    capsys.readouterr()
+    csv, npz = (out / "trials.csv").read_bytes(), (out / "learner.npz").read_bytes()
+    dead = ["--backend", "can", "--interface", "virtual", "--channel", virtual_channel()]
+    assert main([*base, "--trials", "10", "--resume", "--max-aborted", "2", *dead]) == 2
+    captured = capsys.readouterr()
+    assert captured.out == "" and captured.err.count("\n") == 1
+    assert captured.err.startswith(
+        "error: the controller is lost: trials 3-4 aborted in a row (last: CAN: no answer"
+    )
+    assert "(none of it arrived); stop commanded" in captured.err and "--resume" in captured.err
+    assert (out / "trials.csv").read_bytes().startswith(csv)  # trials 1-2 as they were
+    rows = read_rows(out / "trials.csv")
+    assert len(rows) == 4 and [r.outcome for r in rows[2:]] == ["aborted", "aborted"]
+    assert (rows[2].path_length_m, rows[2].final_error_m) == (None, None)  # no truth over CAN
+    assert (out / "learner.npz").read_bytes() == npz  # the aborted trials taught nothing
+    learner = make_learner(PAPER, TrainConfig(seed=2))
+    meta = checkpoint.restore(out, learner)
+    assert meta["trials_recorded"] == 4 and learner.trial == 2
+
+
+def test_truth_columns_are_empty_over_can(tmp_path: Path) -> None:
+    from trc.experiment.training import TrainConfig, read_rows, train
+
+    out = tmp_path / "can"
+    train(PAPER, out, TrainConfig(trials=1, seed=2), lambda w: can_robot(w))
+    line = (out / "trials.csv").read_text().splitlines()[1]
+    assert line.endswith(",,") and not line.startswith("1,aborted")
+    row = read_rows(out / "trials.csv")[0]
+    assert row.steps > 0 and (row.path_length_m, row.final_error_m) == (None, None)
+    with np.load(out / "trajectories.npz") as paths:
+        assert paths.files == ["estimated_0001"] and paths["estimated_0001"].shape == (row.steps + 1, 3)
+
+
 def test_garbage_burst_is_ignored_and_counted() -> None:
     rng = np.random.default_rng(0)
     with can_robot(OPEN) as robot:

@@ -53,6 +53,16 @@ def test_summary_medians() -> None:
     assert s["bias_quiet_after"] == pytest.approx(1.5)  # seed 0: 1; seed 1: calls 3 > 1 at trial 2 -> 2
 
 
+def test_summary_without_the_truth() -> None:
+    blind = [TrialRow(1, "goal", 10, -1.0, 5, 0, None, None)]  # a run over CAN
+    a = SeedResult(0, blind, "goal", None, -3.0, "goal", None)
+    s = summarize([a])
+    assert s["greedy_reached"] == 1 and s["greedy_path_m"] is None and s["greedy_shorter_than_bias"] == 0
+    assert "| greedy path from home [m] (reached on 1/1 seeds) | - |" in markdown(
+        load_world(WORLDS_DIR / "open.toml"), {**s, "learner_changes": {}}
+    )
+
+
 def test_the_table_names_a_learner_variant() -> None:
     assert learner_changes(LearnerConfig()) == {}
     changes = learner_changes(LearnerConfig(exploration="correlated", t_decay=0.7))

@@ -121,3 +121,19 @@ def test_no_bias_uses_zero_prototypes(tmp_path: Path) -> None:
     # prototypes start at 0; only a trajectory to the goal may replace them
     if read_rows(tmp_path / "a" / CSV)[0].outcome != "goal":
         assert not net.prototypes[: net.size].any()
+
+
+def test_rows_without_the_truth_round_trip_and_are_drawn(tmp_path: Path) -> None:
+    from trc.experiment.figures import learning_figure
+    from trc.experiment.training import TrialRow
+
+    blind = TrialRow(1, "goal", 10, -1.5, 5, 3, None, None)  # over CAN: no truth
+    assert blind.csv() == "1,goal,10,-1.500000,5,3,,"
+    seen = TrialRow(2, "collision", 12, -4.25, 7, 0, 3.5, 0.0123)
+    assert [TrialRow.parse(r.csv()) for r in (blind, seen)] == [blind, seen]
+    (tmp_path / CSV).write_text("\n".join([CSV_HEADER, blind.csv(), seen.csv()]) + "\n")
+    assert read_rows(tmp_path / CSV) == [blind, seen]
+    (tmp_path / "bad.csv").write_text("\n".join([CSV_HEADER, "1,goal,10,-1.5,5,3,"]) + "\n")
+    with pytest.raises(ValueError, match="bad.csv: damaged row: expected 8 fields, got 7"):
+        read_rows(tmp_path / "bad.csv")
+    assert learning_figure([blind, seen], tmp_path / "learning.png").read_bytes()[:4] == b"\x89PNG"

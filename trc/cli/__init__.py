@@ -50,6 +50,11 @@ def add_json_argument(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--json", action="store_true", help="print one JSON value on stdout")
 
 
+def metres(value: float | None) -> str:
+    """A length [m] in 8 columns, or a dash where the robot has no truth to measure it (over CAN)."""
+    return f"{'-':>6}  " if value is None else f"{value:6.2f} m"
+
+
 def print_json(value: Any) -> None:
     json.dump(value, sys.stdout, indent=2)
     sys.stdout.write("\n")

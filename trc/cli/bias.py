@@ -7,7 +7,7 @@ from pathlib import Path
 from typing import Any
 
 from hal import Pose, World, load_world
-from trc.cli import add_json_argument, add_world_argument, print_json
+from trc.cli import add_json_argument, add_world_argument, metres, print_json
 
 
 def register(sub: Any) -> None:
@@ -44,7 +44,9 @@ def bias_runs(world: World, trials: int = 1, starts: bool = False) -> tuple[list
                         "trial": k + 1,
                         "outcome": trial.outcome.value,
                         "steps": trial.steps,
-                        "path_length_m": round(trial.path_length_m, 3),
+                        "path_length_m": None
+                        if trial.path_length_m is None
+                        else round(trial.path_length_m, 3),
                         "total_reinforcement": round(trial.total_reinforcement, 3),
                     }
                 )
@@ -56,7 +58,7 @@ def plot_bias(world: World, runs: list[Any], out: Path) -> Path:
 
     fig, ax = world_axes(world, f"{world.name}: the bias component alone")
     for name, trial in runs:
-        draw_path(ax, trial.true_path, lw=1.5, label=f"{name}: {trial.outcome.value}")
+        draw_path(ax, trial.path, lw=1.5, label=f"{name}: {trial.outcome.value}")
     draw_robot(ax, world.home)
     ax.legend(loc="lower right", fontsize=7)
     return save_figure(fig, out / "bias.png")
@@ -75,6 +77,6 @@ def run(args: argparse.Namespace) -> int:
     for rec in records:
         print(
             f"{rec['start']:<7} #{rec['trial']}: {rec['outcome']:<17} {rec['steps']:4d} steps  "
-            f"{rec['path_length_m']:6.2f} m  R = {rec['total_reinforcement']:8.2f}"
+            f"{metres(rec['path_length_m'])}  R = {rec['total_reinforcement']:8.2f}"
         )
     return 0

@@ -7,7 +7,7 @@ from pathlib import Path
 from typing import Any
 
 from hal import load_world
-from trc.cli import add_json_argument, print_json
+from trc.cli import add_json_argument, metres, print_json
 from trc.cli.backends import add_backend_arguments, robot_factory
 
 
@@ -31,7 +31,7 @@ def run(args: argparse.Namespace) -> int:
     records = []
     for name, greedy, bias in evaluate(world, learner, robot_factory(args)):
         rec = record(name, greedy)
-        rec["bias_path_length_m"] = round(bias.path_length_m, 4)
+        rec["bias_path_length_m"] = None if bias.path_length_m is None else round(bias.path_length_m, 4)
         rec["bias_outcome"] = bias.outcome.value
         records.append(rec)
     if args.json:
@@ -39,8 +39,8 @@ def run(args: argparse.Namespace) -> int:
         return 0
     for r in records:
         print(
-            f"{r['start']:<7} {r['outcome']:<17} {r['steps']:4d} steps  {r['path_length_m']:6.2f} m  "
+            f"{r['start']:<7} {r['outcome']:<17} {r['steps']:4d} steps  {metres(r['path_length_m'])}  "
             f"R = {r['total_reinforcement']:8.2f}   "
-            f"(bias alone: {r['bias_outcome']}, {r['bias_path_length_m']:.2f} m)"
+            f"(bias alone: {r['bias_outcome']}, {metres(r['bias_path_length_m']).strip()})"
         )
     return 0

@@ -32,6 +32,13 @@ def register(sub: Any) -> None:
         help="continue the run in --out (or in DIR) from its checkpoint",
     )
     add_learner_argument(parser)
+    parser.add_argument(
+        "--max-aborted",
+        type=int,
+        default=3,
+        metavar="N",
+        help="stop the run after N aborted trials in a row: the controller is gone (default 3)",
+    )
     parser.add_argument("--gui", action="store_true", help="watch in PyBullet's GUI, in real time")
     parser.add_argument("--no-figures", action="store_true", help="skip the figures")
     add_backend_arguments(parser)
@@ -62,7 +69,11 @@ def run(args: argparse.Namespace) -> int:
     out = Path(args.resume) if isinstance(args.resume, str) else args.out
     world = load_world(args.world)
     cfg = TrainConfig(
-        trials=args.trials, seed=args.seed, no_bias=args.no_bias, learner=learner_config(args.learner)
+        trials=args.trials,
+        seed=args.seed,
+        no_bias=args.no_bias,
+        learner=learner_config(args.learner),
+        max_aborted=args.max_aborted,
     )
     factory = robot_factory(args, gui=args.gui)
     result = train(

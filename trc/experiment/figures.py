@@ -19,16 +19,24 @@ OUTCOME_STYLE = {
 }
 
 
+def _length(trial: Trial) -> str:
+    """The path's length, or what is drawn where the robot has no truth (over CAN)."""
+    return "estimated path" if trial.path_length_m is None else f"{trial.path_length_m:.2f} m"
+
+
 def _summary(trial: Trial) -> str:
-    return f"{trial.outcome.value}, {trial.path_length_m:.2f} m, R = {trial.total_reinforcement:.1f}"
+    return f"{trial.outcome.value}, {_length(trial)}, R = {trial.total_reinforcement:.1f}"
 
 
 def trajectory_figure(world: World, greedy: Trial, bias: Trial, out: Path) -> Path:
-    """Figure 5: the final greedy trajectory, with the bias component's path beside it."""
+    """Figure 5: the final greedy trajectory, with the bias component's path beside it.
+
+    The true paths; where the robot has no truth (over CAN), the estimated ones.
+    """
     fig, ax = world_axes(world, f"{world.name}: learned greedy trajectory (Figure 5)")
     draw_path(
         ax,
-        bias.true_path,
+        bias.path,
         color="tab:gray",
         ls="--",
         lw=1.5,
@@ -36,7 +44,7 @@ def trajectory_figure(world: World, greedy: Trial, bias: Trial, out: Path) -> Pa
     )
     draw_path(
         ax,
-        greedy.true_path,
+        greedy.path,
         color="tab:blue",
         lw=2.0,
         label=f"learner: {_summary(greedy)}",
@@ -88,8 +96,6 @@ def starts_figure(world: World, runs: list[tuple[str, Trial]], out: Path) -> Pat
     """Figure 7: greedy trajectories from the world's other start points."""
     fig, ax = world_axes(world, f"{world.name}: greedy trajectories from other starts (Figure 7)")
     for name, trial in runs:
-        draw_path(
-            ax, trial.true_path, lw=1.5, label=f"{name}: {trial.outcome.value}, {trial.path_length_m:.2f} m"
-        )
+        draw_path(ax, trial.path, lw=1.5, label=f"{name}: {trial.outcome.value}, {_length(trial)}")
     ax.legend(loc="lower right", fontsize=7)
     return save_figure(fig, out)

@@ -62,10 +62,10 @@ class SeedResult:
     seed: int
     rows: list[TrialRow]
     greedy_outcome: str
-    greedy_path_m: float
+    greedy_path_m: float | None  # None where the robot has no truth
     greedy_r: float
     bias_outcome: str
-    bias_path_m: float
+    bias_path_m: float | None
 
     def metrics(self) -> dict[str, Any]:
         late = [r.bias_calls for r in self.rows if r.trial >= 20]
@@ -112,7 +112,11 @@ def summarize(results: list[SeedResult]) -> dict[str, Any]:
     per_seed = [r.metrics() for r in results]
     fails = sum(m["first_success"] is None for m in per_seed)
     shorter = sum(
-        m["greedy_outcome"] == "goal" and m["greedy_path_m"] < SHORTER * m["bias_path_m"] for m in per_seed
+        m["greedy_outcome"] == "goal"
+        and m["greedy_path_m"] is not None
+        and m["bias_path_m"] is not None
+        and m["greedy_path_m"] < SHORTER * m["bias_path_m"]
+        for m in per_seed
     )
     return {
         "seeds": len(per_seed),

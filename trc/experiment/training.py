@@ -6,6 +6,11 @@ trial, atomically: ``trials.csv``, ``trajectories.npz`` and the checkpoint (``le
 would: the learner's state and its exploration generator's state are in the checkpoint, each
 trial's simulator noise is seeded from (seed, trial), and the simulator rebuilds its scene on
 every reset.
+
+A trial the hardware aborts (``HardwareTimeout``) is recorded as ``aborted`` and teaches the
+learner nothing; after ``TrainConfig.max_aborted`` of them in a row the controller is taken to
+be gone and the run stops with ``ControllerLost``, everything up to there written. Where the
+robot has no truth (over CAN), ``path_length_m`` and ``final_error_m`` are written empty.
 """
 
 from __future__ import annotations
@@ -20,7 +25,7 @@ from typing import Any, TextIO
 
 import numpy as np
 
-from hal import Pose, Robot, World
+from hal import HardwareTimeout, Pose, Robot, World
 from trc.experiment import checkpoint
 from trc.experiment.atomic import atomic_path, write_text
 from trc.method.agent import Agent, BiasController, Observation, Trial
@@ -42,10 +47,17 @@ class TrainConfig:
     learner: LearnerConfig = field(default_factory=LearnerConfig)
     trainer: TrainerConfig = DEFAULT_TRAINER
     bias: BiasConfig = DEFAULT_BIAS
+    max_aborted: int = 3  # aborted trials in a row after which the run stops (the controller is gone)
 
     def __post_init__(self) -> None:
         if self.trials < 1:
             raise ValueError(f"TrainConfig.trials: expected >= 1, got {self.trials!r}")
+        if self.max_aborted < 1:
+            raise ValueError(f"TrainConfig.max_aborted: expected >= 1, got {self.max_aborted!r}")
+
+
+class ControllerLost(HardwareTimeout):
+    """Trial after trial aborted: the robot's controller does not answer any more."""
 
 
 @dataclass
@@ -58,19 +70,38 @@ class TrialRow:
     total_reinforcement: float
     neurons: int
     bias_calls: int
-    path_length_m: float
-    final_error_m: float
+    path_length_m: float | None  # along the true path [m]; empty in the CSV without the truth
+    final_error_m: float | None  # estimated against true final position [m]; likewise
 
     def csv(self) -> str:
         return (
             f"{self.trial},{self.outcome},{self.steps},{self.total_reinforcement:.6f},{self.neurons},"
-            f"{self.bias_calls},{self.path_length_m:.4f},{self.final_error_m:.4f}"
+            f"{self.bias_calls},{_optional(self.path_length_m)},{_optional(self.final_error_m)}"
         )
 
     @classmethod
     def parse(cls, line: str) -> TrialRow:
         f = line.split(",")
-        return cls(int(f[0]), f[1], int(f[2]), float(f[3]), int(f[4]), int(f[5]), float(f[6]), float(f[7]))
+        if len(f) != 8:
+            raise ValueError(f"expected 8 fields, got {len(f)} in {line!r}")
+        return cls(
+            int(f[0]),
+            f[1],
+            int(f[2]),
+            float(f[3]),
+            int(f[4]),
+            int(f[5]),
+            _parse_optional(f[6]),
+            _parse_optional(f[7]),
+        )
+
+
+def _optional(value: float | None) -> str:
+    return "" if value is None else f"{value:.4f}"
+
+
+def _parse_optional(field: str) -> float | None:
+    return None if field == "" else float(field)
 
 
 def read_rows(path: Path) -> list[TrialRow]:
@@ -173,12 +204,16 @@ def train(
         raise ValueError(f"{out}: holds a run already; pass --resume to continue it or choose another --out")
     with robot_factory(world) as robot:
         agent = Agent(robot, world, trainer=cfg.trainer)
+        aborted: list[Trial] = []  # the aborted trials in a row up to the last one
         for n in range(len(rows) + 1, cfg.trials + 1):
             before = learner.snapshot()
             trial = agent.run_trial(learner, seed=trial_seed(cfg.seed, n))
             if trial.outcome is Outcome.ABORTED:  # the hardware stopped answering: learn nothing
                 learner.restore(before)
                 trial.neurons = learner.net.size
+                aborted.append(trial)
+            else:
+                aborted.clear()
             rows.append(
                 TrialRow(
                     n,
@@ -191,13 +226,22 @@ def train(
                     trial.final_error_m,
                 )
             )
-            paths[f"true_{n:04d}"] = trial.true_path
+            if trial.true_path is not None:
+                paths[f"true_{n:04d}"] = trial.true_path
             paths[f"estimated_{n:04d}"] = trial.estimated_path
             write_text(out / CSV, "\n".join([CSV_HEADER, *(r.csv() for r in rows)]) + "\n")
             _write_trajectories(out / TRAJECTORIES, paths)
             checkpoint.save(out, learner, _meta(world, cfg, len(rows)))
             if progress is not None:
                 _progress(progress, rows[-1], cfg.trials)
+            if len(aborted) >= cfg.max_aborted:
+                if progress is not None:
+                    progress.write("\n")
+                raise ControllerLost(
+                    f"the controller is lost: trials {n - len(aborted) + 1}-{n} aborted in a row "
+                    f"(last: {trial.aborted_by or 'no reason given'}); {out} holds trials 1-{n} and the "
+                    f"checkpoint: start the controller again and resume the run (--resume)"
+                )
     if progress is not None:
         progress.write("\n")
     return TrainResult(rows, learner, out)
@@ -237,7 +281,7 @@ def record(name: str, trial: Trial) -> dict[str, Any]:
         "start": name,
         "outcome": trial.outcome.value,
         "steps": trial.steps,
-        "path_length_m": round(trial.path_length_m, 4),
+        "path_length_m": None if trial.path_length_m is None else round(trial.path_length_m, 4),
         "total_reinforcement": round(trial.total_reinforcement, 4),
     }
 

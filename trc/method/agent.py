@@ -4,7 +4,9 @@ A trial starts at a pose (home), and ends at the goal, on a collision, on a virt
 or at the step limit; the robot is relocated through the interface's ``reset``, which on a real
 robot is the operator's or the controller's job. A controller sees only an ``Observation``:
 the region depths, the estimated pose and the angle to the goal; the true pose is recorded
-for evaluation and never shown to it.
+for evaluation and never shown to it; where the backend has none (``true_pose()`` is ``None``
+on hardware), the figures that need it (the true path, its length, the final estimation
+error) are ``None``.
 """
 
 from __future__ import annotations
@@ -84,15 +86,21 @@ class Trial:
     outcome: Outcome
     steps: int
     total_reinforcement: float  # R (eq. 14) [1]
-    path_length_m: float  # along the true path [m]
-    final_error_m: float  # estimated against true final position [m]
-    true_path: Array  # (steps + 1, 3) true x, y, theta
+    path_length_m: float | None  # along the true path [m]; None without the truth
+    final_error_m: float | None  # estimated against true final position [m]; None without the truth
+    true_path: Array | None  # (steps + 1, 3) true x, y, theta; None without the truth
     estimated_path: Array  # (steps + 1, 3) estimated x, y, theta
     actions: Array  # (steps,) turn rates commanded [rad/s]
     rewards: Array  # (steps,) immediate reinforcements r
     bias_calls: int = 0
     neurons: int = 0
+    aborted_by: str = ""  # the hardware error that ended an aborted trial
     extra: dict[str, float] = field(default_factory=dict)
+
+    @property
+    def path(self) -> Array:
+        """The true path where the backend knows it, else the estimated one (for figures)."""
+        return self.true_path if self.true_path is not None else self.estimated_path
 
 
 @dataclass(frozen=True)
@@ -139,24 +147,25 @@ class Agent:
         robot, tr = self.robot, self.trainer
         try:
             reading = robot.reset(start, seed=seed)
-        except HardwareTimeout:
-            return self._aborted(controller, start)
+        except HardwareTimeout as exc:
+            return self._aborted(controller, start, str(exc))
         self.estimator.reset(start, reading)
         obs = self.observe(reading, start)
-        truth0 = robot.true_pose() or start
-        true_path = [(truth0.x, truth0.y, truth0.theta)]
+        truth = robot.true_pose()
+        true_path = None if truth is None else [(truth.x, truth.y, truth.theta)]
         est_path = [(start.x, start.y, start.theta)]
         actions: list[float] = []
         rewards: list[float] = []
         controller.begin(obs)
         result = Outcome.RUNNING
+        aborted_by = ""
         step = 0
         while not result.terminal:
             action = controller.act(obs)
             try:
                 reading = robot.step(Command(self.config.speed_mps, action))
-            except HardwareTimeout:  # the robot interface has stopped the robot
-                result = Outcome.ABORTED
+            except HardwareTimeout as exc:  # the robot interface has stopped the robot
+                result, aborted_by = Outcome.ABORTED, str(exc)
                 break
             step += 1
             pose = self.estimator.update(reading)
@@ -166,32 +175,39 @@ class Agent:
             controller.feedback(r, obs, result)
             actions.append(robot.command.turn_rate)
             rewards.append(r)
-            truth = robot.true_pose() or pose
-            true_path.append((truth.x, truth.y, truth.theta))
+            if true_path is not None and (truth := robot.true_pose()) is not None:
+                true_path.append((truth.x, truth.y, truth.theta))
             est_path.append((pose.x, pose.y, pose.theta))
-        return self._finish(controller, result, step, true_path, est_path, actions, rewards)
+        trial = self._finish(controller, result, step, true_path, est_path, actions, rewards)
+        trial.aborted_by = aborted_by
+        return trial
 
-    def _aborted(self, controller: Controller, start: Pose) -> Trial:
+    def _aborted(self, controller: Controller, start: Pose, reason: str) -> Trial:
         pose = [(start.x, start.y, start.theta)]
-        return self._finish(controller, Outcome.ABORTED, 0, pose, pose, [], [])
+        truth = self.robot.true_pose()
+        true_path = None if truth is None else [(truth.x, truth.y, truth.theta)]
+        trial = self._finish(controller, Outcome.ABORTED, 0, true_path, pose, [], [])
+        trial.aborted_by = reason
+        return trial
 
     def _finish(
         self,
         controller: Controller,
         result: Outcome,
         step: int,
-        true_path: list[tuple[float, float, float]],
+        true_path: list[tuple[float, float, float]] | None,
         est_path: list[tuple[float, float, float]],
         actions: list[float],
         rewards: list[float],
     ) -> Trial:
-        tp, ep = np.array(true_path), np.array(est_path)
+        ep = np.array(est_path)
+        tp = None if true_path is None else np.array(true_path)
         trial = Trial(
             outcome=result,
             steps=step,
             total_reinforcement=total_reinforcement(rewards),
-            path_length_m=float(np.hypot(*np.diff(tp[:, :2], axis=0).T).sum()),
-            final_error_m=float(math.hypot(*(tp[-1, :2] - ep[-1, :2]))),
+            path_length_m=None if tp is None else float(np.hypot(*np.diff(tp[:, :2], axis=0).T).sum()),
+            final_error_m=None if tp is None else float(math.hypot(*(tp[-1, :2] - ep[-1, :2]))),
             true_path=tp,
             estimated_path=ep,
             actions=np.array(actions),
