@@ -13,6 +13,7 @@ python-can error surfaces as one ``CanBusError``; a controller that stays silent
 from __future__ import annotations
 
 import contextlib
+import importlib.util
 import time
 from collections import Counter
 from collections.abc import Callable
@@ -28,22 +29,44 @@ from hal.robot import Robot
 from hal.spec import RobotSpec
 from hal.types import STOP, Command, Pose, Reading
 
+#: python-can's ``udp_multicast`` channel when none is configured: an IPv6 group of
+#: interface-local scope (ff01::/16), which the kernel delivers to the processes of this machine
+#: and never sends on a network (nor announces there), so two shells meet as on a ``vcan0``.
+UDP_LOCAL_GROUP = "ff01::7472:6300"
+
 
 def open_bus(
     interface: str | None = None, channel: str | None = None, bitrate: int | None = None, **kwargs: Any
 ) -> can.BusABC:
-    """A python-can bus; settings left ``None`` come from python-can's configuration."""
-    config: dict[str, Any] = {
+    """A python-can bus; settings left ``None`` come from python-can's configuration.
+
+    ``udp_multicast`` (python-can's bus between processes, which needs ``msgpack``: the extra
+    ``can-udp``) defaults to ``UDP_LOCAL_GROUP``; give a channel such as ``239.74.163.2`` to
+    reach other machines.
+    """
+    given: dict[str, Any] = {
         k: v
         for k, v in (("interface", interface), ("channel", channel), ("bitrate", bitrate))
         if v is not None
     }
     try:
-        return can.Bus(**config, **kwargs)
+        config = dict(can.util.load_config(config={**given, **kwargs}))
+        if config.get("interface") == "udp_multicast":
+            if not config.get("channel"):
+                config["channel"] = UDP_LOCAL_GROUP
+            if importlib.util.find_spec("msgpack") is None:
+                raise ImportError('udp_multicast needs msgpack: pip install -e ".[can-udp]"')
+        return can.Bus(**config)
     except (can.CanError, OSError, ValueError, ImportError) as exc:
-        raise CanBusError(
-            f"cannot open the CAN bus {config or '(python-can configuration)'}: {exc}"
-        ) from None
+        raise CanBusError(f"cannot open the CAN bus {given or '(python-can configuration)'}: {exc}") from None
+
+
+def describe_bus(bus: can.BusABC) -> str:
+    """Where ``bus`` is, for messages: python-can's channel info, or a UDP group and port."""
+    multicast = getattr(bus, "_multicast", None)  # python-can's udp_multicast keeps them there
+    if multicast is not None and hasattr(multicast, "group"):
+        return f"udp_multicast {multicast.group} port {multicast.port}"
+    return str(bus.channel_info)
 
 
 class CanLog:
@@ -117,7 +140,7 @@ class CanRobot(Robot):
         try:
             self.bus.send(msg)
         except can.CanError as exc:
-            raise CanBusError(f"CAN send failed on {self.bus.channel_info}: {exc}") from None
+            raise CanBusError(f"CAN send failed on {describe_bus(self.bus)}: {exc}") from None
         self.counters["sent"] += 1
         if self._log is not None:
             self._log(msg, sent=True)
@@ -133,7 +156,7 @@ class CanRobot(Robot):
             try:
                 msg = self.bus.recv(timeout=max(deadline - time.monotonic(), 0.0))
             except can.CanError as exc:
-                raise CanBusError(f"CAN receive failed on {self.bus.channel_info}: {exc}") from None
+                raise CanBusError(f"CAN receive failed on {describe_bus(self.bus)}: {exc}") from None
             if msg is None:
                 return None
             self.counters["received"] += 1

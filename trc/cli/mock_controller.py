@@ -13,8 +13,15 @@ from trc.cli import add_world_argument
 def register(sub: Any) -> None:
     parser = sub.add_parser("mock-controller", help="answer on a CAN bus as the robot's controller would")
     add_world_argument(parser)
-    parser.add_argument("--interface", help="python-can interface (default: its configuration)")
-    parser.add_argument("--channel", help="CAN channel, e.g. vcan0 (default: its configuration)")
+    parser.add_argument(
+        "--interface",
+        help="python-can interface, e.g. socketcan or udp_multicast (default: its configuration)",
+    )
+    parser.add_argument(
+        "--channel",
+        help="CAN channel, e.g. vcan0, or a udp_multicast group (default: its configuration; "
+        "udp_multicast: a group on this machine only)",
+    )
     parser.add_argument("--bitrate", type=int, help="CAN bitrate [bit/s]")
     parser.add_argument(
         "--lockstep",
@@ -29,7 +36,7 @@ def run(args: argparse.Namespace) -> int:
     import threading
 
     from hal import load_world
-    from hal.canbus import open_bus
+    from hal.canbus import describe_bus, open_bus
     from hal.mock import MockController
 
     world = load_world(args.world)
@@ -39,7 +46,7 @@ def run(args: argparse.Namespace) -> int:
         mock = MockController(world, bus, lockstep=args.lockstep)
         mode = "lockstep" if args.lockstep else f"real time, {mock.period_s} s periods"
         print(
-            f"mock controller on {bus.channel_info} ({mode}), world {world.name}; Ctrl-C stops",
+            f"mock controller on {describe_bus(bus)} ({mode}), world {world.name}; Ctrl-C stops",
             file=sys.stderr,
         )
         if args.seconds is not None:
