@@ -22,7 +22,7 @@ from hal.errors import (
     SpecError,
     WorldError,
 )
-from hal.noise import SensorNoise
+from hal.noise import NoiseLevel, SensorNoise
 from hal.robot import Robot
 from hal.spec import DEFAULT_URDF, BumperSpec, RobotSpec, SonarSpec
 from hal.types import REGIONS, STOP, Command, Pose, Reading, Region, wrap_angle
@@ -67,6 +67,7 @@ __all__ = [
     "ProtocolError",
     "Command",
     "HalError",
+    "NoiseLevel",
     "Obstacle",
     "Pose",
     "Reading",

@@ -39,6 +39,8 @@ class MockController:
         bus: the bus to answer on (not shut down by the mock).
         lockstep: one period per new command, else real time.
         command_timeout_periods: the watchdog, in control periods.
+        noise: the simulated robot's sensor errors; default none.
+        noise_seed: seeds them until the host seeds a relocation (``SIM_SEED``).
         drop_rate: fraction of frames lost at random, both ways (a lossy bus, for tests).
         seed: seeds the frame losses.
     """
@@ -51,13 +53,14 @@ class MockController:
         spec: RobotSpec | None = None,
         lockstep: bool = True,
         noise: SensorNoise | None = None,
+        noise_seed: int | None = None,
         sim_config: SimConfig | None = None,
         command_timeout_periods: float = 2.0,
         drop_rate: float = 0.0,
         seed: int = 0,
     ) -> None:
         self.world = world if isinstance(world, World) else load_world(world)
-        self.sim = SimRobot(self.world, spec=spec, config=sim_config, noise=noise)
+        self.sim = SimRobot(self.world, spec=spec, config=sim_config, noise=noise, seed=noise_seed)
         self.spec = self.sim.spec
         self.codec = Codec(self.spec)
         self.bus = bus

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from dataclasses import dataclass, fields
+from enum import StrEnum
 
 
 @dataclass(frozen=True)
@@ -50,3 +51,13 @@ class SensorNoise:
     @property
     def enabled(self) -> bool:
         return any(getattr(self, f.name) for f in fields(self))
+
+
+class NoiseLevel(StrEnum):
+    """Named sensor-noise settings of the simulated robot (``--noise``)."""
+
+    NONE = "none"  # exact sensors, up to the protocol's resolution
+    REALISTIC = "realistic"  # ``SensorNoise.realistic()``
+
+    def noise(self) -> SensorNoise:
+        return SensorNoise.realistic() if self is NoiseLevel.REALISTIC else SensorNoise()

@@ -448,3 +448,42 @@ def test_mock_controller_command_serves_a_host(capsys: pytest.CaptureFixture[str
     finally:
         server.join(timeout=5)
     assert "mock controller on" in capsys.readouterr().err
+
+
+def test_noisy_training_over_can_matches_the_noisy_simulator(tmp_path: Path) -> None:
+    from hal import NoiseLevel
+    from trc.cli.backends import sim_factory
+    from trc.experiment.training import TrainConfig, read_rows, train
+
+    cfg = TrainConfig(trials=2, seed=2, noise=NoiseLevel.REALISTIC)
+    train(PAPER, tmp_path / "sim", cfg, sim_factory(noise=cfg.noise))
+    train(PAPER, tmp_path / "can", cfg, lambda w: can_robot(w, noise=SensorNoise.realistic()))
+    sim_rows, can_rows = (read_rows(tmp_path / d / "trials.csv") for d in ("sim", "can"))
+    assert [(r.outcome, r.steps, r.total_reinforcement, r.neurons) for r in sim_rows] == [
+        (r.outcome, r.steps, r.total_reinforcement, r.neurons) for r in can_rows
+    ]
+
+
+def test_mock_controller_command_takes_the_noise(capsys: pytest.CaptureFixture[str]) -> None:
+    import threading
+
+    from hal.sim import SimRobot
+    from trc.cli import main
+
+    channel = virtual_channel()
+    args = ["mock-controller", "--world", str(OPEN.path), "--interface", "virtual", "--channel", channel]
+    server = threading.Thread(
+        target=main, args=([*args, "--lockstep", "--noise", "realistic", "--seconds", "2"],)
+    )
+    server.start()
+    try:
+        time.sleep(0.5)  # the simulator loads
+        with CanRobot(interface="virtual", channel=channel) as robot:
+            still = robot.reset(OPEN.home, seed=3)
+    finally:
+        server.join(timeout=5)
+    with SimRobot(OPEN, noise=SensorNoise.realistic()) as sim:
+        expected = sim.reset(OPEN.home, seed=3)
+    assert still.gyro_z == expected.gyro_z != 0.0  # a still gyro reads its bias and noise
+    assert np.array_equal(still.sonar_ranges, expected.sonar_ranges)
+    assert "noise realistic" in capsys.readouterr().err

@@ -108,3 +108,18 @@ def test_train_with_a_learner_variant_and_resume(tmp_path: Path, capsys: pytest.
     )
     meta = json.loads((paper / "learner.json").read_text())["learner"]
     assert meta["exploration"] == "step" and meta["depth_scale_m"] == 2.0 and meta["beta_r"] == 0.05
+
+
+def test_train_and_evaluate_with_noise(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    out = tmp_path / "run"
+    base = ["train", "--world", OPEN, "--out", str(out), "--no-figures", "--noise", "realistic"]
+    run_json(capsys, *base, "--noise-seed", "9", "--trials", "1")
+    meta = json.loads((out / "learner.json").read_text())
+    assert (meta["noise"], meta["noise_seed"]) == ("realistic", 9)
+    assert main([*base, "--trials", "2", "--resume"]) == 2  # the noise seed would be the run's seed, 0
+    err = capsys.readouterr().err
+    assert err.endswith("learner.json: noise_seed: the run has 9, resumed with 0\n") and err.count("\n") == 1
+    own = run_json(capsys, "evaluate", str(out))  # the run's noise by default
+    assert own == run_json(capsys, "evaluate", str(out), "--noise", "realistic", "--noise-seed", "9")
+    clean = run_json(capsys, "evaluate", str(out), "--noise", "none")
+    assert [r["total_reinforcement"] for r in own] != [r["total_reinforcement"] for r in clean]

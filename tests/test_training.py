@@ -2,13 +2,14 @@
 
 from __future__ import annotations
 
+import dataclasses
 import json
 from pathlib import Path
 
 import numpy as np
 import pytest
 
-from hal import WORLDS_DIR, load_world
+from hal import WORLDS_DIR, NoiseLevel, load_world
 from trc.cli.backends import sim_factory
 from trc.experiment import checkpoint
 from trc.experiment.training import CSV, CSV_HEADER, TRAJECTORIES, TrainConfig, make_learner, read_rows, train
@@ -137,3 +138,44 @@ def test_rows_without_the_truth_round_trip_and_are_drawn(tmp_path: Path) -> None
     with pytest.raises(ValueError, match="bad.csv: damaged row: expected 8 fields, got 7"):
         read_rows(tmp_path / "bad.csv")
     assert learning_figure([blind, seen], tmp_path / "learning.png").read_bytes()[:4] == b"\x89PNG"
+
+
+NOISY = dataclasses.replace(SHORT, trials=3, noise=NoiseLevel.REALISTIC)
+
+
+def noisy_run(out: Path, cfg: TrainConfig = NOISY, resume: bool = False):
+    return train(WORLD, out, cfg, sim_factory(noise=cfg.noise, seed=cfg.sensor_seed), resume=resume)
+
+
+def test_noisy_training_is_seeded_and_resumes_exactly(tmp_path: Path) -> None:
+    noisy_run(tmp_path / "a")
+    noisy_run(tmp_path / "b")
+    assert (tmp_path / "a" / CSV).read_bytes() == (tmp_path / "b" / CSV).read_bytes()
+    noisy_run(tmp_path / "split", dataclasses.replace(NOISY, trials=2))
+    noisy_run(tmp_path / "split", resume=True)
+    assert (tmp_path / "a" / CSV).read_bytes() == (tmp_path / "split" / CSV).read_bytes()
+    assert (tmp_path / "a" / "learner.npz").read_bytes() == (tmp_path / "split" / "learner.npz").read_bytes()
+    noisy_run(tmp_path / "other", dataclasses.replace(NOISY, noise_seed=6))  # the learner's seed is still 5
+    a, other = read_rows(tmp_path / "a" / CSV), read_rows(tmp_path / "other" / CSV)
+    assert [r.final_error_m for r in a] != [r.final_error_m for r in other]
+    meta = json.loads((tmp_path / "a" / checkpoint.META).read_text())
+    assert (meta["noise"], meta["noise_seed"]) == ("realistic", 5)
+
+
+def test_noise_changes_the_trials_and_the_estimate(tmp_path: Path) -> None:
+    noisy_run(tmp_path / "noisy")
+    noisy_run(tmp_path / "clean", dataclasses.replace(NOISY, noise=NoiseLevel.NONE))
+    noisy, clean = read_rows(tmp_path / "noisy" / CSV), read_rows(tmp_path / "clean" / CSV)
+    assert [r.total_reinforcement for r in noisy] != [r.total_reinforcement for r in clean]
+    noisy_errors = [r.final_error_m for r in noisy]
+    clean_errors = [r.final_error_m for r in clean]
+    assert all(e is not None and e > 0.0 for e in noisy_errors)
+    assert max(noisy_errors) > 2 * max(clean_errors)  # type: ignore[type-var]  (dead reckoning drifts)
+
+
+def test_a_run_is_not_resumed_with_other_noise(tmp_path: Path) -> None:
+    noisy_run(tmp_path / "a", dataclasses.replace(NOISY, trials=1))
+    with pytest.raises(ValueError, match="noise: the run has 'realistic', resumed with 'none'"):
+        noisy_run(tmp_path / "a", dataclasses.replace(NOISY, noise=NoiseLevel.NONE), resume=True)
+    with pytest.raises(ValueError, match="noise_seed: the run has 5, resumed with 8"):
+        noisy_run(tmp_path / "a", dataclasses.replace(NOISY, noise_seed=8), resume=True)

@@ -1,4 +1,9 @@
-"""Choosing the robot from the command line: the simulator, or a controller on a CAN bus."""
+"""Choosing the robot from the command line: the simulator, or a controller on a CAN bus.
+
+``add_backend_arguments`` and ``robot_factory`` pick the backend; ``add_noise_arguments`` and
+``noise_of`` / ``sim_factory`` give the simulated robot (and the in-process mock controller)
+its sensor errors.
+"""
 
 from __future__ import annotations
 
@@ -6,7 +11,7 @@ import argparse
 from collections.abc import Callable
 from pathlib import Path
 
-from hal import Backend, Robot, World
+from hal import Backend, NoiseLevel, Robot, World
 
 RobotFactory = Callable[[World], Robot]
 
@@ -33,21 +38,58 @@ def add_backend_arguments(parser: argparse.ArgumentParser) -> None:
     )
 
 
-def sim_factory(gui: bool = False) -> RobotFactory:
-    """Simulated robots (in real time when watched in the GUI)."""
+def add_noise_arguments(
+    parser: argparse.ArgumentParser, *, from_run: bool = False, seed_default: str = "the run's --seed"
+) -> None:
+    """``--noise none|realistic`` and ``--noise-seed S``.
+
+    With ``from_run`` both default to ``None``, for the caller to take a run's own setting;
+    ``seed_default`` says in the help what a missing ``--noise-seed`` means.
+    """
+    group = parser.add_argument_group("sensor noise of the simulated robot")
+    group.add_argument(
+        "--noise",
+        type=NoiseLevel,
+        choices=list(NoiseLevel),
+        default=None if from_run else NoiseLevel.NONE,
+        help="none (default" + (": the run's" if from_run else "") + ") or realistic "
+        "(hal.SensorNoise.realistic(): sonar, gyro noise and bias, wheel radii); for an external "
+        "CAN controller, what it was started with (trc mock-controller --noise)",
+    )
+    group.add_argument(
+        "--noise-seed",
+        type=int,
+        metavar="S",
+        help=f"seed of the sensor errors; each trial's comes from (S, trial) (default: {seed_default})",
+    )
+
+
+def noise_of(args: argparse.Namespace) -> tuple[NoiseLevel, int | None]:
+    """The sensor noise the arguments ask for, and its seed (``None``: the run's seed)."""
+    return getattr(args, "noise", None) or NoiseLevel.NONE, getattr(args, "noise_seed", None)
+
+
+def sim_factory(
+    gui: bool = False, noise: NoiseLevel = NoiseLevel.NONE, seed: int | None = None
+) -> RobotFactory:
+    """Simulated robots (in real time when watched in the GUI) with the sensor errors ``noise``.
+
+    ``seed`` seeds the errors until a reset is seeded (training seeds every trial's).
+    """
 
     def make_sim(world: World) -> Robot:
         from hal.sim import SimConfig, SimRobot
 
-        return SimRobot(world, config=SimConfig(gui=gui, realtime=gui))
+        return SimRobot(world, config=SimConfig(gui=gui, realtime=gui), noise=noise.noise(), seed=seed)
 
     return make_sim
 
 
 def robot_factory(args: argparse.Namespace, gui: bool = False) -> RobotFactory:
     """A function making the robot the arguments ask for, in a given world."""
+    noise, noise_seed = noise_of(args)
     if getattr(args, "backend", Backend.SIM) == Backend.SIM:
-        return sim_factory(gui)
+        return sim_factory(gui, noise, noise_seed)
 
     def make_can(world: World) -> Robot:
         from hal.canbus import CanRobot, open_bus
@@ -59,7 +101,7 @@ def robot_factory(args: argparse.Namespace, gui: bool = False) -> RobotFactory:
             from hal.mock import MockController
 
             mock_bus = open_bus(interface, channel, args.bitrate)
-            mock = MockController(world, mock_bus).start()
+            mock = MockController(world, mock_bus, noise=noise.noise(), noise_seed=noise_seed).start()
 
             def on_close() -> None:
                 mock.stop()

@@ -4,10 +4,9 @@ from __future__ import annotations
 
 import argparse
 import math
-from enum import StrEnum
 from typing import Any
 
-from hal import Command, Pose, Robot, SensorNoise, World, load_world
+from hal import Command, NoiseLevel, Pose, Robot, SensorNoise, World, load_world
 from trc.cli import add_json_argument, add_world_argument, print_json
 from trc.cli.backends import RobotFactory, add_backend_arguments, robot_factory
 from trc.method.estimator import PoseEstimator
@@ -44,14 +43,6 @@ def register(sub: Any) -> None:
     add_backend_arguments(parser)
     add_json_argument(parser)
     parser.set_defaults(func=run)
-
-
-class NoiseLevel(StrEnum):
-    NONE = "none"
-    REALISTIC = "realistic"
-
-    def noise(self) -> SensorNoise:
-        return SensorNoise.realistic() if self is NoiseLevel.REALISTIC else SensorNoise()
 
 
 def drive(

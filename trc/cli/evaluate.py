@@ -6,9 +6,9 @@ import argparse
 from pathlib import Path
 from typing import Any
 
-from hal import load_world
+from hal import NoiseLevel, load_world
 from trc.cli import add_json_argument, metres, print_json
-from trc.cli.backends import add_backend_arguments, robot_factory
+from trc.cli.backends import add_backend_arguments, add_noise_arguments, robot_factory
 
 
 def register(sub: Any) -> None:
@@ -16,6 +16,7 @@ def register(sub: Any) -> None:
     parser.add_argument("dir", type=Path, help="a run directory of trc train")
     parser.add_argument("--world", help="world file (default: the run's)")
     add_backend_arguments(parser)
+    add_noise_arguments(parser, from_run=True, seed_default="the run's")
     add_json_argument(parser)
     parser.set_defaults(func=run)
 
@@ -28,8 +29,12 @@ def run(args: argparse.Namespace) -> int:
     world = load_world(args.world or meta["world"])
     learner = make_learner(world, TrainConfig(seed=int(meta["seed"]), no_bias=bool(meta["no_bias"])))
     checkpoint.restore(args.dir, learner)
+    if args.noise is None:  # the run's own sensor noise (none for runs recorded before the option)
+        args.noise = NoiseLevel(meta.get("noise", NoiseLevel.NONE))
+    if args.noise_seed is None:
+        args.noise_seed = int(meta.get("noise_seed", meta["seed"]))
     records = []
-    for name, greedy, bias in evaluate(world, learner, robot_factory(args)):
+    for name, greedy, bias in evaluate(world, learner, robot_factory(args), args.noise_seed):
         rec = record(name, greedy)
         rec["bias_path_length_m"] = None if bias.path_length_m is None else round(bias.path_length_m, 4)
         rec["bias_outcome"] = bias.outcome.value

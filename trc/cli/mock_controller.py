@@ -8,6 +8,7 @@ import sys
 from typing import Any
 
 from trc.cli import add_world_argument
+from trc.cli.backends import add_noise_arguments, noise_of
 
 
 def register(sub: Any) -> None:
@@ -28,6 +29,7 @@ def register(sub: Any) -> None:
         action="store_true",
         help="one control period per command (deterministic); default real time",
     )
+    add_noise_arguments(parser, seed_default="unseeded until the host seeds a relocation")
     parser.add_argument("--seconds", type=float, help="stop after this long (default: until interrupted)")
     parser.set_defaults(func=run)
 
@@ -43,8 +45,10 @@ def run(args: argparse.Namespace) -> int:
     bus = open_bus(args.interface, args.channel, args.bitrate)
     stop = threading.Event()
     try:
-        mock = MockController(world, bus, lockstep=args.lockstep)
+        noise, noise_seed = noise_of(args)
+        mock = MockController(world, bus, lockstep=args.lockstep, noise=noise.noise(), noise_seed=noise_seed)
         mode = "lockstep" if args.lockstep else f"real time, {mock.period_s} s periods"
+        mode += f", noise {noise}"
         print(
             f"mock controller on {describe_bus(bus)} ({mode}), world {world.name}; Ctrl-C stops",
             file=sys.stderr,

@@ -9,6 +9,7 @@ from typing import Any
 
 from hal import load_world
 from trc.cli import add_json_argument, add_learner_argument, add_world_argument, print_json
+from trc.cli.backends import add_noise_arguments, noise_of
 
 
 def register(sub: Any) -> None:
@@ -21,6 +22,7 @@ def register(sub: Any) -> None:
     parser.add_argument("--trials", type=int, default=50, help="trials per seed (default 50)")
     parser.add_argument("--no-bias", action="store_true", help="zero prototypes instead of the bias")
     add_learner_argument(parser)
+    add_noise_arguments(parser, seed_default="each run's seed")
     parser.add_argument("--out", type=Path, default=Path("runs/reproduce"), help="output directory")
     parser.add_argument("--workers", type=int, default=os.cpu_count() or 1, help="processes (default: cores)")
     add_json_argument(parser)
@@ -41,7 +43,13 @@ def run(args: argparse.Namespace) -> int:
         world,
         args.out,
         args.seeds,
-        TrainConfig(trials=args.trials, no_bias=args.no_bias, learner=learner_config(args.learner)),
+        TrainConfig(
+            trials=args.trials,
+            no_bias=args.no_bias,
+            learner=learner_config(args.learner),
+            noise=noise_of(args)[0],
+            noise_seed=noise_of(args)[1],
+        ),
         workers=args.workers,
         first_seed=args.first_seed,
     )

@@ -9,7 +9,7 @@ from typing import Any
 
 from hal import World, load_world
 from trc.cli import add_json_argument, add_learner_argument, add_world_argument, print_json
-from trc.cli.backends import add_backend_arguments, robot_factory
+from trc.cli.backends import add_backend_arguments, add_noise_arguments, noise_of, robot_factory
 
 
 def register(sub: Any) -> None:
@@ -42,16 +42,17 @@ def register(sub: Any) -> None:
     parser.add_argument("--gui", action="store_true", help="watch in PyBullet's GUI, in real time")
     parser.add_argument("--no-figures", action="store_true", help="skip the figures")
     add_backend_arguments(parser)
+    add_noise_arguments(parser)
     add_json_argument(parser)
     parser.set_defaults(func=run)
 
 
-def figures(world: World, result: Any, factory: Any) -> dict[str, str]:
+def figures(world: World, result: Any, factory: Any, noise_seed: int) -> dict[str, str]:
     """Figures 5-7 of a finished run into ``DIR/figures``."""
     from trc.experiment.figures import learning_figure, starts_figure, trajectory_figure
     from trc.experiment.training import evaluate
 
-    runs = evaluate(world, result.learner, factory)
+    runs = evaluate(world, result.learner, factory, noise_seed)
     out = result.out / "figures"
     _, greedy_home, bias_home = runs[0]
     paths = {
@@ -74,12 +75,14 @@ def run(args: argparse.Namespace) -> int:
         no_bias=args.no_bias,
         learner=learner_config(args.learner),
         max_aborted=args.max_aborted,
+        noise=noise_of(args)[0],
+        noise_seed=noise_of(args)[1],
     )
     factory = robot_factory(args, gui=args.gui)
     result = train(
         world, out, cfg, factory, resume=bool(args.resume), progress=None if args.json else sys.stderr
     )
-    figs = {} if args.no_figures else figures(world, result, factory)
+    figs = {} if args.no_figures else figures(world, result, factory, cfg.sensor_seed)
     rows = result.rows
     ok = [r for r in rows if r.outcome == "goal"]
     summary = {

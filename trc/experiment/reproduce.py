@@ -42,6 +42,12 @@ def bias_quiet_after(rows: list[TrialRow], at_most: int = 1) -> int:
     return last
 
 
+def final_error(rows: list[TrialRow]) -> float | None:
+    """Median over the trials of the final estimation error [m]; ``None`` without the truth."""
+    errors = [r.final_error_m for r in rows if r.final_error_m is not None and r.outcome != "aborted"]
+    return statistics.median(errors) if errors else None
+
+
 def window(rows: list[TrialRow], first: int, last: int) -> list[TrialRow]:
     return [r for r in rows if first <= r.trial <= last]
 
@@ -77,6 +83,7 @@ class SeedResult:
             "success_31_50": success_rate(self.rows),
             "r_spread_31_50": r_spread(self.rows),
             "bias_calls_from_20": statistics.median(late) if late else None,
+            "final_error_m": final_error(self.rows),
             "greedy_outcome": self.greedy_outcome,
             "greedy_path_m": self.greedy_path_m,
             "greedy_r": self.greedy_r,
@@ -90,8 +97,9 @@ def run_seed(world_path: str, out: str, cfg: TrainConfig) -> SeedResult:
     from trc.cli.backends import sim_factory
 
     world = load_world(world_path)
-    result = train(world, out, cfg, sim_factory(), resume=Path(out, "learner.json").exists())
-    _, greedy, bias = evaluate(world, result.learner, sim_factory())[0]
+    factory = sim_factory(noise=cfg.noise, seed=cfg.sensor_seed)
+    result = train(world, out, cfg, factory, resume=Path(out, "learner.json").exists())
+    _, greedy, bias = evaluate(world, result.learner, factory, cfg.sensor_seed)[0]
     return SeedResult(
         cfg.seed,
         result.rows,
@@ -127,6 +135,7 @@ def summarize(results: list[SeedResult]) -> dict[str, Any]:
         "success_31_50": _median([m["success_31_50"] for m in per_seed]),
         "r_spread_31_50": _median([m["r_spread_31_50"] for m in per_seed]),
         "bias_calls_from_20": _median([m["bias_calls_from_20"] for m in per_seed]),
+        "final_error_m": _median([m["final_error_m"] for m in per_seed]),
         "greedy_path_m": _median([m["greedy_path_m"] for m in per_seed if m["greedy_outcome"] == "goal"]),
         "greedy_reached": sum(m["greedy_outcome"] == "goal" for m in per_seed),
         "bias_path_m": _median([m["bias_path_m"] for m in per_seed]),
@@ -154,6 +163,8 @@ def markdown(world: World, summary: dict[str, Any]) -> str:
     numbers = [m["seed"] for m in s["per_seed"]]
     seeds = f"{k} seeds" if numbers == list(range(k)) else f"{k} seeds, {min(numbers)}-{max(numbers)}"
     setting = " with `--no-bias`" if s.get("no_bias") else ""
+    if s.get("noise", "none") != "none":
+        setting += f", with `--noise {s['noise']}`"
     changes = s.get("learner_changes")
     preset = next((name for name, fields in PRESETS.items() if changes == fields), None)
     if preset:
@@ -178,20 +189,22 @@ def markdown(world: World, summary: dict[str, Any]) -> str:
         f"| greedy path from home [m] (reached on {s['greedy_reached']}/{k} seeds) "
         f"| {_fmt(s['greedy_path_m'])} | {PAPER['greedy_vs_bias_path']} |",
         f"| bias component's path from home [m] | {_fmt(s['bias_path_m'])} | longer, non-optimal (Fig. 3) |",
+        f"| final estimation error [m] (median of each seed's trials) | {_fmt(s.get('final_error_m'), 3)} "
+        "| - |",
         f"| seeds whose greedy path is at least 1 % shorter than the bias's "
         f"| {s['greedy_shorter_than_bias']}/{k} | - |",
         "",
         "Per seed:",
         "",
         "| seed | first success | bias quiet after | neurons | success 31-50 | R spread 31-50 | greedy "
-        "| path [m] |",
-        "| --- | --- | --- | --- | --- | --- | --- | --- |",
+        "| path [m] | final error [m] |",
+        "| --- | --- | --- | --- | --- | --- | --- | --- | --- |",
     ]
     for m in s["per_seed"]:
         lines.append(
             f"| {m['seed']} | {_fmt(m['first_success'])} | {m['bias_quiet_after']} | {m['neurons']} "
             f"| {_fmt(m['success_31_50'])} | {_fmt(m['r_spread_31_50'])} | {m['greedy_outcome']} "
-            f"| {_fmt(m['greedy_path_m'])} |"
+            f"| {_fmt(m['greedy_path_m'])} | {_fmt(m.get('final_error_m'), 3)} |"
         )
     return "\n".join(lines) + "\n"
 
@@ -219,6 +232,7 @@ def reproduce(
     summary = summarize(results)
     summary["learner_changes"] = learner_changes(base.learner)
     summary["no_bias"] = base.no_bias
+    summary["noise"] = base.noise.value
     write_text(out / "reproduce.json", json.dumps({"world": world.name, **summary}, indent=2) + "\n")
     write_text(out / "reproduce.md", markdown(world, summary))
     return summary

@@ -4,8 +4,9 @@
 trial, atomically: ``trials.csv``, ``trajectories.npz`` and the checkpoint (``learner.npz`` +
 ``learner.json``). A run resumed from its directory continues exactly as the uninterrupted run
 would: the learner's state and its exploration generator's state are in the checkpoint, each
-trial's simulator noise is seeded from (seed, trial), and the simulator rebuilds its scene on
-every reset.
+trial's simulated sensor noise is seeded from (noise seed, trial), and the simulator rebuilds
+its scene on every reset. The noise setting (``TrainConfig.noise``, ``noise_seed``) is in the
+checkpoint's metadata, and a run is not resumed with another.
 
 A trial the hardware aborts (``HardwareTimeout``) is recorded as ``aborted`` and teaches the
 learner nothing; after ``TrainConfig.max_aborted`` of them in a row the controller is taken to
@@ -25,7 +26,7 @@ from typing import Any, TextIO
 
 import numpy as np
 
-from hal import HardwareTimeout, Pose, Robot, World
+from hal import HardwareTimeout, NoiseLevel, Pose, Robot, World
 from trc.experiment import checkpoint
 from trc.experiment.atomic import atomic_path, write_text
 from trc.method.agent import Agent, BiasController, Observation, Trial
@@ -48,6 +49,13 @@ class TrainConfig:
     trainer: TrainerConfig = DEFAULT_TRAINER
     bias: BiasConfig = DEFAULT_BIAS
     max_aborted: int = 3  # aborted trials in a row after which the run stops (the controller is gone)
+    noise: NoiseLevel = NoiseLevel.NONE  # the simulated robot's sensor errors (the robot factory's)
+    noise_seed: int | None = None  # seed of the sensor errors; None: ``seed``
+
+    @property
+    def sensor_seed(self) -> int:
+        """The seed the trials' sensor-noise seeds come from."""
+        return self.seed if self.noise_seed is None else self.noise_seed
 
     def __post_init__(self) -> None:
         if self.trials < 1:
@@ -116,8 +124,13 @@ def read_rows(path: Path) -> list[TrialRow]:
 
 
 def trial_seed(seed: int, trial: int) -> int:
-    """Seed of the simulator's noise in trial ``trial`` (from 1) of run ``seed``."""
+    """Seed of the simulator's noise in trial ``trial`` (from 1) of a run with noise seed ``seed``."""
     return int(np.random.SeedSequence([seed, trial]).generate_state(1)[0])
+
+
+def evaluation_seed(seed: int, start: int) -> int:
+    """Seed of the simulator's noise in the evaluation runs from start ``start`` (0: home)."""
+    return int(np.random.SeedSequence([seed, 0, start]).generate_state(1)[0])
 
 
 def make_learner(world: World, cfg: TrainConfig) -> Learner:
@@ -145,6 +158,8 @@ def _meta(world: World, cfg: TrainConfig, rows: int) -> dict[str, Any]:
         "world_name": world.name,
         "seed": cfg.seed,
         "no_bias": cfg.no_bias,
+        "noise": cfg.noise.value,
+        "noise_seed": cfg.sensor_seed,
         "trials_recorded": rows,
         "trainer": dataclasses.asdict(cfg.trainer),
         "bias": dataclasses.asdict(cfg.bias),
@@ -187,11 +202,15 @@ def train(
     paths: dict[str, np.ndarray] = {}
     if resume and (out / checkpoint.META).exists():
         meta = checkpoint.restore(out, learner)
+        meta.setdefault("noise", NoiseLevel.NONE.value)  # runs recorded before the noise option
+        meta.setdefault("noise_seed", meta.get("seed"))
         checks = (
             ("seed", cfg.seed),
             ("no_bias", cfg.no_bias),
             ("world_name", world.name),
             ("learner", dataclasses.asdict(cfg.learner)),
+            ("noise", cfg.noise.value),
+            ("noise_seed", cfg.sensor_seed),
         )
         for key, want in checks:
             if meta.get(key) != want:
@@ -207,7 +226,7 @@ def train(
         aborted: list[Trial] = []  # the aborted trials in a row up to the last one
         for n in range(len(rows) + 1, cfg.trials + 1):
             before = learner.snapshot()
-            trial = agent.run_trial(learner, seed=trial_seed(cfg.seed, n))
+            trial = agent.run_trial(learner, seed=trial_seed(cfg.sensor_seed, n))
             if trial.outcome is Outcome.ABORTED:  # the hardware stopped answering: learn nothing
                 learner.restore(before)
                 trial.neurons = learner.net.size
@@ -258,11 +277,12 @@ def _progress(stream: TextIO, row: TrialRow, total: int) -> None:
 
 
 # -- evaluation -------------------------------------------------------------------------------------
-def greedy_trial(agent: Agent, learner: Learner, start: Pose) -> Trial:
-    """A deterministic run (sigma = 0, no learning) of ``learner`` from ``start``."""
+def greedy_trial(agent: Agent, learner: Learner, start: Pose, seed: int | None = None) -> Trial:
+    """A deterministic run (sigma = 0, no learning) of ``learner`` from ``start`` (``seed``: the
+    robot's noise)."""
     learner.greedy = True
     try:
-        return agent.run_trial(learner, start)
+        return agent.run_trial(learner, start, seed=seed)
     finally:
         learner.greedy = False
 
@@ -287,15 +307,19 @@ def record(name: str, trial: Trial) -> dict[str, Any]:
 
 
 def evaluate(
-    world: World, learner: Learner, robot_factory: Callable[[World], Robot]
+    world: World, learner: Learner, robot_factory: Callable[[World], Robot], noise_seed: int = 0
 ) -> list[tuple[str, Trial, Trial]]:
-    """Greedy runs of ``learner`` and runs of the bias alone, from home and every start."""
+    """Greedy runs of ``learner`` and runs of the bias alone, from home and every start.
+
+    Both runs from one start meet the same sensor errors, seeded from (``noise_seed``, start).
+    """
     with robot_factory(world) as robot:
         agent = Agent(robot, world)
-        return [
-            (name, greedy_trial(agent, learner, pose), bias_trial(agent, pose))
-            for name, pose in starts_of(world)
-        ]
+        runs = []
+        for k, (name, pose) in enumerate(starts_of(world)):
+            seed = evaluation_seed(noise_seed, k)
+            runs.append((name, greedy_trial(agent, learner, pose, seed), bias_trial(agent, pose, seed=seed)))
+        return runs
 
 
 def success(outcome: str) -> bool:
