@@ -73,6 +73,7 @@ class MockController:
         self.state = State.IDLE
         self.errors = Errors.NONE
         self._seq = -1  # last request answered
+        self._request: tuple[int, bytes] | None = None  # that request's frame: ID and payload
         self._answer: list[can.Message] = []
         self._pending_seed: tuple[int, int] | None = None  # (seq, seed) of the next RESET_REQ
         self._command = STOP
@@ -131,14 +132,19 @@ class MockController:
         if name == "SIM_SEED":
             # The seed belongs to the RESET_REQ of its seq; the seed of a reset already
             # answered (the host's retry) is not kept for a later one.
-            if seq != self._seq:
+            answered = self._request is not None and self._request[0] == self.codec.id_of("RESET_REQ")
+            if not (answered and seq == self._seq):
                 self._pending_seed = (seq, int(sig["seed"]))
             return
-        if seq == self._seq:  # the host lost our answer: repeat it, do not act twice
+        request = (frame.arbitration_id, bytes(frame.data))
+        if seq == self._seq and request == self._request:
+            # the host lost our answer and asks again: repeat it, do not act twice (a request
+            # that only shares the seq, from a host started again, is a new one)
             self.errors |= Errors.REPEATED_SEQ
             self.counters["repeats"] += 1
             self._send(self._answer)
             return
+        self._request = request
         if name == "RESET_REQ":
             pose = Pose(float(sig["x"]), float(sig["y"]), float(sig["heading"]))
             self._command, self._command_time = STOP, time.monotonic()

@@ -487,3 +487,21 @@ def test_mock_controller_command_takes_the_noise(capsys: pytest.CaptureFixture[s
     assert still.gyro_z == expected.gyro_z != 0.0  # a still gyro reads its bias and noise
     assert np.array_equal(still.sonar_ranges, expected.sonar_ranges)
     assert "noise realistic" in capsys.readouterr().err
+
+
+def test_a_new_host_is_not_taken_for_a_repeat_of_the_last() -> None:
+    """A host started again begins at request 1, which the controller may have answered last."""
+    channel = virtual_channel()
+    mock_bus = can.Bus(interface="virtual", channel=channel)
+    try:
+        with MockController(OPEN, mock_bus):
+            with CanRobot(interface="virtual", channel=channel) as first:
+                first._seq = 255  # its relocation is request 0, and its closing stop request 1
+                first.reset(OPEN.home)
+            time.sleep(0.2)  # the stop is answered
+            with CanRobot(interface="virtual", channel=channel, timeout_s=0.5) as second:
+                start = second.reset(Pose(2.0, 2.0, 0.0))  # request 1 again
+                moved = second.step(Command(0.3, 0.0))
+            assert (moved.encoder_ticks - start.encoder_ticks).min() > 500
+    finally:
+        mock_bus.shutdown()
