@@ -232,3 +232,11 @@ def test_a_host_alone_on_udp_multicast_times_out(port: int) -> None:
         with pytest.raises(HardwareTimeout, match="none of it arrived"):
             robot.step(Command(0.3, 0.0))
         assert robot.counters["host_frames"] >= 2  # its own frames came back, and were skipped
+
+
+def test_bench_can_measures_the_three_sides(port: int) -> None:
+    from trc.experiment.bench import bench_can
+
+    out = bench_can(load_world(WORLDS_DIR / "open.toml"), trials=1, rounds=1)
+    assert out["control_periods"] > 0 and "udp" not in out
+    assert out["udp_periods_per_s"] > 0 and out["udp_ratio"] > 0 and out["udp_vs_virtual_ratio"] > 0

@@ -6,9 +6,16 @@ side's best round, since the machines are shared and noisy.
 
 from __future__ import annotations
 
+import json
 import math
+import os
+import signal
+import socket
+import subprocess
+import sys
 import time
 from collections.abc import Callable
+from pathlib import Path
 from typing import Any
 
 import pybullet as p
@@ -213,11 +220,16 @@ def bench_run(world: World, trials: int = 50, seed: int = 0) -> dict[str, Any]:
     }
 
 
-def bench_can(world: World, trials: int = 5, rounds: int = 2, seed: int = 0) -> dict[str, Any]:
-    """Lockstep training over python-can's virtual bus against the sim backend, in one run.
+def bench_can(
+    world: World, trials: int = 5, rounds: int = 2, seed: int = 0, udp: bool = True
+) -> dict[str, Any]:
+    """Lockstep training over CAN against the sim backend, in one run.
 
-    Both train the same ``trials`` trials from the same seed (so the same control periods);
-    the figure is control periods per second, and their ratio.
+    Three sides train the same ``trials`` trials from the same seed (so the same control
+    periods): the simulator; python-can's virtual bus with the mock controller in a thread of
+    this process; and, with ``udp``, python-can's ``udp_multicast`` bus with the mock controller
+    in a process of its own (``trc mock-controller --lockstep``, started once, before the
+    timing). The figures are control periods per second and the sim's time over each CAN side's.
     """
     import itertools
     import tempfile
@@ -225,7 +237,7 @@ def bench_can(world: World, trials: int = 5, rounds: int = 2, seed: int = 0) -> 
     import can
 
     from hal import RobotSpec
-    from hal.canbus import CanRobot
+    from hal.canbus import UDP_LOCAL_GROUP, CanRobot
     from hal.mock import MockController
     from hal.protocol import Codec, bus_load, frames_per_period
     from hal.sim import SimRobot
@@ -258,18 +270,69 @@ def bench_can(world: World, trials: int = 5, rounds: int = 2, seed: int = 0) -> 
 
         return run
 
-    t_sim, t_can = _best_of(rounds, timed(SimRobot), timed(over_can))
     spec = RobotSpec.from_urdf()
     codec = Codec(spec)
-    return {
-        "world": world.name,
-        "trials": trials,
+    out: dict[str, Any] = {"world": world.name, "trials": trials}
+    sides = [timed(SimRobot), timed(over_can)]
+    controller = None
+    if udp:
+        try:
+            controller, port = _udp_controller(world)
+        except RuntimeError as exc:
+            out["udp"] = f"not measured: {exc}"
+        else:
+            sides.append(
+                timed(lambda w: CanRobot(interface="udp_multicast", channel=UDP_LOCAL_GROUP, port=port))
+            )
+    try:
+        times = _best_of(rounds, *sides)
+    finally:
+        if controller is not None:
+            controller.send_signal(signal.SIGINT)
+            controller.wait(timeout=10)
+    t_sim, t_can = times[:2]
+    out |= {
         "control_periods": periods,
         "sim_periods_per_s": periods / t_sim,
         "can_periods_per_s": periods / t_can,
         "ratio": t_sim / t_can,
+    }
+    if len(times) == 3:
+        out |= {
+            "udp_periods_per_s": periods / times[2],
+            "udp_ratio": t_sim / times[2],
+            "udp_vs_virtual_ratio": t_can / times[2],
+        }
+    return out | {
         "frames_per_period": frames_per_period(codec),
         "bus_load_500k": bus_load(codec, 500_000, spec.control_period_s),
         "bus_load_1M": bus_load(codec, 1_000_000, spec.control_period_s),
         "target_ratio": 0.7,
     }
+
+
+def _udp_controller(world: World) -> tuple[subprocess.Popen[bytes], int]:
+    """``trc mock-controller --lockstep`` on ``udp_multicast``, on a free port, once it answers."""
+    import importlib.util
+
+    if importlib.util.find_spec("msgpack") is None:
+        raise RuntimeError('udp_multicast needs msgpack (pip install -e ".[can-udp]")')
+    with socket.socket(socket.AF_INET6, socket.SOCK_DGRAM) as s:
+        s.bind(("", 0))
+        port = int(s.getsockname()[1])
+    root = Path(__file__).resolve().parents[2]
+    env = {**os.environ, "PYTHONPATH": str(root), "CAN_CONFIG": json.dumps({"port": port})}
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "trc", "mock-controller", "--world", str(world.path)]
+        + ["--interface", "udp_multicast", "--lockstep"],
+        cwd=root,
+        env=env,
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.PIPE,
+    )
+    assert proc.stderr is not None
+    for line in proc.stderr:  # it says where it listens once its simulator is loaded
+        if b"mock controller on" in line:
+            return proc, port
+    proc.wait(timeout=10)
+    raise RuntimeError(f"the mock controller's process ended with status {proc.returncode}")
