@@ -51,6 +51,9 @@ def test_summary_medians() -> None:
     assert s["first_success"] == pytest.approx(1.5)
     assert s["greedy_reached"] == 1 and s["greedy_path_m"] == 9.0 and s["greedy_shorter_than_bias"] == 1
     assert s["bias_quiet_after"] == pytest.approx(1.5)  # seed 0: 1; seed 1: calls 3 > 1 at trial 2 -> 2
+    crashed = SeedResult(2, rows(["goal"], [0]), "goal", 3.0, -3.0, "collision", 3.2)  # bias crashed early
+    s = summarize([a, b, crashed])
+    assert s["greedy_shorter_than_bias"] == 1 and s["bias_path_m"] == 11.0 and s["bias_reached"] == 2
 
 
 def test_summary_without_the_truth() -> None:

@@ -119,8 +119,9 @@ def _median(values: list[Any]) -> float | None:
 def summarize(results: list[SeedResult]) -> dict[str, Any]:
     per_seed = [r.metrics() for r in results]
     fails = sum(m["first_success"] is None for m in per_seed)
-    shorter = sum(
+    shorter = sum(  # against the bias's path only where that reached the goal
         m["greedy_outcome"] == "goal"
+        and m["bias_outcome"] == "goal"
         and m["greedy_path_m"] is not None
         and m["bias_path_m"] is not None
         and m["greedy_path_m"] < SHORTER * m["bias_path_m"]
@@ -138,7 +139,8 @@ def summarize(results: list[SeedResult]) -> dict[str, Any]:
         "final_error_m": _median([m["final_error_m"] for m in per_seed]),
         "greedy_path_m": _median([m["greedy_path_m"] for m in per_seed if m["greedy_outcome"] == "goal"]),
         "greedy_reached": sum(m["greedy_outcome"] == "goal" for m in per_seed),
-        "bias_path_m": _median([m["bias_path_m"] for m in per_seed]),
+        "bias_path_m": _median([m["bias_path_m"] for m in per_seed if m["bias_outcome"] == "goal"]),
+        "bias_reached": sum(m["bias_outcome"] == "goal" for m in per_seed),
         "greedy_shorter_than_bias": shorter,
         "per_seed": per_seed,
     }
@@ -188,7 +190,8 @@ def markdown(world: World, summary: dict[str, Any]) -> str:
         f"| {PAPER['bias_calls_from_20']} |",
         f"| greedy path from home [m] (reached on {s['greedy_reached']}/{k} seeds) "
         f"| {_fmt(s['greedy_path_m'])} | {PAPER['greedy_vs_bias_path']} |",
-        f"| bias component's path from home [m] | {_fmt(s['bias_path_m'])} | longer, non-optimal (Fig. 3) |",
+        f"| bias component's path from home [m] (reached on {s.get('bias_reached', k)}/{k} seeds) "
+        f"| {_fmt(s['bias_path_m'])} | longer, non-optimal (Fig. 3) |",
         f"| final estimation error [m] (median of each seed's trials) | {_fmt(s.get('final_error_m'), 3)} "
         "| - |",
         f"| seeds whose greedy path is at least 1 % shorter than the bias's "
