@@ -1,7 +1,9 @@
 """The CAN backend: the robot interface over a CAN bus to the TRC's controller (python-can).
 
 Each ``read`` sends ``DRIVE_CMD`` with the held command and a new sequence number and collects
-the period's sensor frames tagged with it; a repeated request recovers lost frames. Bus
+the period's sensor frames tagged with it; a repeated request recovers lost frames. Every
+request takes a sequence number of its own, the stop commanded after a timeout too, so the
+controller never mistakes a new request for a repeat of one it answered. Bus
 settings come from the arguments or from python-can's own configuration (``CAN_INTERFACE``,
 ``CAN_CHANNEL``, ``can.ini``). Unknown IDs and malformed frames are counted and ignored; a
 python-can error surfaces as one ``CanBusError``; a controller that stays silent raises
@@ -11,6 +13,7 @@ python-can error surfaces as one ``CanBusError``; a controller that stays silent
 from __future__ import annotations
 
 import contextlib
+import importlib.util
 import time
 from collections import Counter
 from collections.abc import Callable
@@ -26,22 +29,44 @@ from hal.robot import Robot
 from hal.spec import RobotSpec
 from hal.types import STOP, Command, Pose, Reading
 
+#: python-can's ``udp_multicast`` channel when none is configured: an IPv6 group of
+#: interface-local scope (ff01::/16), which the kernel delivers to the processes of this machine
+#: and never sends on a network (nor announces there), so two shells meet as on a ``vcan0``.
+UDP_LOCAL_GROUP = "ff01::7472:6300"
+
 
 def open_bus(
     interface: str | None = None, channel: str | None = None, bitrate: int | None = None, **kwargs: Any
 ) -> can.BusABC:
-    """A python-can bus; settings left ``None`` come from python-can's configuration."""
-    config: dict[str, Any] = {
+    """A python-can bus; settings left ``None`` come from python-can's configuration.
+
+    ``udp_multicast`` (python-can's bus between processes, which needs ``msgpack``: the extra
+    ``can-udp``) defaults to ``UDP_LOCAL_GROUP``; give a channel such as ``239.74.163.2`` to
+    reach other machines.
+    """
+    given: dict[str, Any] = {
         k: v
         for k, v in (("interface", interface), ("channel", channel), ("bitrate", bitrate))
         if v is not None
     }
     try:
-        return can.Bus(**config, **kwargs)
+        config = dict(can.util.load_config(config={**given, **kwargs}))
+        if config.get("interface") == "udp_multicast":
+            if not config.get("channel"):
+                config["channel"] = UDP_LOCAL_GROUP
+            if importlib.util.find_spec("msgpack") is None:
+                raise ImportError('udp_multicast needs msgpack: pip install -e ".[can-udp]"')
+        return can.Bus(**config)
     except (can.CanError, OSError, ValueError, ImportError) as exc:
-        raise CanBusError(
-            f"cannot open the CAN bus {config or '(python-can configuration)'}: {exc}"
-        ) from None
+        raise CanBusError(f"cannot open the CAN bus {given or '(python-can configuration)'}: {exc}") from None
+
+
+def describe_bus(bus: can.BusABC) -> str:
+    """Where ``bus`` is, for messages: python-can's channel info, or a UDP group and port."""
+    multicast = getattr(bus, "_multicast", None)  # python-can's udp_multicast keeps them there
+    if multicast is not None and hasattr(multicast, "group"):
+        return f"udp_multicast {multicast.group} port {multicast.port}"
+    return str(bus.channel_info)
 
 
 class CanLog:
@@ -115,26 +140,38 @@ class CanRobot(Robot):
         try:
             self.bus.send(msg)
         except can.CanError as exc:
-            raise CanBusError(f"CAN send failed on {self.bus.channel_info}: {exc}") from None
+            raise CanBusError(f"CAN send failed on {describe_bus(self.bus)}: {exc}") from None
         self.counters["sent"] += 1
         if self._log is not None:
             self._log(msg, sent=True)
 
     def _recv(self, timeout: float) -> can.Message | None:
-        try:
-            msg = self.bus.recv(timeout=max(timeout, 0.0))
-        except can.CanError as exc:
-            raise CanBusError(f"CAN receive failed on {self.bus.channel_info}: {exc}") from None
-        if msg is not None:
+        """The next frame from the controller's side within ``timeout`` [s], or ``None``.
+
+        Frames with a host's IDs are counted and skipped: on a bus that echoes every frame to
+        its sender (python-can's ``udp_multicast``) they are our own.
+        """
+        deadline = time.monotonic() + max(timeout, 0.0)
+        while True:
+            try:
+                msg = self.bus.recv(timeout=max(deadline - time.monotonic(), 0.0))
+            except can.CanError as exc:
+                raise CanBusError(f"CAN receive failed on {describe_bus(self.bus)}: {exc}") from None
+            if msg is None:
+                return None
             self.counters["received"] += 1
+            if self.codec.sent_by_host(msg):
+                self.counters["host_frames"] += 1
+                continue
             if self._log is not None:
                 self._log(msg, sent=False)
-        return msg
+            return msg
 
     def _request(self, frames: list[can.Message], want_ack: bool, timeout: float | None) -> Reading:
         """Send ``frames`` (tagged ``self._seq``) and wait for the answer; resend on silence."""
         seq = self._seq
-        deadline = time.monotonic() + (timeout if timeout is not None else self.timeout_s)
+        wait = timeout if timeout is not None else self.timeout_s
+        deadline = time.monotonic() + wait
         assembler = PeriodAssembler(self.codec, seq)
         acked = not want_ack
         for frame in frames:
@@ -144,12 +181,17 @@ class CanRobot(Robot):
             now = time.monotonic()
             if now >= deadline:
                 self.counters["timeouts"] += 1
+                # The stop is a request of its own: with a fresh sequence number, or a
+                # controller that did answer would take the next request for a repeat.
                 with contextlib.suppress(CanBusError):
-                    self._send(self.codec.drive((seq + 1) % 256, STOP))
-                missing = sorted(set(self.codec.period_frames) - set(assembler.frames))
+                    self._send(self.codec.drive(self._next_seq(), STOP))
+                missing = [n for n in self.codec.period_frames if n not in assembler.frames]
+                if not acked:
+                    missing.insert(0, "RESET_ACK")
+                expected = len(self.codec.period_frames) + int(want_ack)
+                got = "none of it arrived" if len(missing) == expected else f"missing {', '.join(missing)}"
                 raise HardwareTimeout(
-                    f"CAN: no answer to request {seq} within {timeout or self.timeout_s:.2f} s "
-                    f"(missing {', '.join(missing) if missing else 'RESET_ACK'}); stop commanded"
+                    f"CAN: no answer to request {seq} within {wait:.2f} s ({got}); stop commanded"
                 )
             if now >= next_retry:
                 self.counters["retries"] += 1

@@ -39,6 +39,8 @@ class MockController:
         bus: the bus to answer on (not shut down by the mock).
         lockstep: one period per new command, else real time.
         command_timeout_periods: the watchdog, in control periods.
+        noise: the simulated robot's sensor errors; default none.
+        noise_seed: seeds them until the host seeds a relocation (``SIM_SEED``).
         drop_rate: fraction of frames lost at random, both ways (a lossy bus, for tests).
         seed: seeds the frame losses.
     """
@@ -51,13 +53,14 @@ class MockController:
         spec: RobotSpec | None = None,
         lockstep: bool = True,
         noise: SensorNoise | None = None,
+        noise_seed: int | None = None,
         sim_config: SimConfig | None = None,
         command_timeout_periods: float = 2.0,
         drop_rate: float = 0.0,
         seed: int = 0,
     ) -> None:
         self.world = world if isinstance(world, World) else load_world(world)
-        self.sim = SimRobot(self.world, spec=spec, config=sim_config, noise=noise)
+        self.sim = SimRobot(self.world, spec=spec, config=sim_config, noise=noise, seed=noise_seed)
         self.spec = self.sim.spec
         self.codec = Codec(self.spec)
         self.bus = bus
@@ -70,8 +73,9 @@ class MockController:
         self.state = State.IDLE
         self.errors = Errors.NONE
         self._seq = -1  # last request answered
+        self._request: tuple[int, bytes] | None = None  # that request's frame: ID and payload
         self._answer: list[can.Message] = []
-        self._pending_seed: int | None = None
+        self._pending_seed: tuple[int, int] | None = None  # (seq, seed) of the next RESET_REQ
         self._command = STOP
         self._command_seq = 0
         self._command_time = -float("inf")
@@ -119,22 +123,35 @@ class MockController:
             return
         name, sig = decoded
         self.counters[name] += 1
+        if self.codec.sent_by_controller(frame):  # ours, echoed by the bus, or another controller's
+            self.counters["controller_frames"] += 1
+            return
         if name == "HOST_HEARTBEAT":
             return
         seq = int(sig["seq"])
         if name == "SIM_SEED":
-            self._pending_seed = int(sig["seed"])
+            # The seed belongs to the RESET_REQ of its seq; the seed of a reset already
+            # answered (the host's retry) is not kept for a later one.
+            answered = self._request is not None and self._request[0] == self.codec.id_of("RESET_REQ")
+            if not (answered and seq == self._seq):
+                self._pending_seed = (seq, int(sig["seed"]))
             return
-        if seq == self._seq:  # the host lost our answer: repeat it, do not act twice
+        request = (frame.arbitration_id, bytes(frame.data))
+        if seq == self._seq and request == self._request:
+            # the host lost our answer and asks again: repeat it, do not act twice (a request
+            # that only shares the seq, from a host started again, is a new one)
             self.errors |= Errors.REPEATED_SEQ
             self.counters["repeats"] += 1
             self._send(self._answer)
             return
+        self._request = request
         if name == "RESET_REQ":
             pose = Pose(float(sig["x"]), float(sig["y"]), float(sig["heading"]))
             self._command, self._command_time = STOP, time.monotonic()
-            reading = self.sim.reset(pose, seed=self._pending_seed)
+            self._command_seq = seq  # real time: the periods from here on answer this request
+            seed = self._pending_seed[1] if self._pending_seed and self._pending_seed[0] == seq else None
             self._pending_seed = None
+            reading = self.sim.reset(pose, seed=seed)
             self.state, self.errors = State.IDLE, Errors.NONE
             self._answer_period(seq, reading, [self.codec.reset_ack(seq)])
         elif name == "DRIVE_CMD":

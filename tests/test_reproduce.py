@@ -55,6 +55,19 @@ def test_summary_medians() -> None:
     assert s["greedy_efficiency"] == pytest.approx(8.0 / 9.0)
     assert s["bias_efficiency"] == pytest.approx(8.0 / 11.0)
     assert [m["greedy_efficiency"] for m in s["per_seed"]] == [pytest.approx(8.0 / 9.0), None]
+    crashed = SeedResult(2, rows(["goal"], [0]), "goal", 3.0, -3.0, "collision", 3.2)  # bias crashed early
+    s = summarize([a, b, crashed])
+    assert s["greedy_shorter_than_bias"] == 1 and s["bias_path_m"] == 11.0 and s["bias_reached"] == 2
+
+
+def test_summary_without_the_truth() -> None:
+    blind = [TrialRow(1, "goal", 10, -1.0, 5, 0, None, None)]  # a run over CAN
+    a = SeedResult(0, blind, "goal", None, -3.0, "goal", None)
+    s = summarize([a])
+    assert s["greedy_reached"] == 1 and s["greedy_path_m"] is None and s["greedy_shorter_than_bias"] == 0
+    assert "| greedy path from home [m] (reached on 1/1 seeds), efficiency | -, - |" in markdown(
+        load_world(WORLDS_DIR / "open.toml"), {**s, "learner_changes": {}}
+    )
 
 
 def test_the_table_names_a_learner_variant() -> None:

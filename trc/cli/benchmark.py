@@ -9,6 +9,7 @@ from pathlib import Path
 from typing import Any
 
 from trc.cli import add_json_argument, add_learner_argument, print_json
+from trc.cli.backends import add_noise_arguments, noise_of
 
 
 def register(sub: Any) -> None:
@@ -28,6 +29,7 @@ def register(sub: Any) -> None:
     parser.add_argument("--trials", type=int, default=50, help="trials per run (default 50)")
     parser.add_argument("--no-bias", action="store_true", help="zero prototypes instead of the bias")
     add_learner_argument(parser)
+    add_noise_arguments(parser)
     parser.add_argument("--out", type=Path, default=Path("runs/benchmark"), help="output directory")
     parser.add_argument("--workers", type=int, default=os.cpu_count() or 1, help="processes (default: cores)")
     add_json_argument(parser)
@@ -49,7 +51,14 @@ def run(args: argparse.Namespace) -> int:
     if args.out.exists() and not args.out.is_dir():
         raise ValueError(f"{args.out}: --out: expected a directory, got a file")
     files = world_files(args.worlds)
-    cfg = TrainConfig(trials=args.trials, no_bias=args.no_bias, learner=learner_config(args.learner))
+    noise, noise_seed = noise_of(args)
+    cfg = TrainConfig(
+        trials=args.trials,
+        no_bias=args.no_bias,
+        learner=learner_config(args.learner),
+        noise=noise,
+        noise_seed=noise_seed,
+    )
     executor = LocalExecutor(args.workers)
     with Progress(len(files) * args.seeds, "benchmark", None if args.json else sys.stderr) as progress:
         doc = benchmark(files, args.out, args.seeds, cfg, args.first_seed, executor, progress)

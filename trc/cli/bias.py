@@ -7,7 +7,7 @@ from pathlib import Path
 from typing import Any
 
 from hal import Pose, World, load_world
-from trc.cli import add_json_argument, add_world_argument, fmt_efficiency, fmt_length, print_json
+from trc.cli import add_json_argument, add_world_argument, fmt_efficiency, fmt_length, metres, print_json
 
 
 def register(sub: Any) -> None:
@@ -47,7 +47,7 @@ def plot_bias(world: World, runs: list[Any], out: Path) -> Path:
 
     fig, ax = world_axes(world, f"{world.name}: the bias component alone")
     for name, trial in runs:
-        draw_path(ax, trial.true_path, lw=1.5, label=f"{name}: {trial.outcome.value}")
+        draw_path(ax, trial.path, lw=1.5, label=f"{name}: {trial.outcome.value}")
     draw_robot(ax, world.home)
     ax.legend(loc="lower right", fontsize=7)
     return save_figure(fig, out / "bias.png")
@@ -66,7 +66,7 @@ def run(args: argparse.Namespace) -> int:
     for rec in records:
         print(
             f"{rec['start']:<7} #{rec['trial']}: {rec['outcome']:<17} {rec['steps']:4d} steps  "
-            f"{rec['path_length_m']:6.2f} m  efficiency {fmt_efficiency(rec['path_efficiency'])}  "
+            f"{metres(rec['path_length_m'])}  efficiency {fmt_efficiency(rec['path_efficiency'])}  "
             f"R = {rec['total_reinforcement']:8.2f}  (shortest {fmt_length(rec['shortest_path_m'])})"
         )
     return 0

@@ -8,19 +8,28 @@ import sys
 from typing import Any
 
 from trc.cli import add_world_argument
+from trc.cli.backends import add_noise_arguments, noise_of
 
 
 def register(sub: Any) -> None:
     parser = sub.add_parser("mock-controller", help="answer on a CAN bus as the robot's controller would")
     add_world_argument(parser)
-    parser.add_argument("--interface", help="python-can interface (default: its configuration)")
-    parser.add_argument("--channel", help="CAN channel, e.g. vcan0 (default: its configuration)")
+    parser.add_argument(
+        "--interface",
+        help="python-can interface, e.g. socketcan or udp_multicast (default: its configuration)",
+    )
+    parser.add_argument(
+        "--channel",
+        help="CAN channel, e.g. vcan0, or a udp_multicast group (default: its configuration; "
+        "udp_multicast: a group on this machine only)",
+    )
     parser.add_argument("--bitrate", type=int, help="CAN bitrate [bit/s]")
     parser.add_argument(
         "--lockstep",
         action="store_true",
         help="one control period per command (deterministic); default real time",
     )
+    add_noise_arguments(parser, seed_default="unseeded until the host seeds a relocation")
     parser.add_argument("--seconds", type=float, help="stop after this long (default: until interrupted)")
     parser.set_defaults(func=run)
 
@@ -29,17 +38,19 @@ def run(args: argparse.Namespace) -> int:
     import threading
 
     from hal import load_world
-    from hal.canbus import open_bus
+    from hal.canbus import describe_bus, open_bus
     from hal.mock import MockController
 
     world = load_world(args.world)
     bus = open_bus(args.interface, args.channel, args.bitrate)
     stop = threading.Event()
     try:
-        mock = MockController(world, bus, lockstep=args.lockstep)
+        noise, noise_seed = noise_of(args)
+        mock = MockController(world, bus, lockstep=args.lockstep, noise=noise.noise(), noise_seed=noise_seed)
         mode = "lockstep" if args.lockstep else f"real time, {mock.period_s} s periods"
+        mode += f", noise {noise}"
         print(
-            f"mock controller on {bus.channel_info} ({mode}), world {world.name}; Ctrl-C stops",
+            f"mock controller on {describe_bus(bus)} ({mode}), world {world.name}; Ctrl-C stops",
             file=sys.stderr,
         )
         if args.seconds is not None:

@@ -14,9 +14,10 @@ from trc.cli import (
     add_world_argument,
     fmt_efficiency,
     fmt_length,
+    metres,
     print_json,
 )
-from trc.cli.backends import add_backend_arguments, robot_factory
+from trc.cli.backends import add_backend_arguments, add_noise_arguments, noise_of, robot_factory
 
 
 def register(sub: Any) -> None:
@@ -39,9 +40,17 @@ def register(sub: Any) -> None:
         help="continue the run in --out (or in DIR) from its checkpoint",
     )
     add_learner_argument(parser)
+    parser.add_argument(
+        "--max-aborted",
+        type=int,
+        default=3,
+        metavar="N",
+        help="stop the run after N aborted trials in a row: the controller is gone (default 3)",
+    )
     parser.add_argument("--gui", action="store_true", help="watch in PyBullet's GUI, in real time")
     parser.add_argument("--no-figures", action="store_true", help="skip the figures")
     add_backend_arguments(parser)
+    add_noise_arguments(parser)
     add_json_argument(parser)
     parser.set_defaults(func=run)
 
@@ -67,13 +76,19 @@ def run(args: argparse.Namespace) -> int:
     out = Path(args.resume) if isinstance(args.resume, str) else args.out
     world = load_world(args.world)
     cfg = TrainConfig(
-        trials=args.trials, seed=args.seed, no_bias=args.no_bias, learner=learner_config(args.learner)
+        trials=args.trials,
+        seed=args.seed,
+        no_bias=args.no_bias,
+        learner=learner_config(args.learner),
+        max_aborted=args.max_aborted,
+        noise=noise_of(args)[0],
+        noise_seed=noise_of(args)[1],
     )
     factory = robot_factory(args, gui=args.gui)
     result = train(
         world, out, cfg, factory, resume=bool(args.resume), progress=None if args.json else sys.stderr
     )
-    runs = evaluate(world, result.learner, factory, home_only=args.no_figures)
+    runs = evaluate(world, result.learner, factory, cfg.sensor_seed, home_only=args.no_figures)
     figs = {} if args.no_figures else figures(world, result, runs)
     rows = result.rows
     ok = [r for r in rows if r.outcome == "goal"]
@@ -100,9 +115,9 @@ def run(args: argparse.Namespace) -> int:
         f"{summary['neurons']} neurons; results in {out}"
     )
     print(
-        f"greedy from home: {greedy['outcome']}, {greedy['path_length_m']:.2f} m, efficiency "
+        f"greedy from home: {greedy['outcome']}, {metres(greedy['path_length_m']).strip()}, efficiency "
         f"{fmt_efficiency(greedy['path_efficiency'])}; the bias alone: {bias['outcome']}, "
-        f"{bias['path_length_m']:.2f} m, efficiency {fmt_efficiency(bias['path_efficiency'])}; "
+        f"{metres(bias['path_length_m']).strip()}, efficiency {fmt_efficiency(bias['path_efficiency'])}; "
         f"shortest path {fmt_length(summary['shortest_path_m'])}"
     )
     for name, path in figs.items():

@@ -53,15 +53,16 @@ def run_job(job: Job) -> dict[str, Any]:
     world = load_world(job.world_path)
     cfg = dataclasses.replace(job.cfg, seed=job.seed)
     start = time.perf_counter()
-    result = train(world, job.out, cfg, sim_factory(), resume=Path(job.out, "learner.json").exists())
-    home = evaluate(world, result.learner, sim_factory(), home_only=True)[0]
+    factory = sim_factory(noise=cfg.noise, seed=cfg.sensor_seed)
+    result = train(world, job.out, cfg, factory, resume=Path(job.out, "learner.json").exists())
+    home = evaluate(world, result.learner, factory, cfg.sensor_seed, home_only=True)[0]
     wall = time.perf_counter() - start
     diff = difficulty(world)
     rows = result.rows
     window = late(rows)
     first = next((r.trial for r in rows if success(r.outcome)), None)
 
-    def efficiency(outcome: str, path_m: float) -> float | None:
+    def efficiency(outcome: str, path_m: float | None) -> float | None:
         return path_efficiency(diff.shortest_m, path_m) if success(outcome) else None
 
     return {
@@ -265,8 +266,10 @@ def benchmark(
     from trc.experiment.reproduce import learner_changes
 
     changes = learner_changes(cfg.learner)
-    setting = (" with `--no-bias`" if cfg.no_bias else "") + (
-        f" with `--learner '{json.dumps(changes)}'`" if changes else ""
+    setting = (
+        (" with `--no-bias`" if cfg.no_bias else "")
+        + (f" with `--learner '{json.dumps(changes)}'`" if changes else "")
+        + (f" with `--noise {cfg.noise.value}`" if cfg.noise.value != "none" else "")
     )
     title = (
         f"Benchmark: {len(loaded)} worlds x {seeds} seeds ({first_seed}-{first_seed + seeds - 1}) x "
@@ -278,6 +281,7 @@ def benchmark(
         "seeds": list(range(first_seed, first_seed + seeds)),
         "learner_changes": changes,
         "no_bias": cfg.no_bias,
+        "noise": cfg.noise.value,
         "wall_s": wall,
         "summary": summary,
         "records": records,

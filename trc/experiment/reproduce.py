@@ -44,6 +44,12 @@ def bias_quiet_after(rows: list[TrialRow], at_most: int = 1) -> int:
     return last
 
 
+def final_error(rows: list[TrialRow]) -> float | None:
+    """Median over the trials of the final estimation error [m]; ``None`` without the truth."""
+    errors = [r.final_error_m for r in rows if r.final_error_m is not None and r.outcome != "aborted"]
+    return statistics.median(errors) if errors else None
+
+
 def window(rows: list[TrialRow], first: int, last: int) -> list[TrialRow]:
     return [r for r in rows if first <= r.trial <= last]
 
@@ -64,13 +70,13 @@ class SeedResult:
     seed: int
     rows: list[TrialRow]
     greedy_outcome: str
-    greedy_path_m: float
+    greedy_path_m: float | None  # None where the robot has no truth
     greedy_r: float
     bias_outcome: str
-    bias_path_m: float
-    shortest_m: float | None  # the shortest path from home [m]; None where there is none
+    bias_path_m: float | None
+    shortest_m: float | None = None  # the shortest path from home [m]; None where there is none
 
-    def efficiency(self, outcome: str, path_m: float) -> float | None:
+    def efficiency(self, outcome: str, path_m: float | None) -> float | None:
         """Shortest / driven length of a run from home that reached the goal, else ``None``."""
         if not success(outcome) or self.shortest_m is None:
             return None
@@ -86,6 +92,7 @@ class SeedResult:
             "success_31_50": success_rate(self.rows),
             "r_spread_31_50": r_spread(self.rows),
             "bias_calls_from_20": statistics.median(late) if late else None,
+            "final_error_m": final_error(self.rows),
             "greedy_outcome": self.greedy_outcome,
             "greedy_path_m": self.greedy_path_m,
             "greedy_r": self.greedy_r,
@@ -102,8 +109,9 @@ def run_seed(world_path: str, out: str, cfg: TrainConfig) -> SeedResult:
     from trc.cli.backends import sim_factory
 
     world = load_world(world_path)
-    result = train(world, out, cfg, sim_factory(), resume=Path(out, "learner.json").exists())
-    home = evaluate(world, result.learner, sim_factory(), home_only=True)[0]
+    factory = sim_factory(noise=cfg.noise, seed=cfg.sensor_seed)
+    result = train(world, out, cfg, factory, resume=Path(out, "learner.json").exists())
+    home = evaluate(world, result.learner, factory, cfg.sensor_seed, home_only=True)[0]
     shortest = shortest_path(world, home.pose).length_m
     return SeedResult(
         cfg.seed,
@@ -125,8 +133,13 @@ def _median(values: list[Any]) -> float | None:
 def summarize(results: list[SeedResult]) -> dict[str, Any]:
     per_seed = [r.metrics() for r in results]
     fails = sum(m["first_success"] is None for m in per_seed)
-    shorter = sum(
-        m["greedy_outcome"] == "goal" and m["greedy_path_m"] < SHORTER * m["bias_path_m"] for m in per_seed
+    shorter = sum(  # against the bias's path only where that reached the goal
+        m["greedy_outcome"] == "goal"
+        and m["bias_outcome"] == "goal"
+        and m["greedy_path_m"] is not None
+        and m["bias_path_m"] is not None
+        and m["greedy_path_m"] < SHORTER * m["bias_path_m"]
+        for m in per_seed
     )
     return {
         "seeds": len(per_seed),
@@ -137,10 +150,11 @@ def summarize(results: list[SeedResult]) -> dict[str, Any]:
         "success_31_50": _median([m["success_31_50"] for m in per_seed]),
         "r_spread_31_50": _median([m["r_spread_31_50"] for m in per_seed]),
         "bias_calls_from_20": _median([m["bias_calls_from_20"] for m in per_seed]),
+        "final_error_m": _median([m["final_error_m"] for m in per_seed]),
         "greedy_path_m": _median([m["greedy_path_m"] for m in per_seed if m["greedy_outcome"] == "goal"]),
         "greedy_efficiency": _median([m["greedy_efficiency"] for m in per_seed]),
         "greedy_reached": sum(m["greedy_outcome"] == "goal" for m in per_seed),
-        "bias_path_m": _median([m["bias_path_m"] for m in per_seed]),
+        "bias_path_m": _median([m["bias_path_m"] for m in per_seed if m["bias_outcome"] == "goal"]),
         "bias_efficiency": _median([m["bias_efficiency"] for m in per_seed]),
         "bias_reached": sum(m["bias_outcome"] == "goal" for m in per_seed),
         "shortest_path_m": _median([m["shortest_path_m"] for m in per_seed]),
@@ -168,6 +182,8 @@ def markdown(world: World, summary: dict[str, Any]) -> str:
     numbers = [m["seed"] for m in s["per_seed"]]
     seeds = f"{k} seeds" if numbers == list(range(k)) else f"{k} seeds, {min(numbers)}-{max(numbers)}"
     setting = " with `--no-bias`" if s.get("no_bias") else ""
+    if s.get("noise", "none") != "none":
+        setting += f", with `--noise {s['noise']}`"
     changes = s.get("learner_changes")
     preset = next((name for name, fields in PRESETS.items() if changes == fields), None)
     if preset:
@@ -191,23 +207,27 @@ def markdown(world: World, summary: dict[str, Any]) -> str:
         f"| {PAPER['bias_calls_from_20']} |",
         f"| greedy path from home [m] (reached on {s['greedy_reached']}/{k} seeds), efficiency "
         f"| {_fmt(s['greedy_path_m'])}, {_fmt(s['greedy_efficiency'])} | {PAPER['greedy_vs_bias_path']} |",
-        f"| bias component's path from home [m] (reached on {s['bias_reached']}/{k}), efficiency "
-        f"| {_fmt(s['bias_path_m'])}, {_fmt(s['bias_efficiency'])} | longer, non-optimal (Fig. 3) |",
+        f"| bias component's path from home [m] (reached on {s.get('bias_reached', k)}/{k} seeds), "
+        f"efficiency | {_fmt(s['bias_path_m'])}, {_fmt(s['bias_efficiency'])} "
+        "| longer, non-optimal (Fig. 3) |",
         f"| shortest collision-free path from home [m] | {_fmt(s['shortest_path_m'])} | - |",
+        f"| final estimation error [m] (median of each seed's trials) | {_fmt(s.get('final_error_m'), 3)} "
+        "| - |",
         f"| seeds whose greedy path is at least 1 % shorter than the bias's "
         f"| {s['greedy_shorter_than_bias']}/{k} | - |",
         "",
         "Per seed:",
         "",
         "| seed | first success | bias quiet after | neurons | success 31-50 | R spread 31-50 | greedy "
-        "| path [m] | efficiency |",
-        "| --- | --- | --- | --- | --- | --- | --- | --- | --- |",
+        "| path [m] | efficiency | final error [m] |",
+        "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |",
     ]
     for m in s["per_seed"]:
         lines.append(
             f"| {m['seed']} | {_fmt(m['first_success'])} | {m['bias_quiet_after']} | {m['neurons']} "
             f"| {_fmt(m['success_31_50'])} | {_fmt(m['r_spread_31_50'])} | {m['greedy_outcome']} "
-            f"| {_fmt(m['greedy_path_m'])} | {_fmt(m['greedy_efficiency'])} |"
+            f"| {_fmt(m['greedy_path_m'])} | {_fmt(m['greedy_efficiency'])} "
+            f"| {_fmt(m.get('final_error_m'), 3)} |"
         )
     return "\n".join(lines) + "\n"
 
@@ -235,6 +255,7 @@ def reproduce(
     summary = summarize(results)
     summary["learner_changes"] = learner_changes(base.learner)
     summary["no_bias"] = base.no_bias
+    summary["noise"] = base.noise.value
     write_text(out / "reproduce.json", json.dumps({"world": world.name, **summary}, indent=2) + "\n")
     write_text(out / "reproduce.md", markdown(world, summary))
     return summary

@@ -4,8 +4,14 @@
 trial, atomically: ``trials.csv``, ``trajectories.npz`` and the checkpoint (``learner.npz`` +
 ``learner.json``). A run resumed from its directory continues exactly as the uninterrupted run
 would: the learner's state and its exploration generator's state are in the checkpoint, each
-trial's simulator noise is seeded from (seed, trial), and the simulator rebuilds its scene on
-every reset.
+trial's simulated sensor noise is seeded from (noise seed, trial), and the simulator rebuilds
+its scene on every reset. The noise setting (``TrainConfig.noise``, ``noise_seed``) is in the
+checkpoint's metadata, and a run is not resumed with another.
+
+A trial the hardware aborts (``HardwareTimeout``) is recorded as ``aborted`` and teaches the
+learner nothing; after ``TrainConfig.max_aborted`` of them in a row the controller is taken to
+be gone and the run stops with ``ControllerLost``, everything up to there written. Where the
+robot has no truth (over CAN), ``path_length_m`` and ``final_error_m`` are written empty.
 """
 
 from __future__ import annotations
@@ -21,7 +27,7 @@ from typing import Any, TextIO
 
 import numpy as np
 
-from hal import Pose, Robot, World
+from hal import HardwareTimeout, NoiseLevel, Pose, Robot, World
 from trc.experiment import checkpoint
 from trc.experiment.atomic import atomic_path, write_text
 from trc.method.agent import Agent, BiasController, Observation, Trial
@@ -44,10 +50,24 @@ class TrainConfig:
     learner: LearnerConfig = field(default_factory=LearnerConfig)
     trainer: TrainerConfig = DEFAULT_TRAINER
     bias: BiasConfig = DEFAULT_BIAS
+    max_aborted: int = 3  # aborted trials in a row after which the run stops (the controller is gone)
+    noise: NoiseLevel = NoiseLevel.NONE  # the simulated robot's sensor errors (the robot factory's)
+    noise_seed: int | None = None  # seed of the sensor errors; None: ``seed``
+
+    @property
+    def sensor_seed(self) -> int:
+        """The seed the trials' sensor-noise seeds come from."""
+        return self.seed if self.noise_seed is None else self.noise_seed
 
     def __post_init__(self) -> None:
         if self.trials < 1:
             raise ValueError(f"TrainConfig.trials: expected >= 1, got {self.trials!r}")
+        if self.max_aborted < 1:
+            raise ValueError(f"TrainConfig.max_aborted: expected >= 1, got {self.max_aborted!r}")
+
+
+class ControllerLost(HardwareTimeout):
+    """Trial after trial aborted: the robot's controller does not answer any more."""
 
 
 @dataclass
@@ -60,19 +80,38 @@ class TrialRow:
     total_reinforcement: float
     neurons: int
     bias_calls: int
-    path_length_m: float
-    final_error_m: float
+    path_length_m: float | None  # along the true path [m]; empty in the CSV without the truth
+    final_error_m: float | None  # estimated against true final position [m]; likewise
 
     def csv(self) -> str:
         return (
             f"{self.trial},{self.outcome},{self.steps},{self.total_reinforcement:.6f},{self.neurons},"
-            f"{self.bias_calls},{self.path_length_m:.4f},{self.final_error_m:.4f}"
+            f"{self.bias_calls},{_optional(self.path_length_m)},{_optional(self.final_error_m)}"
         )
 
     @classmethod
     def parse(cls, line: str) -> TrialRow:
         f = line.split(",")
-        return cls(int(f[0]), f[1], int(f[2]), float(f[3]), int(f[4]), int(f[5]), float(f[6]), float(f[7]))
+        if len(f) != 8:
+            raise ValueError(f"expected 8 fields, got {len(f)} in {line!r}")
+        return cls(
+            int(f[0]),
+            f[1],
+            int(f[2]),
+            float(f[3]),
+            int(f[4]),
+            int(f[5]),
+            _parse_optional(f[6]),
+            _parse_optional(f[7]),
+        )
+
+
+def _optional(value: float | None) -> str:
+    return "" if value is None else f"{value:.4f}"
+
+
+def _parse_optional(field: str) -> float | None:
+    return None if field == "" else float(field)
 
 
 def read_rows(path: Path) -> list[TrialRow]:
@@ -87,8 +126,13 @@ def read_rows(path: Path) -> list[TrialRow]:
 
 
 def trial_seed(seed: int, trial: int) -> int:
-    """Seed of the simulator's noise in trial ``trial`` (from 1) of run ``seed``."""
+    """Seed of the simulator's noise in trial ``trial`` (from 1) of a run with noise seed ``seed``."""
     return int(np.random.SeedSequence([seed, trial]).generate_state(1)[0])
+
+
+def evaluation_seed(seed: int, start: int) -> int:
+    """Seed of the simulator's noise in the evaluation runs from start ``start`` (0: home)."""
+    return int(np.random.SeedSequence([seed, 0, start]).generate_state(1)[0])
 
 
 def make_learner(world: World, cfg: TrainConfig) -> Learner:
@@ -116,6 +160,8 @@ def _meta(world: World, cfg: TrainConfig, rows: int) -> dict[str, Any]:
         "world_name": world.name,
         "seed": cfg.seed,
         "no_bias": cfg.no_bias,
+        "noise": cfg.noise.value,
+        "noise_seed": cfg.sensor_seed,
         "trials_recorded": rows,
         "trainer": dataclasses.asdict(cfg.trainer),
         "bias": dataclasses.asdict(cfg.bias),
@@ -158,11 +204,15 @@ def train(
     paths: dict[str, np.ndarray] = {}
     if resume and (out / checkpoint.META).exists():
         meta = checkpoint.restore(out, learner)
+        meta.setdefault("noise", NoiseLevel.NONE.value)  # runs recorded before the noise option
+        meta.setdefault("noise_seed", meta.get("seed"))
         checks = (
             ("seed", cfg.seed),
             ("no_bias", cfg.no_bias),
             ("world_name", world.name),
             ("learner", dataclasses.asdict(cfg.learner)),
+            ("noise", cfg.noise.value),
+            ("noise_seed", cfg.sensor_seed),
         )
         for key, want in checks:
             if meta.get(key) != want:
@@ -175,12 +225,16 @@ def train(
         raise ValueError(f"{out}: holds a run already; pass --resume to continue it or choose another --out")
     with robot_factory(world) as robot:
         agent = Agent(robot, world, trainer=cfg.trainer)
+        aborted: list[Trial] = []  # the aborted trials in a row up to the last one
         for n in range(len(rows) + 1, cfg.trials + 1):
             before = learner.snapshot()
-            trial = agent.run_trial(learner, seed=trial_seed(cfg.seed, n))
+            trial = agent.run_trial(learner, seed=trial_seed(cfg.sensor_seed, n))
             if trial.outcome is Outcome.ABORTED:  # the hardware stopped answering: learn nothing
                 learner.restore(before)
                 trial.neurons = learner.net.size
+                aborted.append(trial)
+            else:
+                aborted.clear()
             rows.append(
                 TrialRow(
                     n,
@@ -193,13 +247,22 @@ def train(
                     trial.final_error_m,
                 )
             )
-            paths[f"true_{n:04d}"] = trial.true_path
+            if trial.true_path is not None:
+                paths[f"true_{n:04d}"] = trial.true_path
             paths[f"estimated_{n:04d}"] = trial.estimated_path
             write_text(out / CSV, "\n".join([CSV_HEADER, *(r.csv() for r in rows)]) + "\n")
             _write_trajectories(out / TRAJECTORIES, paths)
             checkpoint.save(out, learner, _meta(world, cfg, len(rows)))
             if progress is not None:
                 _progress(progress, rows[-1], cfg.trials)
+            if len(aborted) >= cfg.max_aborted:
+                if progress is not None:
+                    progress.write("\n")
+                raise ControllerLost(
+                    f"the controller is lost: trials {n - len(aborted) + 1}-{n} aborted in a row "
+                    f"(last: {trial.aborted_by or 'no reason given'}); {out} holds trials 1-{n} and the "
+                    f"checkpoint: start the controller again and resume the run (--resume)"
+                )
     if progress is not None:
         progress.write("\n")
     return TrainResult(rows, learner, out)
@@ -216,11 +279,12 @@ def _progress(stream: TextIO, row: TrialRow, total: int) -> None:
 
 
 # -- evaluation -------------------------------------------------------------------------------------
-def greedy_trial(agent: Agent, learner: Learner, start: Pose) -> Trial:
-    """A deterministic run (sigma = 0, no learning) of ``learner`` from ``start``."""
+def greedy_trial(agent: Agent, learner: Learner, start: Pose, seed: int | None = None) -> Trial:
+    """A deterministic run (sigma = 0, no learning) of ``learner`` from ``start`` (``seed``: the
+    robot's noise)."""
     learner.greedy = True
     try:
-        return agent.run_trial(learner, start)
+        return agent.run_trial(learner, start, seed=seed)
     finally:
         learner.greedy = False
 
@@ -249,7 +313,7 @@ def record(name: str, start: Pose, trial: Trial, world: World) -> dict[str, Any]
         "start": name,
         "outcome": trial.outcome.value,
         "steps": trial.steps,
-        "path_length_m": round(trial.path_length_m, 4),
+        "path_length_m": None if trial.path_length_m is None else round(trial.path_length_m, 4),
         "total_reinforcement": round(trial.total_reinforcement, 4),
         "shortest_path_m": round(shortest, 4) if math.isfinite(shortest) else None,
         "path_efficiency": None if efficiency is None else round(efficiency, 4),
@@ -267,16 +331,25 @@ class Evaluation:
 
 
 def evaluate(
-    world: World, learner: Learner, robot_factory: Callable[[World], Robot], home_only: bool = False
+    world: World,
+    learner: Learner,
+    robot_factory: Callable[[World], Robot],
+    noise_seed: int = 0,
+    home_only: bool = False,
 ) -> list[Evaluation]:
-    """Greedy runs of ``learner`` and runs of the bias alone, from home and every start."""
+    """Greedy runs of ``learner`` and runs of the bias alone, from home and every start.
+
+    Both runs from one start meet the same sensor errors, seeded from (``noise_seed``, start).
+    """
     starts = starts_of(world)[:1] if home_only else starts_of(world)
     with robot_factory(world) as robot:
         agent = Agent(robot, world)
-        return [
-            Evaluation(name, pose, greedy_trial(agent, learner, pose), bias_trial(agent, pose))
-            for name, pose in starts
-        ]
+        runs = []
+        for k, (name, pose) in enumerate(starts):
+            seed = evaluation_seed(noise_seed, k)
+            greedy = greedy_trial(agent, learner, pose, seed)
+            runs.append(Evaluation(name, pose, greedy, bias_trial(agent, pose, seed=seed)))
+        return runs
 
 
 def success(outcome: str) -> bool:
