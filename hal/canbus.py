@@ -11,6 +11,7 @@ python-can error surfaces as one ``CanBusError``; a controller that stays silent
 from __future__ import annotations
 
 import contextlib
+import os
 import time
 from collections import Counter
 from collections.abc import Callable
@@ -44,12 +45,37 @@ def open_bus(
         ) from None
 
 
+def free_log_path(path: str | Path) -> Path:
+    """``path``, or when a file is there already the first free ``NAME.1.SUFFIX``,
+    ``NAME.2.SUFFIX``, ... beside it (the number goes before ``.asc``, ``.blf``, ``.log`` and a
+    ``.gz`` after them), created empty so no other recording takes it: a log is never
+    overwritten."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    suffixes = path.suffixes[-2:] if path.suffix.lower() == ".gz" else path.suffixes[-1:]
+    ending = "".join(suffixes)
+    stem = path.name[: len(path.name) - len(ending)] if ending else path.name
+    for k in range(0, 10_000):
+        candidate = path if k == 0 else path.with_name(f"{stem}.{k}{ending}")
+        try:
+            fd = os.open(candidate, os.O_CREAT | os.O_EXCL | os.O_WRONLY, 0o666)
+        except FileExistsError:
+            continue
+        os.close(fd)
+        return candidate
+    raise CanBusError(f"{path}: no free numbered name beside it for the CAN log")
+
+
 class CanLog:
-    """All traffic of a bus into a python-can log file (.asc, .blf or candump .log by suffix)."""
+    """All traffic of a bus into a python-can log file (.asc, .blf or candump .log by suffix).
+
+    An existing file is never overwritten: the log goes to the next free numbered name beside
+    it (``free_log_path``), which ``path`` then holds.
+    """
 
     def __init__(self, path: str | Path) -> None:
-        self.path = Path(path)
-        self.path.parent.mkdir(parents=True, exist_ok=True)
+        self.requested = Path(path)
+        self.path = free_log_path(path)
         self._logger = can.Logger(str(self.path))
 
     def __call__(self, msg: can.Message, sent: bool) -> None:
@@ -109,6 +135,11 @@ class CanRobot(Robot):
         self._heartbeats = 0
         self._ticks: np.ndarray | None = None
         self._on_close = on_close
+
+    @property
+    def log_path(self) -> Path | None:
+        """The file this robot's traffic is recorded in (``None``: not recorded)."""
+        return self._log.path if self._log is not None else None
 
     # -- traffic ------------------------------------------------------------------------------
     def _send(self, msg: can.Message) -> None:

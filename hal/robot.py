@@ -81,6 +81,11 @@ class Robot(ABC):
         """The pose as the world knows it, for evaluation only; ``None`` on hardware."""
         return None
 
+    def true_contact(self) -> bool | None:
+        """Whether any part of the robot touched an obstacle or a wall at the last reading, as
+        the world knows it (bumpers or not), for evaluation only; ``None`` on hardware."""
+        return None
+
     def close(self) -> None:
         """Stop and release the backend; idempotent."""
         if self._closed:

@@ -166,6 +166,7 @@ class SimRobot(Robot):
         self._tick_offset = np.zeros(2, dtype=np.int64)
         self._last_ticks = np.zeros(2, dtype=np.int64)
         self.physics_seconds = 0.0  # wall time spent stepping the physics, for profiles [s]
+        self._touching = False
         self._build(self.world.home)
 
     # -- scene ------------------------------------------------------------------------------------
@@ -407,4 +408,7 @@ class SimRobot(Robot):
     @property
     def touching(self) -> bool:
         """Whether any part of the robot touched an obstacle at the last reading (truth)."""
+        return self._touching
+
+    def true_contact(self) -> bool:
         return self._touching

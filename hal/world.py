@@ -8,6 +8,9 @@ the field: ``paper.toml: obstacles[1].size: expected 2 positive numbers [m], got
 
 from __future__ import annotations
 
+import dataclasses
+import hashlib
+import json
 import math
 import tomllib
 from dataclasses import dataclass
@@ -82,6 +85,33 @@ class World:
         walls = min(x, y, self.arena[0] - x, self.arena[1] - y)
         return min([walls, *(o.distance(x, y) for o in self.obstacles)])
 
+    def digest(self) -> str:
+        """SHA-256 of the world's content (every field but ``path``, as validated and with
+        headings wrapped), so two files that load to the same world share it and an edit of
+        anything that matters changes it."""
+        data = {k: v for k, v in dataclasses.asdict(self).items() if k != "path"}
+        text = json.dumps(data, sort_keys=True, separators=(",", ":"))
+        return hashlib.sha256(text.encode()).hexdigest()
+
+    def pose(self, x: float, y: float, heading_deg: float, field: str = "--pose") -> Pose:
+        """A pose given by a user: finite, its position inside the arena, its heading wrapped
+        to [-180, 180) deg; a ``WorldError`` naming ``field`` otherwise."""
+        values = (x, y, heading_deg)
+        if not all(isinstance(v, int | float) and math.isfinite(v) for v in values):
+            raise WorldError(f"{field}: expected 3 finite numbers [m, m, deg], got {list(values)}")
+        ax, ay = self.arena
+        if not (0 < x < ax and 0 < y < ay):
+            raise WorldError(
+                f"{field}: expected a position inside the arena [0, {ax:g}] x [0, {ay:g}] of "
+                f"{Path(self.path).name or self.name}, got [{x:g}, {y:g}]"
+            )
+        return Pose.from_degrees(x, y, wrap_degrees(heading_deg))
+
+
+def wrap_degrees(a: float) -> float:
+    """``a`` [deg] wrapped to [-180, 180) (exact for any finite value)."""
+    return (a + 180.0) % 360.0 - 180.0
+
 
 # -- loading ------------------------------------------------------------------------------------
 _TOP = {"name", "description", "arena", "home", "goal", "obstacles", "starts"}
@@ -123,6 +153,11 @@ class _Reader:
             raise self.fail(field, what, value)
         return tuple(self.number(v, field, what, positive=positive) for v in value)
 
+    def pose(self, value: Any, field: str) -> Pose:
+        """x [m], y [m], heading [deg] (wrapped to [-180, 180))."""
+        x, y, heading = self.numbers(value, field, 3, "[m, m, deg]")
+        return Pose.from_degrees(x, y, wrap_degrees(heading))
+
     def string(self, value: Any, field: str) -> str:
         if not isinstance(value, str):
             raise self.fail(field, "a string", value)
@@ -138,6 +173,14 @@ def load_world(path: str | Path) -> World:
             data = tomllib.load(fh)
     except FileNotFoundError:
         raise WorldError(f"{path}: no such world file") from None
+    except IsADirectoryError:
+        raise WorldError(f"{path}: expected a world file, got a directory") from None
+    except OSError as exc:
+        raise WorldError(f"{path}: cannot read the world file: {exc.strerror or exc}") from None
+    except UnicodeDecodeError as exc:
+        raise WorldError(
+            f"{r.file}: expected UTF-8 text, got byte {exc.object[exc.start]:#04x} at offset {exc.start}"
+        ) from None
     except tomllib.TOMLDecodeError as exc:
         raise WorldError(f"{r.file}: not valid TOML: {exc}") from None
     r.table(data, "", _TOP, {"name", "arena", "home", "goal"})
@@ -146,7 +189,7 @@ def load_world(path: str | Path) -> World:
     arena_t = r.table(data["arena"], "arena", {"size"}, {"size"})
     ax, ay = r.numbers(arena_t["size"], "arena.size", 2, "[m]", positive=True)
     home_t = r.table(data["home"], "home", {"pose"}, {"pose"})
-    home = Pose.from_degrees(*r.numbers(home_t["pose"], "home.pose", 3, "[m, m, deg]"))
+    home = r.pose(home_t["pose"], "home.pose")
     goal_t = r.table(data["goal"], "goal", {"position", "radius"}, {"position", "radius"})
     goal = r.numbers(goal_t["position"], "goal.position", 2, "[m]")
     goal_radius = r.number(goal_t["radius"], "goal.radius", "a positive number [m]", positive=True)
@@ -175,7 +218,7 @@ def load_world(path: str | Path) -> World:
         )
         if shape == "box":
             sx, sy = r.numbers(raw["size"], f"{f}.size", 2, "[m]", positive=True)
-            yaw = math.radians(r.number(raw.get("yaw", 0.0), f"{f}.yaw", "a number [deg]"))
+            yaw = math.radians(wrap_degrees(r.number(raw.get("yaw", 0.0), f"{f}.yaw", "a number [deg]")))
             obstacles.append(Obstacle("box", (center[0], center[1]), size=(sx, sy), yaw=yaw, height=height))
         else:
             radius = r.number(raw["radius"], f"{f}.radius", "a positive number [m]", positive=True)
@@ -187,7 +230,7 @@ def load_world(path: str | Path) -> World:
         raise r.fail("starts", "an array of tables [[starts]]", raw_starts)
     for i, raw in enumerate(raw_starts):
         r.table(raw, f"starts[{i}]", {"pose"}, {"pose"})
-        starts.append(Pose.from_degrees(*r.numbers(raw["pose"], f"starts[{i}].pose", 3, "[m, m, deg]")))
+        starts.append(r.pose(raw["pose"], f"starts[{i}].pose"))
 
     world = World(
         name,
@@ -212,6 +255,19 @@ def _check_places(r: _Reader, world: World) -> None:
             f"{r.file}: goal.position: expected a point inside the arena "
             f"[0, {ax:g}] x [0, {ay:g}], got [{gx:g}, {gy:g}]"
         )
+    if not world.goal_radius < min(ax, ay) / 2:
+        raise WorldError(
+            f"{r.file}: goal.radius: expected less than half the arena's smaller side "
+            f"({min(ax, ay) / 2:g} m), got {world.goal_radius:g}"
+        )
+    for i, o in enumerate(world.obstacles):
+        xs, ys = zip(*o.footprint(), strict=True)
+        if max(xs) <= 0 or min(xs) >= ax or max(ys) <= 0 or min(ys) >= ay:
+            raise WorldError(
+                f"{r.file}: obstacles[{i}]: expected an obstacle reaching into the arena "
+                f"[0, {ax:g}] x [0, {ay:g}], got one wholly outside it (centre [{o.center[0]:g}, "
+                f"{o.center[1]:g}])"
+            )
     for i, o in enumerate(world.obstacles):
         if o.distance(gx, gy) == 0.0:
             raise WorldError(
@@ -219,6 +275,12 @@ def _check_places(r: _Reader, world: World) -> None:
             )
     poses = [("home.pose", world.home)] + [(f"starts[{i}].pose", p) for i, p in enumerate(world.starts)]
     for field, pose in poses:
+        to_goal = math.hypot(pose.x - gx, pose.y - gy)
+        if to_goal <= world.goal_radius:
+            raise WorldError(
+                f"{r.file}: {field}: expected a start outside the goal ({world.goal_radius:g} m around "
+                f"[{gx:g}, {gy:g}]), got [{pose.x:g}, {pose.y:g}], {to_goal:.2f} m from its centre"
+            )
         c = ROBOT_CLEARANCE_M
         if not (c <= pose.x <= ax - c and c <= pose.y <= ay - c):
             raise WorldError(

@@ -223,10 +223,12 @@ def test_can_errors_surface_as_one_error(tmp_path: Path) -> None:
 
     out = tmp_path / "run"
     train(PAPER, out, TrainConfig(trials=1, seed=2), lambda w: can_robot(w))
-    before = (out / "trials.csv").read_bytes(), (out / "learner.npz").read_bytes()
+    from trc.experiment.checkpoint import npz_path
+
+    before = (out / "trials.csv").read_bytes(), npz_path(out).read_bytes()
     with pytest.raises(CanBusError):
         train(PAPER, out, TrainConfig(trials=2, seed=2), lambda w: CanRobot(bus=BrokenBus(0)), resume=True)
-    assert ((out / "trials.csv").read_bytes(), (out / "learner.npz").read_bytes()) == before
+    assert ((out / "trials.csv").read_bytes(), npz_path(out).read_bytes()) == before
     assert len(read_rows(out / "trials.csv")) == 1
 
 

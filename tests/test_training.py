@@ -52,8 +52,8 @@ def test_resume_equals_uninterrupted(tmp_path: Path) -> None:
     run(tmp_path / "split", TrainConfig(trials=2, seed=5, trainer=SHORT.trainer))
     run(tmp_path / "split", resume=True)
     assert (tmp_path / "whole" / CSV).read_bytes() == (tmp_path / "split" / CSV).read_bytes()
-    for name in ("learner.npz",):
-        assert (tmp_path / "whole" / name).read_bytes() == (tmp_path / "split" / name).read_bytes()
+    whole, split = checkpoint.npz_path(tmp_path / "whole"), checkpoint.npz_path(tmp_path / "split")
+    assert whole.name == split.name and whole.read_bytes() == split.read_bytes()
 
 
 def test_resume_equals_uninterrupted_with_success_annealing(tmp_path: Path) -> None:
@@ -65,9 +65,9 @@ def test_resume_equals_uninterrupted_with_success_annealing(tmp_path: Path) -> N
     train(world, tmp_path / "split", TrainConfig(trials=1, seed=2, learner=learner), sim_factory())
     split = train(world, tmp_path / "split", cfg, sim_factory(), resume=True)
     assert (tmp_path / "whole" / CSV).read_bytes() == (tmp_path / "split" / CSV).read_bytes()
-    assert (tmp_path / "whole" / "learner.npz").read_bytes() == (
-        tmp_path / "split" / "learner.npz"
-    ).read_bytes()
+    assert checkpoint.npz_path(tmp_path / "whole").read_bytes() == (
+        checkpoint.npz_path(tmp_path / "split").read_bytes()
+    )
     assert split.learner.cfg == learner
 
 
@@ -99,14 +99,14 @@ def test_damaged_or_other_version_checkpoints_are_refused(tmp_path: Path) -> Non
     checkpoint.restore(tmp_path / "a", learner)
     assert learner.net.size == meta["neurons"] and learner.trial == 1
 
-    npz = tmp_path / "a" / checkpoint.NPZ
+    npz = checkpoint.npz_path(tmp_path / "a")
     good = npz.read_bytes()
     npz.write_bytes(good[:-10])
     with pytest.raises(checkpoint.CheckpointError, match="checksum differs"):
         checkpoint.restore(tmp_path / "a", learner)
     npz.write_bytes(good)
     meta_path.write_text(json.dumps({**meta, "format_version": 99}))
-    with pytest.raises(checkpoint.CheckpointError, match="format_version: expected 2, got 99"):
+    with pytest.raises(checkpoint.CheckpointError, match="format_version: expected 3, got 99"):
         checkpoint.restore(tmp_path / "a", learner)
     meta_path.write_text("{not json")
     with pytest.raises(checkpoint.CheckpointError, match="damaged"):

@@ -81,6 +81,31 @@ def test_shipped_worlds_are_the_three_of_the_issue() -> None:
         ("position = [9.0, 4.0]", "position = [11.0, 4.0]", "goal.position: expected a point inside"),
         ("pose = [1.0, 2.0, 20.0]", "pose = [3.0, 6.2, 0.0]", "starts[0].pose: expected the robot"),
         ("[goal]", "[[goal]]", "goal: expected a table"),
+        (
+            "pose = [1.0, 4.0, 90.0]",
+            "pose = [8.8, 4.0, 90.0]",
+            "home.pose: expected a start outside the goal",
+        ),
+        (
+            "pose = [1.0, 2.0, 20.0]",
+            "pose = [9.0, 4.3, 0.0]",
+            "starts[0].pose: expected a start outside the goal",
+        ),
+        (
+            "radius = 0.4",
+            "radius = 4.5",
+            "goal.radius: expected less than half the arena's smaller side (4 m)",
+        ),
+        (
+            "center = [3.0, 6.0]",
+            "center = [13.0, 6.0]",
+            "obstacles[1]: expected an obstacle reaching into the arena",
+        ),
+        (
+            "center = [5.0, 4.0]",
+            "center = [5.0, -1.2]",
+            "obstacles[0]: expected an obstacle reaching into the arena",
+        ),
     ],
 )
 def test_bad_field_gives_one_line_error(tmp_path: Path, old: str, new: str, field: str) -> None:

@@ -2,7 +2,9 @@
 
 Each subcommand module has ``register(subparsers)`` and a ``run(args) -> int`` behind it; the
 work itself is a plain function the tests call too. Errors print one line ``error: ...`` and
-exit with status 2; ``--debug`` shows the traceback instead.
+exit with status 2; ``--debug`` (before or after the subcommand) shows the traceback instead.
+An error no check foresaw prints ``error: internal error: ...`` (and exits with status 3): that
+is a defect of trc, and ``--debug`` shows where it happened.
 """
 
 from __future__ import annotations
@@ -51,7 +53,8 @@ def add_json_argument(parser: argparse.ArgumentParser) -> None:
 
 
 def print_json(value: Any) -> None:
-    json.dump(value, sys.stdout, indent=2)
+    """``value`` as strict JSON (a NaN or infinity is an error, not an invalid ``NaN`` token)."""
+    json.dump(value, sys.stdout, indent=2, allow_nan=False)
     sys.stdout.write("\n")
 
 
@@ -63,6 +66,10 @@ def build_parser() -> argparse.ArgumentParser:
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
     for name in SUBCOMMANDS:
         importlib.import_module(f"trc.cli.{name.replace('-', '_')}").register(sub)
+    for command in sub.choices.values():  # --debug after the subcommand too; SUPPRESS keeps the first
+        command.add_argument(
+            "--debug", action="store_true", default=argparse.SUPPRESS, help="show tracebacks on errors"
+        )
     return parser
 
 
@@ -77,8 +84,20 @@ def main(argv: Sequence[str] | None = None) -> int:
     except (HalError, ValueError, OSError) as exc:
         if args.debug:
             raise
-        print(f"error: {exc}", file=sys.stderr)
+        print(f"error: {_one_line(exc)}", file=sys.stderr)
         return 2
+    except Exception as exc:
+        if args.debug:
+            raise
+        print(
+            f"error: internal error: {type(exc).__name__}: {_one_line(exc)} (--debug shows the traceback)",
+            file=sys.stderr,
+        )
+        return 3
+
+
+def _one_line(exc: BaseException) -> str:
+    return " ".join(str(exc).split()) or type(exc).__name__
 
 
 if __name__ == "__main__":

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import sys
 from collections.abc import Callable
 from pathlib import Path
 
@@ -29,7 +30,11 @@ def add_backend_arguments(parser: argparse.ArgumentParser) -> None:
     group.add_argument("--bitrate", type=int, help="CAN bitrate [bit/s]")
     group.add_argument("--mock", action="store_true", help="start a mock controller in this process")
     group.add_argument(
-        "--can-log", type=Path, metavar="FILE", help="record all CAN traffic (.asc, .blf, .log)"
+        "--can-log",
+        type=Path,
+        metavar="FILE",
+        help="record all CAN traffic (.asc, .blf, .log); an existing FILE is kept and the "
+        "recording goes to FILE's name numbered, e.g. run.1.asc",
     )
 
 
@@ -65,8 +70,13 @@ def robot_factory(args: argparse.Namespace, gui: bool = False) -> RobotFactory:
                 mock.stop()
                 mock_bus.shutdown()
 
-        return CanRobot(
+        robot = CanRobot(
             interface=interface, channel=channel, bitrate=args.bitrate, log=args.can_log, on_close=on_close
         )
+        if robot.log_path is not None and robot.log_path != args.can_log:
+            print(
+                f"note: {args.can_log} exists; recording the CAN traffic in {robot.log_path}", file=sys.stderr
+            )
+        return robot
 
     return make_can

@@ -102,7 +102,7 @@ def drive(
 
 def run(args: argparse.Namespace) -> int:
     world = load_world(args.world)
-    pose = Pose.from_degrees(*args.pose) if args.pose else world.home
+    pose = world.pose(*args.pose) if args.pose else world.home
     factory = robot_factory(args) if args.backend != "sim" else None
     out = drive(world, pose, args.turn_rate, args.seconds, args.speed, args.noise.noise(), args.seed, factory)
     if args.json:

@@ -22,14 +22,22 @@ def register(sub: Any) -> None:
 
 def run(args: argparse.Namespace) -> int:
     from trc.experiment import checkpoint
-    from trc.experiment.training import TrainConfig, evaluate, make_learner, record
+    from trc.experiment.training import RunInfo, evaluate, make_learner, record
 
     meta = checkpoint.read_meta(args.dir)
-    world = load_world(args.world or meta["world"])
-    learner = make_learner(world, TrainConfig(seed=int(meta["seed"]), no_bias=bool(meta["no_bias"])))
+    where = Path(args.dir) / checkpoint.META
+    info = RunInfo.from_meta(meta, where)
+    world = load_world(args.world or info.world)
+    if args.world is None and world.digest() != info.world_sha256:
+        raise ValueError(
+            f"{where}: world: {info.world} has changed since the run (its content differs); "
+            "pass --world FILE to evaluate in it anyway"
+        )
+    cfg = info.train_config()
+    learner = make_learner(world, cfg)
     checkpoint.restore(args.dir, learner)
     records = []
-    for name, greedy, bias in evaluate(world, learner, robot_factory(args)):
+    for name, greedy, bias in evaluate(world, learner, robot_factory(args), cfg.trainer, cfg.bias):
         rec = record(name, greedy)
         rec["bias_path_length_m"] = round(bias.path_length_m, 4)
         rec["bias_outcome"] = bias.outcome.value

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import sys
 from pathlib import Path
 from typing import Any
 
@@ -17,9 +18,12 @@ def register(sub: Any) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from trc.experiment.replay import replay_file
+    from trc.experiment.replay import read_log, replay
 
-    path = replay_file(args.file)
+    log = read_log(args.file)
+    if log.skipped:
+        print(f"note: {args.file}: {log.skipped} damaged lines skipped", file=sys.stderr)
+    path = replay(log.messages)
     if args.json:
         print_json(path)
         return 0

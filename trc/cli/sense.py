@@ -47,7 +47,7 @@ def sense(world: World, pose: Pose, factory: RobotFactory | None = None) -> dict
 
 def run(args: argparse.Namespace) -> int:
     world = load_world(args.world)
-    pose = Pose.from_degrees(*args.pose) if args.pose else world.home
+    pose = world.pose(*args.pose) if args.pose else world.home
     out = sense(world, pose, robot_factory(args))
     if args.json:
         print_json(out)

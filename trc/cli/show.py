@@ -68,7 +68,7 @@ def show(world: World, out: Path, pose: Pose | None = None) -> Path:
 
 def run(args: argparse.Namespace) -> int:
     world = load_world(args.world)
-    pose = Pose.from_degrees(*args.pose) if args.pose else None
+    pose = world.pose(*args.pose) if args.pose else None
     path = show(world, args.out, pose)
     print(f"wrote {path}")
     return 0

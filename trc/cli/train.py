@@ -17,9 +17,7 @@ def register(sub: Any) -> None:
     add_world_argument(parser)
     parser.add_argument("--trials", type=int, default=50, help="trials in all (default 50)")
     parser.add_argument("--seed", type=int, default=0, help="seed of the run (default 0)")
-    parser.add_argument(
-        "--out", type=Path, default=Path("runs/train"), help="run directory (default runs/train)"
-    )
+    parser.add_argument("--out", type=Path, help="run directory (default runs/train)")
     parser.add_argument(
         "--no-bias", action="store_true", help="zero prototypes instead of the bias component"
     )
@@ -29,7 +27,7 @@ def register(sub: Any) -> None:
         const=True,
         default=False,
         metavar="DIR",
-        help="continue the run in --out (or in DIR) from its checkpoint",
+        help="continue the run in --out (or in DIR, then without --out) from its checkpoint",
     )
     add_learner_argument(parser)
     parser.add_argument("--gui", action="store_true", help="watch in PyBullet's GUI, in real time")
@@ -39,12 +37,12 @@ def register(sub: Any) -> None:
     parser.set_defaults(func=run)
 
 
-def figures(world: World, result: Any, factory: Any) -> dict[str, str]:
-    """Figures 5-7 of a finished run into ``DIR/figures``."""
+def figures(world: World, result: Any, factory: Any, cfg: Any) -> dict[str, str]:
+    """Figures 5-7 of a finished run into ``DIR/figures`` (``cfg``: the run's ``TrainConfig``)."""
     from trc.experiment.figures import learning_figure, starts_figure, trajectory_figure
     from trc.experiment.training import evaluate
 
-    runs = evaluate(world, result.learner, factory)
+    runs = evaluate(world, result.learner, factory, cfg.trainer, cfg.bias)
     out = result.out / "figures"
     _, greedy_home, bias_home = runs[0]
     paths = {
@@ -55,20 +53,35 @@ def figures(world: World, result: Any, factory: Any) -> dict[str, str]:
     return {k: str(v) for k, v in paths.items()}
 
 
+def run_dir(args: argparse.Namespace) -> Path:
+    """The run directory: ``--resume DIR`` or ``--out DIR`` (both only when they agree)."""
+    if isinstance(args.resume, str):
+        out = Path(args.resume)
+        if args.out is not None and args.out.resolve() != out.resolve():
+            raise ValueError(
+                f"train: --resume {args.resume} --out {args.out}: two run directories; "
+                "give the one to continue once (--resume DIR, or --out DIR --resume)"
+            )
+        return out
+    return args.out if args.out is not None else Path("runs/train")
+
+
 def run(args: argparse.Namespace) -> int:
-    from trc.experiment.training import TrainConfig, train
+    from trc.experiment.runlock import run_lock
+    from trc.experiment.training import TrainConfig, prepare_run_dir, train
     from trc.method.learner import learner_config
 
-    out = Path(args.resume) if isinstance(args.resume, str) else args.out
     world = load_world(args.world)
     cfg = TrainConfig(
         trials=args.trials, seed=args.seed, no_bias=args.no_bias, learner=learner_config(args.learner)
     )
+    out = prepare_run_dir(run_dir(args))
     factory = robot_factory(args, gui=args.gui)
-    result = train(
-        world, out, cfg, factory, resume=bool(args.resume), progress=None if args.json else sys.stderr
-    )
-    figs = {} if args.no_figures else figures(world, result, factory)
+    with run_lock(out):  # held over the trials and the figures
+        result = train(
+            world, out, cfg, factory, resume=bool(args.resume), progress=None if args.json else sys.stderr
+        )
+        figs = {} if args.no_figures else figures(world, result, factory, cfg)
     rows = result.rows
     ok = [r for r in rows if r.outcome == "goal"]
     summary = {

@@ -1,9 +1,15 @@
-"""Checkpoints of the learner: ``learner.npz`` (the network) and ``learner.json`` (metadata).
+"""Checkpoints of the learner: ``learner.json`` (metadata) and the network it names.
 
 The metadata holds the format version, every parameter, the world, the seed, the number of
-trials done, the exploration generator's state and the SHA-256 of the ``.npz``, so a pair
-that does not belong together, a damaged file or another format version is refused with a
-one-line error. Both files are written atomically, the ``.npz`` first.
+trials done, the exploration generator's state and the name and SHA-256 of the network's
+``.npz``, so a pair that does not belong together, a damaged file or another format version is
+refused with a one-line error.
+
+At every instant the directory holds a valid checkpoint: the network is written under a name
+taken from its content (``learner-<first 16 hex digits of its SHA-256>.npz``), then
+``learner.json`` is replaced in one rename to name it, and only then are the networks it no
+longer names removed. A process killed between two of these steps leaves the previous
+checkpoint whole, and at worst a network nothing names, removed by the next ``save``.
 """
 
 from __future__ import annotations
@@ -13,21 +19,57 @@ import hashlib
 import io
 import json
 import math
+import re
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from trc.experiment.atomic import atomic_path, write_text
+from trc.experiment.atomic import write_bytes, write_text
 from trc.method.learner import Learner, LearnerConfig, Network
 
-FORMAT_VERSION = 2  # 2: per-neuron ``cooled`` counts (success annealing)
-NPZ, META = "learner.npz", "learner.json"
+FORMAT_VERSION = 3  # 3: the network under a content name that learner.json names; world's SHA-256
+META = "learner.json"
+NPZ_GLOB = "learner-*.npz"
 NET_FIELDS = ("centres", "prototypes", "utilities", "weights", "cooled")
+_NPZ_NAME = re.compile(r"learner-[0-9a-f]{16}\.npz")
 
 
 class CheckpointError(ValueError):
     """A checkpoint cannot be read; the message names the file and what was wrong."""
+
+
+def npz_name(sha256: str) -> str:
+    """The file name of the network whose SHA-256 is ``sha256``."""
+    return f"learner-{sha256[:16]}.npz"
+
+
+def require(meta: dict[str, Any], key: str, kind: str, where: str | Path) -> Any:
+    """``meta[key]`` checked to be of ``kind``: "int" (>= 0), "bool", "str", "dict", "number",
+    "number|null"; a ``CheckpointError`` naming the file and the field otherwise."""
+    if key not in meta:
+        raise CheckpointError(f"{where}: {key}: missing")
+    value = meta[key]
+    number = isinstance(value, int | float) and not isinstance(value, bool) and math.isfinite(value)
+    ok = {
+        "int": isinstance(value, int) and not isinstance(value, bool) and value >= 0,
+        "bool": isinstance(value, bool),
+        "str": isinstance(value, str),
+        "dict": isinstance(value, dict),
+        "number": number,
+        "number|null": value is None or number,
+    }[kind]
+    if not ok:
+        expected = {
+            "int": "an integer >= 0",
+            "bool": "true or false",
+            "str": "a string",
+            "dict": "a JSON object",
+            "number": "a finite number",
+            "number|null": "a finite number or null",
+        }[kind]
+        raise CheckpointError(f"{where}: {key}: expected {expected}, got {value!r}")
+    return value
 
 
 def save(directory: str | Path, learner: Learner, meta: dict[str, Any]) -> Path:
@@ -44,8 +86,9 @@ def save(directory: str | Path, learner: Learner, meta: dict[str, Any]) -> Path:
         cooled=net.cooled[: net.size],
     )
     data = buf.getvalue()
-    with atomic_path(directory / NPZ) as tmp:
-        tmp.write_bytes(data)
+    sha = hashlib.sha256(data).hexdigest()
+    name = npz_name(sha)
+    write_bytes(directory / name, data)  # same name, same content: replacing it changes nothing
     record = {
         "format_version": FORMAT_VERSION,
         **meta,
@@ -55,16 +98,26 @@ def save(directory: str | Path, learner: Learner, meta: dict[str, Any]) -> Path:
         "r_max": None if math.isinf(learner.r_max) else learner.r_max,
         "neurons": net.size,
         "rng_state": learner.rng.bit_generator.state,
-        "npz_sha256": hashlib.sha256(data).hexdigest(),
+        "npz": name,
+        "npz_sha256": sha,
     }
-    return write_text(directory / META, json.dumps(record, indent=2, sort_keys=True) + "\n")
+    path = write_text(directory / META, json.dumps(record, indent=2, sort_keys=True) + "\n")
+    remove_unnamed(directory, keep=name)
+    return path
+
+
+def remove_unnamed(directory: Path, keep: str) -> None:
+    """Remove the networks in ``directory`` but ``keep`` (left by earlier saves or a kill)."""
+    for old in directory.glob(NPZ_GLOB):
+        if old.name != keep:
+            old.unlink(missing_ok=True)
 
 
 def read_meta(directory: str | Path) -> dict[str, Any]:
     """The metadata of the checkpoint in ``directory``, checked for its version."""
     path = Path(directory) / META
     try:
-        meta = json.loads(path.read_text())
+        meta = json.loads(path.read_text(encoding="utf-8"))
     except FileNotFoundError:
         raise CheckpointError(f"{path}: no checkpoint here") from None
     except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
@@ -74,36 +127,62 @@ def read_meta(directory: str | Path) -> dict[str, Any]:
     version = meta.get("format_version")
     if version != FORMAT_VERSION:
         raise CheckpointError(f"{path}: format_version: expected {FORMAT_VERSION}, got {version!r}")
+    name = require(meta, "npz", "str", path)
+    if not _NPZ_NAME.fullmatch(name):
+        raise CheckpointError(f"{path}: npz: expected a name learner-<16 hex digits>.npz, got {name!r}")
     return meta
+
+
+def npz_path(directory: str | Path) -> Path:
+    """The network file the checkpoint in ``directory`` names."""
+    return Path(directory) / str(read_meta(directory)["npz"])
 
 
 def restore(directory: str | Path, learner: Learner) -> dict[str, Any]:
     """Load the checkpoint in ``directory`` into ``learner``; returns the metadata."""
     directory = Path(directory)
     meta = read_meta(directory)
-    npz_path = directory / NPZ
+    npz = directory / meta["npz"]
     try:
-        data = npz_path.read_bytes()
+        data = npz.read_bytes()
     except FileNotFoundError:
-        raise CheckpointError(f"{npz_path}: missing beside {META}") from None
+        # a save may have replaced the checkpoint between the two reads: read it once more
+        meta = read_meta(directory)
+        npz = directory / meta["npz"]
+        try:
+            data = npz.read_bytes()
+        except FileNotFoundError:
+            raise CheckpointError(f"{npz}: missing, though {META} names it") from None
     if hashlib.sha256(data).hexdigest() != meta.get("npz_sha256"):
-        raise CheckpointError(f"{npz_path}: damaged or not the one {META} describes (checksum differs)")
+        raise CheckpointError(f"{npz}: damaged or not the one {META} describes (checksum differs)")
+    where = directory / META
+    learner_fields = require(meta, "learner", "dict", where)
+    n = require(meta, "neurons", "int", where)
+    trials = require(meta, "trials_done", "int", where)
+    goals = require(meta, "goal_trials", "int", where)
+    r_max_value = require(meta, "r_max", "number|null", where)
+    rng_state = require(meta, "rng_state", "dict", where)
+    try:
+        cfg = LearnerConfig(**learner_fields)
+    except (TypeError, ValueError) as exc:
+        raise CheckpointError(f"{where}: learner: {exc}") from None
     try:
         with np.load(io.BytesIO(data)) as arrays:
             fields = {k: np.array(arrays[k]) for k in NET_FIELDS}
-        cfg = LearnerConfig(**meta["learner"])
-        n = int(meta["neurons"])
-        trials = int(meta["trials_done"])
-        goals = int(meta.get("goal_trials", 0))  # absent before anneal "goal" existed, where unused
-        r_max = -math.inf if meta["r_max"] is None else float(meta["r_max"])
-        learner.rng.bit_generator.state = meta["rng_state"]
-    except (KeyError, TypeError, ValueError) as exc:
-        raise CheckpointError(f"{directory / META}: damaged: {exc}") from None
+    except Exception as exc:  # numpy raises many kinds on a damaged archive
+        raise CheckpointError(f"{npz}: damaged: {exc}") from None
     if fields["centres"].shape[0] != n:
-        raise CheckpointError(f"{npz_path}: expected {n} neurons, got {fields['centres'].shape[0]}")
+        raise CheckpointError(f"{npz}: expected {n} neurons, got {fields['centres'].shape[0]}")
+    saved = learner.rng.bit_generator.state
+    try:
+        learner.rng.bit_generator.state = rng_state
+    except (KeyError, TypeError, ValueError) as exc:
+        learner.rng.bit_generator.state = saved
+        raise CheckpointError(f"{where}: rng_state: {exc}") from None
     net = Network.from_arrays(
         fields["centres"], fields["prototypes"], fields["utilities"], fields["weights"], fields["cooled"]
     )
-    learner.cfg, learner.net, learner.trial, learner.r_max = cfg, net, trials, r_max
+    learner.cfg, learner.net, learner.trial = cfg, net, trials
+    learner.r_max = -math.inf if r_max_value is None else float(r_max_value)
     learner.goals = goals
     return meta

@@ -46,9 +46,10 @@ def window(rows: list[TrialRow], first: int, last: int) -> list[TrialRow]:
     return [r for r in rows if first <= r.trial <= last]
 
 
-def success_rate(rows: list[TrialRow], first: int = 31, last: int = 50) -> float:
+def success_rate(rows: list[TrialRow], first: int = 31, last: int = 50) -> float | None:
+    """The share of trials in the window that reached the goal, ``None`` when the run is shorter."""
     w = window(rows, first, last)
-    return sum(success(r.outcome) for r in w) / len(w) if w else float("nan")
+    return sum(success(r.outcome) for r in w) / len(w) if w else None
 
 
 def r_spread(rows: list[TrialRow], first: int = 31, last: int = 50) -> float | None:
@@ -203,6 +204,8 @@ def reproduce(
     """Train ``seeds`` runs (seeds first_seed..first_seed + K - 1) in parallel; write
     ``reproduce.md`` and ``.json``."""
     out = Path(out)
+    if out.exists() and not out.is_dir():
+        raise ValueError(f"{out}: expected a directory for the runs and the table, got a file")
     base = cfg or TrainConfig()
     numbers = range(first_seed, first_seed + seeds)
     configs = [dataclasses.replace(base, seed=seed) for seed in numbers]
@@ -215,6 +218,8 @@ def reproduce(
     summary = summarize(results)
     summary["learner_changes"] = learner_changes(base.learner)
     summary["no_bias"] = base.no_bias
-    write_text(out / "reproduce.json", json.dumps({"world": world.name, **summary}, indent=2) + "\n")
+    write_text(
+        out / "reproduce.json", json.dumps({"world": world.name, **summary}, indent=2, allow_nan=False) + "\n"
+    )
     write_text(out / "reproduce.md", markdown(world, summary))
     return summary

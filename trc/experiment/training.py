@@ -1,18 +1,21 @@
 """Training runs: the paper's experiment (section 4) as a function the CLI and the tests call.
 
 ``train`` runs trials of the learner on a robot from the world's home, writing after every
-trial, atomically: ``trials.csv``, ``trajectories.npz`` and the checkpoint (``learner.npz`` +
-``learner.json``). A run resumed from its directory continues exactly as the uninterrupted run
-would: the learner's state and its exploration generator's state are in the checkpoint, each
-trial's simulator noise is seeded from (seed, trial), and the simulator rebuilds its scene on
-every reset.
+trial, atomically and in this order: ``trials.csv``, ``trajectories.npz`` and the checkpoint
+(``learner.json`` and the network it names), so the checkpoint never counts a trial the other
+two lack. The run's first checkpoint (no trial yet) is written before its first trial, so a
+directory with trials but no checkpoint has lost it and is refused. A run resumed from its
+directory continues exactly as the uninterrupted run would: the learner's state and its
+exploration generator's state are in the checkpoint, each trial's simulator noise is seeded
+from (seed, trial), and the simulator rebuilds its scene on every reset. One process at a time
+writes into a run directory (``trc.experiment.runlock``).
 """
 
 from __future__ import annotations
 
 import dataclasses
 import io
-import sys
+import json
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -22,14 +25,17 @@ import numpy as np
 
 from hal import Pose, Robot, World
 from trc.experiment import checkpoint
-from trc.experiment.atomic import atomic_path, write_text
+from trc.experiment.atomic import remove_leftovers, write_bytes, write_text
+from trc.experiment.progress import Progress
+from trc.experiment.runlock import run_lock
 from trc.method.agent import Agent, BiasController, Observation, Trial
 from trc.method.bias import DEFAULT_BIAS, BiasConfig, bias_turn_rate
 from trc.method.learner import Learner, LearnerConfig
 from trc.method.trainer import DEFAULT_TRAINER, Outcome, TrainerConfig, f1_obstacles, f2_goal
 
-CSV_HEADER = "trial,outcome,steps,total_reinforcement,neurons,bias_calls,path_length_m,final_error_m"
+CSV_HEADER = "trial,outcome,steps,total_reinforcement,neurons,bias_calls,path_length_m,final_error_m,contacts"
 CSV, TRAJECTORIES = "trials.csv", "trajectories.npz"
+RUN_FILES = (CSV, TRAJECTORIES)  # written only once the run's first checkpoint exists
 
 
 @dataclass(frozen=True)
@@ -44,8 +50,10 @@ class TrainConfig:
     bias: BiasConfig = DEFAULT_BIAS
 
     def __post_init__(self) -> None:
-        if self.trials < 1:
-            raise ValueError(f"TrainConfig.trials: expected >= 1, got {self.trials!r}")
+        if isinstance(self.trials, bool) or not isinstance(self.trials, int) or self.trials < 1:
+            raise ValueError(f"TrainConfig.trials: expected an integer >= 1, got {self.trials!r}")
+        if isinstance(self.seed, bool) or not isinstance(self.seed, int) or self.seed < 0:
+            raise ValueError(f"TrainConfig.seed: expected an integer >= 0, got {self.seed!r}")
 
 
 @dataclass
@@ -60,22 +68,41 @@ class TrialRow:
     bias_calls: int
     path_length_m: float
     final_error_m: float
+    # control periods that ended with the robot touching something but no bumper pressed (the
+    # simulator's truth; None, written empty, where the backend has none)
+    contacts: int | None = None
 
     def csv(self) -> str:
         return (
             f"{self.trial},{self.outcome},{self.steps},{self.total_reinforcement:.6f},{self.neurons},"
-            f"{self.bias_calls},{self.path_length_m:.4f},{self.final_error_m:.4f}"
+            f"{self.bias_calls},{self.path_length_m:.4f},{self.final_error_m:.4f},"
+            f"{'' if self.contacts is None else self.contacts}"
         )
 
     @classmethod
     def parse(cls, line: str) -> TrialRow:
         f = line.split(",")
-        return cls(int(f[0]), f[1], int(f[2]), float(f[3]), int(f[4]), int(f[5]), float(f[6]), float(f[7]))
+        if len(f) != 9:
+            raise ValueError(f"expected 9 fields, got {len(f)} in {line!r}")
+        return cls(
+            int(f[0]),
+            f[1],
+            int(f[2]),
+            float(f[3]),
+            int(f[4]),
+            int(f[5]),
+            float(f[6]),
+            float(f[7]),
+            int(f[8]) if f[8] else None,
+        )
 
 
 def read_rows(path: Path) -> list[TrialRow]:
     """The rows of a ``trials.csv``."""
-    lines = path.read_text().splitlines()
+    try:
+        lines = path.read_text(encoding="utf-8").splitlines()
+    except UnicodeDecodeError as exc:
+        raise ValueError(f"{path}: damaged: not UTF-8 text ({exc.reason} at offset {exc.start})") from None
     if not lines or lines[0] != CSV_HEADER:
         raise ValueError(f"{path}: header: expected {CSV_HEADER!r}, got {lines[0] if lines else ''!r}")
     try:
@@ -110,8 +137,9 @@ def make_learner(world: World, cfg: TrainConfig) -> Learner:
 
 def _meta(world: World, cfg: TrainConfig, rows: int) -> dict[str, Any]:
     return {
-        "world": world.path,
+        "world": str(Path(world.path).resolve()) if world.path else "",
         "world_name": world.name,
+        "world_sha256": world.digest(),
         "seed": cfg.seed,
         "no_bias": cfg.no_bias,
         "trials_recorded": rows,
@@ -120,18 +148,152 @@ def _meta(world: World, cfg: TrainConfig, rows: int) -> dict[str, Any]:
     }
 
 
+@dataclass(frozen=True)
+class RunInfo:
+    """What a checkpoint's metadata says of its run, checked field by field."""
+
+    world: str  # the world file's absolute path
+    world_name: str
+    world_sha256: str  # ``World.digest()`` of the run's world
+    seed: int
+    no_bias: bool
+    trials_recorded: int  # rows of trials.csv the checkpoint covers
+    trials_done: int  # trials the learner learned from (the aborted ones not)
+    trainer: TrainerConfig
+    bias: BiasConfig
+
+    @classmethod
+    def from_meta(cls, meta: dict[str, Any], where: str | Path) -> RunInfo:
+        """From ``checkpoint.read_meta``'s dict; a ``CheckpointError`` naming the field otherwise."""
+        req = checkpoint.require
+        try:
+            trainer = TrainerConfig(**req(meta, "trainer", "dict", where))
+        except (TypeError, ValueError) as exc:
+            raise checkpoint.CheckpointError(f"{where}: trainer: {exc}") from None
+        try:
+            bias = BiasConfig(**req(meta, "bias", "dict", where))
+        except (TypeError, ValueError) as exc:
+            raise checkpoint.CheckpointError(f"{where}: bias: {exc}") from None
+        info = cls(
+            world=req(meta, "world", "str", where),
+            world_name=req(meta, "world_name", "str", where),
+            world_sha256=req(meta, "world_sha256", "str", where),
+            seed=req(meta, "seed", "int", where),
+            no_bias=req(meta, "no_bias", "bool", where),
+            trials_recorded=req(meta, "trials_recorded", "int", where),
+            trials_done=req(meta, "trials_done", "int", where),
+            trainer=trainer,
+            bias=bias,
+        )
+        if info.trials_done > info.trials_recorded:
+            raise checkpoint.CheckpointError(
+                f"{where}: trials_done: expected at most trials_recorded ({info.trials_recorded}), "
+                f"got {info.trials_done}"
+            )
+        return info
+
+    def train_config(self, trials: int = 1, learner: LearnerConfig | None = None) -> TrainConfig:
+        """A ``TrainConfig`` with the run's seed, bias setting, trainer and bias."""
+        return TrainConfig(
+            trials=max(trials, 1),
+            seed=self.seed,
+            no_bias=self.no_bias,
+            learner=learner or LearnerConfig(),
+            trainer=self.trainer,
+            bias=self.bias,
+        )
+
+
+def _plain(value: Any) -> Any:
+    """``value`` as it reads back from JSON (tuples as lists), for comparisons with metadata."""
+    return json.loads(json.dumps(value))
+
+
+def _differences(have: dict[str, Any], want: dict[str, Any]) -> str:
+    keys = sorted(set(have) | set(want))
+    changed = [k for k in keys if have.get(k) != want.get(k)]
+    a = ", ".join(f"{k}: {have.get(k)!r}" for k in changed)
+    b = ", ".join(f"{k}: {want.get(k)!r}" for k in changed)
+    return f"the run has {{{a}}}, resumed with {{{b}}}"
+
+
+def check_same_run(
+    meta_path: Path, meta: dict[str, Any], run: RunInfo, world: World, cfg: TrainConfig
+) -> None:
+    """Refuse to resume a run in another world or with other settings (one line each)."""
+    for key, have, want in (("seed", run.seed, cfg.seed), ("no_bias", run.no_bias, cfg.no_bias)):
+        if have != want:
+            raise ValueError(f"{meta_path}: {key}: the run has {have!r}, resumed with {want!r}")
+    if run.world_sha256 != world.digest():
+        what = (
+            f"the run is in {run.world_name!r} ({run.world}), resumed in {world.name!r} ({world.path})"
+            if run.world_name != world.name
+            else f"{world.path} is not the run's world {run.world}: its content differs "
+            "(an edited file, or another with the same name)"
+        )
+        raise ValueError(f"{meta_path}: world: {what}")
+    for key, have_dict, want_cfg in (
+        ("learner", meta.get("learner"), cfg.learner),
+        ("trainer", dataclasses.asdict(run.trainer), cfg.trainer),
+        ("bias", dataclasses.asdict(run.bias), cfg.bias),
+    ):
+        have, want = _plain(have_dict), _plain(dataclasses.asdict(want_cfg))
+        if have != want:
+            raise ValueError(f"{meta_path}: {key}: {_differences(have, want)}")
+
+
 def _write_trajectories(path: Path, paths: dict[str, np.ndarray]) -> None:
     buf = io.BytesIO()
     np.savez_compressed(buf, **paths)  # type: ignore[arg-type]
-    with atomic_path(path) as tmp:
-        tmp.write_bytes(buf.getvalue())
+    write_bytes(path, buf.getvalue())
 
 
-def _load_trajectories(path: Path) -> dict[str, np.ndarray]:
+def _load_trajectories(path: Path, trials: int) -> dict[str, np.ndarray]:
+    """The paths of trials 1..``trials`` (later ones, of a trial the checkpoint lacks, dropped)."""
+    keys = [f"{kind}_{n:04d}" for n in range(1, trials + 1) for kind in ("true", "estimated")]
     if not path.exists():
+        if trials:
+            raise ValueError(f"{path}: missing, though the checkpoint counts {trials} trials")
         return {}
-    with np.load(path) as data:
-        return {k: np.array(data[k]) for k in data.files}
+    try:
+        with np.load(path) as data:
+            missing = [k for k in keys if k not in data.files]
+            if missing:
+                raise ValueError(
+                    f"{path}: {missing[0]}: missing, though the checkpoint counts {trials} trials"
+                )
+            return {k: np.array(data[k]) for k in keys}
+    except ValueError as exc:
+        if str(exc).startswith(str(path)):
+            raise
+        raise ValueError(f"{path}: damaged: {exc}") from None
+    except Exception as exc:  # numpy and zipfile raise many kinds on a damaged archive
+        raise ValueError(f"{path}: damaged: {type(exc).__name__}: {exc}") from None
+
+
+def _resumed_rows(path: Path, run: RunInfo) -> list[TrialRow]:
+    """The checkpoint's trials from ``trials.csv``; refused when the file has fewer."""
+    rows = read_rows(path) if path.exists() else []
+    n = run.trials_recorded
+    if len(rows) < n:
+        raise ValueError(
+            f"{path}: holds {len(rows)} trials, the checkpoint {n}: trials are missing, so the run "
+            "cannot be resumed"
+        )
+    rows = rows[:n]
+    for k, row in enumerate(rows, 1):
+        if row.trial != k:
+            raise ValueError(f"{path}: row {k}: expected trial {k}, got {row.trial}")
+    return rows
+
+
+def prepare_run_dir(out: str | Path) -> Path:
+    """``out`` as a run directory: created if missing, refused if it is a file."""
+    out = Path(out)
+    if out.exists() and not out.is_dir():
+        raise ValueError(f"{out}: expected a run directory, got a file")
+    out.mkdir(parents=True, exist_ok=True)
+    return out
 
 
 @dataclass
@@ -149,68 +311,89 @@ def train(
     resume: bool = False,
     progress: TextIO | None = None,
 ) -> TrainResult:
-    """Train for ``cfg.trials`` trials in all (with ``resume``, the ones still missing)."""
-    out = Path(out)
-    learner = make_learner(world, cfg)
-    rows: list[TrialRow] = []
-    paths: dict[str, np.ndarray] = {}
-    if resume and (out / checkpoint.META).exists():
-        meta = checkpoint.restore(out, learner)
-        checks = (
-            ("seed", cfg.seed),
-            ("no_bias", cfg.no_bias),
-            ("world_name", world.name),
-            ("learner", dataclasses.asdict(cfg.learner)),
-        )
-        for key, want in checks:
-            if meta.get(key) != want:
+    """Train for ``cfg.trials`` trials in all (with ``resume``, the ones still missing).
+
+    ``progress``: a stream for a progress bar (plain lines when it is not a terminal).
+    """
+    out = prepare_run_dir(out)
+    with run_lock(out):
+        remove_leftovers(out, [CSV, TRAJECTORIES, checkpoint.META, checkpoint.NPZ_GLOB])
+        learner = make_learner(world, cfg)
+        rows: list[TrialRow] = []
+        paths: dict[str, np.ndarray] = {}
+        meta_path = out / checkpoint.META
+        present = [name for name in RUN_FILES if (out / name).exists()]
+        if meta_path.exists() or present:
+            if not resume:
                 raise ValueError(
-                    f"{out / checkpoint.META}: {key}: the run has {meta.get(key)!r}, resumed with {want!r}"
+                    f"{out}: holds a run already; pass --resume to continue it or choose another --out"
                 )
-        rows = read_rows(out / CSV)[: int(meta["trials_recorded"])]
-        paths = _load_trajectories(out / TRAJECTORIES)
-    elif not resume and (out / CSV).exists():
-        raise ValueError(f"{out}: holds a run already; pass --resume to continue it or choose another --out")
-    with robot_factory(world) as robot:
-        agent = Agent(robot, world, trainer=cfg.trainer)
-        for n in range(len(rows) + 1, cfg.trials + 1):
-            before = learner.snapshot()
-            trial = agent.run_trial(learner, seed=trial_seed(cfg.seed, n))
-            if trial.outcome is Outcome.ABORTED:  # the hardware stopped answering: learn nothing
-                learner.restore(before)
-                trial.neurons = learner.net.size
-            rows.append(
-                TrialRow(
-                    n,
-                    trial.outcome.value,
-                    trial.steps,
-                    trial.total_reinforcement,
-                    trial.neurons,
-                    trial.bias_calls,
-                    trial.path_length_m,
-                    trial.final_error_m,
+            if not meta_path.exists():
+                raise ValueError(
+                    f"{meta_path}: missing, though {' and '.join(present)} hold a run: its checkpoint is "
+                    "lost, so it cannot be resumed (move the files away to start afresh)"
                 )
-            )
-            paths[f"true_{n:04d}"] = trial.true_path
-            paths[f"estimated_{n:04d}"] = trial.estimated_path
-            write_text(out / CSV, "\n".join([CSV_HEADER, *(r.csv() for r in rows)]) + "\n")
-            _write_trajectories(out / TRAJECTORIES, paths)
-            checkpoint.save(out, learner, _meta(world, cfg, len(rows)))
-            if progress is not None:
-                _progress(progress, rows[-1], cfg.trials)
-    if progress is not None:
-        progress.write("\n")
+            meta = checkpoint.restore(out, learner)
+            run = RunInfo.from_meta(meta, meta_path)
+            check_same_run(meta_path, meta, run, world, cfg)
+            rows = _resumed_rows(out / CSV, run)
+            paths = _load_trajectories(out / TRAJECTORIES, run.trials_recorded)
+        else:
+            checkpoint.save(out, learner, _meta(world, cfg, 0))  # the run's first checkpoint
+        _run_trials(world, out, cfg, robot_factory, learner, rows, paths, progress)
     return TrainResult(rows, learner, out)
 
 
-def _progress(stream: TextIO, row: TrialRow, total: int) -> None:
-    width = 30
-    done = round(width * row.trial / total)
-    stream.write(
-        f"\r[{'#' * done}{'.' * (width - done)}] trial {row.trial}/{total}  {row.outcome:<17} "
-        f"R = {row.total_reinforcement:8.2f}  neurons {row.neurons:4d}"
+def _run_trials(
+    world: World,
+    out: Path,
+    cfg: TrainConfig,
+    robot_factory: Callable[[World], Robot],
+    learner: Learner,
+    rows: list[TrialRow],
+    paths: dict[str, np.ndarray],
+    progress: TextIO | None,
+) -> None:
+    if len(rows) >= cfg.trials:
+        return
+    bar = (
+        Progress(cfg.trials, "trial", desc=world.name, initial=len(rows), stream=progress)
+        if progress is not None
+        else None
     )
-    stream.flush()
+    try:
+        with robot_factory(world) as robot:
+            agent = Agent(robot, world, trainer=cfg.trainer)
+            for n in range(len(rows) + 1, cfg.trials + 1):
+                before = learner.snapshot()
+                trial = agent.run_trial(learner, seed=trial_seed(cfg.seed, n))
+                if trial.outcome is Outcome.ABORTED:  # the hardware stopped answering: learn nothing
+                    learner.restore(before)
+                    trial.neurons = learner.net.size
+                rows.append(
+                    TrialRow(
+                        n,
+                        trial.outcome.value,
+                        trial.steps,
+                        trial.total_reinforcement,
+                        trial.neurons,
+                        trial.bias_calls,
+                        trial.path_length_m,
+                        trial.final_error_m,
+                        trial.contacts,
+                    )
+                )
+                paths[f"true_{n:04d}"] = trial.true_path
+                paths[f"estimated_{n:04d}"] = trial.estimated_path
+                write_text(out / CSV, "\n".join([CSV_HEADER, *(r.csv() for r in rows)]) + "\n")
+                _write_trajectories(out / TRAJECTORIES, paths)
+                checkpoint.save(out, learner, _meta(world, cfg, len(rows)))
+                if bar is not None:
+                    r = rows[-1]
+                    bar.update(f"{r.outcome:<17} R = {r.total_reinforcement:8.2f}  neurons {r.neurons:4d}")
+    finally:
+        if bar is not None:
+            bar.close()
 
 
 # -- evaluation -------------------------------------------------------------------------------------
@@ -243,20 +426,21 @@ def record(name: str, trial: Trial) -> dict[str, Any]:
 
 
 def evaluate(
-    world: World, learner: Learner, robot_factory: Callable[[World], Robot]
+    world: World,
+    learner: Learner,
+    robot_factory: Callable[[World], Robot],
+    trainer: TrainerConfig = DEFAULT_TRAINER,
+    bias: BiasConfig = DEFAULT_BIAS,
 ) -> list[tuple[str, Trial, Trial]]:
-    """Greedy runs of ``learner`` and runs of the bias alone, from home and every start."""
+    """Greedy runs of ``learner`` and runs of the bias alone, from home and every start, with
+    the run's ``trainer`` (rewards, trial ends) and ``bias`` settings."""
     with robot_factory(world) as robot:
-        agent = Agent(robot, world)
+        agent = Agent(robot, world, trainer=trainer)
         return [
-            (name, greedy_trial(agent, learner, pose), bias_trial(agent, pose))
+            (name, greedy_trial(agent, learner, pose), bias_trial(agent, pose, bias))
             for name, pose in starts_of(world)
         ]
 
 
 def success(outcome: str) -> bool:
     return outcome == Outcome.GOAL.value
-
-
-def default_progress() -> TextIO:
-    return sys.stderr

@@ -92,6 +92,9 @@ class Trial:
     rewards: Array  # (steps,) immediate reinforcements r
     bias_calls: int = 0
     neurons: int = 0
+    # control periods that ended with the robot touching an obstacle or a wall while no bumper
+    # was pressed (a side or back contact the trainer cannot see); None without the truth
+    contacts: int | None = None
     extra: dict[str, float] = field(default_factory=dict)
 
 
@@ -148,6 +151,7 @@ class Agent:
         est_path = [(start.x, start.y, start.theta)]
         actions: list[float] = []
         rewards: list[float] = []
+        contacts: int | None = 0 if robot.true_contact() is not None else None
         controller.begin(obs)
         result = Outcome.RUNNING
         step = 0
@@ -169,7 +173,11 @@ class Agent:
             truth = robot.true_pose() or pose
             true_path.append((truth.x, truth.y, truth.theta))
             est_path.append((pose.x, pose.y, pose.theta))
-        return self._finish(controller, result, step, true_path, est_path, actions, rewards)
+            if contacts is not None and robot.true_contact() and not reading.bumped:
+                contacts += 1
+        trial = self._finish(controller, result, step, true_path, est_path, actions, rewards)
+        trial.contacts = contacts
+        return trial
 
     def _aborted(self, controller: Controller, start: Pose) -> Trial:
         pose = [(start.x, start.y, start.theta)]

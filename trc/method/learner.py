@@ -116,6 +116,22 @@ class LearnerConfig:
     depth_scale_m: float = 6.0  # D' = D / this in the situation of eq. 3 [m]
 
     def __post_init__(self) -> None:
+        for f in dataclasses.fields(self):
+            value = getattr(self, f.name)
+            if f.name == "backup":
+                if not isinstance(value, bool):
+                    raise ValueError(f"LearnerConfig.backup: expected true or false, got {value!r}")
+            elif f.name in ("anneal", "exploration"):
+                if not isinstance(value, str):
+                    raise ValueError(f"LearnerConfig.{f.name}: expected a string, got {value!r}")
+            elif isinstance(value, bool) or not isinstance(value, int | float) or not math.isfinite(value):
+                raise ValueError(f"LearnerConfig.{f.name}: expected a finite number, got {value!r}")
+        if not self.f_slope >= 0:
+            raise ValueError(
+                f"LearnerConfig.f_slope: expected >= 0 (f falls as the utility rises), got {self.f_slope!r}"
+            )
+        if not self.max_turn_rate_rps > 0:
+            raise ValueError(f"LearnerConfig.max_turn_rate_rps: expected > 0, got {self.max_turn_rate_rps!r}")
         if not self.sigma_width > 0:
             raise ValueError(f"LearnerConfig.sigma_width: expected > 0, got {self.sigma_width!r}")
         if not self.delta_split < 0:
@@ -179,14 +195,14 @@ def learner_config(text: str, where: str = "--learner") -> LearnerConfig:
             f"fields, got {text!r}"
         )
     preset = changes.pop("preset", None)
-    if preset is not None and preset not in PRESETS:
+    if preset is not None and (not isinstance(preset, str) or preset not in PRESETS):
         raise ValueError(f"{where}: preset: expected one of {', '.join(PRESETS)}, got {preset!r}")
     names = {f.name for f in dataclasses.fields(LearnerConfig)}
     unknown = sorted(set(changes) - names)
     if unknown:
         raise ValueError(f"{where}: {unknown[0]}: expected one of {', '.join(sorted(names))}")
     try:
-        return LearnerConfig(**{**PRESETS.get(preset, {}), **changes})
+        return LearnerConfig(**{**(PRESETS[preset] if preset is not None else {}), **changes})
     except (TypeError, ValueError) as exc:
         raise ValueError(f"{where}: {exc}") from None
 

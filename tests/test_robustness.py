@@ -1,0 +1,500 @@
+"""Nothing lost, nothing silent: run directories, checkpoints, bad input and damaged files.
+
+Each test reproduces one way a run's data could be lost or a wrong result pass unnoticed, and
+checks that the program now refuses with one line (naming the file and the field) or keeps
+every valid result.
+"""
+
+from __future__ import annotations
+
+import io
+import json
+import math
+import os
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import can
+import numpy as np
+import pytest
+
+from hal import WORLDS_DIR, Command, Pose, RobotSpec, load_world
+from hal.protocol import Codec, Errors, State
+from hal.types import Reading
+from trc.cli import main
+from trc.cli.backends import sim_factory
+from trc.experiment import checkpoint
+from trc.experiment.atomic import write_text
+from trc.experiment.training import CSV, TRAJECTORIES, TrainConfig, make_learner, read_rows, train
+from trc.method.estimator import PoseEstimator
+from trc.method.trainer import TrainerConfig
+
+ROOT = Path(__file__).resolve().parent.parent
+OPEN_PATH = WORLDS_DIR / "open.toml"
+OPEN = load_world(OPEN_PATH)
+SHORT = TrainConfig(trials=2, seed=3, trainer=TrainerConfig(max_steps=15))
+
+
+def short_run(out: Path, cfg: TrainConfig = SHORT, resume: bool = False, world=OPEN):  # type: ignore[no-untyped-def]
+    return train(world, out, cfg, sim_factory(), resume=resume)
+
+
+def one_line_error(capsys: pytest.CaptureFixture[str], argv: list[str], *parts: str) -> str:
+    """Run ``trc argv``: status 2 and a single line ``error: ...`` holding every part."""
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("error: ") and err.count("\n") == 1, err
+    for part in parts:
+        assert part in err, err
+    return err
+
+
+# -- checkpoints and run directories ---------------------------------------------------------------
+def test_a_kill_between_the_checkpoints_renames_leaves_a_valid_checkpoint(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    whole = tmp_path / "whole"
+    short_run(whole)
+    out = tmp_path / "run"
+    short_run(out, TrainConfig(trials=1, seed=3, trainer=SHORT.trainer))
+    after_one = json.loads((out / checkpoint.META).read_text())
+    real_replace = os.replace
+
+    def dies_before_the_metadata(src, dst):  # type: ignore[no-untyped-def]
+        if str(dst).endswith(checkpoint.META):
+            raise KeyboardInterrupt  # the process ends between the network's rename and this one
+        real_replace(src, dst)
+
+    monkeypatch.setattr(os, "replace", dies_before_the_metadata)
+    with pytest.raises(KeyboardInterrupt):
+        short_run(out, resume=True)
+    monkeypatch.setattr(os, "replace", real_replace)
+    learner = make_learner(OPEN, SHORT)
+    meta = checkpoint.restore(out, learner)  # the previous checkpoint, whole
+    assert meta["trials_done"] == 1 and meta["npz_sha256"] == after_one["npz_sha256"]
+    short_run(out, resume=True)
+    assert (out / CSV).read_bytes() == (whole / CSV).read_bytes()
+    assert checkpoint.npz_path(out).read_bytes() == checkpoint.npz_path(whole).read_bytes()
+    assert len(list(out.glob("learner-*.npz"))) == 1  # the networks no longer named are gone
+
+
+def test_resume_without_the_checkpoint_refuses_and_keeps_the_trials(tmp_path: Path) -> None:
+    out = tmp_path / "run"
+    short_run(out)
+    (out / checkpoint.META).unlink()
+    kept = (out / CSV).read_bytes(), (out / TRAJECTORIES).read_bytes()
+    with pytest.raises(ValueError, match=r"learner.json: missing, though trials.csv and trajectories.npz"):
+        short_run(out, TrainConfig(trials=3, seed=3, trainer=SHORT.trainer), resume=True)
+    assert ((out / CSV).read_bytes(), (out / TRAJECTORIES).read_bytes()) == kept
+
+
+def test_a_second_writer_into_a_run_directory_fails_at_once(tmp_path: Path) -> None:
+    from trc.experiment.runlock import run_lock
+
+    out = tmp_path / "run"
+    out.mkdir()
+    with run_lock(out):  # this process writes there: a trc train started meanwhile must not
+        done = subprocess.run(
+            [sys.executable, "-m", "trc", "train", "--world", str(OPEN_PATH), "--out", str(out)],
+            cwd=ROOT,
+            env={**os.environ, "PYTHONPATH": str(ROOT)},
+            capture_output=True,
+            text=True,
+            timeout=60,
+        )
+    assert done.returncode == 2
+    assert (
+        done.stderr.splitlines()[-1] == f"error: {out}: another trc train is writing here (pid {os.getpid()})"
+    )
+    assert not (out / CSV).exists()
+
+
+def test_can_log_never_overwrites_a_recording(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    log = tmp_path / "run.asc"
+    log.write_text("the first run's recording\n")
+    argv = ["drive", "--world", str(OPEN_PATH), "--backend", "can", "--mock", "--seconds", "1"]
+    assert main([*argv, "--can-log", str(log), "--json"]) == 0
+    assert log.read_text() == "the first run's recording\n"
+    numbered = tmp_path / "run.1.asc"
+    assert f"recording the CAN traffic in {numbered}" in capsys.readouterr().err
+    from trc.experiment.replay import replay_file
+
+    assert len(replay_file(numbered)) == 3  # home and two periods
+
+
+def test_resume_checks_the_worlds_content_and_the_settings(tmp_path: Path) -> None:
+    world_file = tmp_path / "open.toml"
+    shutil.copy(OPEN_PATH, world_file)
+    out = tmp_path / "run"
+    short_run(out, TrainConfig(trials=1, seed=3, trainer=SHORT.trainer), world=load_world(world_file))
+    world_file.write_text(world_file.read_text().replace("position = [8.5, 5.5]", "position = [8.5, 4.5]"))
+    with pytest.raises(ValueError, match=r"learner.json: world: .*open.toml is not the run's world"):
+        short_run(out, resume=True, world=load_world(world_file))
+    with pytest.raises(ValueError, match=r"learner.json: world: the run is in 'open'"):
+        short_run(out, resume=True, world=load_world(WORLDS_DIR / "paper.toml"))
+    shutil.copy(OPEN_PATH, world_file)  # the same content again: the run goes on
+    other_trainer = TrainConfig(trials=2, seed=3, trainer=TrainerConfig(max_steps=16))
+    with pytest.raises(
+        ValueError, match=r"trainer: the run has \{max_steps: 15\}, resumed with \{max_steps: 16\}"
+    ):
+        short_run(out, other_trainer, resume=True, world=load_world(world_file))
+    from trc.method.bias import BiasConfig
+
+    other_bias = TrainConfig(trials=2, seed=3, trainer=SHORT.trainer, bias=BiasConfig(d_a=0.8, d_g=0.2))
+    with pytest.raises(ValueError, match=r"bias: the run has \{d_a: 0.9, d_g: 0.1\}"):
+        short_run(out, other_bias, resume=True, world=load_world(world_file))
+    assert len(short_run(out, resume=True, world=load_world(world_file)).rows) == 2
+
+
+def test_evaluate_uses_the_runs_trainer_and_works_from_another_directory(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    (tmp_path / "a").mkdir()
+    shutil.copy(OPEN_PATH, tmp_path / "a" / "w.toml")
+    monkeypatch.chdir(tmp_path / "a")
+    short_run(
+        Path("run"),
+        TrainConfig(trials=1, seed=3, trainer=TrainerConfig(max_steps=12)),
+        world=load_world("w.toml"),
+    )
+    monkeypatch.chdir(tmp_path)  # the run's world was given relative to a/
+    assert main(["evaluate", "a/run", "--json"]) == 0
+    records = json.loads(capsys.readouterr().out)
+    assert [r["start"] for r in records] == ["home", "start0", "start1"]
+    assert all(r["steps"] <= 12 for r in records)  # the run's step limit, not the default 300
+    assert max(r["steps"] for r in records) == 12
+    (tmp_path / "a" / "w.toml").write_text(OPEN_PATH.read_text().replace("radius = 0.4", "radius = 0.5"))
+    one_line_error(capsys, ["evaluate", "a/run"], "learner.json: world:", "has changed since the run")
+
+
+def test_a_shorter_trials_csv_or_a_negative_count_is_refused(tmp_path: Path) -> None:
+    out = tmp_path / "run"
+    short_run(out)
+    csv = out / CSV
+    lines = csv.read_text().splitlines(keepends=True)
+    csv.write_text("".join(lines[:-1]))  # trial 2 lost
+    more = TrainConfig(trials=3, seed=3, trainer=SHORT.trainer)
+    with pytest.raises(ValueError, match=r"trials.csv: holds 1 trials, the checkpoint 2: trials are missing"):
+        short_run(out, more, resume=True)
+    assert csv.read_text() == "".join(lines[:-1])
+    csv.write_text("".join(lines))
+    meta_path = out / checkpoint.META
+    meta = json.loads(meta_path.read_text())
+    meta_path.write_text(json.dumps({**meta, "trials_recorded": -1}))
+    with pytest.raises(ValueError, match=r"learner.json: trials_recorded: expected an integer >= 0, got -1"):
+        short_run(out, more, resume=True)
+    meta_path.write_text(json.dumps({**meta, "trials_done": -2}))
+    with pytest.raises(ValueError, match=r"learner.json: trials_done: expected an integer >= 0, got -2"):
+        short_run(out, more, resume=True)
+
+
+@pytest.mark.parametrize(
+    ("change", "message"),
+    [
+        ({"seed": None}, "seed: missing"),
+        ({"no_bias": None}, "no_bias: missing"),
+        ({"world": None}, "world: missing"),
+        ({"trials_recorded": None}, "trials_recorded: missing"),
+        ({"seed": "0"}, "seed: expected an integer >= 0, got '0'"),
+        ({"no_bias": 1}, "no_bias: expected true or false, got 1"),
+        ({"world": 3}, "world: expected a string, got 3"),
+        ({"trainer": {"max_steps": 0}}, "trainer: TrainerConfig.max_steps: expected >= 1, got 0"),
+        ({"trials_done": 5}, "trials_done: expected at most trials_recorded (1), got 5"),
+    ],
+    ids=lambda v: str(v)[:30],
+)
+def test_damaged_metadata_is_one_line_for_resume_and_evaluate(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], change: dict, message: str
+) -> None:
+    out = tmp_path / "run"
+    short_run(out, TrainConfig(trials=1, seed=3, trainer=SHORT.trainer))
+    meta_path = out / checkpoint.META
+    meta = json.loads(meta_path.read_text())
+    meta.update({k: v for k, v in change.items() if v is not None})
+    for k in [k for k, v in change.items() if v is None]:
+        del meta[k]
+    meta_path.write_text(json.dumps(meta))
+    one_line_error(capsys, ["evaluate", str(out)], f"{meta_path}: {message}")
+    argv = ["train", "--world", str(OPEN_PATH), "--seed", "3", "--trials", "2", "--out", str(out)]
+    one_line_error(capsys, [*argv, "--resume", "--no-figures"], f"{meta_path}: {message}")
+
+
+def test_a_damaged_trajectories_file_is_one_line(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    out = tmp_path / "run"
+    assert (
+        main(
+            ["train", "--world", str(OPEN_PATH), "--trials", "1", "--out", str(out), "--no-figures", "--json"]
+        )
+        == 0
+    )
+    capsys.readouterr()
+    (out / TRAJECTORIES).write_bytes((out / TRAJECTORIES).read_bytes()[:100])
+    argv = [
+        "train",
+        "--world",
+        str(OPEN_PATH),
+        "--trials",
+        "2",
+        "--out",
+        str(out),
+        "--resume",
+        "--no-figures",
+    ]
+    one_line_error(capsys, argv, "trajectories.npz: damaged")
+
+
+def test_out_naming_a_file_fails_before_any_trial(tmp_path: Path) -> None:
+    target = tmp_path / "results.txt"
+    target.write_text("keep me\n")
+
+    def no_robot(world):  # type: ignore[no-untyped-def]
+        raise AssertionError("a trial was started")
+
+    with pytest.raises(ValueError, match=r"results.txt: expected a run directory, got a file"):
+        train(OPEN, target, SHORT, no_robot)
+    assert target.read_text() == "keep me\n"
+
+
+def test_resume_dir_with_another_out_is_refused(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    argv = ["train", "--world", str(OPEN_PATH), "--resume", str(tmp_path / "a"), "--out", str(tmp_path / "b")]
+    one_line_error(capsys, argv, "--resume", "two run directories")
+    assert not (tmp_path / "a").exists() and not (tmp_path / "b").exists()
+
+
+def test_result_files_get_the_umasks_mode(tmp_path: Path) -> None:
+    old = os.umask(0o022)
+    try:
+        assert write_text(tmp_path / "a.txt", "x").stat().st_mode & 0o777 == 0o644
+        os.umask(0o002)
+        assert write_text(tmp_path / "b.txt", "x").stat().st_mode & 0o777 == 0o664
+    finally:
+        os.umask(old)
+
+
+def test_debug_after_the_subcommand_shows_the_traceback(tmp_path: Path) -> None:
+    bad = tmp_path / "bad.toml"
+    bad.write_text("name = ")
+    with pytest.raises(ValueError, match="not valid TOML"):
+        main(["sense", "--world", str(bad), "--debug"])
+    with pytest.raises(ValueError, match="not valid TOML"):
+        main(["--debug", "sense", "--world", str(bad)])
+
+
+# -- the learner's settings -------------------------------------------------------------------------
+@pytest.mark.parametrize(
+    ("text", "message"),
+    [
+        ('{"backup": "no"}', "LearnerConfig.backup: expected true or false, got 'no'"),
+        ('{"gamma": true}', "LearnerConfig.gamma: expected a finite number, got True"),
+        ('{"max_turn_rate_rps": 0}', "LearnerConfig.max_turn_rate_rps: expected > 0, got 0"),
+        ('{"max_turn_rate_rps": -0.3}', "LearnerConfig.max_turn_rate_rps: expected > 0, got -0.3"),
+        ('{"sigma_width": Infinity}', "LearnerConfig.sigma_width: expected a finite number, got inf"),
+        ('{"field_length_m": 1e400}', "LearnerConfig.field_length_m: expected a finite number, got inf"),
+        ('{"f_slope": -3}', "LearnerConfig.f_slope: expected >= 0 (f falls as the utility rises), got -3"),
+        ('{"f_slope": NaN}', "LearnerConfig.f_slope: expected a finite number, got nan"),
+        ('{"t0": Infinity}', "LearnerConfig.t0: expected a finite number, got inf"),
+        ('{"rho": "0.5"}', "LearnerConfig.rho: expected a finite number, got '0.5'"),
+        ('{"preset": ["paper"]}', "preset: expected one of paper, got ['paper']"),
+    ],
+)
+def test_bad_learner_settings_are_one_line(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], text: str, message: str
+) -> None:
+    err = one_line_error(capsys, ["train", "--learner", text, "--out", str(tmp_path / "run")], message)
+    assert err == f"error: --learner: {message}\n"
+    assert not (tmp_path / "run").exists()  # refused before anything was written
+
+
+# -- world files and poses ----------------------------------------------------------------------------
+def test_a_heading_of_360_deg_is_the_heading_of_0_deg(tmp_path: Path) -> None:
+    text = OPEN_PATH.read_text()
+    turned = tmp_path / "turned.toml"
+    turned.write_text(text.replace("pose = [1.0, 2.0, 0.0]", "pose = [1.0, 2.0, 360.0]"))
+    assert load_world(turned).home == OPEN.home and load_world(turned).digest() == OPEN.digest()
+    huge = tmp_path / "huge.toml"
+    huge.write_text(text.replace("pose = [1.0, 2.0, 0.0]", "pose = [1.0, 2.0, 1e300]"))
+    heading = load_world(huge).home.theta
+    assert -math.pi <= heading < math.pi and heading == math.radians((1e300 + 180.0) % 360.0 - 180.0)
+
+
+def test_a_world_file_that_is_not_utf8_names_the_file(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    bad = tmp_path / "latin1.toml"
+    bad.write_bytes(OPEN_PATH.read_bytes().replace(b'"open"', b'"\xf6pen"'))
+    one_line_error(capsys, ["sense", "--world", str(bad)], "latin1.toml: expected UTF-8 text, got byte 0xf6")
+
+
+@pytest.mark.parametrize(
+    "pose",
+    [["20", "4", "0"], ["-1", "4", "0"], ["nan", "4", "0"], ["1", "inf", "0"], ["1", "4", "nan"]],
+)
+@pytest.mark.parametrize("command", ["sense", "drive"])
+def test_a_pose_outside_the_arena_or_nan_is_one_line(
+    capsys: pytest.CaptureFixture[str], command: str, pose: list[str]
+) -> None:
+    one_line_error(capsys, [command, "--world", str(OPEN_PATH), "--pose", *pose], "--pose: expected")
+
+
+# -- CAN logs -----------------------------------------------------------------------------------------------
+SPEC = RobotSpec.from_urdf()
+CODEC = Codec(SPEC)
+
+
+def recorded_run(periods: int) -> tuple[list[can.Message], list[Reading]]:
+    """The frames a controller sends for a relocation and ``periods`` periods of driving
+    (sequence numbers wrapping at 256), with every tenth period answered twice."""
+    readings = []
+    for k in range(periods + 1):
+        readings.append(
+            Reading(
+                0.5 * k,
+                np.full(SPEC.n_sonars, 2.0),
+                np.zeros(len(SPEC.bumpers), dtype=bool),
+                np.array([600 * k, 640 * k], dtype=np.int64),
+                round(0.02 / 1e-4) * 1e-4,
+            )
+        )
+    messages = [CODEC.reset(1, Pose(1.0, 2.0, 0.0))]
+    for k, reading in enumerate(readings):
+        seq = (1 + k) % 256
+        frames = CODEC.period(seq, reading, State.DRIVING, Errors.NONE, 0)
+        messages += frames + (frames if k % 10 == 5 else [])
+        if k < periods:
+            messages.append(CODEC.drive((seq + 1) % 256, Command(0.3, 0.0)))
+    return messages, readings
+
+
+def test_replay_keeps_every_period_of_a_log_past_the_sequence_wrap() -> None:
+    from trc.experiment.replay import replay
+
+    messages, readings = recorded_run(600)
+    path = replay(messages, SPEC)
+    assert len(path) == 601 and {p["trial"] for p in path} == {1}
+    est = PoseEstimator(SPEC)
+    est.reset(Pose(1.0, 2.0, 0.0), readings[0])
+    for reading in readings[1:]:
+        est.update(reading)
+    assert path[-1]["x"] == pytest.approx(est.pose.x, abs=1e-9)
+    assert path[-1]["y"] == pytest.approx(est.pose.y, abs=1e-9)
+
+
+def test_replay_skips_a_damaged_line_of_an_asc_log(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    messages, _ = recorded_run(20)
+    log = tmp_path / "run.asc"
+    writer = can.ASCWriter(str(log))
+    for k, msg in enumerate(messages):
+        msg.timestamp = 1000.0 + 0.01 * k
+        writer.on_message_received(msg)
+    writer.stop()
+    lines = log.read_text().splitlines(keepends=True)
+    frame = next(i for i, line in enumerate(lines) if " Rx " in line and i > len(lines) // 2)
+    fields = lines[frame].split()
+    data_at = fields.index("d") + 2
+    fields[data_at] = "zz"  # one damaged byte: the line cannot be read, the period is incomplete
+    lines[frame] = "   " + " ".join(fields) + "\n"
+    log.write_text("".join(lines))
+    assert main(["replay", str(log), "--json"]) == 0
+    captured = capsys.readouterr()
+    assert len(json.loads(captured.out)) == 20  # 21 periods less the damaged one
+    assert captured.err == f"note: {log}: 1 damaged lines skipped\n"
+
+
+@pytest.mark.parametrize("content", [b"", b"\x00garbage" * 40], ids=["empty", "garbage"])
+def test_an_unreadable_blf_is_one_line(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], content: bytes
+) -> None:
+    log = tmp_path / "run.blf"
+    log.write_bytes(content)
+    one_line_error(capsys, ["replay", str(log)], f"{log}: not a readable CAN log")
+
+
+# -- reproduce --------------------------------------------------------------------------------------------
+def test_reproduce_writes_strict_json(tmp_path: Path) -> None:
+    from trc.experiment.reproduce import reproduce
+
+    reproduce(
+        OPEN, tmp_path, seeds=1, cfg=TrainConfig(trials=1, trainer=TrainerConfig(max_steps=10)), workers=1
+    )
+
+    def no_constants(name: str) -> None:
+        raise AssertionError(f"reproduce.json holds {name}, which is not JSON")
+
+    summary = json.loads((tmp_path / "reproduce.json").read_text(), parse_constant=no_constants)
+    assert summary["success_31_50"] is None and summary["per_seed"][0]["success_31_50"] is None
+    with pytest.raises(ValueError, match=r"expected a directory for the runs and the table, got a file"):
+        reproduce(OPEN, tmp_path / "reproduce.json", seeds=1, cfg=TrainConfig(trials=1), workers=1)
+
+
+# -- progress ---------------------------------------------------------------------------------------------
+class Terminal(io.StringIO):
+    def isatty(self) -> bool:
+        return True
+
+
+def test_progress_is_a_bar_on_a_terminal_and_plain_lines_in_a_file(tmp_path: Path) -> None:
+    from trc.experiment.progress import Progress
+
+    log = io.StringIO()
+    train(OPEN, tmp_path / "run", SHORT, sim_factory(), progress=log)
+    lines = log.getvalue().splitlines()
+    assert "\r" not in log.getvalue() and len(lines) == 2
+    assert lines[0].startswith("open: trial 1/2  ") and "R = " in lines[0] and "neurons" in lines[0]
+    screen = Terminal()
+    with Progress(4, "run", desc="bench", initial=1, stream=screen) as bar:
+        bar.update("first")
+        bar.update("second")
+    shown = screen.getvalue()
+    assert "\r" in shown and "bench" in shown and "3/4" in shown and "second" in shown
+
+
+def test_rows_parse_back(tmp_path: Path) -> None:
+    out = tmp_path / "run"
+    short_run(out)
+    rows = read_rows(out / CSV)
+    assert [r.csv() for r in rows] == (out / CSV).read_text().splitlines()[1:]
+    assert all(isinstance(r.contacts, int) for r in rows)  # the simulator knows its contacts
+
+
+# -- contacts the bumpers do not see ---------------------------------------------------------------------
+class TurnRight:
+    """Turns right at the limit: along a wall on its left the robot's tail swings into it."""
+
+    def begin(self, obs) -> None:  # type: ignore[no-untyped-def]
+        pass
+
+    def act(self, obs) -> float:  # type: ignore[no-untyped-def]
+        return -math.pi / 9
+
+    def feedback(self, r, obs, outcome) -> None:  # type: ignore[no-untyped-def]
+        pass
+
+    def end(self, trial) -> None:  # type: ignore[no-untyped-def]
+        pass
+
+
+def test_a_side_contact_without_a_bumper_is_recorded_in_the_trial() -> None:
+    from hal.sim import SimRobot
+    from trc.method.agent import Agent
+
+    with SimRobot(OPEN) as robot:
+        agent = Agent(robot, OPEN)
+        # the left side 25 mm from the upper wall: turning right, the left rear corner touches it
+        scrape = agent.run_trial(TurnRight(), Pose(3.0, OPEN.arena[1] - 0.325, 0.0))
+        clear = agent.run_trial(TurnRight(), Pose(3.0, OPEN.arena[1] - 0.5, 0.0))
+    assert scrape.outcome.value != "collision" and scrape.contacts is not None and scrape.contacts > 0
+    assert clear.contacts == 0 and clear.outcome == scrape.outcome
+
+
+def test_contacts_are_empty_in_trials_csv_where_the_backend_has_no_truth(tmp_path: Path) -> None:
+    from tests.canfixtures import can_robot
+
+    train(
+        OPEN, tmp_path / "can", TrainConfig(trials=1, seed=3, trainer=SHORT.trainer), lambda w: can_robot(w)
+    )
+    line = (tmp_path / "can" / CSV).read_text().splitlines()[1]
+    assert line.endswith(",") and read_rows(tmp_path / "can" / CSV)[0].contacts is None
