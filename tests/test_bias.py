@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import itertools
 import math
 
 import numpy as np
@@ -36,6 +37,41 @@ def test_rule_table_is_complete() -> None:
     assert RULE_CONSEQUENTS[all_far].sum() == 0  # "all far" outputs nothing
     with pytest.raises(ValueError, match="expected 5 of n/f"):
         parse_rules("n n x f f  L")
+
+
+def expected_outputs(near: tuple[bool, bool, bool, bool, bool]) -> set[str]:
+    """What the obstacle rule for these near regions (right corner to left corner) must name,
+    written from the design (README, ``trc.method.bias``), not from the module's table: all far
+    names nothing; only corners near drives on; otherwise turn away from the side under more
+    pressure (a side region weighs 2, a corner 1); equal pressure drives on with the front far
+    and names both L and R with the front near."""
+    rc, r, f, left, lc = near
+    if not any(near):
+        return set()
+    if not (r or f or left):
+        return {"F"}
+    right_pressure, left_pressure = 2 * r + rc, 2 * left + lc
+    if right_pressure > left_pressure:
+        return {"L"}
+    if left_pressure > right_pressure:
+        return {"R"}
+    return {"L", "R"} if f else {"F"}
+
+
+ALL_NEAR_SETS = list(itertools.product((False, True), repeat=5))
+
+
+@pytest.mark.parametrize("near", ALL_NEAR_SETS, ids=lambda n: "".join("n" if v else "f" for v in n))
+def test_each_obstacle_rule_does_what_the_design_asks(near: tuple[bool, ...]) -> None:
+    """With every region fully near or fully far exactly one rule fires; its output sets show
+    in the turn rate: L and R at +-w, F at 0, and the goal's vote weighs in by how many sets the
+    rule names (d_g / (d_a |C| + d_g))."""
+    names = expected_outputs(near)  # type: ignore[arg-type]
+    d = depths(*(NEAR if v else FAR for v in near))
+    for goal_side in (-1.0, 0.0, 1.0):  # goal fully right, ahead, fully left
+        vote = 0.9 * (("L" in names) - ("R" in names)) + 0.1 * goal_side
+        want = W * vote / (0.9 * len(names) + 0.1)
+        assert bias_turn_rate(d, goal_side * math.radians(60)) == pytest.approx(want, abs=1e-12)
 
 
 def test_memberships_break_points() -> None:
@@ -85,7 +121,8 @@ def test_fused_inference_equals_the_pipeline() -> None:
 
 
 def skfuzzy_system():
-    """The same rule base, built independently with scikit-fuzzy's control API."""
+    """The rule base the design asks for (``expected_outputs``), built with scikit-fuzzy's control
+    API, independently of the module's table and inference."""
     skfuzzy = pytest.importorskip("skfuzzy")
     from skfuzzy import control as ctrl
 
@@ -110,13 +147,14 @@ def skfuzzy_system():
         mf[np.argmin(np.abs(turn_u - value))] = 1.0
         turn[name] = mf
     rules = []
-    for ante, cons in zip(RULE_ANTECEDENTS, RULE_CONSEQUENTS, strict=True):
-        if not cons.any():
+    for near in ALL_NEAR_SETS:  # the rules as the design asks for them, not the module's table
+        names = expected_outputs(near)  # type: ignore[arg-type]
+        if not names:
             continue  # the all-far rule names no output set
-        antecedent = regions[0]["n" if ante[0] else "f"]
-        for var, bit in zip(regions[1:], ante[1:], strict=True):
+        antecedent = regions[0]["n" if near[0] else "f"]
+        for var, bit in zip(regions[1:], near[1:], strict=True):
             antecedent = antecedent & var["n" if bit else "f"]
-        outs = [turn[name] % cfg.d_a for name, on in zip(OUTPUTS, cons, strict=True) if on]
+        outs = [turn[name] % cfg.d_a for name in OUTPUTS if name in names]
         rules.append(ctrl.Rule(antecedent, outs, and_func=np.multiply))
     for term, out in (("left", "L"), ("front", "F"), ("right", "R")):
         rules.append(ctrl.Rule(goal[term], turn[out] % cfg.d_g))

@@ -182,6 +182,54 @@ def test_aborted_trial_is_recorded_and_teaches_nothing(tmp_path: Path) -> None:
     assert result.learner.net.size == 0 and result.learner.trial == 0
 
 
+def test_a_trial_aborted_part_way_is_recorded_and_teaches_nothing(tmp_path: Path) -> None:
+    """The controller stops answering five periods into trial 2: the trial is recorded as
+    aborted, and the learner is left exactly as trial 1 left it (the same network and search
+    generator as a run of trial 1 alone), though it had learned from those five periods."""
+    from trc.cli.backends import sim_factory
+    from trc.experiment import checkpoint
+    from trc.experiment.training import TrainConfig, read_rows, train
+    from trc.method.trainer import TrainerConfig
+
+    trainer = TrainerConfig(max_steps=20)
+
+    def falls_silent(world):
+        channel = virtual_channel()
+        mock_bus = can.Bus(interface="virtual", channel=channel)
+        mock = MockController(world, mock_bus)
+        handle, seen = mock.handle, {"RESET_REQ": 0, "DRIVE_CMD": 0}
+
+        def answer_until_trial_2_is_under_way(frame: can.Message) -> None:
+            name = CODEC.by_id[frame.arbitration_id].name if frame.arbitration_id in CODEC.by_id else ""
+            if name in seen:
+                seen[name] += 1 if name == "RESET_REQ" or seen["RESET_REQ"] >= 2 else 0
+            if seen["RESET_REQ"] >= 2 and seen["DRIVE_CMD"] > 5:
+                return  # the controller is gone
+            handle(frame)
+
+        mock.handle = answer_until_trial_2_is_under_way  # type: ignore[method-assign]
+        mock.start()
+
+        def stop() -> None:
+            mock.stop()
+            mock_bus.shutdown()
+
+        return CanRobot(interface="virtual", channel=channel, timeout_s=0.3, on_close=stop)
+
+    result = train(PAPER, tmp_path / "can", TrainConfig(trials=2, seed=2, trainer=trainer), falls_silent)
+    first, second = read_rows(tmp_path / "can" / "trials.csv")
+    assert first.outcome != "aborted" and second.outcome == "aborted" and second.steps == 5
+    train(PAPER, tmp_path / "one", TrainConfig(trials=1, seed=2, trainer=trainer), sim_factory())
+    one = checkpoint.read_meta(tmp_path / "one")
+    two = checkpoint.read_meta(tmp_path / "can")
+    assert (
+        checkpoint.npz_path(tmp_path / "can").read_bytes()
+        == checkpoint.npz_path(tmp_path / "one").read_bytes()
+    )
+    assert two["rng_state"] == one["rng_state"] and two["trials_done"] == one["trials_done"] == 1
+    assert result.learner.trial == 1 and second.neurons == first.neurons == result.learner.net.size
+
+
 def test_garbage_burst_is_ignored_and_counted() -> None:
     rng = np.random.default_rng(0)
     with can_robot(OPEN) as robot:
@@ -248,18 +296,22 @@ def test_fuzzed_frames_never_crash_the_controller(frames: list[tuple[int, bytes]
 def test_fuzzed_frames_never_crash_the_host(frames: list[tuple[int, bytes]]) -> None:
     robot = FUZZ_HOST
     before = sum(robot.counters[k] for k in ("malformed", "unknown_id", "stale"))
+    seq = (robot._seq + 1) % 256  # the request this step sends
     for ident, data in frames:
         robot.bus.inject.append(can.Message(arbitration_id=ident, data=data, is_extended_id=False))
     with pytest.raises(HardwareTimeout):
         robot.step(Command(0.3, 0.0), timeout=0.05)
     after = sum(robot.counters[k] for k in ("malformed", "unknown_id", "stale"))
-    assert after >= before + len(frames) - sum(1 for i, d in frames if _could_be_ours(i, d))
+    assert after == before + len(frames) - sum(1 for i, d in frames if _answers(i, d, seq))
 
 
-def _could_be_ours(ident: int, data: bytes) -> bool:
-    """A random frame that happens to decode as a current answer is not counted as junk."""
-    msg = CODEC.by_id.get(ident)
-    return msg is not None and len(data) == msg.length
+def _answers(ident: int, data: bytes, seq: int) -> bool:
+    """A random frame that decodes as an answer to request ``seq`` is taken, not counted as junk."""
+    try:
+        decoded = CODEC.decode(can.Message(arbitration_id=ident, data=data, is_extended_id=False))
+    except ProtocolError:
+        return False
+    return decoded is not None and int(decoded[1].get("seq", -1)) == seq
 
 
 class InjectBus(can.BusABC):

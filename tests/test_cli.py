@@ -56,7 +56,8 @@ def test_show_writes_a_png(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -
 def test_bench_sim_json(capsys: pytest.CaptureFixture[str]) -> None:
     out = run_json(capsys, "bench", "sim", "--periods", "3", "--rounds", "1")
     assert out["physics_steps_per_period"] == 120 and out["rays_per_period"] == 75
-    assert out["backend_periods_per_s"] > 0 and out["ratio"] > 0
+    assert out["backend_periods_per_s"] > 0 and out["bare_periods_per_s"] > 0
+    assert out["ratio"] == pytest.approx(out["backend_periods_per_s"] / out["bare_periods_per_s"], rel=1e-12)
 
 
 def test_errors_are_one_line(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:

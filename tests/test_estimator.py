@@ -117,7 +117,18 @@ def test_nees_is_consistent_on_a_kinematic_model() -> None:
             e = est.ekf.x[:3] - truth[:3]
             e[2] = angle_residual(np.array([e[2]]), np.zeros(1))[0]
             nees[run, k] = e @ np.linalg.solve(est.covariance, e)
-        assert p0.shape == (4, 4)
+        # the filter starts with the prior the truth was drawn from (theta and theta_prev as one)
+        h2 = cfg.heading_prior_rad**2
+        assert p0 == pytest.approx(
+            np.array(
+                [
+                    [cfg.pose_prior_m**2, 0, 0, 0],
+                    [0, cfg.pose_prior_m**2, 0, 0],
+                    [0, 0, h2, h2],
+                    [0, 0, h2, h2],
+                ]
+            )
+        )
     lo, hi = chi2.ppf(0.025, 3 * runs) / runs, chi2.ppf(0.975, 3 * runs) / runs
     mean_per_step = nees.mean(axis=0)
     assert lo <= mean_per_step.mean() <= hi

@@ -134,14 +134,18 @@ def test_error_driven_split() -> None:
 def test_td_step_updates_the_previous_winner() -> None:
     learner = make_learner()
     learner.begin(obs())
+    x = situation(np.full(5, 2.0), 0.0, 1.0, 4.0, (10.0, 8.0), CFG.depth_scale_m)
+    c = x + np.array([0, 0, 0, 0, 0, 0, 0, 0.04])  # the winner's centre off the situation (within Σ)
+    learner.net.move(0, c)
     learner.act(obs())
     s, mu, sigma = learner._s, learner._mu, learner._sigma
     learner.feedback(-0.5, obs(x=1.05), Outcome.RUNNING)
     delta = -0.5 + 0.3 * -0.2 - -0.2  # r + γ u_i - u_j, i = j
+    assert learner.net.size == 1  # neuron 0 won both situations
     assert learner.net.utilities[0] == pytest.approx(-0.2 + CFG.eta_p * delta)
     assert learner.net.weights[0] == pytest.approx(0.01 * delta * (s - mu) / sigma)
-    x = situation(np.full(5, 2.0), 0.0, 1.0, 4.0, (10.0, 8.0), CFG.depth_scale_m)
-    assert learner.net.centres[0] == pytest.approx(x)  # shifted toward x, which is its centre
+    assert learner.net.centres[0] == pytest.approx(c + 0.05 * (x - c))  # eq. 13, toward the situation
+    assert learner.net.centres[0][7] == pytest.approx(x[7] + 0.95 * 0.04)
 
 
 def test_back_up_and_prototype_replacement_with_r_max() -> None:
@@ -328,8 +332,16 @@ def test_field_search_is_drawn_once_per_trial_and_not_in_greedy_mode() -> None:
     a2 = learner.act(obs(x=1.0))
     assert a1 == a2  # the same place in the same trial: the same deviation
     sigma = learner._sigma
-    want = search_field(learner._anchors, field, 1.0, 4.0, 1.0)
-    assert a1 == pytest.approx(0.1 + sigma * want)
+    # the field's weights are the generator's first draws, one per anchor of the 1 m grid over the
+    # 10 x 8 m arena, row by row from (0, 0); z at (1, 4) m by the formula of the search field
+    assert np.array_equal(field, np.random.default_rng(0).standard_normal(11 * 9))
+    num = den = 0.0
+    for row in range(9):
+        for col in range(11):
+            g = math.exp(-((col - 1.0) ** 2 + (row - 4.0) ** 2) / 2.0)
+            num += g * field[row * 11 + col]
+            den += g * g
+    assert a1 == pytest.approx(0.1 + sigma * num / math.sqrt(den))
     state = dict(learner.rng.bit_generator.state)
     learner.greedy = True
     learner.begin(obs(x=1.0))

@@ -118,6 +118,9 @@ def test_damaged_or_other_version_checkpoints_are_refused(tmp_path: Path) -> Non
 def test_no_bias_uses_zero_prototypes(tmp_path: Path) -> None:
     result = run(tmp_path / "a", TrainConfig(trials=1, seed=5, no_bias=True, trainer=SHORT.trainer))
     net = result.learner.net
-    # prototypes start at 0; only a trajectory to the goal may replace them
-    if read_rows(tmp_path / "a" / CSV)[0].outcome != "goal":
-        assert not net.prototypes[: net.size].any()
+    # 40 periods at 0.3 m/s cover 6 m, the goal is 7.6 m from home: the trial cannot reach it, so
+    # no trajectory replaced a prototype and every one is the zero the network was made with
+    assert read_rows(tmp_path / "a" / CSV)[0].outcome != "goal" and net.size > 0
+    assert not net.prototypes[: net.size].any()
+    biased = run(tmp_path / "b", TrainConfig(trials=1, seed=5, trainer=SHORT.trainer)).learner.net
+    assert biased.prototypes[: biased.size].any()  # the same trial with the bias has its actions

@@ -1,0 +1,61 @@
+"""The method learns: a few trials in the simulator teach the critic and the actor something a
+learner with a broken update could not have."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from hal import World
+from hal.sim import SimRobot
+from trc.cli.backends import sim_factory
+from trc.experiment.training import TrainConfig, evaluate, make_learner, train, trial_seed
+from trc.method.agent import Agent
+
+
+def test_the_critic_learns_the_return_to_go(open_world: World) -> None:
+    """After 5 trials the utilities along the fifth predict its discounted return
+    G_t = sum_k gamma^k r(t + k) better than they did when their neurons were made (the
+    trainer's terms there, the starting point of eq. 8): TD learning (eqs. 8-10) moves them
+    toward r + gamma u'. A learner whose utilities are never updated keeps the two errors equal;
+    with the update the error is 0.4-0.7 of the initial one on seeds 0-3."""
+    for seed in (0, 2):
+        cfg = TrainConfig(seed=seed)
+        learner = make_learner(open_world, cfg)
+        made: list[float] = []  # the utility each neuron was made with, in the order they were made
+        terms = learner.trainer_terms
+
+        def recorded(obs, terms=terms, made=made):  # type: ignore[no-untyped-def]
+            made.append(float(terms(obs)))
+            return made[-1]
+
+        learner.trainer_terms = recorded
+        with SimRobot(open_world) as robot:
+            agent = Agent(robot, open_world)
+            for n in range(1, 6):
+                last = agent.run_trial(learner, seed=trial_seed(seed, n))
+        assert last.outcome.value == "goal" and len(learner._steps) == last.steps
+        steps = [st for st in learner._steps if st.neuron >= 0]
+        gamma = cfg.learner.gamma
+        ret, to_go = 0.0, []
+        for st in reversed(steps):
+            ret = st.r + gamma * ret
+            to_go.append(ret)
+        g = np.array(to_go[::-1])
+        js = [st.neuron for st in steps]
+        learned = np.abs(learner.net.utilities[js] - g).mean()
+        initial = np.abs(np.array(made)[js] - g).mean()
+        assert learned < 0.8 * initial, (seed, learned, initial)
+
+
+def test_without_the_bias_the_actor_learns_a_route_to_the_goal(open_world: World, tmp_path) -> None:  # type: ignore[no-untyped-def]
+    """With zero prototypes the greedy robot drives straight on and hits the arena's wall (the
+    goal lies 25 deg to its left); 12 trials of search, TD learning and the prototype
+    replacement of a trial that reached the goal teach it a route there."""
+    cfg = TrainConfig(trials=12, seed=0, no_bias=True)
+    untrained = make_learner(open_world, cfg)
+    _, before, _ = evaluate(open_world, untrained, sim_factory())[0]
+    assert before.outcome.value == "collision"
+    result = train(open_world, tmp_path / "run", cfg, sim_factory())
+    assert any(r.outcome == "goal" for r in result.rows)
+    _, after, _ = evaluate(open_world, result.learner, sim_factory())[0]
+    assert after.outcome.value == "goal" and after.total_reinforcement > before.total_reinforcement
