@@ -16,6 +16,7 @@ from __future__ import annotations
 import dataclasses
 import io
 import json
+import zipfile
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -166,12 +167,13 @@ class RunInfo:
     def from_meta(cls, meta: dict[str, Any], where: str | Path) -> RunInfo:
         """From ``checkpoint.read_meta``'s dict; a ``CheckpointError`` naming the field otherwise."""
         req = checkpoint.require
+        trainer_fields, bias_fields = req(meta, "trainer", "dict", where), req(meta, "bias", "dict", where)
         try:
-            trainer = TrainerConfig(**req(meta, "trainer", "dict", where))
+            trainer = TrainerConfig(**trainer_fields)
         except (TypeError, ValueError) as exc:
             raise checkpoint.CheckpointError(f"{where}: trainer: {exc}") from None
         try:
-            bias = BiasConfig(**req(meta, "bias", "dict", where))
+            bias = BiasConfig(**bias_fields)
         except (TypeError, ValueError) as exc:
             raise checkpoint.CheckpointError(f"{where}: bias: {exc}") from None
         info = cls(
@@ -255,6 +257,8 @@ def _load_trajectories(path: Path, trials: int) -> dict[str, np.ndarray]:
         if trials:
             raise ValueError(f"{path}: missing, though the checkpoint counts {trials} trials")
         return {}
+    if not zipfile.is_zipfile(path):
+        raise ValueError(f"{path}: damaged: not a zip archive (.npz)")
     try:
         with np.load(path) as data:
             missing = [k for k in keys if k not in data.files]
