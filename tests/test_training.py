@@ -53,8 +53,8 @@ def test_resume_equals_uninterrupted(tmp_path: Path) -> None:
     run(tmp_path / "split", TrainConfig(trials=2, seed=5, trainer=SHORT.trainer))
     run(tmp_path / "split", resume=True)
     assert (tmp_path / "whole" / CSV).read_bytes() == (tmp_path / "split" / CSV).read_bytes()
-    for name in ("learner.npz",):
-        assert (tmp_path / "whole" / name).read_bytes() == (tmp_path / "split" / name).read_bytes()
+    whole, split = checkpoint.npz_path(tmp_path / "whole"), checkpoint.npz_path(tmp_path / "split")
+    assert whole.name == split.name and whole.read_bytes() == split.read_bytes()
 
 
 def test_resume_equals_uninterrupted_with_success_annealing(tmp_path: Path) -> None:
@@ -66,9 +66,9 @@ def test_resume_equals_uninterrupted_with_success_annealing(tmp_path: Path) -> N
     train(world, tmp_path / "split", TrainConfig(trials=1, seed=2, learner=learner), sim_factory())
     split = train(world, tmp_path / "split", cfg, sim_factory(), resume=True)
     assert (tmp_path / "whole" / CSV).read_bytes() == (tmp_path / "split" / CSV).read_bytes()
-    assert (tmp_path / "whole" / "learner.npz").read_bytes() == (
-        tmp_path / "split" / "learner.npz"
-    ).read_bytes()
+    assert checkpoint.npz_path(tmp_path / "whole").read_bytes() == (
+        checkpoint.npz_path(tmp_path / "split").read_bytes()
+    )
     assert split.learner.cfg == learner
 
 
@@ -100,14 +100,14 @@ def test_damaged_or_other_version_checkpoints_are_refused(tmp_path: Path) -> Non
     checkpoint.restore(tmp_path / "a", learner)
     assert learner.net.size == meta["neurons"] and learner.trial == 1
 
-    npz = tmp_path / "a" / checkpoint.NPZ
+    npz = checkpoint.npz_path(tmp_path / "a")
     good = npz.read_bytes()
     npz.write_bytes(good[:-10])
     with pytest.raises(checkpoint.CheckpointError, match="checksum differs"):
         checkpoint.restore(tmp_path / "a", learner)
     npz.write_bytes(good)
     meta_path.write_text(json.dumps({**meta, "format_version": 99}))
-    with pytest.raises(checkpoint.CheckpointError, match="format_version: expected 2, got 99"):
+    with pytest.raises(checkpoint.CheckpointError, match="format_version: expected 3, got 99"):
         checkpoint.restore(tmp_path / "a", learner)
     meta_path.write_text("{not json")
     with pytest.raises(checkpoint.CheckpointError, match="damaged"):
@@ -119,23 +119,26 @@ def test_damaged_or_other_version_checkpoints_are_refused(tmp_path: Path) -> Non
 def test_no_bias_uses_zero_prototypes(tmp_path: Path) -> None:
     result = run(tmp_path / "a", TrainConfig(trials=1, seed=5, no_bias=True, trainer=SHORT.trainer))
     net = result.learner.net
-    # prototypes start at 0; only a trajectory to the goal may replace them
-    if read_rows(tmp_path / "a" / CSV)[0].outcome != "goal":
-        assert not net.prototypes[: net.size].any()
+    # 40 periods at 0.3 m/s cover 6 m, the goal is 7.6 m from home: the trial cannot reach it, so
+    # no trajectory replaced a prototype and every one is the zero the network was made with
+    assert read_rows(tmp_path / "a" / CSV)[0].outcome != "goal" and net.size > 0
+    assert not net.prototypes[: net.size].any()
+    biased = run(tmp_path / "b", TrainConfig(trials=1, seed=5, trainer=SHORT.trainer)).learner.net
+    assert biased.prototypes[: biased.size].any()  # the same trial with the bias has its actions
 
 
 def test_rows_without_the_truth_round_trip_and_are_drawn(tmp_path: Path) -> None:
     from trc.experiment.figures import learning_figure
     from trc.experiment.training import TrialRow
 
-    blind = TrialRow(1, "goal", 10, -1.5, 5, 3, None, None)  # over CAN: no truth
-    assert blind.csv() == "1,goal,10,-1.500000,5,3,,"
-    seen = TrialRow(2, "collision", 12, -4.25, 7, 0, 3.5, 0.0123)
+    blind = TrialRow(1, "goal", 10, -1.5, 5, 3, None, None, None)  # over CAN: no truth
+    assert blind.csv() == "1,goal,10,-1.500000,5,3,,,"
+    seen = TrialRow(2, "collision", 12, -4.25, 7, 0, 3.5, 0.0123, 2)
     assert [TrialRow.parse(r.csv()) for r in (blind, seen)] == [blind, seen]
     (tmp_path / CSV).write_text("\n".join([CSV_HEADER, blind.csv(), seen.csv()]) + "\n")
     assert read_rows(tmp_path / CSV) == [blind, seen]
-    (tmp_path / "bad.csv").write_text("\n".join([CSV_HEADER, "1,goal,10,-1.5,5,3,"]) + "\n")
-    with pytest.raises(ValueError, match="bad.csv: damaged row: expected 8 fields, got 7"):
+    (tmp_path / "bad.csv").write_text("\n".join([CSV_HEADER, "1,goal,10,-1.5,5,3,,"]) + "\n")
+    with pytest.raises(ValueError, match="bad.csv: damaged row: expected 9 fields, got 8"):
         read_rows(tmp_path / "bad.csv")
     assert learning_figure([blind, seen], tmp_path / "learning.png").read_bytes()[:4] == b"\x89PNG"
 
@@ -154,7 +157,8 @@ def test_noisy_training_is_seeded_and_resumes_exactly(tmp_path: Path) -> None:
     noisy_run(tmp_path / "split", dataclasses.replace(NOISY, trials=2))
     noisy_run(tmp_path / "split", resume=True)
     assert (tmp_path / "a" / CSV).read_bytes() == (tmp_path / "split" / CSV).read_bytes()
-    assert (tmp_path / "a" / "learner.npz").read_bytes() == (tmp_path / "split" / "learner.npz").read_bytes()
+    whole, split = checkpoint.npz_path(tmp_path / "a"), checkpoint.npz_path(tmp_path / "split")
+    assert whole.read_bytes() == split.read_bytes()
     noisy_run(tmp_path / "other", dataclasses.replace(NOISY, noise_seed=6))  # the learner's seed is still 5
     a, other = read_rows(tmp_path / "a" / CSV), read_rows(tmp_path / "other" / CSV)
     assert [r.final_error_m for r in a] != [r.final_error_m for r in other]

@@ -60,8 +60,14 @@ def run(args: argparse.Namespace) -> int:
         noise_seed=noise_seed,
     )
     executor = LocalExecutor(args.workers)
-    with Progress(len(files) * args.seeds, "benchmark", None if args.json else sys.stderr) as progress:
+    progress = (
+        None if args.json else Progress(len(files) * args.seeds, "run", desc="benchmark", stream=sys.stderr)
+    )
+    try:
         doc = benchmark(files, args.out, args.seeds, cfg, args.first_seed, executor, progress)
+    finally:
+        if progress is not None:
+            progress.close()
     if args.json:
         print_json(doc)
     else:

@@ -6,7 +6,7 @@ import argparse
 from pathlib import Path
 from typing import Any
 
-from hal import NoiseLevel, load_world
+from hal import load_world
 from trc.cli import add_json_argument, fmt_efficiency, fmt_length, metres, print_json
 from trc.cli.backends import add_backend_arguments, add_noise_arguments, robot_factory
 
@@ -23,18 +23,28 @@ def register(sub: Any) -> None:
 
 def run(args: argparse.Namespace) -> int:
     from trc.experiment import checkpoint
-    from trc.experiment.training import TrainConfig, evaluate, make_learner, record
+    from trc.experiment.training import RunInfo, evaluate, make_learner, record
 
     meta = checkpoint.read_meta(args.dir)
-    world = load_world(args.world or meta["world"])
-    learner = make_learner(world, TrainConfig(seed=int(meta["seed"]), no_bias=bool(meta["no_bias"])))
+    where = Path(args.dir) / checkpoint.META
+    info = RunInfo.from_meta(meta, where)
+    world = load_world(args.world or info.world)
+    if args.world is None and world.digest() != info.world_sha256:
+        raise ValueError(
+            f"{where}: world: {info.world} has changed since the run (its content differs); "
+            "pass --world FILE to evaluate in it anyway"
+        )
+    cfg = info.train_config()
+    learner = make_learner(world, cfg)
     checkpoint.restore(args.dir, learner)
-    if args.noise is None:  # the run's own sensor noise (none for runs recorded before the option)
-        args.noise = NoiseLevel(meta.get("noise", NoiseLevel.NONE))
+    if args.noise is None:  # the run's own sensor noise
+        args.noise = info.noise
     if args.noise_seed is None:
-        args.noise_seed = int(meta.get("noise_seed", meta["seed"]))
+        args.noise_seed = info.noise_seed
     records = []
-    for ev in evaluate(world, learner, robot_factory(args), args.noise_seed):
+    for ev in evaluate(
+        world, learner, robot_factory(args), args.noise_seed, trainer=cfg.trainer, bias=cfg.bias
+    ):
         rec = record(ev.start, ev.pose, ev.greedy, world)
         bias = record(ev.start, ev.pose, ev.bias, world)
         rec["bias_outcome"] = bias["outcome"]

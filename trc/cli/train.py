@@ -25,9 +25,7 @@ def register(sub: Any) -> None:
     add_world_argument(parser)
     parser.add_argument("--trials", type=int, default=50, help="trials in all (default 50)")
     parser.add_argument("--seed", type=int, default=0, help="seed of the run (default 0)")
-    parser.add_argument(
-        "--out", type=Path, default=Path("runs/train"), help="run directory (default runs/train)"
-    )
+    parser.add_argument("--out", type=Path, help="run directory (default runs/train)")
     parser.add_argument(
         "--no-bias", action="store_true", help="zero prototypes instead of the bias component"
     )
@@ -37,7 +35,7 @@ def register(sub: Any) -> None:
         const=True,
         default=False,
         metavar="DIR",
-        help="continue the run in --out (or in DIR) from its checkpoint",
+        help="continue the run in --out (or in DIR, then without --out) from its checkpoint",
     )
     add_learner_argument(parser)
     parser.add_argument(
@@ -69,11 +67,24 @@ def figures(world: World, result: Any, runs: list[Any]) -> dict[str, str]:
     return {k: str(v) for k, v in paths.items()}
 
 
+def run_dir(args: argparse.Namespace) -> Path:
+    """The run directory: ``--resume DIR`` or ``--out DIR`` (both only when they agree)."""
+    if isinstance(args.resume, str):
+        out = Path(args.resume)
+        if args.out is not None and args.out.resolve() != out.resolve():
+            raise ValueError(
+                f"train: --resume {args.resume} --out {args.out}: two run directories; "
+                "give the one to continue once (--resume DIR, or --out DIR --resume)"
+            )
+        return out
+    return args.out if args.out is not None else Path("runs/train")
+
+
 def run(args: argparse.Namespace) -> int:
-    from trc.experiment.training import TrainConfig, evaluate, record, train
+    from trc.experiment.runlock import run_lock
+    from trc.experiment.training import TrainConfig, evaluate, prepare_run_dir, record, train
     from trc.method.learner import learner_config
 
-    out = Path(args.resume) if isinstance(args.resume, str) else args.out
     world = load_world(args.world)
     cfg = TrainConfig(
         trials=args.trials,
@@ -84,12 +95,22 @@ def run(args: argparse.Namespace) -> int:
         noise=noise_of(args)[0],
         noise_seed=noise_of(args)[1],
     )
+    out = prepare_run_dir(run_dir(args))
     factory = robot_factory(args, gui=args.gui)
-    result = train(
-        world, out, cfg, factory, resume=bool(args.resume), progress=None if args.json else sys.stderr
-    )
-    runs = evaluate(world, result.learner, factory, cfg.sensor_seed, home_only=args.no_figures)
-    figs = {} if args.no_figures else figures(world, result, runs)
+    with run_lock(out):  # held over the trials, the evaluation and the figures
+        result = train(
+            world, out, cfg, factory, resume=bool(args.resume), progress=None if args.json else sys.stderr
+        )
+        runs = evaluate(
+            world,
+            result.learner,
+            factory,
+            cfg.sensor_seed,
+            home_only=args.no_figures,
+            trainer=cfg.trainer,
+            bias=cfg.bias,
+        )
+        figs = {} if args.no_figures else figures(world, result, runs)
     rows = result.rows
     ok = [r for r in rows if r.outcome == "goal"]
     greedy = record(runs[0].start, runs[0].pose, runs[0].greedy, world)

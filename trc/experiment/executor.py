@@ -49,7 +49,7 @@ class LocalExecutor:
             for job in jobs:
                 results.append(fn(job))
                 if progress is not None:
-                    progress.step(note(job))
+                    progress.update(note(job))
             return results
         out: list[Any] = [None] * len(jobs)
         with ProcessPoolExecutor(max_workers=min(self.workers, len(jobs))) as pool:
@@ -58,5 +58,5 @@ class LocalExecutor:
                 k = futures[future]
                 out[k] = future.result()
                 if progress is not None:
-                    progress.step(note(jobs[k]))
+                    progress.update(note(jobs[k]))
         return out

@@ -95,6 +95,9 @@ class Trial:
     bias_calls: int = 0
     neurons: int = 0
     aborted_by: str = ""  # the hardware error that ended an aborted trial
+    # control periods that ended with the robot touching an obstacle or a wall while no bumper
+    # was pressed (a side or back contact the trainer cannot see); None without the truth
+    contacts: int | None = None
     extra: dict[str, float] = field(default_factory=dict)
 
     @property
@@ -156,6 +159,7 @@ class Agent:
         est_path = [(start.x, start.y, start.theta)]
         actions: list[float] = []
         rewards: list[float] = []
+        contacts: int | None = 0 if robot.true_contact() is not None else None
         controller.begin(obs)
         result = Outcome.RUNNING
         aborted_by = ""
@@ -178,8 +182,11 @@ class Agent:
             if true_path is not None and (truth := robot.true_pose()) is not None:
                 true_path.append((truth.x, truth.y, truth.theta))
             est_path.append((pose.x, pose.y, pose.theta))
+            if contacts is not None and robot.true_contact() and not reading.bumped:
+                contacts += 1
         trial = self._finish(controller, result, step, true_path, est_path, actions, rewards)
         trial.aborted_by = aborted_by
+        trial.contacts = contacts
         return trial
 
     def _aborted(self, controller: Controller, start: Pose, reason: str) -> Trial:
