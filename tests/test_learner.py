@@ -11,6 +11,7 @@ import pytest
 
 from hal import Pose
 from trc.method.learner import (
+    N_INPUTS,
     PRESETS,
     Learner,
     LearnerConfig,
@@ -37,9 +38,26 @@ CFG = LearnerConfig(**PRESETS["paper"])
 
 def test_situation_vector_eq3() -> None:
     x = situation(np.array([2.0, 1.0, 0.5, 1.0, 2.0]), math.pi / 2, 5.0, 2.0, (10.0, 8.0), 2.0)
-    assert x == pytest.approx([1.0, 0.5, 0.25, 0.5, 1.0, 0.5, 0.5, 0.25])
+    assert x == pytest.approx([1.0, 0.5, 0.25, 0.5, 1.0, 0.0, 1 / math.pi, 0.5, 0.25], abs=1e-12)
     wide = situation(np.array([2.0, 1.0, 0.5, 1.0, 2.0]), math.pi / 2, 5.0, 2.0, (10.0, 8.0), 4.0)
-    assert wide == pytest.approx([0.5, 0.25, 0.125, 0.25, 0.5, 0.5, 0.5, 0.25])
+    assert wide == pytest.approx([0.5, 0.25, 0.125, 0.25, 0.5, 0.0, 1 / math.pi, 0.5, 0.25], abs=1e-12)
+
+
+def test_the_heading_is_continuous_across_west() -> None:
+    """Heading west from just above and just below +-180 deg: one direction, one situation; and a
+    small turn moves the situation as far as theta / pi would."""
+    d = np.full(5, 1.0)
+    north_of_west = situation(d, math.pi - 1e-3, 5.0, 4.0, (10.0, 8.0), 6.0)
+    south_of_west = situation(d, -math.pi + 1e-3, 5.0, 4.0, (10.0, 8.0), 6.0)
+    assert np.linalg.norm(north_of_west - south_of_west) == pytest.approx(2e-3 / math.pi, rel=1e-3)
+    east, turned = (
+        situation(d, 0.0, 5.0, 4.0, (10.0, 8.0), 6.0),
+        situation(d, 0.1, 5.0, 4.0, (10.0, 8.0), 6.0),
+    )
+    assert np.linalg.norm(turned - east) == pytest.approx(2 * math.sin(0.05) / math.pi)
+    assert situation(d, 2 * math.pi + 0.3, 5.0, 4.0, (10.0, 8.0), 6.0) == pytest.approx(
+        situation(d, 0.3, 5.0, 4.0, (10.0, 8.0), 6.0)
+    )
 
 
 def test_winner_eq7() -> None:
@@ -67,7 +85,7 @@ def test_weight_update_eqs11_12_asymmetric() -> None:
 
 
 def test_centre_shift_eq13() -> None:
-    assert centre_shift(np.zeros(8), np.ones(8), 0.05) == pytest.approx(np.full(8, 0.05))
+    assert centre_shift(np.zeros(N_INPUTS), np.ones(N_INPUTS), 0.05) == pytest.approx(np.full(N_INPUTS, 0.05))
 
 
 def test_search_width_eq6_falls_with_utility_and_trials() -> None:
@@ -80,9 +98,9 @@ def test_search_width_eq6_falls_with_utility_and_trials() -> None:
 def test_network_grows_past_its_capacity() -> None:
     net = Network()
     for k in range(200):
-        net.add(np.full(8, k), float(k), -float(k))
+        net.add(np.full(N_INPUTS, k), float(k), -float(k))
     assert net.size == 200 and net.prototypes[150] == 150.0 and net.weights[199] == 0.0
-    assert net.winner(np.full(8, 120.2)) == (120, pytest.approx(8 * 0.04))
+    assert net.winner(np.full(N_INPUTS, 120.2)) == (120, pytest.approx(N_INPUTS * 0.04))
 
 
 def obs(depth: float = 2.0, x: float = 1.0, theta: float = 0.0) -> SimpleNamespace:
@@ -126,16 +144,62 @@ def test_depth_scale_sets_how_far_a_depth_change_is_novel() -> None:
 def test_error_driven_split() -> None:
     learner = make_learner()
     learner.begin(obs())
+    learner.net.move(0, learner.net.centres[0] + 0.01)  # the winner's centre off the situation
     learner.act(obs())
     learner.feedback(-3.0, obs(x=1.05), Outcome.COLLISION)  # delta = -3 + 0 + 0.2 = -2.8 < Δ
     assert learner.net.size == 2 and learner.net.utilities[0] == -0.2  # split, u_j untouched
+    assert learner.net.centres[1] == pytest.approx(learner.situation_of(obs()))  # at the situation
+    assert learner.bias_calls == 2 and learner.net.prototypes[1] == 0.1  # the bias's action there
+
+
+def test_no_split_at_the_centre_of_the_winner_itself() -> None:
+    """The neuron made for this very situation has it as its centre: a split would only copy it
+    (argmin keeps the older, the copy never wins) and cost a bias call; u_j is updated instead."""
+    learner = make_learner()
+    learner.begin(obs())  # neuron 0 made at this situation
+    learner.act(obs())
+    learner.feedback(-3.0, obs(x=1.05), Outcome.COLLISION)  # delta = -2.8 < Δ
+    assert learner.net.size == 1 and learner.bias_calls == 1
+    assert learner.net.utilities[0] == pytest.approx(-0.2 + CFG.eta_p * -2.8)
+
+
+def test_the_step_limit_bootstraps_without_a_neuron_or_a_bias_call() -> None:
+    learner = make_learner()
+    learner.begin(obs())
+    learner.act(obs())
+    learner.feedback(-0.5, obs(x=6.0), Outcome.STEP_LIMIT)  # cut off in a novel situation
+    assert learner.net.size == 1 and learner.bias_calls == 1
+    delta = -0.5 + CFG.gamma * -0.2 - -0.2  # u_next: the trainer's terms a new neuron would take
+    assert learner.net.utilities[0] == pytest.approx(-0.2 + CFG.eta_p * delta)
+    known = make_learner()
+    known.begin(obs())
+    known.net.utilities[0] = -1.0
+    known.act(obs())
+    known.feedback(-0.5, obs(x=1.02), Outcome.STEP_LIMIT)  # cut off on neuron 0 itself
+    delta = -0.5 + CFG.gamma * -1.0 - -1.0
+    assert known.net.utilities[0] == pytest.approx(-1.0 + CFG.eta_r * delta) and known.net.size == 1
+
+
+def test_the_eligibility_is_of_the_draw_as_driven() -> None:
+    """p = 0.3 and a draw s = 0.2 would turn at 0.5 rad/s; the robot turns at the limit pi/9, so
+    REINFORCE credits s = pi/9 - 0.3."""
+    learner = make_learner()
+    learner.begin(obs())
+    learner.net.prototypes[0] = 0.3
+    learner._draw = lambda mu, sigma, o: 0.2  # type: ignore[method-assign]
+    a = learner.act(obs())
+    assert a == pytest.approx(math.pi / 9)
+    sigma = search_width(-0.2, 0, CFG)
+    learner.feedback(0.0, obs(x=1.02), Outcome.RUNNING)  # delta = 0 + 0.3 * -0.2 + 0.2 = 0.14 > 0
+    e = (math.pi / 9 - 0.3 - 0.0) / sigma
+    assert learner.net.weights[0] == pytest.approx(CFG.beta_r * 0.14 * e)
 
 
 def test_td_step_updates_the_previous_winner() -> None:
     learner = make_learner()
     learner.begin(obs())
     x = situation(np.full(5, 2.0), 0.0, 1.0, 4.0, (10.0, 8.0), CFG.depth_scale_m)
-    c = x + np.array([0, 0, 0, 0, 0, 0, 0, 0.04])  # the winner's centre off the situation (within Σ)
+    c = x + np.array([0, 0, 0, 0, 0, 0, 0, 0, 0.04])  # the winner's centre off the situation (within Σ)
     learner.net.move(0, c)
     learner.act(obs())
     s, mu, sigma = learner._s, learner._mu, learner._sigma
@@ -145,17 +209,17 @@ def test_td_step_updates_the_previous_winner() -> None:
     assert learner.net.utilities[0] == pytest.approx(-0.2 + CFG.eta_p * delta)
     assert learner.net.weights[0] == pytest.approx(0.01 * delta * (s - mu) / sigma)
     assert learner.net.centres[0] == pytest.approx(c + 0.05 * (x - c))  # eq. 13, toward the situation
-    assert learner.net.centres[0][7] == pytest.approx(x[7] + 0.95 * 0.04)
+    assert learner.net.centres[0][8] == pytest.approx(x[8] + 0.95 * 0.04)
 
 
 def test_back_up_and_prototype_replacement_with_r_max() -> None:
     learner = make_learner()
     for k in range(3):
-        learner.net.add(np.full(8, k), 0.0, -1.0)
+        learner.net.add(np.full(N_INPUTS, k), 0.0, -1.0)
     steps = [
-        Step(0, np.zeros(8), 0.2, -0.5),
-        Step(1, np.zeros(8), -0.1, -0.5),
-        Step(2, np.zeros(8), 0.05, -0.2),
+        Step(0, np.zeros(N_INPUTS), 0.2, -0.5),
+        Step(1, np.zeros(N_INPUTS), -0.1, -0.5),
+        Step(2, np.zeros(N_INPUTS), 0.05, -0.2),
     ]
     learner.back_up(steps)
     # backward: u2: delta = -0.2 + 0 + 1 = 0.8 -> -1 + 0.4 = -0.6; u1: -0.5 + 0.3 * -0.6 + 1 = 0.32 -> -0.84
@@ -172,7 +236,7 @@ def test_back_up_and_prototype_replacement_with_r_max() -> None:
     learner.end(trial)  # R = -1.2 beats R_max = -inf
     assert learner.r_max == pytest.approx(-1.2)
     assert list(learner.net.prototypes[:3]) == [0.2, -0.1, 0.05] and not learner.net.weights[:3].any()
-    learner._steps = [Step(0, np.zeros(8), 0.9, -5.0)]
+    learner._steps = [Step(0, np.zeros(N_INPUTS), 0.9, -5.0)]
     worse = SimpleNamespace(outcome=Outcome.GOAL, bias_calls=0, neurons=0, total_reinforcement=-5.0)
     learner.end(worse)  # R = -5 does not beat R_max
     assert learner.net.prototypes[0] == 0.2 and learner.r_max == pytest.approx(-1.2)
@@ -239,13 +303,13 @@ def test_learner_config_from_a_preset_or_json() -> None:
 def test_network_copy_keeps_every_neuron() -> None:
     net = Network()
     for k in range(130):
-        j = net.add(np.full(8, k * 0.01), float(k), -float(k))
+        j = net.add(np.full(N_INPUTS, k * 0.01), float(k), -float(k))
         net.weights[j] = 0.5 * k
     twin = net.copy()
     assert twin.size == 130
     assert np.array_equal(twin.weights[:130], net.weights[:130])
     assert np.array_equal(twin.centres[:130], net.centres[:130])
-    assert twin.winner(np.full(8, 1.0)) == net.winner(np.full(8, 1.0))
+    assert twin.winner(np.full(N_INPUTS, 1.0)) == net.winner(np.full(N_INPUTS, 1.0))
     twin.weights[0] = 9.0
     assert net.weights[0] == 0.0
 
@@ -265,9 +329,9 @@ def test_correlated_search_follows_its_recursion() -> None:
 
 def test_goal_annealing_cools_with_the_trials_that_reached_the_goal() -> None:
     learner = make_learner(anneal="goal")
-    learner.net.add(np.zeros(8), 0.0, -1.0)
+    learner.net.add(np.zeros(N_INPUTS), 0.0, -1.0)
     for outcome in (Outcome.COLLISION, Outcome.GOAL, Outcome.VIRTUAL_COLLISION, Outcome.COLLISION):
-        learner._steps = [Step(0, np.zeros(8), 0.0, -1.0)]
+        learner._steps = [Step(0, np.zeros(N_INPUTS), 0.0, -1.0)]
         learner.end(SimpleNamespace(outcome=outcome, bias_calls=0, neurons=1, total_reinforcement=-1.0))
     assert learner.trial == 4 and learner.goals == 1
     learner._current = 0
@@ -294,13 +358,13 @@ def test_correlated_search_keeps_unit_variance_and_its_correlation() -> None:
 def test_success_annealing_cools_only_the_neurons_of_goal_trials() -> None:
     learner = make_learner(anneal="success")
     for k in range(3):
-        learner.net.add(np.full(8, k), 0.0, -1.0)
+        learner.net.add(np.full(N_INPUTS, k), 0.0, -1.0)
     learner.trial = 40  # the run's T(40) would be tiny; neurons off every goal path keep T(0)
-    learner._steps = [Step(0, np.zeros(8), 0.0, -0.5), Step(0, np.zeros(8), 0.0, -0.5)]
-    learner._steps.append(Step(1, np.zeros(8), 0.0, -0.5))
+    learner._steps = [Step(0, np.zeros(N_INPUTS), 0.0, -0.5), Step(0, np.zeros(N_INPUTS), 0.0, -0.5)]
+    learner._steps.append(Step(1, np.zeros(N_INPUTS), 0.0, -0.5))
     learner.end(SimpleNamespace(outcome=Outcome.GOAL, bias_calls=0, neurons=0, total_reinforcement=-1.5))
     assert list(learner.net.cooled[:3]) == [1.0, 1.0, 0.0]  # once per trial, however often visited
-    learner._steps = [Step(2, np.zeros(8), 0.0, -3.0)]
+    learner._steps = [Step(2, np.zeros(N_INPUTS), 0.0, -3.0)]
     learner.end(SimpleNamespace(outcome=Outcome.COLLISION, bias_calls=0, neurons=0, total_reinforcement=-3.0))
     assert learner.net.cooled[2] == 0.0  # a collision cools nothing
     learner._current = 2

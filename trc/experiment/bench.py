@@ -160,20 +160,19 @@ def bench_learner(
         cfg = LearnerConfig()
         learner = Learner(cfg, (10.0, 8.0), bias=lambda o: 0.0, trainer_terms=lambda o: -0.1, rng=rng)
         learner.net = Network()
-        centres = rng.uniform(0.0, 1.0, size=(n, 8))
-        for c in centres:
-            learner.net.add(c, 0.0, -0.5)
-        # observations whose situations lie on existing centres: every step is a known situation
-        picks = rng.integers(0, n, size=steps + 1)
-        obs = [
+        # n situations as neurons' centres; the steps revisit them, so every one is known
+        places = [
             SimpleNamespace(
-                depths=centres[k, :5] * 2.0,
-                pose=Pose(centres[k, 6] * 10.0, centres[k, 7] * 8.0, centres[k, 5] * math.pi),
+                depths=rng.uniform(0.0, 2.0, size=5),
+                pose=Pose(rng.uniform(0.0, 10.0), rng.uniform(0.0, 8.0), rng.uniform(-math.pi, math.pi)),
                 theta=0.1,
                 bumped=False,
             )
-            for k in picks
+            for _ in range(n)
         ]
+        for place in places:
+            learner.net.add(learner.situation_of(place), 0.0, -0.5)  # type: ignore[arg-type]
+        obs = [places[k] for k in rng.integers(0, n, size=steps + 1)]
 
         def one_round(learner: Learner = learner, obs: list[Any] = obs) -> float:
             learner.begin(obs[0])

@@ -26,7 +26,7 @@ from typing import Any
 import numpy as np
 
 from trc.experiment.atomic import write_bytes, write_text
-from trc.method.learner import Learner, LearnerConfig, Network
+from trc.method.learner import N_INPUTS, Learner, LearnerConfig, Network
 
 FORMAT_VERSION = 3  # 3: the network under a content name that learner.json names; world's SHA-256
 META = "learner.json"
@@ -173,6 +173,11 @@ def restore(directory: str | Path, learner: Learner) -> dict[str, Any]:
         raise CheckpointError(f"{npz}: damaged: {exc}") from None
     if fields["centres"].shape[0] != n:
         raise CheckpointError(f"{npz}: expected {n} neurons, got {fields['centres'].shape[0]}")
+    if fields["centres"].ndim != 2 or fields["centres"].shape[1] != N_INPUTS:
+        raise CheckpointError(
+            f"{npz}: centres: expected {N_INPUTS} inputs per neuron (eq. 3, the heading as cos and sin), "
+            f"got shape {fields['centres'].shape}"
+        )
     saved = learner.rng.bit_generator.state
     try:
         learner.rng.bit_generator.state = rng_state

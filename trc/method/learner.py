@@ -9,14 +9,26 @@ is a small pure function named after its equation; ``Learner`` holds the state a
 Open points, decided (see the parameters' comments for values):
 
 - Σ is compared with the squared distance of eq. 7, over inputs normalized as depth / 6 m
-  (``depth_scale_m``), heading / pi, position / arena size.
+  (``depth_scale_m``), heading as the point (cos theta, sin theta) / pi, position / arena size.
+  The heading is eq. 3's theta' taken on the circle: two headings a small angle apart are as far
+  apart as they would be as theta / pi, and +-180 deg are one direction (as theta / pi they would
+  be 2 apart, two distant situations for a robot heading west). So the situation has nine
+  numbers, eq. 3's eight with theta' in two.
 - f(u) falls as the utility rises (Gullapalli's SRV): f(u) = 1 / (1 + exp(k (u - u_0))), so a
   neuron that expects little punishment searches little.
 - The characteristic eligibility is (s - mu) / sigma (Williams' (s - mu) / sigma^2 blows up as
   annealing shrinks sigma).
-- After a collision or at the goal the next state's utility is 0.
+- After a collision or at the goal the next state's utility is 0. A trial cut off at the step
+  limit bootstraps from the utility of the state it stopped in (the winner's, or where that state
+  is novel the trainer's terms a new neuron would start with), adding no neuron and asking no
+  bias for a state no action follows.
 - An error-driven split adds a neuron at the previous situation with the bias component's
-  action there; every call of the bias component counts as an intervention.
+  action there; every call of the bias component counts as an intervention. A situation that is
+  the winner's own centre (a neuron made in this very step) is not split off it, which would
+  only copy the neuron: its utility is updated instead.
+- The eligibility of eqs. 11-12 is taken for the draw the robot drove, s = a - p_j with a
+  clipped to the turn-rate limit, so REINFORCE credits the action that earned the
+  reinforcement.
 - The back-up along a successful trajectory is a backward sweep of the same TD rule, off by
   default: with it the bias went quiet later (trial 35 against 24, median of 4 seeds).
 - Prototypes replaced by the actual actions along a trajectory whose R beats R_max get w = 0.
@@ -88,7 +100,7 @@ if TYPE_CHECKING:
 
 Array = npt.NDArray[np.float64]
 
-N_INPUTS = 8  # eq. 3: five depths, heading, x, y
+N_INPUTS = 9  # eq. 3: five depths, the heading as cos and sin, x, y
 
 
 @dataclass(frozen=True)
@@ -211,13 +223,14 @@ def learner_config(text: str, where: str = "--learner") -> LearnerConfig:
 def situation(
     depths: Array, heading: float, x: float, y: float, arena: tuple[float, float], depth_scale_m: float
 ) -> Array:
-    """Eq. 3: x = (D'_1..D'_5, theta', x'_r, y'_r): depths / depth_scale_m, heading / pi, position
-    / arena size."""
+    """Eq. 3: x = (D'_1..D'_5, theta', x'_r, y'_r): depths / depth_scale_m, the heading theta' as
+    (cos theta, sin theta) / pi (two numbers), position / arena size."""
     out = np.empty(N_INPUTS)
     out[:5] = depths / depth_scale_m
-    out[5] = heading / math.pi
-    out[6] = x / arena[0]
-    out[7] = y / arena[1]
+    out[5] = math.cos(heading) / math.pi
+    out[6] = math.sin(heading) / math.pi
+    out[7] = x / arena[0]
+    out[8] = y / arena[1]
     return out
 
 
@@ -503,8 +516,9 @@ class Learner:
         mu = float(net.weights[j])
         sigma = 0.0 if self.greedy else search_width(float(net.utilities[j]), self._age(j), cfg)
         s = self._draw(mu, sigma, obs)
-        a = float(np.clip(net.prototypes[j] + s, -cfg.max_turn_rate_rps, cfg.max_turn_rate_rps))
-        self._s, self._mu, self._sigma = s, mu, sigma
+        p = float(net.prototypes[j])
+        a = float(np.clip(p + s, -cfg.max_turn_rate_rps, cfg.max_turn_rate_rps))
+        self._s, self._mu, self._sigma = a - p, mu, sigma  # the draw as driven, after the clip
         self._steps.append(Step(j, self._x.copy(), a))
         return a
 
@@ -520,14 +534,18 @@ class Learner:
         net, cfg = self.net, self.cfg
         j = self._current
         x_next = self.situation_of(obs)
-        final = outcome in (Outcome.GOAL, Outcome.COLLISION, Outcome.VIRTUAL_COLLISION)
-        if final:
+        if outcome in (Outcome.GOAL, Outcome.COLLISION, Outcome.VIRTUAL_COLLISION):
             i, u_next = -1, 0.0
+        elif outcome is Outcome.STEP_LIMIT:  # cut off: bootstrap, but nothing acts from here
+            i, d = net.winner(x_next)
+            novel = i < 0 or d > cfg.sigma_width
+            u_next = float(self.trainer_terms(obs)) if novel else float(net.utilities[i])
+            i = -1
         else:
             i = self._winner_or_new(x_next, obs)
             u_next = float(net.utilities[i])
         delta = td_error(r, u_next, float(net.utilities[j]), cfg.gamma)
-        if delta < cfg.delta_split:
+        if delta < cfg.delta_split and not np.array_equal(net.centres[j], self._x):
             assert self._obs is not None
             self._add(self._x, self._obs)  # error driven: split the situation off neuron j
         else:
