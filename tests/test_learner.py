@@ -19,9 +19,7 @@ from trc.method.learner import (
     Step,
     centre_shift,
     eligibility,
-    field_anchors,
     learner_config,
-    search_field,
     search_width,
     situation,
     td_error,
@@ -30,6 +28,7 @@ from trc.method.learner import (
     weight_update,
     winner,
 )
+from trc.method.search import HeldSearch, field_anchors, search_field, zeta_hold_probabilities
 from trc.method.trainer import Outcome, total_reinforcement
 
 # hand-computed values below use the paper preset's numbers: beta 0.05 / 0.01, T(n) = 0.3 * 0.93^n, u0 = -1
@@ -274,9 +273,13 @@ def test_config_is_checked() -> None:
         LearnerConfig(eta_r=0.01, eta_p=0.02)
     with pytest.raises(ValueError, match="delta_split: expected < 0"):
         LearnerConfig(delta_split=1.0)
-    with pytest.raises(ValueError, match="exploration: expected 'step', 'correlated' or 'field', got 'ou'"):
+    with pytest.raises(
+        ValueError, match="exploration: expected one of 'field', 'step', 'correlated', 'held', got 'ou'"
+    ):
         LearnerConfig(exploration="ou")
-    with pytest.raises(ValueError, match="anneal: expected 'trial', 'goal' or 'success', got 'never'"):
+    with pytest.raises(
+        ValueError, match="anneal: expected one of 'trial', 'goal', 'success', 'after_goal', got 'never'"
+    ):
         LearnerConfig(anneal="never")
     with pytest.raises(ValueError, match=r"rho: expected in \[0, 1\), got 1.0"):
         LearnerConfig(rho=1.0)
@@ -391,7 +394,7 @@ def test_search_field_is_standard_normal_and_smooth_in_space() -> None:
 def test_field_search_is_drawn_once_per_trial_and_not_in_greedy_mode() -> None:
     learner = make_learner(exploration="field", t0=0.01)  # sigma small enough not to clip
     learner.begin(obs(x=1.0))
-    field = learner._field.copy()
+    field = learner.search.weights.copy()
     a1 = learner.act(obs(x=1.0))
     a2 = learner.act(obs(x=1.0))
     assert a1 == a2  # the same place in the same trial: the same deviation
@@ -409,4 +412,98 @@ def test_field_search_is_drawn_once_per_trial_and_not_in_greedy_mode() -> None:
     state = dict(learner.rng.bit_generator.state)
     learner.greedy = True
     learner.begin(obs(x=1.0))
-    assert learner.rng.bit_generator.state == state and (learner._field == field).all()
+    assert learner.rng.bit_generator.state == state and (learner.search.weights == field).all()
+
+
+def test_held_search_holds_each_draw_for_a_zeta_number_of_periods() -> None:
+    p = zeta_hold_probabilities(4)
+    assert p == pytest.approx(np.array([1, 1 / 4, 1 / 9, 1 / 16]) / (1 + 1 / 4 + 1 / 9 + 1 / 16))
+    search, replay = HeldSearch(4), np.random.default_rng(5)
+    rng = np.random.default_rng(5)
+    search.begin(rng)
+    zs = [search.z(rng, obs()) for _ in range(30)]
+    expected: list[float] = []  # the same draws by hand: a value, then its hold from the zeta pmf
+    while len(expected) < 30:
+        value = float(replay.standard_normal())
+        expected += [value] * (1 + int(replay.choice(4, p=p)))
+    assert zs == expected[:30]
+    search.begin(rng)  # a new trial starts a new hold
+    assert search.left == 0
+    runs, lengths = HeldSearch(20), []
+    rng = np.random.default_rng(1)
+    runs.begin(rng)
+    last, n = runs.z(rng, obs()), 1
+    for _ in range(40000):
+        z = runs.z(rng, obs())
+        if z == last:
+            n += 1
+        else:
+            lengths.append(n)
+            last, n = z, 1
+    share = np.bincount(lengths, minlength=21)[1:] / len(lengths)
+    assert share[:3] == pytest.approx(zeta_hold_probabilities(20)[:3], abs=0.01)
+    z = np.array([runs.z(rng, obs()) for _ in range(20000)])
+    assert abs(z.mean()) < 0.1 and abs(z.std() - 1.0) < 0.1
+
+
+def test_after_goal_annealing_starts_the_clock_at_the_first_goal() -> None:
+    learner = make_learner(anneal="after_goal")
+    learner.net.add(np.zeros(N_INPUTS), 0.0, -1.0)
+    learner._current = 0
+
+    def finish(outcome: Outcome) -> None:
+        learner._steps = [Step(0, np.zeros(N_INPUTS), 0.0, -1.0)]
+        learner.end(SimpleNamespace(outcome=outcome, bias_calls=0, neurons=1, total_reinforcement=-1.0))
+
+    for _ in range(5):
+        finish(Outcome.COLLISION)
+    learner.act(obs())
+    assert learner._sigma == pytest.approx(search_width(-1.0, 0, learner.cfg))  # T(0) after 5 failures
+    finish(Outcome.GOAL)  # trial n = 5 is the first goal
+    finish(Outcome.COLLISION)
+    finish(Outcome.COLLISION)
+    assert learner.first_goal == 5 and learner.trial == 8
+    learner.act(obs())
+    assert learner._sigma == pytest.approx(search_width(-1.0, 3, learner.cfg))  # T(8 - 5)
+    snap = make_learner(anneal="after_goal")
+    assert snap.snapshot().first_goal is None
+    taken = learner.snapshot()
+    learner.first_goal = None
+    learner.restore(taken)
+    assert learner.first_goal == 5
+
+
+def test_a_failure_is_charged_the_failure_utility() -> None:
+    learner = make_learner(failure_utility=-8.0)
+    learner.begin(obs())
+    learner.net.utilities[0] = -2.0
+    learner.act(obs())
+    learner.feedback(-1.0, obs(x=1.05), Outcome.VIRTUAL_COLLISION)
+    delta = -1.0 + CFG.gamma * -8.0 - -2.0  # -1.4: above Δ, no split
+    assert learner.net.utilities[0] == pytest.approx(-2.0 + CFG.eta_p * delta)
+    goal = make_learner(failure_utility=-8.0)
+    goal.begin(obs())
+    goal.act(obs())
+    goal.feedback(-1.0, obs(x=1.05), Outcome.GOAL)  # the goal is no failure: u = 0 after it
+    assert goal.net.utilities[0] == pytest.approx(-0.2 + CFG.eta_p * (-1.0 - -0.2))
+
+
+def test_consolidation_pulls_prototypes_toward_a_goal_trial_short_of_the_best() -> None:
+    learner = make_learner(consolidate=0.25)
+    for k in range(2):
+        learner.net.add(np.full(N_INPUTS, k), 0.0, -1.0)
+    learner.r_max = -2.0
+    learner.net.weights[:2] = 0.1
+    learner._steps = [Step(0, np.zeros(N_INPUTS), 0.2, -1.5), Step(1, np.zeros(N_INPUTS), -0.3, -1.5)]
+    learner.end(SimpleNamespace(outcome=Outcome.GOAL, bias_calls=0, neurons=2, total_reinforcement=-3.0))
+    assert list(learner.net.prototypes[:2]) == pytest.approx([0.05, -0.075])  # p + 0.25 (a - p)
+    assert list(learner.net.weights[:2]) == [0.1, 0.1] and learner.r_max == -2.0
+    learner._steps = [Step(0, np.zeros(N_INPUTS), 0.2, -5.0)]
+    learner.end(SimpleNamespace(outcome=Outcome.COLLISION, bias_calls=0, neurons=2, total_reinforcement=-5.0))
+    assert learner.net.prototypes[0] == pytest.approx(0.05)  # a failure pulls nothing
+    plain = make_learner()
+    plain.net.add(np.zeros(N_INPUTS), 0.0, -1.0)
+    plain.r_max = -2.0
+    plain._steps = [Step(0, np.zeros(N_INPUTS), 0.2, -3.0)]
+    plain.end(SimpleNamespace(outcome=Outcome.GOAL, bias_calls=0, neurons=1, total_reinforcement=-3.0))
+    assert plain.net.prototypes[0] == 0.0  # the paper's: only a new best R replaces

@@ -45,14 +45,16 @@ def npz_name(sha256: str) -> str:
 
 
 def require(meta: dict[str, Any], key: str, kind: str, where: str | Path) -> Any:
-    """``meta[key]`` checked to be of ``kind``: "int" (>= 0), "bool", "str", "dict", "number",
-    "number|null"; a ``CheckpointError`` naming the file and the field otherwise."""
+    """``meta[key]`` checked to be of ``kind``: "int" (>= 0), "int|null", "bool", "str", "dict",
+    "number", "number|null"; a ``CheckpointError`` naming the file and the field otherwise."""
     if key not in meta:
         raise CheckpointError(f"{where}: {key}: missing")
     value = meta[key]
     number = isinstance(value, int | float) and not isinstance(value, bool) and math.isfinite(value)
+    count = isinstance(value, int) and not isinstance(value, bool) and value >= 0
     ok = {
-        "int": isinstance(value, int) and not isinstance(value, bool) and value >= 0,
+        "int": count,
+        "int|null": value is None or count,
         "bool": isinstance(value, bool),
         "str": isinstance(value, str),
         "dict": isinstance(value, dict),
@@ -62,6 +64,7 @@ def require(meta: dict[str, Any], key: str, kind: str, where: str | Path) -> Any
     if not ok:
         expected = {
             "int": "an integer >= 0",
+            "int|null": "an integer >= 0 or null",
             "bool": "true or false",
             "str": "a string",
             "dict": "a JSON object",
@@ -95,6 +98,7 @@ def save(directory: str | Path, learner: Learner, meta: dict[str, Any]) -> Path:
         "learner": dataclasses.asdict(learner.cfg),
         "trials_done": learner.trial,
         "goal_trials": learner.goals,
+        "first_goal_trial": learner.first_goal,
         "r_max": None if math.isinf(learner.r_max) else learner.r_max,
         "neurons": net.size,
         "rng_state": learner.rng.bit_generator.state,
@@ -160,6 +164,7 @@ def restore(directory: str | Path, learner: Learner) -> dict[str, Any]:
     n = require(meta, "neurons", "int", where)
     trials = require(meta, "trials_done", "int", where)
     goals = require(meta, "goal_trials", "int", where)
+    first_goal = require(meta, "first_goal_trial", "int|null", where)
     r_max_value = require(meta, "r_max", "number|null", where)
     rng_state = require(meta, "rng_state", "dict", where)
     try:
@@ -189,5 +194,5 @@ def restore(directory: str | Path, learner: Learner) -> dict[str, Any]:
     )
     learner.cfg, learner.net, learner.trial = cfg, net, trials
     learner.r_max = -math.inf if r_max_value is None else float(r_max_value)
-    learner.goals = goals
+    learner.goals, learner.first_goal = goals, first_goal
     return meta

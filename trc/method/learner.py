@@ -93,6 +93,14 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 import numpy.typing as npt
 
+from trc.method.search import (
+    SEARCHES,
+    CorrelatedSearch,
+    FieldSearch,
+    HeldSearch,
+    Search,
+    StepSearch,
+)
 from trc.method.trainer import Outcome
 
 if TYPE_CHECKING:
@@ -101,6 +109,9 @@ if TYPE_CHECKING:
 Array = npt.NDArray[np.float64]
 
 N_INPUTS = 9  # eq. 3: five depths, the heading as cos and sin, x, y
+
+
+ANNEALS = ("trial", "goal", "success", "after_goal")  # LearnerConfig.anneal
 
 
 @dataclass(frozen=True)
@@ -120,10 +131,13 @@ class LearnerConfig:
     f_slope: float = 3.0  # k of f(u) = 1 / (1 + exp(k (u - u0))) [1]
     f_center: float = 0.0  # u0 of f(u) [1]
     backup: bool = False  # back up utilities along a trajectory that reached the goal
-    anneal: str = "trial"  # n of T(n): trials of the run; "goal": its goal trials; "success": neuron j's
-    exploration: str = "field"  # the search noise of eq. 6: "field", "step" or "correlated" (Learner._draw)
+    anneal: str = "trial"  # n of T(n): "trial", "goal", "success" or "after_goal" (Learner._age)
+    exploration: str = "field"  # the search of eq. 6: "field", "step", "correlated", "held" (method.search)
     rho: float = 0.9  # correlation of successive search draws with exploration "correlated" [1 per period]
     field_length_m: float = 1.0  # length scale of the search field with exploration "field" [m]
+    hold_max_periods: int = 20  # longest hold of a draw with exploration "held" [control periods]
+    failure_utility: float = 0.0  # u_i(t+1) of eq. 8 after a collision or virtual collision [1]
+    consolidate: float = 0.0  # κ: a goal trial short of R_max pulls p_j toward its actions by κ [1]
     max_turn_rate_rps: float = math.pi / 9  # actions are clipped to +- this [rad/s]
     depth_scale_m: float = 6.0  # D' = D / this in the situation of eq. 3 [m]
 
@@ -158,14 +172,22 @@ class LearnerConfig:
             )
         if not 0 <= self.epsilon <= 1:
             raise ValueError(f"LearnerConfig.epsilon: expected in [0, 1], got {self.epsilon!r}")
-        if self.anneal not in ("trial", "goal", "success"):
+        if self.anneal not in ANNEALS:
             raise ValueError(
-                f"LearnerConfig.anneal: expected 'trial', 'goal' or 'success', got {self.anneal!r}"
+                f"LearnerConfig.anneal: expected one of {', '.join(map(repr, ANNEALS))}, got {self.anneal!r}"
             )
-        if self.exploration not in ("step", "correlated", "field"):
+        if not self.failure_utility <= 0:
+            raise ValueError(f"LearnerConfig.failure_utility: expected <= 0, got {self.failure_utility!r}")
+        if not 0 <= self.consolidate <= 1:
+            raise ValueError(f"LearnerConfig.consolidate: expected in [0, 1], got {self.consolidate!r}")
+        if self.exploration not in SEARCHES:
             raise ValueError(
-                "LearnerConfig.exploration: expected 'step', 'correlated' or 'field', "
+                f"LearnerConfig.exploration: expected one of {', '.join(map(repr, SEARCHES))}, "
                 f"got {self.exploration!r}"
+            )
+        if not (isinstance(self.hold_max_periods, int) and self.hold_max_periods >= 1):
+            raise ValueError(
+                f"LearnerConfig.hold_max_periods: expected an integer >= 1, got {self.hold_max_periods!r}"
             )
         if not self.depth_scale_m > 0:
             raise ValueError(f"LearnerConfig.depth_scale_m: expected > 0, got {self.depth_scale_m!r}")
@@ -278,23 +300,6 @@ def centre_shift(c: Array, x: Array, epsilon: float) -> Array:
     return c + epsilon * (x - c)
 
 
-def field_anchors(arena: tuple[float, float], spacing_m: float = 1.0) -> Array:
-    """Anchor points of the search field: a grid over the arena [m]."""
-    gx, gy = np.meshgrid(
-        np.arange(0.0, arena[0] + 1e-9, spacing_m), np.arange(0.0, arena[1] + 1e-9, spacing_m)
-    )
-    return np.stack([gx.ravel(), gy.ravel()], axis=1)
-
-
-def search_field(anchors: Array, weights: Array, x: float, y: float, length_m: float) -> float:
-    """z(x, y) = sum_k g_k eps_k / sqrt(sum_k g_k^2), g_k = exp(-|p - q_k|^2 / (2 l^2)).
-
-    With eps_k standard normal, z is N(0, 1) at every point and correlated over about l.
-    """
-    g = np.exp(-((anchors[:, 0] - x) ** 2 + (anchors[:, 1] - y) ** 2) / (2.0 * length_m * length_m))
-    return float(g @ weights / math.sqrt(float(g @ g)))
-
-
 # -- the network ----------------------------------------------------------------------------------
 @dataclass
 class Network:
@@ -385,6 +390,18 @@ class Snapshot:
     r_max: float
     rng_state: dict[str, Any]
     goals: int
+    first_goal: int | None  # the trial (from 0) that first reached the goal
+
+
+def make_search(cfg: LearnerConfig, arena: tuple[float, float]) -> Search:
+    """The search ``cfg.exploration`` names, for a world of extent ``arena`` [m]."""
+    if cfg.exploration == "step":
+        return StepSearch()
+    if cfg.exploration == "correlated":
+        return CorrelatedSearch(cfg.rho)
+    if cfg.exploration == "held":
+        return HeldSearch(cfg.hold_max_periods)
+    return FieldSearch(arena, cfg.field_length_m)
 
 
 # -- the learner ------------------------------------------------------------------------------------
@@ -425,6 +442,7 @@ class Learner:
         self.net = Network()
         self.trial = 0  # n, trials begun so far
         self.goals = 0  # trials that reached the goal
+        self.first_goal: int | None = None  # n of the first trial that reached it
         self.r_max = -math.inf  # best R of a trajectory that reached the goal
         self.greedy = False  # deterministic mode: sigma = 0, no learning, no growth
         self.bias_calls = 0
@@ -434,9 +452,7 @@ class Learner:
         self._obs: Observation | None = None
         self._s = self._mu = self._sigma = 0.0
         self._greedy_bias = 0.0  # the bias's action for a novel situation in greedy mode
-        self._z = 0.0  # the correlated search's standard normal state
-        self._anchors = field_anchors(arena)  # the search field's anchor points [m]
-        self._field = np.zeros(len(self._anchors))  # this trial's field weights
+        self.search = make_search(cfg, arena)
 
     # -- helpers -----------------------------------------------------------------------------
     def situation_of(self, obs: Observation) -> Array:
@@ -468,41 +484,31 @@ class Learner:
         return j
 
     def _draw(self, mu: float, sigma: float, obs: Observation) -> float:
-        """s ~ N(mu, sigma) of eq. 6, as mu + sigma z with z standard normal.
-
-        ``exploration = "step"`` draws z afresh every period; ``"correlated"`` lets z follow
-        z(t) = rho z(t-1) + sqrt(1 - rho^2) eps(t) from z = 0 at the start of each trial, so the
-        search keeps one direction for about 1 / (1 - rho) periods; ``"field"`` reads z from a
-        smooth random field over the arena, drawn once per trial (``search_field``), so the
-        whole path bends where the field says. Each z is N(0, 1).
-        """
+        """s ~ N(mu, sigma) of eq. 6, as mu + sigma z with z standard normal from the search
+        (``LearnerConfig.exploration``, ``trc.method.search``); nothing is drawn with sigma = 0."""
         if sigma <= 0:
             return mu
-        mode = self.cfg.exploration
-        if mode == "field":
-            return mu + sigma * search_field(
-                self._anchors, self._field, obs.pose.x, obs.pose.y, self.cfg.field_length_m
-            )
-        eps = float(self.rng.standard_normal())
-        if mode == "correlated":
-            rho = self.cfg.rho
-            self._z = rho * self._z + math.sqrt(1.0 - rho * rho) * eps
-            return mu + sigma * self._z
-        return mu + sigma * eps
+        return mu + sigma * self.search.z(self.rng, obs)
 
     def _age(self, j: int) -> int:
-        """n of T(n) for neuron j (``LearnerConfig.anneal``)."""
-        if self.cfg.anneal == "success":
+        """n of T(n) for neuron j (``LearnerConfig.anneal``): the run's trials ("trial"), its goal
+        trials ("goal"), the goal trials through neuron j ("success"), or the trials since the
+        first goal, 0 until then ("after_goal")."""
+        anneal = self.cfg.anneal
+        if anneal == "success":
             return int(self.net.cooled[j])
-        return self.goals if self.cfg.anneal == "goal" else self.trial
+        if anneal == "goal":
+            return self.goals
+        if anneal == "after_goal":
+            return 0 if self.first_goal is None else self.trial - self.first_goal
+        return self.trial
 
     # -- Controller protocol ---------------------------------------------------------------------
     def begin(self, obs: Observation) -> None:
         self.bias_calls = 0
         self._steps = []
-        self._z = 0.0
-        if self.cfg.exploration == "field" and not self.greedy:
-            self._field = self.rng.standard_normal(len(self._anchors))
+        if not self.greedy:
+            self.search.begin(self.rng)
         self._x = self.situation_of(obs)
         self._obs = obs
         self._current = self._winner_or_new(self._x, obs)
@@ -534,8 +540,10 @@ class Learner:
         net, cfg = self.net, self.cfg
         j = self._current
         x_next = self.situation_of(obs)
-        if outcome in (Outcome.GOAL, Outcome.COLLISION, Outcome.VIRTUAL_COLLISION):
+        if outcome is Outcome.GOAL:
             i, u_next = -1, 0.0
+        elif outcome in (Outcome.COLLISION, Outcome.VIRTUAL_COLLISION):
+            i, u_next = -1, cfg.failure_utility
         elif outcome is Outcome.STEP_LIMIT:  # cut off: bootstrap, but nothing acts from here
             i, d = net.winner(x_next)
             novel = i < 0 or d > cfg.sigma_width
@@ -561,6 +569,8 @@ class Learner:
         if not self.greedy and trial.outcome is not Outcome.ABORTED:
             if trial.outcome is Outcome.GOAL:
                 self.goals += 1
+                if self.first_goal is None:
+                    self.first_goal = self.trial
                 on_path = np.unique([st.neuron for st in self._steps if st.neuron >= 0])
                 self.net.cooled[on_path] += 1.0
                 if self.cfg.backup:
@@ -568,19 +578,27 @@ class Learner:
                 if trial.total_reinforcement > self.r_max:
                     self.replace_prototypes(self._steps)
                     self.r_max = trial.total_reinforcement
+                elif self.cfg.consolidate > 0:
+                    self.consolidate(self._steps)
             self.trial += 1
 
     # -- snapshots: a trial the hardware aborted must not teach anything ---------------------------
     def snapshot(self) -> Snapshot:
         """A copy of everything a trial can change."""
         return Snapshot(
-            self.net.copy(), self.trial, self.r_max, dict(self.rng.bit_generator.state), self.goals
+            self.net.copy(),
+            self.trial,
+            self.r_max,
+            dict(self.rng.bit_generator.state),
+            self.goals,
+            self.first_goal,
         )
 
     def restore(self, snap: Snapshot) -> None:
         """Undo everything since ``snap`` was taken."""
         self.net = snap.net.copy()
         self.trial, self.r_max, self.goals = snap.trial, snap.r_max, snap.goals
+        self.first_goal = snap.first_goal
         self.rng.bit_generator.state = snap.rng_state
 
     # -- along a successful trajectory ------------------------------------------------------------
@@ -593,6 +611,14 @@ class Learner:
                 u, td_error(st.r, u_next, u, self.cfg.gamma), self.cfg
             )
             u_next = float(self.net.utilities[st.neuron])
+
+    def consolidate(self, steps: list[Step]) -> None:
+        """p_j += κ (a - p_j) along a trajectory that reached the goal (``cfg.consolidate``)."""
+        k = self.cfg.consolidate
+        for st in steps:
+            if st.neuron >= 0:
+                p = float(self.net.prototypes[st.neuron])
+                self.net.prototypes[st.neuron] = p + k * (st.action - p)
 
     def replace_prototypes(self, steps: list[Step]) -> None:
         """p_j := the actual action taken, w_j := 0, for the neurons along the trajectory."""
