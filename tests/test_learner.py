@@ -507,3 +507,23 @@ def test_consolidation_pulls_prototypes_toward_a_goal_trial_short_of_the_best() 
     plain._steps = [Step(0, np.zeros(N_INPUTS), 0.2, -3.0)]
     plain.end(SimpleNamespace(outcome=Outcome.GOAL, bias_calls=0, neurons=1, total_reinforcement=-3.0))
     assert plain.net.prototypes[0] == 0.0  # the paper's: only a new best R replaces
+
+
+def test_a_situation_near_a_known_one_inherits_its_prototype() -> None:
+    """Σ = 0.005 < d <= Σ_i = 0.02: a new neuron with the nearest one's prototype and no bias
+    call; farther, the bias's action as in the paper."""
+    learner = make_learner(sigma_inherit=0.02)
+    learner.begin(obs(x=1.0))
+    learner.net.prototypes[0] = -0.25
+    learner.act(obs(x=1.0))
+    learner.feedback(-0.1, obs(x=2.0), Outcome.RUNNING)  # d = (1.0 / 10)^2 = 0.01
+    assert learner.net.size == 2 and learner.bias_calls == 1
+    assert learner.net.prototypes[1] == -0.25 and learner.net.utilities[1] == -0.2
+    learner.act(obs(x=2.0))
+    learner.feedback(-0.1, obs(x=4.0), Outcome.RUNNING)  # d = 0.04 from the nearest: novel
+    assert learner.net.size == 3 and learner.bias_calls == 2 and learner.net.prototypes[2] == 0.1
+    learner.greedy = True
+    learner.begin(obs(x=5.0))  # near neuron 2 (d = 0.01): it acts, the bias is not asked
+    assert learner.act(obs(x=5.0)) == pytest.approx(0.1) and learner.bias_calls == 0
+    with pytest.raises(ValueError, match="sigma_inherit: expected 0 \\(off\\) or > sigma_width"):
+        LearnerConfig(sigma_inherit=0.004)

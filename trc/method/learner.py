@@ -138,6 +138,7 @@ class LearnerConfig:
     hold_max_periods: int = 20  # longest hold of a draw with exploration "held" [control periods]
     failure_utility: float = 0.0  # u_i(t+1) of eq. 8 after a collision or virtual collision [1]
     consolidate: float = 0.0  # κ: a goal trial short of R_max pulls p_j toward its actions by κ [1]
+    sigma_inherit: float = 0.0  # Σ_i: a novel situation this near a centre takes its prototype [normalized^2]
     max_turn_rate_rps: float = math.pi / 9  # actions are clipped to +- this [rad/s]
     depth_scale_m: float = 6.0  # D' = D / this in the situation of eq. 3 [m]
 
@@ -178,6 +179,11 @@ class LearnerConfig:
             )
         if not self.failure_utility <= 0:
             raise ValueError(f"LearnerConfig.failure_utility: expected <= 0, got {self.failure_utility!r}")
+        if not (self.sigma_inherit == 0 or self.sigma_inherit > self.sigma_width):
+            raise ValueError(
+                f"LearnerConfig.sigma_inherit: expected 0 (off) or > sigma_width ({self.sigma_width}), "
+                f"got {self.sigma_inherit!r}"
+            )
         if not 0 <= self.consolidate <= 1:
             raise ValueError(f"LearnerConfig.consolidate: expected in [0, 1], got {self.consolidate!r}")
         if self.exploration not in SEARCHES:
@@ -474,11 +480,14 @@ class Learner:
         """
         j, d = self.net.winner(x)
         novel = j < 0 or d > self.cfg.sigma_width
+        inherits = novel and j >= 0 and d <= self.cfg.sigma_inherit
         if self.greedy:
-            if novel:
+            if novel and not inherits:
                 self._greedy_bias = self._ask_bias(obs)
                 return -1
             return j
+        if inherits:  # near a known situation: its prototype, not the bias's
+            return self.net.add(x, float(self.net.prototypes[j]), float(self.trainer_terms(obs)))
         if novel:
             j = self._add(x, obs)
         return j
