@@ -43,11 +43,12 @@ def bias_runs(world: World, trials: int = 1, starts: bool = False) -> tuple[list
 
 
 def plot_bias(world: World, runs: list[Any], out: Path) -> Path:
-    from trc.experiment.plotting import draw_path, draw_robot, save_figure, world_axes
+    from trc.experiment.plotting import draw_path, draw_robot, draw_shortest, save_figure, world_axes
 
     fig, ax = world_axes(world, f"{world.name}: the bias component alone")
     for name, trial in runs:
         draw_path(ax, trial.path, lw=1.5, label=f"{name}: {trial.outcome.value}")
+    draw_shortest(ax, world, world.home)
     draw_robot(ax, world.home)
     ax.legend(loc="lower right", fontsize=7)
     return save_figure(fig, out / "bias.png")

@@ -7,8 +7,8 @@ from pathlib import Path
 import numpy as np
 
 from hal import World
-from trc.experiment.plotting import draw_path, draw_robot, plt, save_figure, world_axes
-from trc.experiment.training import TrialRow, success
+from trc.experiment.plotting import draw_path, draw_robot, draw_shortest, plt, save_figure, world_axes
+from trc.experiment.training import TrialRow, efficiency_of, success
 from trc.method.agent import Trial
 
 OUTCOME_STYLE = {
@@ -24,8 +24,12 @@ def _length(trial: Trial) -> str:
     return "estimated path" if trial.path_length_m is None else f"{trial.path_length_m:.2f} m"
 
 
-def _summary(trial: Trial) -> str:
-    return f"{trial.outcome.value}, {_length(trial)}, R = {trial.total_reinforcement:.1f}"
+def _summary(trial: Trial, shortest_m: float | None = None) -> str:
+    """Outcome, length and R of a run; with ``shortest_m``, its path efficiency where it
+    reached the goal."""
+    eff = efficiency_of(trial, shortest_m) if shortest_m is not None else None
+    length = _length(trial) + ("" if eff is None else f" (efficiency {eff:.2f})")
+    return f"{trial.outcome.value}, {length}, R = {trial.total_reinforcement:.1f}"
 
 
 def trajectory_figure(world: World, greedy: Trial, bias: Trial, out: Path) -> Path:
@@ -34,20 +38,21 @@ def trajectory_figure(world: World, greedy: Trial, bias: Trial, out: Path) -> Pa
     The true paths; where the robot has no truth (over CAN), the estimated ones.
     """
     fig, ax = world_axes(world, f"{world.name}: learned greedy trajectory (Figure 5)")
+    shortest = draw_shortest(ax, world, world.home)
     draw_path(
         ax,
         bias.path,
         color="tab:gray",
         ls="--",
         lw=1.5,
-        label=f"bias alone: {_summary(bias)}",
+        label=f"bias alone: {_summary(bias, shortest)}",
     )
     draw_path(
         ax,
         greedy.path,
         color="tab:blue",
         lw=2.0,
-        label=f"learner: {_summary(greedy)}",
+        label=f"learner: {_summary(greedy, shortest)}",
     )
     draw_robot(ax, world.home)
     ax.legend(loc="lower right", fontsize=7)
