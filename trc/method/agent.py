@@ -7,6 +7,11 @@ the region depths, the estimated pose and the angle to the goal; the true pose i
 for evaluation and never shown to it; where the backend has none (``true_pose()`` is ``None``
 on hardware), the figures that need it (the true path, its length, the final estimation
 error) are ``None``.
+
+``Agent.run_trial`` drives a ``Controller`` through the trial; the same trial is also there in
+steps, ``begin`` (relocate and sense), ``advance`` (one control period at a turn rate) and
+``finish`` (the ``Trial``), for callers that choose the turn rates themselves (the Gymnasium
+environment, ``trc.envs``).
 """
 
 from __future__ import annotations
@@ -106,6 +111,25 @@ class Trial:
         return self.true_path if self.true_path is not None else self.estimated_path
 
 
+@dataclass
+class Episode:
+    """A trial in progress: what ``Agent.begin`` and ``Agent.advance`` have seen and recorded.
+
+    ``obs`` is ``None`` only where the relocation itself was not answered (outcome ``ABORTED``).
+    """
+
+    start: Pose
+    obs: Observation | None  # the latest observation
+    outcome: Outcome
+    true_path: list[tuple[float, float, float]] | None  # true x, y, theta; None without the truth
+    est_path: list[tuple[float, float, float]]  # estimated x, y, theta, from the start
+    contacts: int | None  # side or back contacts no bumper saw (see ``Trial``); None without the truth
+    steps: int = 0  # control periods driven
+    actions: list[float] = field(default_factory=list)  # turn rates commanded (clamped) [rad/s]
+    rewards: list[float] = field(default_factory=list)  # immediate reinforcements r
+    aborted_by: str = ""  # the hardware error that ended an aborted trial
+
+
 @dataclass(frozen=True)
 class AgentConfig:
     """The robot's task settings."""
@@ -144,62 +168,99 @@ class Agent:
             bumped=reading.bumped,
         )
 
-    def run_trial(self, controller: Controller, start: Pose | None = None, seed: int | None = None) -> Trial:
-        """One trial from ``start`` (home by default)."""
+    def begin(self, start: Pose | None = None, seed: int | None = None) -> Episode:
+        """Relocate the robot to ``start`` (home by default) and sense there: a trial begun.
+
+        ``seed`` reseeds the robot's own random draws (``Robot.reset``). Where the hardware does
+        not answer the relocation, the episode's outcome is ``ABORTED`` (``aborted_by`` says why).
+        """
         start = start or self.world.home
-        robot, tr = self.robot, self.trainer
+        robot = self.robot
         try:
             reading = robot.reset(start, seed=seed)
         except HardwareTimeout as exc:
-            return self._aborted(controller, start, str(exc))
+            truth = robot.true_pose()
+            return Episode(
+                start=start,
+                obs=None,
+                outcome=Outcome.ABORTED,
+                true_path=None if truth is None else [(truth.x, truth.y, truth.theta)],
+                est_path=[(start.x, start.y, start.theta)],
+                contacts=None,
+                aborted_by=str(exc),
+            )
         self.estimator.reset(start, reading)
-        obs = self.observe(reading, start)
         truth = robot.true_pose()
-        true_path = None if truth is None else [(truth.x, truth.y, truth.theta)]
-        est_path = [(start.x, start.y, start.theta)]
-        actions: list[float] = []
-        rewards: list[float] = []
-        contacts: int | None = 0 if robot.true_contact() is not None else None
-        controller.begin(obs)
-        result = Outcome.RUNNING
-        aborted_by = ""
-        step = 0
-        while not result.terminal:
-            action = controller.act(obs)
-            try:
-                reading = robot.step(Command(self.config.speed_mps, action))
-            except HardwareTimeout as exc:  # the robot interface has stopped the robot
-                result, aborted_by = Outcome.ABORTED, str(exc)
-                break
-            step += 1
-            pose = self.estimator.update(reading)
-            obs = self.observe(reading, pose)
-            r = reinforcement(obs.depths, obs.bumped, obs.theta, tr)
-            result = outcome(obs.bumped, obs.theta, obs.goal_distance, self.world.goal_radius, step, tr)
-            controller.feedback(r, obs, result)
-            actions.append(robot.command.turn_rate)
-            rewards.append(r)
-            if true_path is not None and (truth := robot.true_pose()) is not None:
-                true_path.append((truth.x, truth.y, truth.theta))
-            est_path.append((pose.x, pose.y, pose.theta))
-            if contacts is not None and robot.true_contact() and not reading.bumped:
-                contacts += 1
-        trial = self._finish(controller, result, step, true_path, est_path, actions, rewards)
-        trial.aborted_by = aborted_by
-        trial.contacts = contacts
-        return trial
+        return Episode(
+            start=start,
+            obs=self.observe(reading, start),
+            outcome=Outcome.RUNNING,
+            true_path=None if truth is None else [(truth.x, truth.y, truth.theta)],
+            est_path=[(start.x, start.y, start.theta)],
+            contacts=0 if robot.true_contact() is not None else None,
+        )
 
-    def _aborted(self, controller: Controller, start: Pose, reason: str) -> Trial:
-        pose = [(start.x, start.y, start.theta)]
-        truth = self.robot.true_pose()
-        true_path = None if truth is None else [(truth.x, truth.y, truth.theta)]
-        trial = self._finish(controller, Outcome.ABORTED, 0, true_path, pose, [], [])
-        trial.aborted_by = reason
+    def advance(self, episode: Episode, turn_rate: float) -> float:
+        """One control period of ``episode`` at ``turn_rate`` [rad/s] (clamped by the robot): sense,
+        estimate, reinforce; returns r and leaves the new observation and outcome in ``episode``.
+
+        Where the hardware stops answering, the outcome is ``ABORTED`` and nothing is recorded
+        of the period (the robot interface has stopped the robot).
+        """
+        robot = self.robot
+        try:
+            reading = robot.step(Command(self.config.speed_mps, turn_rate))
+        except HardwareTimeout as exc:
+            episode.outcome, episode.aborted_by = Outcome.ABORTED, str(exc)
+            return 0.0
+        episode.steps += 1
+        pose = self.estimator.update(reading)
+        obs = self.observe(reading, pose)
+        r = reinforcement(obs.depths, obs.bumped, obs.theta, self.trainer)
+        episode.obs = obs
+        episode.outcome = outcome(
+            obs.bumped, obs.theta, obs.goal_distance, self.world.goal_radius, episode.steps, self.trainer
+        )
+        episode.actions.append(robot.command.turn_rate)
+        episode.rewards.append(r)
+        if episode.true_path is not None and (truth := robot.true_pose()) is not None:
+            episode.true_path.append((truth.x, truth.y, truth.theta))
+        episode.est_path.append((pose.x, pose.y, pose.theta))
+        if episode.contacts is not None and robot.true_contact() and not reading.bumped:
+            episode.contacts += 1
+        return r
+
+    def run_trial(self, controller: Controller, start: Pose | None = None, seed: int | None = None) -> Trial:
+        """One trial of ``controller`` from ``start`` (home by default)."""
+        episode = self.begin(start, seed)
+        if episode.obs is None:  # the relocation was not answered
+            return self.finish(controller, episode)
+        controller.begin(episode.obs)
+        while not episode.outcome.terminal:
+            r = self.advance(episode, controller.act(episode.obs))
+            if episode.outcome is Outcome.ABORTED:
+                break
+            controller.feedback(r, episode.obs, episode.outcome)
+        return self.finish(controller, episode)
+
+    def finish(self, controller: Controller | None, episode: Episode) -> Trial:
+        """The ``Trial`` of a finished ``episode``; ``controller.end`` is told of it."""
+        trial = self._finish(
+            controller,
+            episode.outcome,
+            episode.steps,
+            episode.true_path,
+            episode.est_path,
+            episode.actions,
+            episode.rewards,
+        )
+        trial.aborted_by = episode.aborted_by
+        trial.contacts = episode.contacts
         return trial
 
     def _finish(
         self,
-        controller: Controller,
+        controller: Controller | None,
         result: Outcome,
         step: int,
         true_path: list[tuple[float, float, float]] | None,
@@ -220,5 +281,6 @@ class Agent:
             actions=np.array(actions),
             rewards=np.array(rewards),
         )
-        controller.end(trial)
+        if controller is not None:
+            controller.end(trial)
         return trial
