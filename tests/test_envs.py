@@ -1,0 +1,173 @@
+"""The Gymnasium environment: the checkers, seeding, and the same trial as the trial loop."""
+
+from __future__ import annotations
+
+import math
+import warnings
+
+import gymnasium
+import numpy as np
+import pytest
+from gymnasium.utils.env_checker import check_env
+
+import trc.envs
+from hal import WORLDS_DIR, NoiseLevel, World
+from hal.sim import SimRobot
+from trc.envs import GoalReachingEnv, ResidualBias
+from trc.method.agent import Agent, BiasController, Observation, Trial
+from trc.method.learner import LearnerConfig, situation
+from trc.method.trainer import Outcome
+
+PAPER = WORLDS_DIR / "paper.toml"
+
+
+def turns(n: int) -> list[float]:
+    """Actions in [-1, 1]: a slow weave, so an episode lasts some tens of steps."""
+    return [0.8 * math.sin(k / 6.0) for k in range(n)]
+
+
+def env_rollout(env: GoalReachingEnv, seed: int, actions: list[float]) -> dict[str, object]:
+    obs, info = env.reset(seed=seed)
+    observations, rewards = [obs], []
+    for a in actions:
+        obs, r, terminated, truncated, info = env.step(np.array([a], dtype=np.float32))
+        assert env.observation_space.contains(obs)
+        observations.append(obs)
+        rewards.append(float(r))
+        if terminated or truncated:
+            break
+    return {"obs": np.array(observations), "rewards": rewards, "info": info, "steps": len(rewards)}
+
+
+class Replay:
+    """A controller that replays turn rates and records the situation of each observation."""
+
+    def __init__(self, turn_rates: list[float], world: World) -> None:
+        self.turn_rates, self.world = turn_rates, world
+        self.situations: list[np.ndarray] = []
+        self.k = 0
+
+    def _see(self, obs: Observation) -> None:
+        p = obs.pose
+        x = situation(obs.depths, p.theta, p.x, p.y, self.world.arena, LearnerConfig().depth_scale_m)
+        self.situations.append(x.astype(np.float32))
+
+    def begin(self, obs: Observation) -> None:
+        self._see(obs)
+
+    def act(self, obs: Observation) -> float:
+        self.k += 1
+        return self.turn_rates[self.k - 1]
+
+    def feedback(self, r: float, obs: Observation, outcome: Outcome) -> None:
+        self._see(obs)
+
+    def end(self, trial: Trial) -> None:
+        pass
+
+
+def test_both_checkers_pass() -> None:
+    env = gymnasium.make(trc.envs.ENV_ID, world=str(PAPER), render_mode="rgb_array")
+    check_env(env.unwrapped)
+    sb3 = pytest.importorskip("stable_baselines3.common.env_checker")
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # SB3's checker warns of what it finds wrong
+        sb3.check_env(env.unwrapped, warn=True)
+    env.close()
+
+
+def test_made_by_id_with_a_module_prefix_and_rendered() -> None:
+    env = gymnasium.make("trc.envs:trc/GoalReaching-v0", render_mode="rgb_array")
+    assert isinstance(env.unwrapped, GoalReachingEnv) and env.unwrapped.world.name == "paper"
+    env.reset(seed=0)
+    env.step(np.array([0.2], dtype=np.float32))
+    picture = env.render()
+    assert isinstance(picture, np.ndarray) and picture.dtype == np.uint8
+    assert picture.ndim == 3 and picture.shape[2] == 3 and picture.shape[0] > 100
+    assert len(np.unique(picture.reshape(-1, 3), axis=0)) > 10  # a picture, not a blank
+    env.close()
+
+
+def test_a_seeded_rollout_is_deterministic_and_the_trial_loops_trial() -> None:
+    actions = turns(300)
+    env = GoalReachingEnv(PAPER, noise=NoiseLevel.REALISTIC)
+    first = env_rollout(env, 11, actions)
+    again = env_rollout(env, 11, actions)
+    other = env_rollout(env, 12, actions)  # another seed: other sensor errors
+    env.close()
+    assert first["steps"] > 10
+    assert np.array_equal(first["obs"], again["obs"]) and first["rewards"] == again["rewards"]
+    assert first["info"] == again["info"]
+    assert not np.array_equal(first["obs"][: other["steps"]], other["obs"][: first["steps"]])
+    info = first["info"]
+    assert isinstance(info, dict) and set(info) >= {"outcome", "path_length_m", "path_efficiency"}
+
+    world = env.world
+    limit = env.turn_rate_limit
+    replay = Replay([min(max(float(np.float32(a)), -1.0), 1.0) * limit for a in actions], world)
+    with SimRobot(world, noise=NoiseLevel.REALISTIC.noise()) as robot:
+        trial = Agent(robot, world).run_trial(replay, seed=11)
+    assert trial.steps == first["steps"] and trial.outcome.value == info["outcome"]
+    assert trial.rewards.tolist() == first["rewards"]
+    assert np.array_equal(np.array(replay.situations), first["obs"])
+    assert info["total_reinforcement"] == trial.total_reinforcement
+    assert info["path_length_m"] == trial.path_length_m
+
+
+def test_terminated_and_truncated_as_the_outcome_says() -> None:
+    from trc.method.trainer import TrainerConfig
+
+    env = GoalReachingEnv(PAPER, trainer=TrainerConfig(max_steps=5))
+    result = env_rollout(env, 0, [0.0] * 10)
+    assert result["steps"] == 5 and result["info"]["outcome"] == "step_limit"  # type: ignore[index]
+    env.close()
+    env = GoalReachingEnv(PAPER)
+    env.reset(seed=0)
+    while True:  # straight on into the box
+        _, r, terminated, truncated, info = env.step(np.zeros(1, dtype=np.float32))
+        if terminated or truncated:
+            break
+    assert terminated and not truncated and info["outcome"] == "collision" and float(r) <= -3.0
+    assert info["path_efficiency"] is None and info["shortest_path_m"] == pytest.approx(8.12, abs=0.01)
+    with pytest.raises(RuntimeError, match="call reset"):
+        env.step(np.zeros(1, dtype=np.float32))
+    env.close()
+
+
+def test_reset_options_and_bad_input() -> None:
+    env = GoalReachingEnv(PAPER)
+    obs, _ = env.reset(seed=0, options={"start": [1.0, 2.0, 20.0]})
+    assert obs[7] == pytest.approx(0.1) and obs[8] == pytest.approx(0.25)
+    with pytest.raises(ValueError, match="reset: options: expected 'start' or 'robot_seed', got 'goal'"):
+        env.reset(options={"goal": 1})
+    with pytest.raises(ValueError, match="reset: options: start"):
+        env.reset(options={"start": [50.0, 2.0, 0.0]})
+    env.reset(seed=0)
+    with pytest.raises(ValueError, match="step: action: expected one finite number"):
+        env.step(np.array([math.nan]))
+    env.close()
+    with pytest.raises(ValueError, match="noise: expected one of none, realistic, got 'loud'"):
+        GoalReachingEnv(PAPER, noise="loud")
+
+
+def test_a_zero_correction_drives_exactly_the_bias_path() -> None:
+    env = ResidualBias(GoalReachingEnv(PAPER))
+    env.reset(seed=0)
+    done = False
+    while not done:
+        _, _, terminated, truncated, info = env.step(np.zeros(1, dtype=np.float32))
+        done = terminated or truncated
+    residual = env.unwrapped.trial  # type: ignore[attr-defined]
+    assert info["outcome"] == "goal"
+    world = env.unwrapped.world  # type: ignore[attr-defined]
+    with SimRobot(world) as robot:
+        bias = Agent(robot, world).run_trial(BiasController(), seed=0)
+    assert residual.steps == bias.steps
+    assert np.array_equal(residual.actions, bias.actions)
+    assert np.array_equal(residual.true_path, bias.true_path)
+    # a correction does change the path
+    env.reset(seed=0)
+    _, _, _, _, _ = env.step(np.array([0.5], dtype=np.float32))
+    moved = env.unwrapped.episode.actions[0]  # type: ignore[attr-defined]
+    assert moved == pytest.approx(bias.actions[0] + 0.5 * env.unwrapped.turn_rate_limit, abs=1e-4)  # type: ignore[attr-defined]
+    env.close()
