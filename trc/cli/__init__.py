@@ -50,6 +50,24 @@ def add_learner_argument(parser: argparse.ArgumentParser) -> None:
     )
 
 
+def add_executor_arguments(parser: argparse.ArgumentParser) -> None:
+    """``--executor local|ray`` and ``--address ADDR`` (``trc.experiment.executor.make_executor``)."""
+    group = parser.add_argument_group("where the runs execute")
+    group.add_argument(
+        "--executor",
+        choices=("local", "ray"),
+        default="local",
+        help="local: processes on this machine (default, --workers of them); ray: tasks on a Ray "
+        'cluster (pip install -e ".[cluster]")',
+    )
+    group.add_argument(
+        "--address",
+        metavar="ADDR",
+        help="with --executor ray: 'auto' (the cluster 'ray start --head' runs here) or "
+        "ray://HOST:10001; default: a Ray instance started on this machine for the run",
+    )
+
+
 def add_json_argument(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--json", action="store_true", help="print one JSON value on stdout")
 

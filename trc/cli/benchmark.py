@@ -8,7 +8,7 @@ import sys
 from pathlib import Path
 from typing import Any
 
-from trc.cli import add_json_argument, add_learner_argument, print_json
+from trc.cli import add_executor_arguments, add_json_argument, add_learner_argument, print_json
 from trc.cli.backends import add_noise_arguments, noise_of
 
 
@@ -32,6 +32,7 @@ def register(sub: Any) -> None:
     add_noise_arguments(parser)
     parser.add_argument("--out", type=Path, default=Path("runs/benchmark"), help="output directory")
     parser.add_argument("--workers", type=int, default=os.cpu_count() or 1, help="processes (default: cores)")
+    add_executor_arguments(parser)
     add_json_argument(parser)
     parser.set_defaults(func=run)
 
@@ -39,7 +40,7 @@ def register(sub: Any) -> None:
 def run(args: argparse.Namespace) -> int:
     from trc.cli.worlds import world_files
     from trc.experiment.benchmark import benchmark, markdown
-    from trc.experiment.executor import LocalExecutor
+    from trc.experiment.executor import make_executor
     from trc.experiment.progress import Progress
     from trc.experiment.training import TrainConfig
     from trc.method.learner import learner_config
@@ -59,7 +60,7 @@ def run(args: argparse.Namespace) -> int:
         noise=noise,
         noise_seed=noise_seed,
     )
-    executor = LocalExecutor(args.workers)
+    executor = make_executor(args.executor, args.workers, args.address)
     progress = (
         None if args.json else Progress(len(files) * args.seeds, "run", desc="benchmark", stream=sys.stderr)
     )

@@ -8,7 +8,13 @@ from pathlib import Path
 from typing import Any
 
 from hal import load_world
-from trc.cli import add_json_argument, add_learner_argument, add_world_argument, print_json
+from trc.cli import (
+    add_executor_arguments,
+    add_json_argument,
+    add_learner_argument,
+    add_world_argument,
+    print_json,
+)
 from trc.cli.backends import add_noise_arguments, noise_of
 
 
@@ -25,11 +31,13 @@ def register(sub: Any) -> None:
     add_noise_arguments(parser, seed_default="each run's seed")
     parser.add_argument("--out", type=Path, default=Path("runs/reproduce"), help="output directory")
     parser.add_argument("--workers", type=int, default=os.cpu_count() or 1, help="processes (default: cores)")
+    add_executor_arguments(parser)
     add_json_argument(parser)
     parser.set_defaults(func=run)
 
 
 def run(args: argparse.Namespace) -> int:
+    from trc.experiment.executor import make_executor
     from trc.experiment.reproduce import markdown, reproduce
     from trc.experiment.training import TrainConfig
     from trc.method.learner import learner_config
@@ -39,6 +47,7 @@ def run(args: argparse.Namespace) -> int:
     if args.first_seed < 0:
         raise ValueError(f"reproduce: --first-seed: expected >= 0, got {args.first_seed}")
     world = load_world(args.world)
+    executor = make_executor(args.executor, args.workers, args.address)
     summary = reproduce(
         world,
         args.out,
@@ -52,6 +61,7 @@ def run(args: argparse.Namespace) -> int:
         ),
         workers=args.workers,
         first_seed=args.first_seed,
+        executor=executor,
     )
     if args.json:
         print_json(summary)

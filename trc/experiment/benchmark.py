@@ -35,9 +35,9 @@ LAST = 20  # the trials at the end of a run that its late figures are taken over
 class Job:
     """One training run of the benchmark."""
 
-    world_path: str
+    world_path: str  # absolute, as a worker of a cluster may run in another directory
     seed: int
-    out: str  # the run directory
+    out: str  # the run directory, absolute
     cfg: TrainConfig = field(default_factory=TrainConfig)
 
 
@@ -253,7 +253,7 @@ def benchmark(
             )
         seen[w.name] = w.path
     jobs = [
-        Job(w.path, seed, str(out / "runs" / w.name / f"seed_{seed}"), cfg)
+        Job(str(Path(w.path).resolve()), seed, str((out / "runs" / w.name / f"seed_{seed}").resolve()), cfg)
         for w in loaded
         for seed in range(first_seed, first_seed + seeds)
     ]

@@ -6,13 +6,13 @@ import dataclasses
 import json
 import math
 import statistics
-from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 from hal import World, load_world
 from trc.experiment.atomic import write_text
+from trc.experiment.executor import Executor, LocalExecutor
 from trc.experiment.training import TrainConfig, TrialRow, evaluate, success, train
 from trc.method.learner import PRESETS, LearnerConfig
 from trc.worlds.planning import path_efficiency, shortest_path
@@ -103,6 +103,21 @@ class SeedResult:
             "bias_efficiency": self.efficiency(self.bias_outcome, self.bias_path_m),
             "shortest_path_m": self.shortest_m,
         }
+
+
+@dataclass(frozen=True)
+class SeedJob:
+    """One seed's run of ``reproduce``."""
+
+    world_path: str
+    out: str  # the run directory
+    cfg: TrainConfig
+
+
+def run_seed_job(job: SeedJob) -> SeedResult:
+    """``run_seed`` of a ``SeedJob`` (what the executors map over; its paths are absolute, as a
+    worker of a cluster may run in another directory)."""
+    return run_seed(job.world_path, job.out, job.cfg)
 
 
 def run_seed(world_path: str, out: str, cfg: TrainConfig) -> SeedResult:
@@ -240,21 +255,23 @@ def reproduce(
     cfg: TrainConfig | None = None,
     workers: int = 2,
     first_seed: int = 0,
+    executor: Executor | None = None,
 ) -> dict[str, Any]:
-    """Train ``seeds`` runs (seeds first_seed..first_seed + K - 1) in parallel; write
-    ``reproduce.md`` and ``.json``."""
+    """Train ``seeds`` runs (seeds first_seed..first_seed + K - 1) on ``executor`` (default:
+    ``workers`` local processes); write ``reproduce.md`` and ``.json``."""
     out = Path(out)
     if out.exists() and not out.is_dir():
         raise ValueError(f"{out}: expected a directory for the runs and the table, got a file")
     base = cfg or TrainConfig()
-    numbers = range(first_seed, first_seed + seeds)
-    configs = [dataclasses.replace(base, seed=seed) for seed in numbers]
-    dirs = [str(out / f"seed_{seed}") for seed in numbers]
-    if workers > 1 and seeds > 1:
-        with ProcessPoolExecutor(max_workers=workers) as pool:
-            results = list(pool.map(run_seed, [world.path] * seeds, dirs, configs))
-    else:
-        results = [run_seed(world.path, d, c) for d, c in zip(dirs, configs, strict=True)]
+    jobs = [
+        SeedJob(
+            str(Path(world.path).resolve()),
+            str((out / f"seed_{seed}").resolve()),
+            dataclasses.replace(base, seed=seed),
+        )
+        for seed in range(first_seed, first_seed + seeds)
+    ]
+    results = (executor or LocalExecutor(workers)).map(run_seed_job, jobs)
     summary = summarize(results)
     summary["learner_changes"] = learner_changes(base.learner)
     summary["no_bias"] = base.no_bias
