@@ -27,6 +27,7 @@ SUBCOMMANDS = (
     "evaluate",
     "reproduce",
     "benchmark",
+    "compare",
     "mock-controller",
     "replay",
     "bench",

@@ -8,7 +8,7 @@ from typing import Any
 from hal import load_world
 from trc.cli import add_json_argument, add_world_argument, print_json
 
-TARGETS = ("sim", "bias", "estimator", "learner", "run", "can")
+TARGETS = ("sim", "bias", "estimator", "learner", "run", "can", "env", "ppo")
 
 
 def register(sub: Any) -> None:
@@ -36,8 +36,12 @@ def run(args: argparse.Namespace) -> int:
         out = bench.bench_learner(rounds=args.rounds)
     elif args.target == "run":
         out = bench.bench_run(load_world(args.world))
-    else:
+    elif args.target == "can":
         out = bench.bench_can(load_world(args.world), rounds=args.rounds)
+    elif args.target == "env":
+        out = bench.bench_env(load_world(args.world), rounds=args.rounds)
+    else:
+        out = bench.bench_ppo(load_world(args.world))
     if args.json:
         print_json(out)
         return 0

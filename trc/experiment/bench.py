@@ -18,6 +18,7 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
+import numpy as np
 import pybullet as p
 
 from hal import Command, Reading, World
@@ -216,6 +217,81 @@ def bench_run(world: World, trials: int = 50, seed: int = 0) -> dict[str, Any]:
         "physics_s": physics,
         "physics_share": physics / wall,
         "target_wall_s": 60.0,
+    }
+
+
+def bench_env(world: World, episodes: int = 3, rounds: int = 3) -> dict[str, Any]:
+    """Steps per second of ``trc/GoalReaching-v0`` (through ``gymnasium.make``) against the trial
+    loop (``Agent.run_trial``) on the same world, in one run.
+
+    Both drive the bias component's turn rates from home, so both take the same steps; each side
+    has a simulator of its own, and the rounds alternate between them.
+    """
+    import gymnasium
+
+    import trc.envs  # noqa: F401  (registers the environment)
+    from hal.sim import SimRobot
+    from trc.method.agent import Agent, BiasController
+    from trc.method.bias import bias_turn_rate
+
+    env = gymnasium.make("trc/GoalReaching-v0", world=world)
+    goal_env = env.unwrapped
+    assert isinstance(goal_env, trc.envs.GoalReachingEnv)
+    limit = goal_env.turn_rate_limit
+    steps = {"env": 0, "loop": 0}
+    with SimRobot(world) as robot:
+        agent = Agent(robot, world)
+
+        def loop() -> float:
+            t0 = time.perf_counter()
+            for k in range(episodes):
+                steps["loop"] += agent.run_trial(BiasController(), seed=k).steps
+            return time.perf_counter() - t0
+
+        def gym_env() -> float:
+            t0 = time.perf_counter()
+            for k in range(episodes):
+                env.reset(seed=k)
+                done = False
+                while not done:
+                    obs = goal_env.observation
+                    action = np.array([bias_turn_rate(obs.depths, obs.theta) / limit])
+                    _, _, terminated, truncated, _ = env.step(action)
+                    steps["env"] += 1
+                    done = terminated or truncated
+            return time.perf_counter() - t0
+
+        try:
+            t_loop, t_env = _best_of(rounds, loop, gym_env)
+        finally:
+            env.close()
+    per_episode = steps["loop"] // (episodes * rounds)
+    return {
+        "world": world.name,
+        "episodes_per_round": episodes,
+        "steps_per_episode": per_episode,
+        "same_steps": steps["env"] == steps["loop"],
+        "env_steps_per_s": episodes * per_episode / t_env,
+        "loop_steps_per_s": episodes * per_episode / t_loop,
+        "ratio": t_loop / t_env,
+        "target_ratio": 0.9,
+    }
+
+
+def bench_ppo(world: World, steps: int = 2048) -> dict[str, Any]:
+    """PPO's training speed with one environment and with two, each in a process of its own
+    (``SubprocVecEnv``): the second uses both cores of a 2-core machine."""
+    from trc.baselines.sb3 import steps_per_second
+
+    one = steps_per_second(world.path, "ppo", steps, n_envs=1)
+    two = steps_per_second(world.path, "ppo", steps, n_envs=2)
+    sac = steps_per_second(world.path, "sac", steps // 4, n_envs=1)
+    return {
+        "world": world.name,
+        "ppo_steps_per_s_1_env": one,
+        "ppo_steps_per_s_2_envs": two,
+        "speedup_2_envs": two / one,
+        "sac_steps_per_s": sac,
     }
 
 

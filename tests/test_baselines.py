@@ -1,0 +1,36 @@
+"""The deep-RL baselines: episodes counted exactly, and a seeded run repeats on one torch thread."""
+
+from __future__ import annotations
+
+import pytest
+
+from hal import WORLDS_DIR
+from trc.method.trainer import TrainerConfig
+
+pytest.importorskip("stable_baselines3")
+
+from trc.baselines.sb3 import BaselineConfig, run_baseline  # noqa: E402
+
+OPEN = str(WORLDS_DIR / "open.toml")
+
+
+@pytest.mark.parametrize("algo", ["ppo", "sac"])
+def test_a_seeded_run_stops_at_its_budget_and_repeats(algo: str) -> None:
+    cfg = BaselineConfig(algo, 3, seed=5, trainer=TrainerConfig(max_steps=40))
+    first, again = run_baseline(OPEN, cfg), run_baseline(OPEN, cfg)
+    assert len(first.episodes) == 3
+    assert all(e["outcome"] != "running" and 1 <= e["steps"] <= 40 for e in first.episodes)
+    assert first.env_steps >= sum(e["steps"] for e in first.episodes)
+    assert first.episodes == again.episodes and first.greedy == again.greedy
+    assert first.env_steps == again.env_steps
+    other = run_baseline(OPEN, BaselineConfig(algo, 3, seed=6, trainer=TrainerConfig(max_steps=40)))
+    assert other.episodes != first.episodes  # the seed matters
+
+
+def test_bad_configs_are_refused() -> None:
+    with pytest.raises(ValueError, match="BaselineConfig.algo: expected one of ppo, sac, got 'dqn'"):
+        BaselineConfig("dqn", 3)
+    with pytest.raises(ValueError, match="BaselineConfig.n_envs: expected 1 for sac"):
+        BaselineConfig("sac", 3, n_envs=2)
+    with pytest.raises(ValueError, match="BaselineConfig.episodes: expected an integer >= 1"):
+        BaselineConfig("ppo", 0)

@@ -1,0 +1,150 @@
+"""trc compare: the aggregation on hand-made records, and a tiny comparison end to end."""
+
+from __future__ import annotations
+
+import importlib.util
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from hal import WORLDS_DIR
+from trc.cli import main
+from trc.experiment.compare import (
+    bootstrap_iqm,
+    compare,
+    iqm,
+    markdown,
+    methods,
+    rliable_iqm,
+    success_curve,
+    summarize,
+)
+from trc.experiment.executor import LocalExecutor
+
+
+def rec(method: str, world: str, seed: int, first: int | None, late: float, eff: float | None) -> dict:
+    return {
+        "method": method,
+        "world": world,
+        "seed": seed,
+        "trials": 50,
+        "budget": 50,
+        "first_success": first,
+        "success_last": late,
+        "greedy_outcome": "goal" if eff is not None else "collision",
+        "greedy_efficiency": eff,
+        "steps": 1000 + seed,
+        "wall_s": 10.0,
+        "successes": [0, 1] * 25,
+    }
+
+
+RECORDS = [
+    rec("biasing", "a", 0, 2, 1.00, 0.90),
+    rec("biasing", "a", 1, 4, 0.90, 0.80),
+    rec("biasing", "a", 2, 9, 0.70, None),
+    rec("biasing", "b", 0, 1, 0.50, 0.60),
+    rec("biasing", "b", 1, 3, 0.60, 0.70),
+    rec("biasing", "b", 2, None, 0.00, None),
+    rec("ppo", "a", 0, None, 0.0, None),
+]
+
+
+def test_iqm_is_the_mean_of_the_middle_half() -> None:
+    assert iqm([1, 2, 3, 4, 5, 6, 7, 8]) == pytest.approx(4.5)  # mean of 3, 4, 5, 6
+    assert iqm([10, 0, 1, 2, 3]) == pytest.approx(2.0)  # 5 values: 1 cut off each end
+    assert iqm([3.0]) == 3.0
+
+
+def test_the_bootstrap_interval_is_seeded_and_holds_the_point() -> None:
+    groups = [[1.0, 0.9, 0.7], [0.5, 0.6, 0.0]]
+    point, lo, hi = bootstrap_iqm(groups, reps=500, seed=3)
+    assert point == pytest.approx(iqm([1.0, 0.9, 0.7, 0.5, 0.6, 0.0]))
+    assert lo <= point <= hi and lo < hi
+    assert bootstrap_iqm(groups, reps=500, seed=3) == (point, lo, hi)
+    assert bootstrap_iqm([[0.4, 0.4], [0.4]], reps=100) == pytest.approx((0.4, 0.4, 0.4))
+
+
+def test_rliable_agrees_on_the_point_where_installed() -> None:
+    pytest.importorskip("rliable")
+    groups = [[1.0, 0.9, 0.7], [0.5, 0.6, 0.0]]
+    est = rliable_iqm(groups, reps=500)
+    assert est is not None
+    assert est[0] == pytest.approx(bootstrap_iqm(groups)[0])
+    assert est[1] <= est[0] <= est[2]
+    assert rliable_iqm([[1.0, 0.5], [0.2]]) is None  # unequal runs per world: the numpy bootstrap
+
+
+def test_summary_per_world_and_aggregate() -> None:
+    s = summarize(RECORDS)
+    a = s["biasing"]["worlds"]["a"]
+    assert a["first_success"] == 4 and a["first_success_iqr"] == pytest.approx((3.0, 6.5))
+    assert a["never"] == 0 and a["success_last"] == pytest.approx(2.6 / 3)
+    assert a["greedy_reached"] == 2 and a["greedy_efficiency"] == pytest.approx(0.85)
+    b = s["biasing"]["worlds"]["b"]
+    assert b["never"] == 1 and b["first_success"] == pytest.approx(2.0)
+    agg = s["biasing"]
+    assert agg["runs"] == 6 and agg["ever_reached"] == 5
+    assert agg["success_last"]["iqm"] == pytest.approx(iqm([1.0, 0.9, 0.7, 0.5, 0.6, 0.0]))
+    assert agg["greedy_score"]["iqm"] == pytest.approx(iqm([0.9, 0.8, 0.0, 0.6, 0.7, 0.0]))
+    assert s["ppo"]["ever_reached"] == 0 and s["ppo"]["success_last"]["iqm"] == 0.0
+    text = markdown(s, ["biasing", "ppo"], "t")
+    assert "| a | biasing | 50 | 4.0 [3.0, 6.5] (0/3) | 0.87 | 2/3 | 0.85 | 1001 | 10 |" in text
+    assert "| a | ppo | 50 | - (1/1) | 0.00 | 0/1 | - |" in text
+
+
+def test_success_curve_is_a_running_window() -> None:
+    c = success_curve([1, 0, 0, 1, 1], window=2)
+    assert c.tolist() == [1.0, 0.5, 0.0, 0.5, 1.0]
+
+
+def test_methods_by_name_and_bad_input() -> None:
+    names = [m.name for m in methods(["bias", "ppo", "sac", "residual-sac"], [1, 20])]
+    assert names == ["bias", "ppo", "ppo-x20", "sac", "sac-x20", "residual-sac"]
+    with pytest.raises(ValueError, match="--methods: dqn: expected one of"):
+        methods(["dqn"])
+    with pytest.raises(ValueError, match="--budget-factor: expected integers >= 1"):
+        methods(["ppo"], [0])
+
+
+def test_a_tiny_comparison_writes_its_files_and_resumes(tmp_path: Path) -> None:
+    world = WORLDS_DIR / "open.toml"
+    chosen = methods(["bias", "learner-no-bias", "biasing", "ppo", "sac"], [1])
+    doc = compare([world], tmp_path, seeds=1, trials=2, chosen=chosen, executor=LocalExecutor(1))
+    have_sb3 = importlib.util.find_spec("stable_baselines3") is not None
+    expected = {"bias", "learner-no-bias", "biasing"} | ({"ppo", "sac"} if have_sb3 else set())
+    assert {r["method"] for r in doc["records"]} == expected
+    if not have_sb3:
+        assert any(n.startswith("skipped ppo: stable_baselines3") for n in doc["notes"])
+    for r in doc["records"]:
+        assert r["world"] == "open" and r["seed"] == 0 and r["episodes"] == 2 and len(r["successes"]) == 2
+        assert r["steps"] > 0 and r["shortest_m"] is not None and sum(r["outcomes"].values()) == 2
+        assert (tmp_path / "records" / r["method"] / "open" / "seed_0.json").exists()
+    bias = next(r for r in doc["records"] if r["method"] == "bias")
+    assert bias["first_success"] == 1 and bias["greedy_outcome"] == "goal"
+    text = (tmp_path / "compare.md").read_text()
+    assert "| open | biasing | 2 |" in text
+    assert json.loads((tmp_path / "compare.json").read_text())["records"] == doc["records"]
+    assert (tmp_path / "compare.png").read_bytes()[:4] == b"\x89PNG"
+    again = compare([world], tmp_path, seeds=1, trials=2, chosen=chosen, executor=LocalExecutor(1))
+    assert again["jobs_run"] == 0 and again["records"] == doc["records"]
+    with pytest.raises(ValueError, match="trials: the record has 2, this comparison 3"):
+        compare([world], tmp_path, seeds=1, trials=3, chosen=chosen, executor=LocalExecutor(1))
+
+
+def test_cli_bad_input_is_one_line(capsys: pytest.CaptureFixture[str], tmp_path: Path) -> None:
+    world = str(WORLDS_DIR / "open.toml")
+    assert main(["compare", "--world", world, "--methods", "dqn", "--out", str(tmp_path)]) == 2
+    assert capsys.readouterr().err.strip().startswith("error: --methods: dqn: expected one of")
+    assert main(["compare", "--world", world, "--address", "auto", "--out", str(tmp_path)]) == 2
+    assert "error: --address: expected only with --executor ray" in capsys.readouterr().err
+
+
+def test_the_figure_draws_every_method(tmp_path: Path) -> None:
+    from trc.experiment.compare import figure
+
+    figure(RECORDS, ["biasing", "ppo"], tmp_path / "f.png", "t")
+    assert (tmp_path / "f.png").stat().st_size > 1000
+    assert np.isfinite(success_curve(RECORDS[0]["successes"])).all()
