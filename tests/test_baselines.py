@@ -34,3 +34,11 @@ def test_bad_configs_are_refused() -> None:
         BaselineConfig("sac", 3, n_envs=2)
     with pytest.raises(ValueError, match="BaselineConfig.episodes: expected an integer >= 1"):
         BaselineConfig("ppo", 0)
+
+
+def test_ppo_steps_two_environments_in_processes_of_their_own() -> None:
+    cfg = BaselineConfig("ppo", 4, seed=1, n_envs=2, trainer=TrainerConfig(max_steps=30))
+    result = run_baseline(OPEN, cfg)
+    assert len(result.episodes) == 4
+    assert result.env_steps % 2 == 0  # both environments step together
+    assert result.greedy["outcome"] in ("goal", "collision", "virtual_collision", "step_limit")
