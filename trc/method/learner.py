@@ -139,6 +139,8 @@ class LearnerConfig:
     failure_utility: float = 0.0  # u_i(t+1) of eq. 8 after a collision or virtual collision [1]
     consolidate: float = 0.0  # κ: a goal trial short of R_max pulls p_j toward its actions by κ [1]
     sigma_inherit: float = 0.0  # Σ_i: a novel situation this near a centre takes its prototype [normalized^2]
+    count_gain: float = 0.0  # ν: sigma times 1 + ν sqrt(N), N the failed trials through the robot's cell [1]
+    count_cell_m: float = 1.0  # side of the cells of the estimated position N counts over [m]
     max_turn_rate_rps: float = math.pi / 9  # actions are clipped to +- this [rad/s]
     depth_scale_m: float = 6.0  # D' = D / this in the situation of eq. 3 [m]
 
@@ -449,6 +451,8 @@ class Learner:
         self.trial = 0  # n, trials begun so far
         self.goals = 0  # trials that reached the goal
         self.first_goal: int | None = None  # n of the first trial that reached it
+        nx, ny = (max(1, math.ceil(a / cfg.count_cell_m)) for a in arena)
+        self.fail_counts = np.zeros((nx, ny))  # failed trials through each cell of the arena
         self.r_max = -math.inf  # best R of a trajectory that reached the goal
         self.greedy = False  # deterministic mode: sigma = 0, no learning, no growth
         self.bias_calls = 0
@@ -499,6 +503,12 @@ class Learner:
             return mu
         return mu + sigma * self.search.z(self.rng, obs)
 
+    def _cell(self, x: float, y: float) -> tuple[int, int]:
+        """The count cell of the estimated position (x, y) [m], clipped to the arena's."""
+        nx, ny = self.fail_counts.shape
+        size = self.cfg.count_cell_m
+        return min(max(int(x // size), 0), nx - 1), min(max(int(y // size), 0), ny - 1)
+
     def _age(self, j: int) -> int:
         """n of T(n) for neuron j (``LearnerConfig.anneal``): the run's trials ("trial"), its goal
         trials ("goal"), the goal trials through neuron j ("success"), or the trials since the
@@ -530,6 +540,8 @@ class Learner:
             return a
         mu = float(net.weights[j])
         sigma = 0.0 if self.greedy else search_width(float(net.utilities[j]), self._age(j), cfg)
+        if cfg.count_gain > 0 and sigma > 0:
+            sigma *= 1.0 + cfg.count_gain * math.sqrt(self.fail_counts[self._cell(obs.pose.x, obs.pose.y)])
         s = self._draw(mu, sigma, obs)
         p = float(net.prototypes[j])
         a = float(np.clip(p + s, -cfg.max_turn_rate_rps, cfg.max_turn_rate_rps))
@@ -576,6 +588,10 @@ class Learner:
         trial.bias_calls = self.bias_calls
         trial.neurons = self.net.size
         if not self.greedy and trial.outcome is not Outcome.ABORTED:
+            if trial.outcome is not Outcome.GOAL and self.cfg.count_gain > 0:
+                cells = {self._cell(st.x[7] * self.arena[0], st.x[8] * self.arena[1]) for st in self._steps}
+                for c in cells:
+                    self.fail_counts[c] += 1.0
             if trial.outcome is Outcome.GOAL:
                 self.goals += 1
                 if self.first_goal is None:
