@@ -527,3 +527,24 @@ def test_a_situation_near_a_known_one_inherits_its_prototype() -> None:
     assert learner.act(obs(x=5.0)) == pytest.approx(0.1) and learner.bias_calls == 0
     with pytest.raises(ValueError, match="sigma_inherit: expected 0 \\(off\\) or > sigma_width"):
         LearnerConfig(sigma_inherit=0.004)
+
+
+def test_failed_trials_widen_the_search_in_their_cells() -> None:
+    """N counts the failed trials through each 1 m cell (once per trial); sigma grows by
+    1 + ν sqrt(N) there, and a trial that reached the goal counts nothing."""
+    learner = make_learner(count_gain=0.5)
+    learner.net.add(np.zeros(N_INPUTS), 0.0, -1.0)
+    x = situation(np.full(5, 2.0), 0.0, 1.5, 4.5, (10.0, 8.0), CFG.depth_scale_m)  # cell (1, 4)
+    for outcome in (Outcome.COLLISION, Outcome.VIRTUAL_COLLISION, Outcome.STEP_LIMIT, Outcome.COLLISION):
+        learner._steps = [Step(0, x, 0.0, -1.0), Step(0, x, 0.0, -1.0)]  # the cell twice: counted once
+        learner.end(SimpleNamespace(outcome=outcome, bias_calls=0, neurons=1, total_reinforcement=-2.0))
+    learner._steps = [Step(0, x, 0.0, -1.0)]
+    learner.end(SimpleNamespace(outcome=Outcome.GOAL, bias_calls=0, neurons=1, total_reinforcement=-1.0))
+    assert learner.fail_counts[1, 4] == 4 and learner.fail_counts.sum() == 4
+    learner._current = 0
+    learner.act(SimpleNamespace(depths=np.full(5, 2.0), pose=Pose(1.5, 4.5, 0.0), theta=0.0, bumped=False))
+    assert learner._sigma == pytest.approx(search_width(-1.0, 5, learner.cfg) * (1 + 0.5 * 2.0))
+    learner.act(SimpleNamespace(depths=np.full(5, 2.0), pose=Pose(7.5, 4.5, 0.0), theta=0.0, bumped=False))
+    assert learner._sigma == pytest.approx(search_width(-1.0, 5, learner.cfg))  # a cell no failure crossed
+    with pytest.raises(ValueError, match="count_cell_m: expected > 0"):
+        LearnerConfig(count_cell_m=0.0)

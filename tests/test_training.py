@@ -183,3 +183,14 @@ def test_a_run_is_not_resumed_with_other_noise(tmp_path: Path) -> None:
         noisy_run(tmp_path / "a", dataclasses.replace(NOISY, noise=NoiseLevel.NONE), resume=True)
     with pytest.raises(ValueError, match="noise_seed: the run has 5, resumed with 8"):
         noisy_run(tmp_path / "a", dataclasses.replace(NOISY, noise_seed=8), resume=True)
+
+
+def test_resume_equals_uninterrupted_with_failure_counts(tmp_path: Path) -> None:
+    learner = LearnerConfig(count_gain=0.3, anneal="after_goal")
+    cfg = TrainConfig(trials=3, seed=5, learner=learner, trainer=SHORT.trainer)
+    whole = run(tmp_path / "whole", cfg)
+    assert whole.learner.fail_counts.sum() > 0  # 40 periods cannot reach the goal: every trial failed
+    run(tmp_path / "split", dataclasses.replace(cfg, trials=1))
+    split = run(tmp_path / "split", cfg, resume=True)
+    assert (tmp_path / "whole" / CSV).read_bytes() == (tmp_path / "split" / CSV).read_bytes()
+    assert np.array_equal(split.learner.fail_counts, whole.learner.fail_counts)

@@ -26,7 +26,7 @@ from typing import Any
 import numpy as np
 
 from trc.experiment.atomic import write_bytes, write_text
-from trc.method.learner import N_INPUTS, Learner, LearnerConfig, Network
+from trc.method.learner import N_INPUTS, Learner, LearnerConfig, Network, count_grid
 
 FORMAT_VERSION = 3  # 3: the network under a content name that learner.json names; world's SHA-256
 META = "learner.json"
@@ -87,6 +87,7 @@ def save(directory: str | Path, learner: Learner, meta: dict[str, Any]) -> Path:
         utilities=net.utilities[: net.size],
         weights=net.weights[: net.size],
         cooled=net.cooled[: net.size],
+        fail_counts=learner.fail_counts,
     )
     data = buf.getvalue()
     sha = hashlib.sha256(data).hexdigest()
@@ -173,7 +174,7 @@ def restore(directory: str | Path, learner: Learner) -> dict[str, Any]:
         raise CheckpointError(f"{where}: learner: {exc}") from None
     try:
         with np.load(io.BytesIO(data)) as arrays:
-            fields = {k: np.array(arrays[k]) for k in NET_FIELDS}
+            fields = {k: np.array(arrays[k]) for k in (*NET_FIELDS, "fail_counts")}
     except Exception as exc:  # numpy raises many kinds on a damaged archive
         raise CheckpointError(f"{npz}: damaged: {exc}") from None
     if fields["centres"].shape[0] != n:
@@ -182,6 +183,12 @@ def restore(directory: str | Path, learner: Learner) -> dict[str, Any]:
         raise CheckpointError(
             f"{npz}: centres: expected {N_INPUTS} inputs per neuron (eq. 3, the heading as cos and sin), "
             f"got shape {fields['centres'].shape}"
+        )
+    cells = count_grid(learner.arena, cfg.count_cell_m)
+    if fields["fail_counts"].shape != cells:
+        raise CheckpointError(
+            f"{npz}: fail_counts: expected the arena's {cells} cells of {cfg.count_cell_m:g} m, "
+            f"got shape {fields['fail_counts'].shape}"
         )
     saved = learner.rng.bit_generator.state
     try:
@@ -195,4 +202,5 @@ def restore(directory: str | Path, learner: Learner) -> dict[str, Any]:
     learner.cfg, learner.net, learner.trial = cfg, net, trials
     learner.r_max = -math.inf if r_max_value is None else float(r_max_value)
     learner.goals, learner.first_goal = goals, first_goal
+    learner.fail_counts = fields["fail_counts"]
     return meta

@@ -186,6 +186,10 @@ class LearnerConfig:
                 f"LearnerConfig.sigma_inherit: expected 0 (off) or > sigma_width ({self.sigma_width}), "
                 f"got {self.sigma_inherit!r}"
             )
+        if not self.count_gain >= 0:
+            raise ValueError(f"LearnerConfig.count_gain: expected >= 0, got {self.count_gain!r}")
+        if not self.count_cell_m > 0:
+            raise ValueError(f"LearnerConfig.count_cell_m: expected > 0 [m], got {self.count_cell_m!r}")
         if not 0 <= self.consolidate <= 1:
             raise ValueError(f"LearnerConfig.consolidate: expected in [0, 1], got {self.consolidate!r}")
         if self.exploration not in SEARCHES:
@@ -399,6 +403,12 @@ class Snapshot:
     rng_state: dict[str, Any]
     goals: int
     first_goal: int | None  # the trial (from 0) that first reached the goal
+    fail_counts: Array  # failed trials through each cell of the estimated position
+
+
+def count_grid(arena: tuple[float, float], cell_m: float) -> tuple[int, int]:
+    """Cells along x and y of the arena [m] in squares of ``cell_m`` [m]."""
+    return max(1, math.ceil(arena[0] / cell_m)), max(1, math.ceil(arena[1] / cell_m))
 
 
 def make_search(cfg: LearnerConfig, arena: tuple[float, float]) -> Search:
@@ -451,8 +461,7 @@ class Learner:
         self.trial = 0  # n, trials begun so far
         self.goals = 0  # trials that reached the goal
         self.first_goal: int | None = None  # n of the first trial that reached it
-        nx, ny = (max(1, math.ceil(a / cfg.count_cell_m)) for a in arena)
-        self.fail_counts = np.zeros((nx, ny))  # failed trials through each cell of the arena
+        self.fail_counts = np.zeros(count_grid(arena, cfg.count_cell_m))  # failed trials per cell
         self.r_max = -math.inf  # best R of a trajectory that reached the goal
         self.greedy = False  # deterministic mode: sigma = 0, no learning, no growth
         self.bias_calls = 0
@@ -617,6 +626,7 @@ class Learner:
             dict(self.rng.bit_generator.state),
             self.goals,
             self.first_goal,
+            self.fail_counts.copy(),
         )
 
     def restore(self, snap: Snapshot) -> None:
@@ -624,6 +634,7 @@ class Learner:
         self.net = snap.net.copy()
         self.trial, self.r_max, self.goals = snap.trial, snap.r_max, snap.goals
         self.first_goal = snap.first_goal
+        self.fail_counts = snap.fail_counts.copy()
         self.rng.bit_generator.state = snap.rng_state
 
     # -- along a successful trajectory ------------------------------------------------------------
