@@ -18,10 +18,10 @@ from trc.method.bias import (
     blend,
     decide,
     defuzzify,
+    freer_side,
     goal_memberships,
     near_membership,
     obstacle_activation,
-    open_side,
     parse_rules,
 )
 
@@ -103,27 +103,42 @@ def test_an_obstacle_ahead_always_gets_a_decided_turn() -> None:
     d = np.stack([corner, side, front, side, corner], axis=1)
     assert np.all(bias_turn_rate(d, np.zeros(500)) >= 0.8 * W)
     assert bias_turn_rate(d, np.zeros(500), BiasConfig(tie_break="centroid")) == pytest.approx(0.0, abs=1e-12)
-    # the front partly near and the sides not quite equal: the turn goes to the more open side
+    # the front partly near and L and R both pulling: the turn goes to the freer side
     d = rng.uniform(0.0, 2.0, size=(2000, 5))
     d[:, 2] = rng.uniform(0.3, 1.39, size=2000)
-    turn = bias_turn_rate(d, rng.uniform(-0.5, 0.5, size=2000))
-    alpha = blend(obstacle_activation(d), goal_memberships(np.zeros(2000)))
+    theta = rng.uniform(-1.5, 1.5, size=2000)
+    turn = bias_turn_rate(d, theta)
+    alpha = blend(obstacle_activation(d), goal_memberships(theta))
     pulled = (alpha[:, 0] > 0) & (alpha[:, 2] > 0)
-    assert np.all(np.sign(turn[pulled]) == open_side(d[pulled]))
+    assert pulled.sum() > 1000
+    assert np.all(np.sign(turn[pulled]) == freer_side(near_membership(d[pulled]), d[pulled]))
 
 
-def test_the_decision_drops_the_less_open_side_only_with_the_front_near() -> None:
-    alpha = np.array([[0.3, 0.1, 0.4], [0.3, 0.1, 0.4], [0.3, 0.1, 0.4], [0.3, 0.1, 0.0]])
+def test_the_decision_drops_the_side_under_more_pressure_only_with_the_front_near() -> None:
+    alpha = np.array([[0.3, 0.1, 0.4]] * 5 + [[0.3, 0.1, 0.0]])
     d = np.array(
         [
-            [2.0, 2.0, 1.0, 1.0, 1.0],  # front near, right more open: drop L
-            [1.0, 1.0, 1.0, 2.0, 2.0],  # front near, left more open: drop R
+            [2.0, 2.0, 1.0, 1.0, 1.0],  # front near, the left pressed (near 0.36 each): drop L
+            [1.0, 1.0, 1.0, 2.0, 2.0],  # the mirror image: drop R
+            # the left side region at 0.54 m weighs 2 x 0.78, the right corner at 0.43 m 0.88: drop L,
+            # though the left's depths sum to more (a corner with no echo reads 2 m)
+            [0.43, 1.51, 0.70, 0.54, 1.75],
+            [1.5, 1.6, 1.0, 1.5, 1.5],  # no pressure either side: the more room, the right: drop L
             [1.0, 1.0, 1.5, 2.0, 2.0],  # front far: keep both
             [1.0, 1.0, 1.0, 2.0, 2.0],  # only L active: nothing to decide
         ]
     )
     assert decide(alpha, d) == pytest.approx(
-        np.array([[0.0, 0.1, 0.4], [0.3, 0.1, 0.0], [0.3, 0.1, 0.4], [0.3, 0.1, 0.0]])
+        np.array(
+            [
+                [0.0, 0.1, 0.4],
+                [0.3, 0.1, 0.0],
+                [0.0, 0.1, 0.4],
+                [0.0, 0.1, 0.4],
+                [0.3, 0.1, 0.4],
+                [0.3, 0.1, 0.0],
+            ]
+        )
     )
     assert decide(alpha, d, BiasConfig(tie_break="centroid")) is alpha
     with pytest.raises(ValueError, match="BiasConfig.tie_break: expected one of open, centroid, got 'mode'"):

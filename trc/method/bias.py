@@ -29,11 +29,13 @@ The open points, decided:
 - Otherwise the robot turns away from the side under more pressure (a near side region weighs
   2, a near corner 1). With the front far and both sides equally pressed it drives on (a
   corridor); with the front near and the sides equal it names both L and R.
-- An obstacle ahead gets a decided turn (``BiasConfig.tie_break = "open"``, ``decide``): where
-  the front region is near at all and the blended activations name both L and R, the set on the
-  less open side is dropped before the centroid, the less open side being the one with the
-  smaller sum of side and corner depths (left: D_4 + D_5, right: D_1 + D_2; left where they are
-  equal). Once the robot turns that way the obstacle moves into the regions on the other side,
+- An obstacle ahead gets a decided turn (``BiasConfig.tie_break = "open"``, ``FreerSide``):
+  where the front region is near at all and the blended activations name both L and R, the set
+  that turns towards the less free side is dropped before the centroid. The freer side is the
+  one under less pressure in the table's own terms (left 2 near(D_4) + near(D_5), right
+  2 near(D_2) + near(D_1)); where the pressures are equal (as when nothing is near on either
+  side) the one with the larger sum of side and corner depths; where those are equal too, the
+  left. Once the robot turns that way the obstacle moves into the regions on the other side,
   which keeps the turn going, so the choice holds without memory. Read literally, the paper's
   centroid (``"centroid"``) averages the two: with the front near and the sides equal L and R
   cancel and goal following adds F, so the robot drives into a post, a wall or a U on the
@@ -48,7 +50,8 @@ The open points, decided:
   | decision | suite runs reached | of them from home | line worlds reached |
   | --- | --- | --- | --- |
   | centroid (the paper's, literally) | 64 | 14 | 0 |
-  | "open": drop the less open side where the front is near | 85 | 24 | 29 (4 m walls: virtual collisions) |
+  | "open": drop the less free side where the front is near | 85 | 24 | 29 (4 m walls: virtual collisions) |
+  | the same, the freer side by the depths alone (a far corner can outweigh a near side) | 85 | 24 | 29 |
   | the same wherever L and R are both active | 85 | 25 | 27 |
   | the same, dropping in proportion to the front's nearness | 78 | 22 | 18 |
   | keep the larger of L and R (mean of maxima) | 82 | 23 | 24 (small posts: it flips with the goal side) |
@@ -63,6 +66,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import Protocol
 
 import numpy as np
 import numpy.typing as npt
@@ -141,7 +145,7 @@ def parse_rules(text: str) -> tuple[npt.NDArray[np.int64], Array]:
 RULE_ANTECEDENTS, RULE_CONSEQUENTS = parse_rules(OBSTACLE_RULES)
 
 
-TIE_BREAKS = ("open", "centroid")  # BiasConfig.tie_break
+TIE_BREAKS = ("open", "centroid")  # BiasConfig.tie_break: the names of TIE_BREAK_CLASSES
 
 
 @dataclass(frozen=True)
@@ -182,8 +186,9 @@ DEFAULT_BIAS = BiasConfig()
 
 def near_membership(depths: npt.ArrayLike, cfg: BiasConfig = DEFAULT_BIAS) -> Array:
     """Degree to which each depth [m] is "near": 1 below near_full_m, 0 from near_zero_m."""
-    d = np.asarray(depths, dtype=np.float64)
-    return np.clip((cfg.near_zero_m - d) / (cfg.near_zero_m - cfg.near_full_m), 0.0, 1.0)
+    return np.asarray(
+        np.interp(np.asarray(depths, dtype=np.float64), (cfg.near_full_m, cfg.near_zero_m), (1.0, 0.0))
+    )
 
 
 def goal_memberships(theta: npt.ArrayLike, cfg: BiasConfig = DEFAULT_BIAS) -> Array:
@@ -194,14 +199,18 @@ def goal_memberships(theta: npt.ArrayLike, cfg: BiasConfig = DEFAULT_BIAS) -> Ar
     return np.stack([left, 1.0 - left - right, right], axis=-1)
 
 
+_RULE_NEAR = RULE_ANTECEDENTS.astype(bool)  # (32, 5)
+
+
+def rule_firing(near: Array) -> Array:
+    """(..., 32) firing of each obstacle rule from (..., 5) near memberships: the product of
+    its antecedents' memberships (near, or far = 1 - near)."""
+    return np.where(_RULE_NEAR, near[..., None, :], 1.0 - near[..., None, :]).prod(axis=-1)  # type: ignore[no-any-return]
+
+
 def obstacle_activation(depths: npt.ArrayLike, cfg: BiasConfig = DEFAULT_BIAS) -> Array:
     """(..., 3) activations alpha_a of L, F, R by the 32 obstacle rules, from (..., 5) depths."""
-    near = near_membership(depths, cfg)  # (..., 5)
-    member = np.stack([1.0 - near, near], axis=-1)  # (..., 5, 2): far, near
-    # firing of rule r: prod_j member[..., j, A[r, j]]
-    chosen = member[..., np.arange(5)[None, :], RULE_ANTECEDENTS]  # (..., 32, 5)
-    firing = chosen.prod(axis=-1)  # (..., 32)
-    return firing @ RULE_CONSEQUENTS  # type: ignore[no-any-return]
+    return rule_firing(near_membership(depths, cfg)) @ RULE_CONSEQUENTS  # type: ignore[no-any-return]
 
 
 def blend(alpha_a: Array, alpha_g: Array, cfg: BiasConfig = DEFAULT_BIAS) -> Array:
@@ -209,27 +218,70 @@ def blend(alpha_a: Array, alpha_g: Array, cfg: BiasConfig = DEFAULT_BIAS) -> Arr
     return cfg.d_g * alpha_g + cfg.d_a * alpha_a
 
 
-def open_side(depths: npt.ArrayLike) -> Array:
-    """(...) +1 where the left is more open (D_4 + D_5 >= D_1 + D_2), -1 where the right is."""
+def freer_side(near: Array, depths: npt.ArrayLike) -> Array:
+    """(...) +1 where the left is the freer side, -1 where the right is.
+
+    Freer by the rule table's own pressure (a near side region weighs 2, a near corner 1: left
+    2 near(D_4) + near(D_5), right 2 near(D_2) + near(D_1)); where the pressures are equal, by
+    the larger sum of side and corner depths; where those are equal too, the left.
+    """
     d = np.asarray(depths, dtype=np.float64)
-    return np.where((d[..., 3] + d[..., 4]) >= (d[..., 0] + d[..., 1]), 1.0, -1.0)  # type: ignore[no-any-return]
+    left = 2.0 * near[..., 3] + near[..., 4]
+    right = 2.0 * near[..., 1] + near[..., 0]
+    room = (d[..., 3] + d[..., 4]) - (d[..., 0] + d[..., 1])
+    return np.where(left < right, 1.0, np.where(left > right, -1.0, np.where(room >= 0, 1.0, -1.0)))  # type: ignore[no-any-return]
+
+
+class TieBreak(Protocol):
+    """What the defuzzifier does where L and R are both active (``BiasConfig.tie_break``)."""
+
+    def decide(self, alpha_f: Array, near: Array, depths: npt.ArrayLike) -> Array:
+        """(..., 3) alpha_f as the centroid is to weigh it, from (..., 5) near memberships."""
+
+    def decide_one(self, a_l: float, a_r: float, near: Array, depths: Array) -> tuple[float, float]:
+        """``decide`` for one situation with L and R both active, in plain floats."""
+
+
+class Centroid:
+    """The paper's centroid read literally: L and R are averaged."""
+
+    def decide(self, alpha_f: Array, near: Array, depths: npt.ArrayLike) -> Array:
+        return alpha_f
+
+    def decide_one(self, a_l: float, a_r: float, near: Array, depths: Array) -> tuple[float, float]:
+        return a_l, a_r
+
+
+class FreerSide:
+    """Where the front region is near and both L and R are active, the set that turns towards
+    the less free side (``freer_side``) is dropped."""
+
+    def decide(self, alpha_f: Array, near: Array, depths: npt.ArrayLike) -> Array:
+        both = (near[..., 2] > 0) & (alpha_f[..., 0] > 0) & (alpha_f[..., 2] > 0)
+        left = freer_side(near, depths) > 0
+        out = np.array(alpha_f, dtype=np.float64, copy=True)
+        out[..., 2] = np.where(both & left, 0.0, out[..., 2])
+        out[..., 0] = np.where(both & ~left, 0.0, out[..., 0])
+        return out
+
+    def decide_one(self, a_l: float, a_r: float, near: Array, depths: Array) -> tuple[float, float]:
+        if not near[2] > 0:
+            return a_l, a_r
+        n = near.tolist()
+        left, right = 2.0 * n[3] + n[4], 2.0 * n[1] + n[0]
+        if left == right:
+            d = depths.tolist()
+            left, right = -(d[3] + d[4]), -(d[0] + d[1])  # more room, less pressure
+            return (a_l, 0.0) if left <= right else (0.0, a_r)
+        return (a_l, 0.0) if left < right else (0.0, a_r)
+
+
+TIE_BREAK_CLASSES: dict[str, TieBreak] = {"open": FreerSide(), "centroid": Centroid()}
 
 
 def decide(alpha_f: Array, depths: npt.ArrayLike, cfg: BiasConfig = DEFAULT_BIAS) -> Array:
-    """(..., 3) alpha_f with one of L and R dropped where both are active and the front is near.
-
-    With ``tie_break = "open"`` the set on the less open side (``open_side``) goes; with
-    ``"centroid"`` nothing changes.
-    """
-    if cfg.tie_break == "centroid":
-        return alpha_f
-    front_near = near_membership(np.asarray(depths, dtype=np.float64)[..., 2], cfg) > 0
-    both = front_near & (alpha_f[..., 0] > 0) & (alpha_f[..., 2] > 0)
-    left = open_side(depths) > 0
-    out = np.array(alpha_f, dtype=np.float64, copy=True)
-    out[..., 2] = np.where(both & left, 0.0, out[..., 2])
-    out[..., 0] = np.where(both & ~left, 0.0, out[..., 0])
-    return out
+    """(..., 3) alpha_f after ``cfg.tie_break``'s decision between L and R."""
+    return TIE_BREAK_CLASSES[cfg.tie_break].decide(alpha_f, near_membership(depths, cfg), depths)
 
 
 def defuzzify(alpha_f: Array, cfg: BiasConfig = DEFAULT_BIAS) -> Array:
@@ -237,17 +289,12 @@ def defuzzify(alpha_f: Array, cfg: BiasConfig = DEFAULT_BIAS) -> Array:
     return (alpha_f @ cfg.singletons) / alpha_f.sum(axis=-1)  # type: ignore[no-any-return]
 
 
-_RULE_NEAR = RULE_ANTECEDENTS.astype(bool)  # (32, 5)
-
-
 def bias_turn_rate(depths: Array | float, theta: Array | float, cfg: BiasConfig = DEFAULT_BIAS) -> Array:
     """The bias component's crisp turn rate [rad/s], vectorized: eqs. 1-2 and the centroid.
 
-    ``defuzzify(decide(blend(obstacle_activation(D), goal_memberships(theta)), D))``, computed
-    in one pass: the rules' firings are products of the memberships, the activations their sums
-    per output set (``RULE_CONSEQUENTS``), and goal following's left - right is
-    clip(theta / 45 deg, -1, 1) since its three sets sum to one. One situation ((5,) depths, a
-    scalar theta) takes a path in plain floats after the rule firings.
+    ``defuzzify(decide(blend(obstacle_activation(D), goal_memberships(theta)), D))``, with the
+    memberships computed once. One situation ((5,) depths, a scalar theta) takes a path in
+    plain floats for goal following and the centroid, since numpy's overhead would dominate.
 
     Args:
         depths: (..., 5) region depths D_1..D_5 [m], right corner to left corner.
@@ -255,20 +302,16 @@ def bias_turn_rate(depths: Array | float, theta: Array | float, cfg: BiasConfig 
     Returns:
         (...) turn rates in [-max_turn_rate, max_turn_rate], positive to the left.
     """
-    near = np.asarray(np.interp(depths, (cfg.near_full_m, cfg.near_zero_m), (1.0, 0.0)))
-    firing = np.where(_RULE_NEAR, near[..., None, :], 1.0 - near[..., None, :]).prod(axis=-1)  # (..., 32)
-    alpha = firing @ RULE_CONSEQUENTS  # (..., 3)
-    if alpha.ndim == 1 and np.ndim(theta) == 0:
+    near = near_membership(depths, cfg)
+    alpha_a = rule_firing(near) @ RULE_CONSEQUENTS  # (..., 3)
+    tie = TIE_BREAK_CLASSES[cfg.tie_break]
+    if alpha_a.ndim == 1 and np.ndim(theta) == 0:
         lr = min(max(float(theta) / cfg.goal_full_rad, -1.0), 1.0)  # goal following: left - right
-        a_l = cfg.d_a * float(alpha[0]) + cfg.d_g * max(lr, 0.0)
-        a_f = cfg.d_a * float(alpha[1]) + cfg.d_g * (1.0 - abs(lr))
-        a_r = cfg.d_a * float(alpha[2]) + cfg.d_g * max(-lr, 0.0)
-        if cfg.tie_break == "open" and near[2] > 0 and a_l > 0 and a_r > 0:
-            d = np.asarray(depths, dtype=np.float64)
-            if d[3] + d[4] >= d[0] + d[1]:
-                a_r = 0.0
-            else:
-                a_l = 0.0
+        al, af, ar = alpha_a.tolist()
+        a_l = cfg.d_a * al + cfg.d_g * max(lr, 0.0)
+        a_f = cfg.d_a * af + cfg.d_g * (1.0 - abs(lr))
+        a_r = cfg.d_a * ar + cfg.d_g * max(-lr, 0.0)
+        if a_l > 0 and a_r > 0:
+            a_l, a_r = tie.decide_one(a_l, a_r, near, np.asarray(depths, dtype=np.float64))
         return np.float64(cfg.max_turn_rate_rps * (a_l - a_r) / (a_l + a_f + a_r))  # type: ignore[return-value]
-    alpha_f = decide(blend(alpha, goal_memberships(theta, cfg), cfg), depths, cfg)
-    return defuzzify(alpha_f, cfg)
+    return defuzzify(tie.decide(blend(alpha_a, goal_memberships(theta, cfg), cfg), near, depths), cfg)
