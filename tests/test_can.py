@@ -178,7 +178,9 @@ def test_aborted_trial_is_recorded_and_teaches_nothing(tmp_path: Path) -> None:
         return CanRobot(interface="virtual", channel=virtual_channel(), timeout_s=0.3)
 
     result = train(PAPER, tmp_path / "dead", TrainConfig(trials=2, seed=2), dead)
-    assert [r.outcome for r in read_rows(tmp_path / "dead" / "trials.csv")] == ["aborted", "aborted"]
+    rows = read_rows(tmp_path / "dead" / "trials.csv")
+    assert [r.outcome for r in rows] == ["aborted", "aborted"]
+    assert [(r.steps, r.bias_calls, r.neurons) for r in rows] == [(0, 0, 0)] * 2
     assert result.learner.net.size == 0 and result.learner.trial == 0
 
 
@@ -258,6 +260,7 @@ def test_no_controller_stops_the_run_with_one_line_keeping_what_was_written(
     assert (out / "trials.csv").read_bytes().startswith(csv)  # trials 1-2 as they were
     rows = read_rows(out / "trials.csv")
     assert len(rows) == 4 and [r.outcome for r in rows[2:]] == ["aborted", "aborted"]
+    assert [(r.steps, r.bias_calls, r.neurons) for r in rows[2:]] == [(0, 0, rows[1].neurons)] * 2
     assert (rows[2].path_length_m, rows[2].final_error_m) == (None, None)  # no truth over CAN
     assert checkpoint.npz_path(out).read_bytes() == npz  # the aborted trials taught nothing
     learner = make_learner(PAPER, TrainConfig(seed=2))

@@ -213,6 +213,7 @@ def test_real_time_across_processes_watchdog_timeout_and_resume(
     rows = read_rows(out / "trials.csv")
     assert [r.outcome for r in rows] == [rows[0].outcome, "aborted", "aborted"]
     assert rows[0].outcome != "aborted" and rows[0].steps >= 1 and rows[1].steps == 2
+    assert (rows[2].steps, rows[2].bias_calls) == (0, 0)  # trial 3's relocation was not answered
     learner = make_learner(PAPER, cfg)
     assert checkpoint.restore(out, learner)["trials_recorded"] == 3
     assert learner.trial == 1 and learner.net.size == rows[0].neurons  # trial 1 kept, 2-3 taught nothing

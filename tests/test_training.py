@@ -183,3 +183,26 @@ def test_a_run_is_not_resumed_with_other_noise(tmp_path: Path) -> None:
         noisy_run(tmp_path / "a", dataclasses.replace(NOISY, noise=NoiseLevel.NONE), resume=True)
     with pytest.raises(ValueError, match="noise_seed: the run has 5, resumed with 8"):
         noisy_run(tmp_path / "a", dataclasses.replace(NOISY, noise_seed=8), resume=True)
+
+
+def test_a_relocation_without_an_answer_records_no_bias_calls(tmp_path: Path) -> None:
+    """Trial 2's relocation is not answered: its row has no steps and no bias calls of its own
+    (not trial 1's), and the network as trial 1 left it."""
+    from hal import HardwareTimeout
+    from hal.sim import SimRobot
+
+    class LosesTheSecondRelocation(SimRobot):
+        resets = 0
+
+        def _reset(self, pose, seed):  # type: ignore[no-untyped-def]
+            self.resets += 1
+            if self.resets == 2:
+                raise HardwareTimeout("no answer to the relocation")
+            return super()._reset(pose, seed)
+
+    cfg = TrainConfig(trials=3, seed=5, trainer=TrainerConfig(max_steps=10))
+    train(WORLD, tmp_path / "run", cfg, LosesTheSecondRelocation)
+    first, second, third = read_rows(tmp_path / "run" / CSV)
+    assert first.outcome != "aborted" and first.bias_calls > 0
+    assert (second.outcome, second.steps, second.bias_calls) == ("aborted", 0, 0)
+    assert second.neurons == first.neurons and third.outcome != "aborted"

@@ -244,9 +244,15 @@ class Agent:
         return self.finish(controller, episode)
 
     def finish(self, controller: Controller | None, episode: Episode) -> Trial:
-        """The ``Trial`` of a finished ``episode``; ``controller.end`` is told of it."""
+        """The ``Trial`` of a finished ``episode``; ``controller.end`` is told of it.
+
+        A trial whose relocation was not answered (``episode.obs`` is ``None``) never began for
+        the controller, so it is not told: it counts no bias calls, and no neurons here (the
+        caller that keeps a network records its size).
+        """
+        began = episode.obs is not None
         trial = self._finish(
-            controller,
+            controller if began else None,
             episode.outcome,
             episode.steps,
             episode.true_path,
@@ -256,6 +262,8 @@ class Agent:
         )
         trial.aborted_by = episode.aborted_by
         trial.contacts = episode.contacts
+        if not began:
+            trial.bias_calls, trial.neurons = 0, 0
         return trial
 
     def _finish(
