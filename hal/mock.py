@@ -23,7 +23,7 @@ import can
 import numpy as np
 
 from hal.errors import ProtocolError
-from hal.noise import SensorNoise
+from hal.noise import SensorNoise, check_seed
 from hal.protocol import Codec, Errors, State
 from hal.sim import SimConfig, SimRobot
 from hal.spec import RobotSpec
@@ -59,6 +59,7 @@ class MockController:
         drop_rate: float = 0.0,
         seed: int = 0,
     ) -> None:
+        check_seed(noise_seed, "MockController.noise_seed")
         self.world = world if isinstance(world, World) else load_world(world)
         self.sim = SimRobot(self.world, spec=spec, config=sim_config, noise=noise, seed=noise_seed)
         self.spec = self.sim.spec

@@ -6,6 +6,14 @@ from dataclasses import dataclass, fields
 from enum import StrEnum
 
 
+def check_seed(seed: object, what: str) -> int | None:
+    """``seed`` as a seed of the sensor errors: ``None`` or an integer >= 0 (not a bool, which
+    numpy would take for 0 or 1); a ``ValueError`` naming ``what`` otherwise."""
+    if seed is not None and (isinstance(seed, bool) or not isinstance(seed, int) or seed < 0):
+        raise ValueError(f"{what}: expected an integer >= 0, got {seed!r}")
+    return seed
+
+
 @dataclass(frozen=True)
 class SensorNoise:
     """Standard deviations of the simulated sensors' errors.

@@ -307,6 +307,36 @@ def test_bad_learner_settings_are_one_line(
     assert not (tmp_path / "run").exists()  # refused before anything was written
 
 
+@pytest.mark.parametrize("seed", [-1, True, 1.5, "3"])
+def test_a_bad_noise_seed_is_refused_by_the_config_and_the_mock(seed: object) -> None:
+    from hal.mock import MockController
+
+    with pytest.raises(ValueError, match=r"^TrainConfig\.noise_seed: expected an integer >= 0, got "):
+        TrainConfig(noise_seed=seed)  # type: ignore[arg-type]
+    bus = can.Bus(interface="virtual", channel=f"bad-noise-seed-{os.getpid()}")
+    try:
+        with pytest.raises(ValueError, match=r"^MockController\.noise_seed: expected an integer >= 0, got "):
+            MockController(OPEN, bus, noise_seed=seed)  # type: ignore[arg-type]
+    finally:
+        bus.shutdown()
+
+
+@pytest.mark.parametrize("command", ["train", "mock-controller", "evaluate"])
+def test_a_negative_noise_seed_is_one_line_before_anything_is_written(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], command: str
+) -> None:
+    argv = {
+        "train": ["train", "--out", str(tmp_path / "run")],
+        "mock-controller": ["mock-controller", "--interface", "virtual", "--seconds", "1"],
+        "evaluate": ["evaluate", str(tmp_path / "trained")],
+    }[command]
+    if command == "evaluate":
+        short_run(tmp_path / "trained", TrainConfig(trials=1, seed=3, trainer=SHORT.trainer))
+    err = one_line_error(capsys, [*argv, "--noise", "realistic", "--noise-seed", "-1"])
+    assert err == "error: --noise-seed: expected an integer >= 0, got -1\n"
+    assert not (tmp_path / "run").exists()  # no run directory that could never be resumed
+
+
 # -- world files and poses ----------------------------------------------------------------------------
 def test_a_heading_of_360_deg_is_the_heading_of_0_deg(tmp_path: Path) -> None:
     text = OPEN_PATH.read_text()

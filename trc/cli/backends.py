@@ -71,7 +71,10 @@ def add_noise_arguments(
 
 def noise_of(args: argparse.Namespace) -> tuple[NoiseLevel, int | None]:
     """The sensor noise the arguments ask for, and its seed (``None``: the run's seed)."""
-    return getattr(args, "noise", None) or NoiseLevel.NONE, getattr(args, "noise_seed", None)
+    from hal.noise import check_seed
+
+    seed = check_seed(getattr(args, "noise_seed", None), "--noise-seed")
+    return getattr(args, "noise", None) or NoiseLevel.NONE, seed
 
 
 def sim_factory(

@@ -41,11 +41,11 @@ def run(args: argparse.Namespace) -> int:
     from hal.canbus import describe_bus, open_bus
     from hal.mock import MockController
 
+    noise, noise_seed = noise_of(args)
     world = load_world(args.world)
     bus = open_bus(args.interface, args.channel, args.bitrate)
     stop = threading.Event()
     try:
-        noise, noise_seed = noise_of(args)
         mock = MockController(world, bus, lockstep=args.lockstep, noise=noise.noise(), noise_seed=noise_seed)
         mode = "lockstep" if args.lockstep else f"real time, {mock.period_s} s periods"
         mode += f", noise {noise}"

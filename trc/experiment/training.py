@@ -34,6 +34,7 @@ from typing import Any, TextIO
 import numpy as np
 
 from hal import HardwareTimeout, NoiseLevel, Pose, Robot, World
+from hal.noise import check_seed
 from trc.experiment import checkpoint
 from trc.experiment.atomic import remove_leftovers, write_bytes, write_text
 from trc.experiment.progress import Progress
@@ -73,6 +74,7 @@ class TrainConfig:
             raise ValueError(f"TrainConfig.trials: expected an integer >= 1, got {self.trials!r}")
         if isinstance(self.seed, bool) or not isinstance(self.seed, int) or self.seed < 0:
             raise ValueError(f"TrainConfig.seed: expected an integer >= 0, got {self.seed!r}")
+        check_seed(self.noise_seed, "TrainConfig.noise_seed")
         if self.max_aborted < 1:
             raise ValueError(f"TrainConfig.max_aborted: expected >= 1, got {self.max_aborted!r}")
 
