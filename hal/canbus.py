@@ -7,7 +7,7 @@ controller never mistakes a new request for a repeat of one it answered. Bus
 settings come from the arguments or from python-can's own configuration (``CAN_INTERFACE``,
 ``CAN_CHANNEL``, ``can.ini``). Unknown IDs and malformed frames are counted and ignored; a
 python-can error surfaces as one ``CanBusError``; a controller that stays silent raises
-``HardwareTimeout`` after a stop command.
+``HardwareTimeout`` after a stop command, which the robot then holds until the next ``write``.
 """
 
 from __future__ import annotations
@@ -213,7 +213,9 @@ class CanRobot(Robot):
             if now >= deadline:
                 self.counters["timeouts"] += 1
                 # The stop is a request of its own: with a fresh sequence number, or a
-                # controller that did answer would take the next request for a repeat.
+                # controller that did answer would take the next request for a repeat. It is
+                # held too, so a read without a new command does not drive on.
+                self._command = STOP
                 with contextlib.suppress(CanBusError):
                     self._send(self.codec.drive(self._next_seq(), STOP))
                 missing = [n for n in self.codec.period_frames if n not in assembler.frames]

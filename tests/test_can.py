@@ -12,7 +12,7 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from hal import WORLDS_DIR, Command, HardwareTimeout, Pose, RobotSpec, SensorNoise, load_world
+from hal import STOP, WORLDS_DIR, Command, HardwareTimeout, Pose, RobotSpec, SensorNoise, load_world
 from hal.canbus import CanRobot
 from hal.errors import CanBusError, ProtocolError
 from hal.mock import MockController
@@ -204,6 +204,26 @@ def test_a_lost_period_times_out_and_the_next_request_is_answered_afresh() -> No
     assert robot.counters["timeouts"] == 1
 
 
+def test_the_stop_after_a_timeout_is_held_by_the_next_read() -> None:
+    """A read after a timeout, with no command written since, sends speed 0, not the last one."""
+    drive = CODEC.id_of("DRIVE_CMD")
+    with can_robot(OPEN, controller=DroppingController, drop={3}, robot_kwargs={"timeout_s": 0.5}) as robot:
+        spy = can.Bus(interface="virtual", channel=robot.channel_name)
+        try:
+            robot.reset(OPEN.home)  # request 1
+            robot.step(Command(0.3, 0.1))  # request 2
+            with pytest.raises(HardwareTimeout, match="no answer to request 3"):
+                robot.step(Command(0.3, 0.1))  # request 3; the stop is request 4
+            assert robot.command == STOP
+            robot.read()  # request 5
+            sent = [
+                CODEC.decode(m)[1] for m in iter(lambda: spy.recv(0.0), None) if m.arbitration_id == drive
+            ]
+        finally:
+            spy.shutdown()
+    assert [(s["seq"], s["speed"], s["turn_rate"]) for s in sent][-2:] == [(4, 0.0, 0.0), (5, 0.0, 0.0)]
+
+
 def test_training_goes_on_after_a_lost_period_with_a_normal_trial(tmp_path: Path) -> None:
     from trc.cli.backends import sim_factory
     from trc.experiment.training import TrainConfig, read_rows, train
@@ -279,6 +299,8 @@ def test_truth_columns_are_empty_over_can(tmp_path: Path) -> None:
     assert row.steps > 0 and (row.path_length_m, row.final_error_m) == (None, None)
     with np.load(out / "trajectories.npz") as paths:
         assert paths.files == ["estimated_0001"] and paths["estimated_0001"].shape == (row.steps + 1, 3)
+
+
 def test_a_trial_aborted_part_way_is_recorded_and_teaches_nothing(tmp_path: Path) -> None:
     """The controller stops answering five periods into trial 2: the trial is recorded as
     aborted, and the learner is left exactly as trial 1 left it (the same network and search
