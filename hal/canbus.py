@@ -3,7 +3,9 @@
 Each ``read`` sends ``DRIVE_CMD`` with the held command and a new sequence number and collects
 the period's sensor frames tagged with it; a repeated request recovers lost frames. Every
 request takes a sequence number of its own, the stop commanded after a timeout too, so the
-controller never mistakes a new request for a repeat of one it answered. Bus
+controller never mistakes a new request for a repeat of one it answered; a host's first number
+is drawn at random, and a relocation's period frames count only after its ``RESET_ACK``, so frames
+a controller still tags with an earlier host's number do not make this host's reading. Bus
 settings come from the arguments or from python-can's own configuration (``CAN_INTERFACE``,
 ``CAN_CHANNEL``, ``can.ini``). Unknown IDs and malformed frames are counted and ignored; a
 python-can error surfaces as one ``CanBusError``; a controller that stays silent raises
@@ -15,6 +17,7 @@ from __future__ import annotations
 import contextlib
 import importlib.util
 import os
+import secrets
 import time
 from collections import Counter
 from collections.abc import Callable
@@ -131,6 +134,9 @@ class CanRobot(Robot):
         retry_s: after this long without the full set, the request is sent again.
         log: a path for ``CanLog``.
         on_close: called after the robot is closed (e.g. to stop an in-process mock).
+        first_seq: the sequence number of the first request (0-255); default one drawn at
+            random, so a new host is unlikely to share the number a controller still tags its
+            periods with for the last host.
     """
 
     def __init__(
@@ -145,8 +151,13 @@ class CanRobot(Robot):
         retry_s: float = 0.2,
         log: str | Path | None = None,
         on_close: Callable[[], None] | None = None,
+        first_seq: int | None = None,
         **bus_kwargs: Any,
     ) -> None:
+        if first_seq is not None and (
+            isinstance(first_seq, bool) or not isinstance(first_seq, int) or not 0 <= first_seq <= 255
+        ):
+            raise ValueError(f"CanRobot.first_seq: expected an integer in 0..255, got {first_seq!r}")
         super().__init__(spec or RobotSpec.from_urdf())
         self.codec = Codec(self.spec)
         self._own_bus = bus is None
@@ -156,7 +167,13 @@ class CanRobot(Robot):
         self.counters: Counter[str] = Counter()
         self.controller_status: dict[str, Any] = {}
         self._log = CanLog(log) if log is not None else None
-        self._seq = 0
+        # The number before the first request's. A controller in real time goes on tagging its
+        # periods with the last host's number, so hosts that all started at one number would
+        # meet the last host's frames under their own first one. The start comes from the OS's
+        # entropy (``secrets``), not from a seeded generator, since no result depends on it:
+        # the readings are the same whatever the numbers.
+        start = secrets.randbelow(256) if first_seq is None else first_seq
+        self._seq = (start - 1) % 256
         self._heartbeats = 0
         self._ticks: np.ndarray | None = None
         self._on_close = on_close
@@ -248,6 +265,11 @@ class CanRobot(Robot):
                 continue
             if name == "RESET_ACK":
                 acked = True
+            elif not acked:
+                # The controller acknowledges a relocation before the period frames at the new
+                # pose; frames with this number before it are of another host's request.
+                self.counters["before_ack"] += 1
+                continue
             else:
                 assembler.add(name, signals)
             if acked and assembler.complete:

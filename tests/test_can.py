@@ -24,6 +24,7 @@ SPEC = RobotSpec.from_urdf()
 CODEC = Codec(SPEC)
 OPEN = load_world(WORLDS_DIR / "open.toml")
 PAPER = load_world(WORLDS_DIR / "paper.toml")
+FROM_1 = {"timeout_s": 0.5, "first_seq": 1}  # a host whose requests are numbered from 1
 
 # (frame, signals) with the limits of each signal
 CASES = [
@@ -187,7 +188,7 @@ def test_aborted_trial_is_recorded_and_teaches_nothing(tmp_path: Path) -> None:
 def test_a_lost_period_times_out_and_the_next_request_is_answered_afresh() -> None:
     """Every answer to one request lost on a live controller: a timeout, then a normal link."""
     period = SPEC.control_period_s
-    with can_robot(OPEN, controller=DroppingController, drop={4}, robot_kwargs={"timeout_s": 0.5}) as robot:
+    with can_robot(OPEN, controller=DroppingController, drop={4}, robot_kwargs=FROM_1) as robot:
         robot.reset(OPEN.home)  # request 1
         robot.step(Command(0.3, 0.0))
         good = robot.step(Command(0.3, 0.0))  # request 3
@@ -207,7 +208,7 @@ def test_a_lost_period_times_out_and_the_next_request_is_answered_afresh() -> No
 def test_the_stop_after_a_timeout_is_held_by_the_next_read() -> None:
     """A read after a timeout, with no command written since, sends speed 0, not the last one."""
     drive = CODEC.id_of("DRIVE_CMD")
-    with can_robot(OPEN, controller=DroppingController, drop={3}, robot_kwargs={"timeout_s": 0.5}) as robot:
+    with can_robot(OPEN, controller=DroppingController, drop={3}, robot_kwargs=FROM_1) as robot:
         spy = can.Bus(interface="virtual", channel=robot.channel_name)
         try:
             robot.reset(OPEN.home)  # request 1
@@ -229,7 +230,7 @@ def test_training_goes_on_after_a_lost_period_with_a_normal_trial(tmp_path: Path
     from trc.experiment.training import TrainConfig, read_rows, train
 
     def lossy(world):  # request 6 is the fifth move of trial 1 (request 1 is its reset)
-        return can_robot(world, controller=DroppingController, drop={6}, robot_kwargs={"timeout_s": 0.5})
+        return can_robot(world, controller=DroppingController, drop={6}, robot_kwargs=FROM_1)
 
     train(PAPER, tmp_path / "lost", TrainConfig(trials=3, seed=2), lossy)
     train(PAPER, tmp_path / "clean", TrainConfig(trials=2, seed=2), sim_factory())
@@ -244,7 +245,9 @@ def test_training_goes_on_after_a_lost_period_with_a_normal_trial(tmp_path: Path
 def test_a_retried_seeded_reset_leaves_no_seed_for_a_later_reset() -> None:
     noise = SensorNoise.realistic()
     there = Pose(2.0, 2.0, 0.0)
-    with can_robot(OPEN, controller=DroppingController, drop={1}, once=True, noise=noise) as robot:
+    with can_robot(
+        OPEN, controller=DroppingController, drop={1}, once=True, noise=noise, robot_kwargs=FROM_1
+    ) as robot:
         robot.reset(OPEN.home, seed=7)  # the first answer is lost; the retry is answered
         assert robot.counters["retries"] >= 1 and robot.mock.counters["repeats"] >= 1
         robot.step(Command(0.3, 0.0))
@@ -424,7 +427,13 @@ def test_fuzzed_frames_never_crash_the_host(frames: list[tuple[int, bytes]]) -> 
     assert after == before + len(frames) - sum(1 for i, d in frames if _answers(i, d, seq))
 
 
-IGNORED = ("malformed", "unknown_id", "stale", "host_frames")  # the host's counters of frames it skips
+IGNORED = (
+    "malformed",
+    "unknown_id",
+    "stale",
+    "before_ack",
+    "host_frames",
+)  # the host's counters of frames it skips
 
 
 def _answers(ident: int, data: bytes, seq: int) -> bool:
@@ -567,18 +576,41 @@ def test_mock_controller_command_takes_the_noise(capsys: pytest.CaptureFixture[s
 
 
 def test_a_new_host_is_not_taken_for_a_repeat_of_the_last() -> None:
-    """A host started again begins at request 1, which the controller may have answered last."""
+    """A host whose first request has the number of the last host's last one: the controller's
+    answer to that one (the closing stop's period frames, which reach the new host's bus since it
+    is open already) does not make the new host's relocation, which waits for its RESET_ACK."""
+    from hal.sim import SimRobot
+
+    there = Pose(2.0, 1.0, -math.pi / 2)  # facing the wall 1 m away: no reading of home's
     channel = virtual_channel()
     mock_bus = can.Bus(interface="virtual", channel=channel)
     try:
         with MockController(OPEN, mock_bus):
-            with CanRobot(interface="virtual", channel=channel) as first:
-                first._seq = 255  # its relocation is request 0, and its closing stop request 1
-                first.reset(OPEN.home)
-            time.sleep(0.2)  # the stop is answered
-            with CanRobot(interface="virtual", channel=channel, timeout_s=0.5) as second:
-                start = second.reset(Pose(2.0, 2.0, 0.0))  # request 1 again
+            first = CanRobot(interface="virtual", channel=channel, first_seq=0)
+            second = CanRobot(interface="virtual", channel=channel, timeout_s=0.5, first_seq=1)
+            with second:
+                with first:
+                    first.reset(OPEN.home)  # request 0; its closing stop is request 1
+                start = second.reset(there)  # request 1 again
                 moved = second.step(Command(0.3, 0.0))
+            assert second.counters["before_ack"] == len(CODEC.period_frames)  # the stop's answer
             assert (moved.encoder_ticks - start.encoder_ticks).min() > 500
     finally:
         mock_bus.shutdown()
+    with SimRobot(OPEN) as sim:
+        sim.reset(OPEN.home)
+        expected = sim.reset(there)
+    assert np.array_equal(start.sonar_ranges, expected.sonar_ranges) and start.gyro_z == expected.gyro_z
+
+
+def test_hosts_start_their_numbers_at_random_unless_told() -> None:
+    firsts = set()
+    for _ in range(20):
+        with CanRobot(bus=InjectBus()) as robot:
+            firsts.add((robot._seq + 1) % 256)
+    assert len(firsts) > 1  # 20 equal draws of 256 would be a 1 in 256^19 chance
+    with CanRobot(bus=InjectBus(), first_seq=255) as robot:
+        assert robot._seq == 254
+    for bad in (256, -1, True, 1.0):
+        with pytest.raises(ValueError, match=r"CanRobot.first_seq: expected an integer in 0..255, got "):
+            CanRobot(bus=InjectBus(), first_seq=bad)  # type: ignore[arg-type]
