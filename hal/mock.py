@@ -110,7 +110,15 @@ class MockController:
 
     # -- handling -------------------------------------------------------------------------------------
     def handle(self, frame: can.Message) -> None:
-        """React to one frame from the host."""
+        """React to one frame from the host.
+
+        Frames with a controller's IDs (ours, echoed by the bus, or another controller's) are
+        counted as ``controller_frames`` and nothing else, before the simulated losses draw: the
+        drop pattern of the host's frames does not depend on how the echoes fall between them.
+        """
+        if self.codec.sent_by_controller(frame):
+            self.counters["controller_frames"] += 1
+            return
         if self._lost():
             self.counters["dropped_in"] += 1
             return
@@ -124,9 +132,6 @@ class MockController:
             return
         name, sig = decoded
         self.counters[name] += 1
-        if self.codec.sent_by_controller(frame):  # ours, echoed by the bus, or another controller's
-            self.counters["controller_frames"] += 1
-            return
         if name == "HOST_HEARTBEAT":
             return
         seq = int(sig["seq"])

@@ -406,10 +406,11 @@ def test_can_errors_surface_as_one_error(tmp_path: Path) -> None:
 @given(frames=st.lists(st.tuples(st.integers(0, 0x7FF), st.binary(max_size=8)), min_size=1, max_size=20))
 def test_fuzzed_frames_never_crash_the_controller(frames: list[tuple[int, bytes]]) -> None:
     mock = FUZZ_MOCK
-    before = mock.counters["bad_frames"] + sum(mock.counters[n] for n in CODEC.messages)
+    counted = ("bad_frames", "controller_frames", *CODEC.messages)  # every frame lands in one
+    before = sum(mock.counters[n] for n in counted)
     for ident, data in frames:
         mock.handle(can.Message(arbitration_id=ident, data=data, is_extended_id=False))
-    after = mock.counters["bad_frames"] + sum(mock.counters[n] for n in CODEC.messages)
+    after = sum(mock.counters[n] for n in counted)
     assert after >= before + len(frames)
 
 
@@ -425,6 +426,30 @@ def test_fuzzed_frames_never_crash_the_host(frames: list[tuple[int, bytes]]) -> 
         robot.step(Command(0.3, 0.0), timeout=0.05)
     after = sum(robot.counters[k] for k in IGNORED)
     assert after == before + len(frames) - sum(1 for i, d in frames if _answers(i, d, seq))
+
+
+def test_echoed_frames_neither_draw_the_losses_nor_count_as_requests() -> None:
+    """The same host frames, alone and with the controller's own frames echoed between them,
+    meet the same simulated losses; the echoes are counted only as controller frames."""
+    host = [CODEC.heartbeat(k) for k in range(40)]
+    echo = CODEC.encode("STATUS", {"seq": 0, "state": 1, "errors": 0, "bad_frames": 0, "stamp_ms": 0})
+    mocks = [MockController(OPEN, InjectBus(), drop_rate=0.5, seed=3) for _ in range(2)]
+    try:
+        for frame in host:
+            mocks[0].handle(frame)
+            mocks[1].handle(echo)
+            mocks[1].handle(frame)
+        alone, echoed = (m.counters for m in mocks)
+        assert 0 < alone["dropped_in"] < len(host)
+        assert (echoed["dropped_in"], echoed["HOST_HEARTBEAT"]) == (
+            alone["dropped_in"],
+            alone["HOST_HEARTBEAT"],
+        )
+        assert echoed["controller_frames"] == len(host) and echoed["STATUS"] == 0
+    finally:
+        for m in mocks:
+            m.stop()
+            m.bus.shutdown()
 
 
 IGNORED = (
