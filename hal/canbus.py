@@ -166,7 +166,12 @@ class CanRobot(Robot):
         self.retry_s = retry_s
         self.counters: Counter[str] = Counter()
         self.controller_status: dict[str, Any] = {}
-        self._log = CanLog(log) if log is not None else None
+        try:
+            self._log = CanLog(log) if log is not None else None
+        except BaseException:
+            if self._own_bus:
+                self.bus.shutdown()
+            raise
         # The number before the first request's. A controller in real time goes on tagging its
         # periods with the last host's number, so hosts that all started at one number would
         # meet the last host's frames under their own first one. The start comes from the OS's

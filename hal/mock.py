@@ -7,7 +7,8 @@ runs periods from its own clock, applying the latest command. Either way it stop
 when no valid command has arrived for ``command_timeout_periods`` periods (the watchdog of
 ODrive and VESC, ROS diff_drive_controller's ``cmd_vel_timeout``) and says so in ``STATUS``.
 
-Usable from Python, in a thread (``with MockController(world, bus): ...``), or as
+Usable from Python, in a thread (``with MockController(world, bus): ...``), with a host of its
+own (``mock_robot(world)``: a ``CanRobot`` whose closing stops the controller), or as
 ``trc mock-controller``.
 """
 
@@ -18,10 +19,12 @@ import threading
 import time
 from collections import Counter
 from pathlib import Path
+from typing import Any
 
 import can
 import numpy as np
 
+from hal.canbus import CanRobot, open_bus
 from hal.errors import ProtocolError
 from hal.noise import SensorNoise, check_seed
 from hal.protocol import Codec, Errors, State
@@ -222,3 +225,47 @@ class MockController:
     def true_pose(self) -> Pose:
         """The simulator's truth (the test's view, not the host's)."""
         return self.sim.true_pose()
+
+
+class MockedRobot(CanRobot):
+    """A ``CanRobot`` whose controller is ``mock``, in a thread of this process (``mock_robot``)."""
+
+    mock: MockController
+
+
+def mock_robot(
+    world: World | str | Path,
+    interface: str = "virtual",
+    channel: str | None = None,
+    bitrate: int | None = None,
+    *,
+    controller: type[MockController] = MockController,
+    robot_kwargs: dict[str, Any] | None = None,
+    **mock_kwargs: Any,
+) -> MockedRobot:
+    """A host and its mock controller on a bus (``interface``, ``channel``, ``bitrate``, as
+    ``open_bus`` takes them): the ``controller`` (``mock_kwargs`` to it) answers in a thread,
+    and closing the robot (``robot_kwargs`` to ``CanRobot``) stops it and shuts its bus. Where
+    either cannot be made, nothing is left running."""
+    mock_bus = open_bus(interface, channel, bitrate)
+    try:
+        mock = controller(world, mock_bus, **mock_kwargs).start()
+    except BaseException:
+        mock_bus.shutdown()
+        raise
+
+    def stop() -> None:
+        try:
+            mock.stop()
+        finally:
+            mock_bus.shutdown()
+
+    try:
+        robot = MockedRobot(
+            interface=interface, channel=channel, bitrate=bitrate, on_close=stop, **(robot_kwargs or {})
+        )
+    except BaseException:
+        stop()
+        raise
+    robot.mock = mock
+    return robot

@@ -9,8 +9,7 @@ from typing import Any
 import can
 
 from hal import World
-from hal.canbus import CanRobot
-from hal.mock import MockController
+from hal.mock import MockController, MockedRobot, mock_robot
 
 _channels = itertools.count()
 
@@ -28,19 +27,14 @@ def can_robot(
     controller: type[MockController] = MockController,
     robot_kwargs: dict[str, Any] | None = None,
     **mock_kwargs: Any,
-) -> CanRobot:
-    """A CanRobot whose controller is a ``controller`` in a thread; closing it stops both."""
+) -> MockedRobot:
+    """``hal.mock.mock_robot`` on a channel of its own (by default); the robot's
+    ``channel_name`` says which."""
     channel = channel or virtual_channel()
-    mock_bus = can.Bus(interface=interface, channel=channel)
-    mock = controller(world, mock_bus, **mock_kwargs).start()
-
-    def stop() -> None:
-        mock.stop()
-        mock_bus.shutdown()
-
-    robot = CanRobot(interface=interface, channel=channel, on_close=stop, **(robot_kwargs or {}))
-    robot.mock = mock  # type: ignore[attr-defined]  (for the tests' eyes only)
-    robot.channel_name = channel  # type: ignore[attr-defined]
+    robot = mock_robot(
+        world, interface, channel, controller=controller, robot_kwargs=robot_kwargs, **mock_kwargs
+    )
+    robot.channel_name = channel  # type: ignore[attr-defined]  (for the tests' eyes only)
     return robot
 
 

@@ -315,28 +315,22 @@ def test_a_trial_aborted_part_way_is_recorded_and_teaches_nothing(tmp_path: Path
 
     trainer = TrainerConfig(max_steps=20)
 
-    def falls_silent(world):
-        channel = virtual_channel()
-        mock_bus = can.Bus(interface="virtual", channel=channel)
-        mock = MockController(world, mock_bus)
-        handle, seen = mock.handle, {"RESET_REQ": 0, "DRIVE_CMD": 0}
+    class FallsSilent(MockController):
+        """Answers until trial 2 is five periods under way, then is gone."""
 
-        def answer_until_trial_2_is_under_way(frame: can.Message) -> None:
+        seen = {"RESET_REQ": 0, "DRIVE_CMD": 0}
+
+        def handle(self, frame: can.Message) -> None:
+            seen = self.seen
             name = CODEC.by_id[frame.arbitration_id].name if frame.arbitration_id in CODEC.by_id else ""
             if name in seen:
                 seen[name] += 1 if name == "RESET_REQ" or seen["RESET_REQ"] >= 2 else 0
             if seen["RESET_REQ"] >= 2 and seen["DRIVE_CMD"] > 5:
                 return  # the controller is gone
-            handle(frame)
+            super().handle(frame)
 
-        mock.handle = answer_until_trial_2_is_under_way  # type: ignore[method-assign]
-        mock.start()
-
-        def stop() -> None:
-            mock.stop()
-            mock_bus.shutdown()
-
-        return CanRobot(interface="virtual", channel=channel, timeout_s=0.3, on_close=stop)
+    def falls_silent(world):
+        return can_robot(world, controller=FallsSilent, robot_kwargs={"timeout_s": 0.3})
 
     result = train(PAPER, tmp_path / "can", TrainConfig(trials=2, seed=2, trainer=trainer), falls_silent)
     first, second = read_rows(tmp_path / "can" / "trials.csv")
@@ -350,6 +344,30 @@ def test_a_trial_aborted_part_way_is_recorded_and_teaches_nothing(tmp_path: Path
     )
     assert two["rng_state"] == one["rng_state"] and two["trials_done"] == one["trials_done"] == 1
     assert result.learner.trial == 1 and second.neurons == first.neurons == result.learner.net.size
+
+
+def test_a_host_that_cannot_be_made_leaves_no_mock_controller_running(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    import threading
+
+    from can.interfaces import virtual
+
+    from trc.cli import main
+
+    def running() -> int:
+        return sum(t.name == "trc-mock-controller" for t in threading.enumerate())
+
+    blocked = tmp_path / "a-file"
+    blocked.write_text("")
+    before, channel = running(), virtual_channel()
+    with pytest.raises(OSError):
+        can_robot(OPEN, channel=channel, robot_kwargs={"log": blocked / "run.asc"})
+    assert running() == before and channel not in virtual.channels  # stopped, its bus shut down
+    drive = ["drive", "--world", str(OPEN.path), "--backend", "can", "--mock", "--channel", channel]
+    assert main([*drive, "--can-log", str(blocked / "run.asc"), "--seconds", "1"]) == 2
+    assert capsys.readouterr().err.startswith("error: ")
+    assert running() == before and channel not in virtual.channels
 
 
 def test_garbage_burst_is_ignored_and_counted() -> None:
@@ -516,14 +534,11 @@ def test_logged_run_replays_to_the_live_estimate(tmp_path: Path, suffix: str) ->
     from trc.method.estimator import PoseEstimator
 
     log = tmp_path / f"run{suffix}"
-    channel = virtual_channel()
-    mock_bus = can.Bus(interface="virtual", channel=channel)
-    with MockController(OPEN, mock_bus), CanRobot(interface="virtual", channel=channel, log=log) as robot:
+    with can_robot(OPEN, robot_kwargs={"log": log}) as robot:
         est = PoseEstimator(robot.spec)
         est.reset(OPEN.home, robot.reset(OPEN.home))
         for k in range(6):
             est.update(robot.step(Command(0.3, 0.05 * k)))
-    mock_bus.shutdown()
     path = replay_file(log)
     assert len(path) == 7 and {p["trial"] for p in path} == {1}
     assert path[-1]["x"] == pytest.approx(est.pose.x, abs=1e-9)

@@ -100,24 +100,25 @@ def robot_factory(args: argparse.Namespace, gui: bool = False) -> RobotFactory:
         return sim_factory(gui, noise, noise_seed)
 
     def make_can(world: World) -> Robot:
-        from hal.canbus import CanRobot, open_bus
+        from hal.canbus import CanRobot
 
-        interface = args.interface or ("virtual" if args.mock else None)
-        channel = args.channel or ("vcan0" if args.mock else None)
-        on_close = None
+        robot: CanRobot
         if args.mock:
-            from hal.mock import MockController
+            from hal.mock import mock_robot
 
-            mock_bus = open_bus(interface, channel, args.bitrate)
-            mock = MockController(world, mock_bus, noise=noise.noise(), noise_seed=noise_seed).start()
-
-            def on_close() -> None:
-                mock.stop()
-                mock_bus.shutdown()
-
-        robot = CanRobot(
-            interface=interface, channel=channel, bitrate=args.bitrate, log=args.can_log, on_close=on_close
-        )
+            robot = mock_robot(
+                world,
+                args.interface or "virtual",
+                args.channel or "vcan0",
+                args.bitrate,
+                robot_kwargs={"log": args.can_log},
+                noise=noise.noise(),
+                noise_seed=noise_seed,
+            )
+        else:
+            robot = CanRobot(
+                interface=args.interface, channel=args.channel, bitrate=args.bitrate, log=args.can_log
+            )
         if robot.log_path is not None and robot.log_path != args.can_log:
             print(
                 f"note: {args.can_log} exists; recording the CAN traffic in {robot.log_path}", file=sys.stderr

@@ -309,11 +309,9 @@ def bench_can(
     import itertools
     import tempfile
 
-    import can
-
     from hal import RobotSpec
     from hal.canbus import UDP_LOCAL_GROUP, CanRobot
-    from hal.mock import MockController
+    from hal.mock import mock_robot
     from hal.protocol import Codec, bus_load, frames_per_period
     from hal.sim import SimRobot
     from trc.experiment.training import TrainConfig, train
@@ -323,15 +321,7 @@ def bench_can(
     periods = 0
 
     def over_can(w: World) -> CanRobot:
-        channel = f"bench-can-{next(names)}"
-        mock_bus = can.Bus(interface="virtual", channel=channel)
-        mock = MockController(w, mock_bus).start()
-
-        def stop() -> None:
-            mock.stop()
-            mock_bus.shutdown()
-
-        return CanRobot(interface="virtual", channel=channel, on_close=stop)
+        return mock_robot(w, "virtual", f"bench-can-{next(names)}")
 
     def timed(factory: Callable[[World], Any]) -> Callable[[], float]:
         def run() -> float:
