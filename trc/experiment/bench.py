@@ -6,13 +6,8 @@ side's best round, since the machines are shared and noisy.
 
 from __future__ import annotations
 
-import json
+import contextlib
 import math
-import os
-import signal
-import socket
-import subprocess
-import sys
 import time
 from collections.abc import Callable
 from pathlib import Path
@@ -301,36 +296,37 @@ def bench_can(
     """Lockstep training over CAN against the sim backend, in one run.
 
     Three sides train the same ``trials`` trials from the same seed (so the same control
-    periods): the simulator; python-can's virtual bus with the mock controller in a thread of
-    this process; and, with ``udp``, python-can's ``udp_multicast`` bus with the mock controller
-    in a process of its own (``trc mock-controller --lockstep``, started once, before the
-    timing). The figures are control periods per second and the sim's time over each CAN side's.
+    periods, which ``same_periods`` confirms): the simulator; python-can's virtual bus with the
+    mock controller in a thread of this process; and, with ``udp``, python-can's
+    ``udp_multicast`` bus with the mock controller in a process of its own (``trc
+    mock-controller --lockstep``, started once, before the timing, on a group and a port of its
+    own). The figures are control periods per second and the sim's time over each CAN side's.
     """
     import itertools
     import tempfile
 
     from hal import RobotSpec
-    from hal.canbus import UDP_LOCAL_GROUP, CanRobot
+    from hal.canbus import CanRobot
     from hal.mock import mock_robot
     from hal.protocol import Codec, bus_load, frames_per_period
     from hal.sim import SimRobot
+    from trc.experiment.mock_process import MockProcess, local_group, reserved_udp_port
     from trc.experiment.training import TrainConfig, train
 
     cfg = TrainConfig(trials=trials, seed=seed)
     names = itertools.count()
-    periods = 0
+    periods: dict[str, set[int]] = {}  # each side's control periods, over its rounds
 
     def over_can(w: World) -> CanRobot:
         return mock_robot(w, "virtual", f"bench-can-{next(names)}")
 
-    def timed(factory: Callable[[World], Any]) -> Callable[[], float]:
+    def timed(side: str, factory: Callable[[World], Any]) -> Callable[[], float]:
         def run() -> float:
-            nonlocal periods
             with tempfile.TemporaryDirectory() as tmp:
                 t0 = time.perf_counter()
                 result = train(world, tmp, cfg, factory)
                 elapsed = time.perf_counter() - t0
-            periods = sum(r.steps for r in result.rows)
+            periods.setdefault(side, set()).add(sum(r.steps for r in result.rows))
             return elapsed
 
         return run
@@ -338,33 +334,32 @@ def bench_can(
     spec = RobotSpec.from_urdf()
     codec = Codec(spec)
     out: dict[str, Any] = {"world": world.name, "trials": trials}
-    sides = [timed(SimRobot), timed(over_can)]
-    controller = None
-    if udp:
-        try:
-            controller, port = _udp_controller(world)
-        except RuntimeError as exc:
-            out["udp"] = f"not measured: {exc}"
-        else:
-            sides.append(
-                timed(lambda w: CanRobot(interface="udp_multicast", channel=UDP_LOCAL_GROUP, port=port))
-            )
-    try:
+    sides = [timed("sim", SimRobot), timed("can", over_can)]
+    with contextlib.ExitStack() as stack:
+        if udp:
+            try:
+                port = stack.enter_context(reserved_udp_port())
+                log = Path(stack.enter_context(tempfile.TemporaryDirectory())) / "controller.log"
+                controller = stack.enter_context(
+                    MockProcess(world.path, log, "--lockstep", group=local_group(), port=port)
+                )
+            except (RuntimeError, OSError) as exc:
+                out["udp"] = f"not measured: {exc}"
+            else:
+                sides.append(timed("udp", lambda w: CanRobot(**controller.bus)))
         times = _best_of(rounds, *sides)
-    finally:
-        if controller is not None:
-            controller.send_signal(signal.SIGINT)
-            controller.wait(timeout=10)
+    (n,) = periods["sim"]
     t_sim, t_can = times[:2]
     out |= {
-        "control_periods": periods,
-        "sim_periods_per_s": periods / t_sim,
-        "can_periods_per_s": periods / t_can,
+        "control_periods": n,
+        "same_periods": all(p == {n} for p in periods.values()),
+        "sim_periods_per_s": n / t_sim,
+        "can_periods_per_s": n / t_can,
         "ratio": t_sim / t_can,
     }
     if len(times) == 3:
         out |= {
-            "udp_periods_per_s": periods / times[2],
+            "udp_periods_per_s": n / times[2],
             "udp_ratio": t_sim / times[2],
             "udp_vs_virtual_ratio": t_can / times[2],
         }
@@ -374,30 +369,3 @@ def bench_can(
         "bus_load_1M": bus_load(codec, 1_000_000, spec.control_period_s),
         "target_ratio": 0.7,
     }
-
-
-def _udp_controller(world: World) -> tuple[subprocess.Popen[bytes], int]:
-    """``trc mock-controller --lockstep`` on ``udp_multicast``, on a free port, once it answers."""
-    import importlib.util
-
-    if importlib.util.find_spec("msgpack") is None:
-        raise RuntimeError('udp_multicast needs msgpack (pip install -e ".[can-udp]")')
-    with socket.socket(socket.AF_INET6, socket.SOCK_DGRAM) as s:
-        s.bind(("", 0))
-        port = int(s.getsockname()[1])
-    root = Path(__file__).resolve().parents[2]
-    env = {**os.environ, "PYTHONPATH": str(root), "CAN_CONFIG": json.dumps({"port": port})}
-    proc = subprocess.Popen(
-        [sys.executable, "-m", "trc", "mock-controller", "--world", str(world.path)]
-        + ["--interface", "udp_multicast", "--lockstep"],
-        cwd=root,
-        env=env,
-        stdout=subprocess.DEVNULL,
-        stderr=subprocess.PIPE,
-    )
-    assert proc.stderr is not None
-    for line in proc.stderr:  # it says where it listens once its simulator is loaded
-        if b"mock controller on" in line:
-            return proc, port
-    proc.wait(timeout=10)
-    raise RuntimeError(f"the mock controller's process ended with status {proc.returncode}")
