@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import threading
 import time
 from pathlib import Path
 
@@ -349,8 +350,6 @@ def test_a_trial_aborted_part_way_is_recorded_and_teaches_nothing(tmp_path: Path
 def test_a_host_that_cannot_be_made_leaves_no_mock_controller_running(
     tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
-    import threading
-
     from can.interfaces import virtual
 
     from trc.cli import main
@@ -545,9 +544,20 @@ def test_logged_run_replays_to_the_live_estimate(tmp_path: Path, suffix: str) ->
     assert path[-1]["y"] == pytest.approx(est.pose.y, abs=1e-9)
 
 
-def test_mock_controller_command_serves_a_host(capsys: pytest.CaptureFixture[str]) -> None:
-    import threading
+def wait_for_banner(
+    capsys: pytest.CaptureFixture[str], server: threading.Thread, within_s: float = 30.0
+) -> str:
+    """What ``trc mock-controller`` (in ``server``) wrote on stderr up to its banner, which it
+    prints once its simulator is loaded and its ``--seconds`` start running."""
+    err, deadline = "", time.monotonic() + within_s
+    while "mock controller on" not in err:
+        assert server.is_alive() and time.monotonic() < deadline, f"no banner: {err!r}"
+        time.sleep(0.02)
+        err += capsys.readouterr().err
+    return err
 
+
+def test_mock_controller_command_serves_a_host(capsys: pytest.CaptureFixture[str]) -> None:
     from trc.cli import main
 
     channel = virtual_channel()
@@ -566,14 +576,14 @@ def test_mock_controller_command_serves_a_host(capsys: pytest.CaptureFixture[str
     server = threading.Thread(target=main, args=(args,))
     server.start()
     try:
-        time.sleep(0.5)  # the simulator loads
+        err = wait_for_banner(capsys, server)
         with CanRobot(interface="virtual", channel=channel) as robot:
             start = robot.reset(OPEN.home)
             moved = robot.step(Command(0.3, 0.0))
         assert (moved.encoder_ticks - start.encoder_ticks).min() > 500
     finally:
         server.join(timeout=5)
-    assert "mock controller on" in capsys.readouterr().err
+    assert "mock controller on" in err + capsys.readouterr().err
 
 
 def test_noisy_training_over_can_matches_the_noisy_simulator(tmp_path: Path) -> None:
@@ -591,8 +601,6 @@ def test_noisy_training_over_can_matches_the_noisy_simulator(tmp_path: Path) -> 
 
 
 def test_mock_controller_command_takes_the_noise(capsys: pytest.CaptureFixture[str]) -> None:
-    import threading
-
     from hal.sim import SimRobot
     from trc.cli import main
 
@@ -603,7 +611,7 @@ def test_mock_controller_command_takes_the_noise(capsys: pytest.CaptureFixture[s
     )
     server.start()
     try:
-        time.sleep(0.5)  # the simulator loads
+        err = wait_for_banner(capsys, server)
         with CanRobot(interface="virtual", channel=channel) as robot:
             still = robot.reset(OPEN.home, seed=3)
     finally:
@@ -612,7 +620,7 @@ def test_mock_controller_command_takes_the_noise(capsys: pytest.CaptureFixture[s
         expected = sim.reset(OPEN.home, seed=3)
     assert still.gyro_z == expected.gyro_z != 0.0  # a still gyro reads its bias and noise
     assert np.array_equal(still.sonar_ranges, expected.sonar_ranges)
-    assert "noise realistic" in capsys.readouterr().err
+    assert "noise realistic" in err + capsys.readouterr().err
 
 
 def test_a_new_host_is_not_taken_for_a_repeat_of_the_last() -> None:
