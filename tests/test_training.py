@@ -206,3 +206,17 @@ def test_a_relocation_without_an_answer_records_no_bias_calls(tmp_path: Path) ->
     assert first.outcome != "aborted" and first.bias_calls > 0
     assert (second.outcome, second.steps, second.bias_calls) == ("aborted", 0, 0)
     assert second.neurons == first.neurons and third.outcome != "aborted"
+
+
+def test_a_restored_learner_searches_as_its_checkpoint_says(tmp_path: Path) -> None:
+    """Restoring into a learner made with other settings (as trc evaluate does) brings the search
+    of eq. 6 that the checkpoint's settings name, not only the settings."""
+    from trc.method.search import CorrelatedSearch
+
+    learner_cfg = LearnerConfig(exploration="correlated", rho=0.8)
+    run(tmp_path / "run", TrainConfig(trials=1, seed=5, learner=learner_cfg, trainer=SHORT.trainer))
+    learner = make_learner(WORLD, TrainConfig())
+    assert not isinstance(learner.search, CorrelatedSearch)
+    checkpoint.restore(tmp_path / "run", learner)
+    assert learner.cfg == learner_cfg
+    assert isinstance(learner.search, CorrelatedSearch) and learner.search.rho == 0.8

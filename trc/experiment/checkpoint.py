@@ -26,7 +26,7 @@ from typing import Any
 import numpy as np
 
 from trc.experiment.atomic import write_bytes, write_text
-from trc.method.learner import N_INPUTS, Learner, LearnerConfig, Network
+from trc.method.learner import N_INPUTS, Learner, LearnerConfig, Network, make_search
 
 FORMAT_VERSION = 3  # 3: the network under a content name that learner.json names; world's SHA-256
 META = "learner.json"
@@ -193,6 +193,7 @@ def restore(directory: str | Path, learner: Learner) -> dict[str, Any]:
         fields["centres"], fields["prototypes"], fields["utilities"], fields["weights"], fields["cooled"]
     )
     learner.cfg, learner.net, learner.trial = cfg, net, trials
+    learner.search = make_search(cfg, learner.arena)  # the search of eq. 6 that cfg names
     learner.r_max = -math.inf if r_max_value is None else float(r_max_value)
     learner.goals, learner.first_goal = goals, first_goal
     return meta
