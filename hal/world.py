@@ -26,6 +26,7 @@ ROBOT_CLEARANCE_M = 0.44  # half the diagonal of the TRC's footprint with bumper
 DEFAULT_OBSTACLE_HEIGHT_M = 1.0
 WALL_HEIGHT_M = 1.0
 WALL_THICKNESS_M = 0.1
+LABELS = ("name", "description")  # a world's fields that name it without changing its task
 
 
 @dataclass(frozen=True, slots=True)
@@ -86,10 +87,20 @@ class World:
         return min([walls, *(o.distance(x, y) for o in self.obstacles)])
 
     def digest(self) -> str:
-        """SHA-256 of the world's content (every field but ``path``, as validated and with
-        headings wrapped), so two files that load to the same world share it and an edit of
-        anything that matters changes it."""
-        data = {k: v for k, v in dataclasses.asdict(self).items() if k != "path"}
+        """SHA-256 of the task the world sets: the arena, the home pose, the goal and its radius,
+        the obstacles and the starts, as validated and with headings wrapped. Two files that load
+        to the same task share it and an edit of any of these changes it; the labels (``name``,
+        ``description``) and ``path`` are not part of it, so renaming or describing a world anew
+        leaves a run in it resumable."""
+        return self._sha256(exclude=("path", *LABELS))
+
+    def matches_digest(self, sha256: str) -> bool:
+        """Whether ``sha256`` names this world: its ``digest()``, or the SHA-256 of every field
+        but ``path``, the labels too, by which a checkpoint may also name its world."""
+        return sha256 in (self.digest(), self._sha256(exclude=("path",)))
+
+    def _sha256(self, exclude: tuple[str, ...]) -> str:
+        data = {k: v for k, v in dataclasses.asdict(self).items() if k not in exclude}
         text = json.dumps(data, sort_keys=True, separators=(",", ":"))
         return hashlib.sha256(text.encode()).hexdigest()
 

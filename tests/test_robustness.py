@@ -135,6 +135,9 @@ def test_resume_checks_the_worlds_content_and_the_settings(tmp_path: Path) -> No
     with pytest.raises(ValueError, match=r"learner.json: world: the run is in 'open'"):
         short_run(out, resume=True, world=load_world(WORLDS_DIR / "paper.toml"))
     shutil.copy(OPEN_PATH, world_file)  # the same content again: the run goes on
+    described = world_file.read_text().replace('description = "', 'description = "Described anew. ')
+    world_file.write_text(described.replace('name = "open"', 'name = "open, renamed"'))
+    assert load_world(world_file).digest() == load_world(OPEN_PATH).digest()  # the same task
     other_trainer = TrainConfig(trials=2, seed=3, trainer=TrainerConfig(max_steps=16))
     with pytest.raises(
         ValueError, match=r"trainer: the run has \{max_steps: 15\}, resumed with \{max_steps: 16\}"

@@ -136,3 +136,36 @@ def test_obstacle_distance(tmp_path: Path) -> None:
     # the box is 1 x 2 turned by 30 deg: its half length 1.0 lies along (-sin 30, cos 30)
     ux, uy = -math.sin(math.radians(30)), math.cos(math.radians(30))
     assert box.distance(5.0 + 1.5 * ux, 4.0 + 1.5 * uy) == pytest.approx(0.5)
+
+
+@pytest.mark.parametrize(
+    ("old", "new", "same"),
+    [
+        ('name = "t"', 'name = "renamed"', True),
+        ('name = "t"', 'name = "t"\ndescription = "said anew"', True),
+        ("size = [10.0, 8.0]", "size = [10.0, 9.0]", False),
+        ("pose = [1.0, 4.0, 90.0]", "pose = [1.0, 4.5, 90.0]", False),
+        ("position = [9.0, 4.0]", "position = [9.0, 4.5]", False),
+        ("radius = 0.4", "radius = 0.45", False),
+        ("yaw = 30.0", "yaw = 35.0", False),
+        ("pose = [1.0, 2.0, 20.0]", "pose = [1.0, 2.0, 25.0]", False),
+    ],
+)
+def test_the_digest_is_the_task_not_its_labels(tmp_path: Path, old: str, new: str, same: bool) -> None:
+    assert VALID.count(old) == 1
+    before = load_world(write(tmp_path, VALID))
+    after = load_world(write(tmp_path, VALID.replace(old, new)))
+    assert (after.digest() == before.digest()) is same
+    assert after.matches_digest(before.digest()) is same
+
+
+def test_a_digest_of_every_field_still_names_the_world(tmp_path: Path) -> None:
+    import dataclasses
+    import hashlib
+    import json
+
+    world = load_world(write(tmp_path, VALID))
+    fields = {k: v for k, v in dataclasses.asdict(world).items() if k != "path"}
+    every = hashlib.sha256(json.dumps(fields, sort_keys=True, separators=(",", ":")).encode()).hexdigest()
+    assert every != world.digest() and world.matches_digest(every)
+    assert not world.matches_digest("0" * 64)

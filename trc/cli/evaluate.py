@@ -29,9 +29,9 @@ def run(args: argparse.Namespace) -> int:
     where = Path(args.dir) / checkpoint.META
     info = RunInfo.from_meta(meta, where)
     world = load_world(args.world or info.world)
-    if args.world is None and world.digest() != info.world_sha256:
+    if args.world is None and not world.matches_digest(info.world_sha256):
         raise ValueError(
-            f"{where}: world: {info.world} has changed since the run (its content differs); "
+            f"{where}: world: {info.world} has changed since the run (its task differs); "
             "pass --world FILE to evaluate in it anyway"
         )
     cfg = info.train_config()

@@ -196,7 +196,7 @@ class RunInfo:
 
     world: str  # the world file's absolute path
     world_name: str
-    world_sha256: str  # ``World.digest()`` of the run's world
+    world_sha256: str  # ``World.digest()`` of the run's world (``World.matches_digest`` checks it)
     seed: int
     no_bias: bool
     trials_recorded: int  # rows of trials.csv the checkpoint covers
@@ -284,12 +284,12 @@ def check_same_run(
     ):
         if have != want:
             raise ValueError(f"{meta_path}: {key}: the run has {have!r}, resumed with {want!r}")
-    if run.world_sha256 != world.digest():
+    if not world.matches_digest(run.world_sha256):
         what = (
             f"the run is in {run.world_name!r} ({run.world}), resumed in {world.name!r} ({world.path})"
             if run.world_name != world.name
-            else f"{world.path} is not the run's world {run.world}: its content differs "
-            "(an edited file, or another with the same name)"
+            else f"{world.path} is not the run's world {run.world}: its task differs (an edited "
+            "arena, home, goal, obstacle or start, or another file with the same name)"
         )
         raise ValueError(f"{meta_path}: world: {what}")
     for key, have_dict, want_cfg in (
