@@ -260,6 +260,19 @@ def test_out_naming_a_file_fails_before_any_trial(tmp_path: Path) -> None:
     assert target.read_text() == "keep me\n"
 
 
+def test_resume_in_a_directory_without_a_run_says_so_and_starts_one(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    out = tmp_path / "mistyped"
+    argv = ["train", "--world", str(OPEN_PATH), "--trials", "1", "--seed", "3", "--no-figures", "--json"]
+    assert main([*argv, "--resume", str(out)]) == 0
+    captured = capsys.readouterr()
+    assert captured.err == f"note: {out} holds no run yet: starting one\n"
+    assert json.loads(captured.out)["trials"] == 1 and len(read_rows(out / CSV)) == 1
+    assert main([*argv, "--resume", str(out)]) == 0  # a run now: resumed, without a note
+    assert capsys.readouterr().err == ""
+
+
 def test_resume_dir_with_another_out_is_refused(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     argv = ["train", "--world", str(OPEN_PATH), "--resume", str(tmp_path / "a"), "--out", str(tmp_path / "b")]
     one_line_error(capsys, argv, "--resume", "two run directories")

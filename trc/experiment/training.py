@@ -25,6 +25,7 @@ import dataclasses
 import io
 import json
 import math
+import sys
 import zipfile
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -374,7 +375,8 @@ def train(
     resume: bool = False,
     progress: TextIO | None = None,
 ) -> TrainResult:
-    """Train for ``cfg.trials`` trials in all (with ``resume``, the ones still missing).
+    """Train for ``cfg.trials`` trials in all (with ``resume``, the ones still missing; where
+    ``out`` holds no run yet, a note on stderr says so and the run starts).
 
     ``progress``: a stream for a progress bar (plain lines when it is not a terminal).
     """
@@ -402,6 +404,8 @@ def train(
             rows = _resumed_rows(out / CSV, run)
             paths = _load_trajectories(out / TRAJECTORIES, run.trials_recorded)
         else:
+            if resume:  # a directory never written into, or a mistyped one: say so, then start
+                print(f"note: {out} holds no run yet: starting one", file=sys.stderr)
             checkpoint.save(out, learner, _meta(world, cfg, 0))  # the run's first checkpoint
         _run_trials(world, out, cfg, robot_factory, learner, rows, paths, progress)
     return TrainResult(rows, learner, out)
