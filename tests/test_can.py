@@ -290,6 +290,11 @@ def test_no_controller_stops_the_run_with_one_line_keeping_what_was_written(
     learner = make_learner(PAPER, TrainConfig(seed=2))
     meta = checkpoint.restore(out, learner)
     assert meta["trials_recorded"] == 4 and learner.trial == 2
+    # resumed with the controller still gone: the aborted trials before count, so one more stops it
+    assert main([*base, "--trials", "10", "--resume", "--max-aborted", "2", *dead]) == 2
+    assert capsys.readouterr().err.startswith("error: the controller is lost: trials 3-5 aborted in a row")
+    assert [r.outcome for r in read_rows(out / "trials.csv")[2:]] == ["aborted"] * 3
+    assert checkpoint.npz_path(out).read_bytes() == npz
 
 
 def test_truth_columns_are_empty_over_can(tmp_path: Path) -> None:

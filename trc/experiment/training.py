@@ -14,9 +14,9 @@ resumed with another. One process at a time writes into a run directory
 
 A trial the hardware aborts (``HardwareTimeout``) is recorded as ``aborted`` and teaches the
 learner nothing; after ``TrainConfig.max_aborted`` of them in a row the controller is taken to
-be gone and the run stops with ``ControllerLost``, everything up to there written. Where the
-robot has no truth (over CAN), ``path_length_m``, ``final_error_m`` and ``contacts`` are
-written empty.
+be gone and the run stops with ``ControllerLost``, everything up to there written (the aborted
+trials at the end of a resumed run's ``trials.csv`` count toward them). Where the robot has no
+truth (over CAN), ``path_length_m``, ``final_error_m`` and ``contacts`` are written empty.
 """
 
 from __future__ import annotations
@@ -351,6 +351,16 @@ def _resumed_rows(path: Path, run: RunInfo) -> list[TrialRow]:
     return rows
 
 
+def trailing_aborted(rows: list[TrialRow]) -> int:
+    """How many of the last ``rows`` in a row are aborted trials."""
+    n = 0
+    for row in reversed(rows):
+        if row.outcome != Outcome.ABORTED.value:
+            break
+        n += 1
+    return n
+
+
 def prepare_run_dir(out: str | Path) -> Path:
     """``out`` as a run directory: created if missing, refused if it is a file."""
     out = Path(out)
@@ -431,16 +441,18 @@ def _run_trials(
     try:
         with robot_factory(world) as robot:
             agent = Agent(robot, world, trainer=cfg.trainer)
-            aborted: list[Trial] = []  # the aborted trials in a row up to the last one
+            # the aborted trials in a row up to the last one, counting those the run recorded
+            # before it was resumed: a controller still gone stops the run at its first trial
+            aborted = trailing_aborted(rows)
             for n in range(len(rows) + 1, cfg.trials + 1):
                 before = learner.snapshot()
                 trial = agent.run_trial(learner, seed=trial_seed(cfg.sensor_seed, n))
                 if trial.outcome is Outcome.ABORTED:  # the hardware stopped answering: learn nothing
                     learner.restore(before)
                     trial.neurons = learner.net.size
-                    aborted.append(trial)
+                    aborted += 1
                 else:
-                    aborted.clear()
+                    aborted = 0
                 rows.append(
                     TrialRow(
                         n,
@@ -463,9 +475,9 @@ def _run_trials(
                 if bar is not None:
                     r = rows[-1]
                     bar.update(f"{r.outcome:<17} R = {r.total_reinforcement:8.2f}  neurons {r.neurons:4d}")
-                if len(aborted) >= cfg.max_aborted:
+                if aborted >= cfg.max_aborted:
                     raise ControllerLost(
-                        f"the controller is lost: trials {n - len(aborted) + 1}-{n} aborted in a row "
+                        f"the controller is lost: trials {n - aborted + 1}-{n} aborted in a row "
                         f"(last: {trial.aborted_by or 'no reason given'}); {out} holds trials 1-{n} and "
                         "the checkpoint: start the controller again and resume the run (--resume)"
                     )
