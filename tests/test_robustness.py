@@ -289,6 +289,47 @@ def test_result_files_get_the_umasks_mode(tmp_path: Path) -> None:
         os.umask(old)
 
 
+def test_atomic_writes_neither_read_nor_change_the_umask(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """Setting the umask to read it would race with other threads (an in-process mock
+    controller's); the kernel applies it as the temporary file is created."""
+    old = os.umask(0o027)
+    try:
+
+        def no_umask(mask: int) -> int:
+            raise AssertionError("an atomic write changed the umask")
+
+        monkeypatch.setattr(os, "umask", no_umask)
+        assert write_text(tmp_path / "a.txt", "x").stat().st_mode & 0o777 == 0o640
+        monkeypatch.undo()
+    finally:
+        os.umask(old)
+
+
+def test_atomic_writes_sync_the_file_then_the_rename(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    """The data reaches the disk before the rename and the directory entry after it, so a power
+    cut leaves the old file or the new one under the name."""
+    import stat
+
+    events: list[str] = []
+    fsync, replace = os.fsync, os.replace
+
+    def recorded_fsync(fd: int) -> None:
+        events.append("fsync directory" if stat.S_ISDIR(os.fstat(fd).st_mode) else "fsync file")
+        fsync(fd)
+
+    def recorded_replace(src: str, dst: str) -> None:
+        events.append("replace")
+        replace(src, dst)
+
+    monkeypatch.setattr(os, "fsync", recorded_fsync)
+    monkeypatch.setattr(os, "replace", recorded_replace)
+    write_text(tmp_path / "a.txt", "x")
+    assert events == ["fsync file", "replace", "fsync directory"]
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["a.txt"]
+
+
 def test_debug_after_the_subcommand_shows_the_traceback(tmp_path: Path) -> None:
     bad = tmp_path / "bad.toml"
     bad.write_text("name = ")

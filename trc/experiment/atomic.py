@@ -1,26 +1,55 @@
 """Atomic writes: a temporary file beside the target, then a rename, so nothing is half-written.
 
-The temporary file is flushed to disk before the rename and given the mode a plain ``open``
-would have given it (0666 less the umask; ``tempfile.mkstemp`` creates 0600), so a result file
-is readable by whoever could read the directory. Temporary files are named ``.NAME.*`` beside
-``NAME``; a process killed between creating and renaming one leaves it behind, and
-``remove_leftovers`` removes such files for the names it is given.
+The temporary file is flushed to disk before the rename, and the directory after it, so that a
+power cut keeps either the old file or the new one under the name, never an empty one or none.
+It is created with the mode a plain ``open`` gives (0666 less the umask, which the kernel
+applies as it creates the file; ``tempfile.mkstemp`` creates 0600), so a result file is readable
+by whoever could read the directory, and the umask is never read nor changed (changing it to
+read it would race with other threads, the in-process mock controller's among them).
+Temporary files are named ``.NAME.*`` beside ``NAME``; a process killed between creating and
+renaming one leaves it behind, and ``remove_leftovers`` removes such files for the names it is
+given.
 """
 
 from __future__ import annotations
 
 import contextlib
+import errno
 import os
-import tempfile
+import secrets
 from collections.abc import Iterable, Iterator
 from pathlib import Path
 
 
-def umask() -> int:
-    """The process's file mode creation mask (read without changing it for good)."""
-    mask = os.umask(0)
-    os.umask(mask)
-    return mask
+def _create_beside(path: Path) -> Path:
+    """A new empty file ``.NAME.XXXXXXXX.SUFFIX`` beside ``path``, mode 0666 less the umask."""
+    for _ in range(100):
+        tmp = path.with_name(f".{path.name}.{secrets.token_hex(4)}{path.suffix}")
+        try:
+            fd = os.open(tmp, os.O_CREAT | os.O_EXCL | os.O_WRONLY, 0o666)
+        except FileExistsError:
+            continue
+        os.close(fd)
+        return tmp
+    raise FileExistsError(f"{path.parent}: no free temporary name beside {path.name}")
+
+
+def fsync_directory(directory: Path) -> None:
+    """Flush ``directory``'s entries to disk (a rename in it), where the system lets a directory
+    be opened and synced: POSIX does, Windows does not, and some file systems refuse the sync."""
+    if os.name != "posix":
+        return
+    try:
+        fd = os.open(directory, os.O_RDONLY | getattr(os, "O_DIRECTORY", 0))
+    except OSError:  # not readable by this process: the rename stands, unsynced
+        return
+    try:
+        os.fsync(fd)
+    except OSError as exc:
+        if exc.errno not in (errno.EINVAL, errno.ENOTSUP, errno.EBADF):
+            raise
+    finally:
+        os.close(fd)
 
 
 @contextlib.contextmanager
@@ -28,14 +57,13 @@ def atomic_path(path: str | Path) -> Iterator[Path]:
     """Yield a temporary path to write; on success it replaces ``path`` in one rename."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=path.suffix, dir=path.parent)
-    os.close(fd)
+    tmp = _create_beside(path)
     try:
-        yield Path(tmp)
-        os.chmod(tmp, 0o666 & ~umask())
+        yield tmp
         with open(tmp, "rb") as fh:
             os.fsync(fh.fileno())
         os.replace(tmp, path)
+        fsync_directory(path.parent)
     finally:
         if os.path.exists(tmp):
             os.unlink(tmp)
