@@ -3,11 +3,13 @@
 Each ``read`` sends ``DRIVE_CMD`` with the held command and a new sequence number and collects
 the period's sensor frames tagged with it; a repeated request recovers lost frames. Every
 request takes a sequence number of its own, the stop commanded after a timeout too, so the
-controller never mistakes a new request for a repeat of one it answered. Bus
+controller never mistakes a new request for a repeat of one it answered; a host's first number
+is drawn at random, and a relocation's period frames count only after its ``RESET_ACK``, so frames
+a controller still tags with an earlier host's number do not make this host's reading. Bus
 settings come from the arguments or from python-can's own configuration (``CAN_INTERFACE``,
 ``CAN_CHANNEL``, ``can.ini``). Unknown IDs and malformed frames are counted and ignored; a
 python-can error surfaces as one ``CanBusError``; a controller that stays silent raises
-``HardwareTimeout`` after a stop command.
+``HardwareTimeout`` after a stop command, which the robot then holds until the next ``write``.
 """
 
 from __future__ import annotations
@@ -15,6 +17,7 @@ from __future__ import annotations
 import contextlib
 import importlib.util
 import os
+import secrets
 import time
 from collections import Counter
 from collections.abc import Callable
@@ -131,6 +134,9 @@ class CanRobot(Robot):
         retry_s: after this long without the full set, the request is sent again.
         log: a path for ``CanLog``.
         on_close: called after the robot is closed (e.g. to stop an in-process mock).
+        first_seq: the sequence number of the first request (0-255); default one drawn at
+            random, so a new host is unlikely to share the number a controller still tags its
+            periods with for the last host.
     """
 
     def __init__(
@@ -145,8 +151,13 @@ class CanRobot(Robot):
         retry_s: float = 0.2,
         log: str | Path | None = None,
         on_close: Callable[[], None] | None = None,
+        first_seq: int | None = None,
         **bus_kwargs: Any,
     ) -> None:
+        if first_seq is not None and (
+            isinstance(first_seq, bool) or not isinstance(first_seq, int) or not 0 <= first_seq <= 255
+        ):
+            raise ValueError(f"CanRobot.first_seq: expected an integer in 0..255, got {first_seq!r}")
         super().__init__(spec or RobotSpec.from_urdf())
         self.codec = Codec(self.spec)
         self._own_bus = bus is None
@@ -155,8 +166,19 @@ class CanRobot(Robot):
         self.retry_s = retry_s
         self.counters: Counter[str] = Counter()
         self.controller_status: dict[str, Any] = {}
-        self._log = CanLog(log) if log is not None else None
-        self._seq = 0
+        try:
+            self._log = CanLog(log) if log is not None else None
+        except BaseException:
+            if self._own_bus:
+                self.bus.shutdown()
+            raise
+        # The number before the first request's. A controller in real time goes on tagging its
+        # periods with the last host's number, so hosts that all started at one number would
+        # meet the last host's frames under their own first one. The start comes from the OS's
+        # entropy (``secrets``), not from a seeded generator, since no result depends on it:
+        # the readings are the same whatever the numbers.
+        start = secrets.randbelow(256) if first_seq is None else first_seq
+        self._seq = (start - 1) % 256
         self._heartbeats = 0
         self._ticks: np.ndarray | None = None
         self._on_close = on_close
@@ -213,7 +235,9 @@ class CanRobot(Robot):
             if now >= deadline:
                 self.counters["timeouts"] += 1
                 # The stop is a request of its own: with a fresh sequence number, or a
-                # controller that did answer would take the next request for a repeat.
+                # controller that did answer would take the next request for a repeat. It is
+                # held too, so a read without a new command does not drive on.
+                self._command = STOP
                 with contextlib.suppress(CanBusError):
                     self._send(self.codec.drive(self._next_seq(), STOP))
                 missing = [n for n in self.codec.period_frames if n not in assembler.frames]
@@ -246,6 +270,11 @@ class CanRobot(Robot):
                 continue
             if name == "RESET_ACK":
                 acked = True
+            elif not acked:
+                # The controller acknowledges a relocation before the period frames at the new
+                # pose; frames with this number before it are of another host's request.
+                self.counters["before_ack"] += 1
+                continue
             else:
                 assembler.add(name, signals)
             if acked and assembler.complete:

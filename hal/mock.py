@@ -7,7 +7,8 @@ runs periods from its own clock, applying the latest command. Either way it stop
 when no valid command has arrived for ``command_timeout_periods`` periods (the watchdog of
 ODrive and VESC, ROS diff_drive_controller's ``cmd_vel_timeout``) and says so in ``STATUS``.
 
-Usable from Python, in a thread (``with MockController(world, bus): ...``), or as
+Usable from Python, in a thread (``with MockController(world, bus): ...``), with a host of its
+own (``mock_robot(world)``: a ``CanRobot`` whose closing stops the controller), or as
 ``trc mock-controller``.
 """
 
@@ -18,12 +19,14 @@ import threading
 import time
 from collections import Counter
 from pathlib import Path
+from typing import Any
 
 import can
 import numpy as np
 
+from hal.canbus import CanRobot, open_bus
 from hal.errors import ProtocolError
-from hal.noise import SensorNoise
+from hal.noise import SensorNoise, check_seed
 from hal.protocol import Codec, Errors, State
 from hal.sim import SimConfig, SimRobot
 from hal.spec import RobotSpec
@@ -59,6 +62,7 @@ class MockController:
         drop_rate: float = 0.0,
         seed: int = 0,
     ) -> None:
+        check_seed(noise_seed, "MockController.noise_seed")
         self.world = world if isinstance(world, World) else load_world(world)
         self.sim = SimRobot(self.world, spec=spec, config=sim_config, noise=noise, seed=noise_seed)
         self.spec = self.sim.spec
@@ -109,7 +113,15 @@ class MockController:
 
     # -- handling -------------------------------------------------------------------------------------
     def handle(self, frame: can.Message) -> None:
-        """React to one frame from the host."""
+        """React to one frame from the host.
+
+        Frames with a controller's IDs (ours, echoed by the bus, or another controller's) are
+        counted as ``controller_frames`` and nothing else, before the simulated losses draw: the
+        drop pattern of the host's frames does not depend on how the echoes fall between them.
+        """
+        if self.codec.sent_by_controller(frame):
+            self.counters["controller_frames"] += 1
+            return
         if self._lost():
             self.counters["dropped_in"] += 1
             return
@@ -123,9 +135,6 @@ class MockController:
             return
         name, sig = decoded
         self.counters[name] += 1
-        if self.codec.sent_by_controller(frame):  # ours, echoed by the bus, or another controller's
-            self.counters["controller_frames"] += 1
-            return
         if name == "HOST_HEARTBEAT":
             return
         seq = int(sig["seq"])
@@ -216,3 +225,47 @@ class MockController:
     def true_pose(self) -> Pose:
         """The simulator's truth (the test's view, not the host's)."""
         return self.sim.true_pose()
+
+
+class MockedRobot(CanRobot):
+    """A ``CanRobot`` whose controller is ``mock``, in a thread of this process (``mock_robot``)."""
+
+    mock: MockController
+
+
+def mock_robot(
+    world: World | str | Path,
+    interface: str = "virtual",
+    channel: str | None = None,
+    bitrate: int | None = None,
+    *,
+    controller: type[MockController] = MockController,
+    robot_kwargs: dict[str, Any] | None = None,
+    **mock_kwargs: Any,
+) -> MockedRobot:
+    """A host and its mock controller on a bus (``interface``, ``channel``, ``bitrate``, as
+    ``open_bus`` takes them): the ``controller`` (``mock_kwargs`` to it) answers in a thread,
+    and closing the robot (``robot_kwargs`` to ``CanRobot``) stops it and shuts its bus. Where
+    either cannot be made, nothing is left running."""
+    mock_bus = open_bus(interface, channel, bitrate)
+    try:
+        mock = controller(world, mock_bus, **mock_kwargs).start()
+    except BaseException:
+        mock_bus.shutdown()
+        raise
+
+    def stop() -> None:
+        try:
+            mock.stop()
+        finally:
+            mock_bus.shutdown()
+
+    try:
+        robot = MockedRobot(
+            interface=interface, channel=channel, bitrate=bitrate, on_close=stop, **(robot_kwargs or {})
+        )
+    except BaseException:
+        stop()
+        raise
+    robot.mock = mock
+    return robot

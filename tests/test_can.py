@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import threading
 import time
 from pathlib import Path
 
@@ -12,7 +13,7 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from hal import WORLDS_DIR, Command, HardwareTimeout, Pose, RobotSpec, SensorNoise, load_world
+from hal import STOP, WORLDS_DIR, Command, HardwareTimeout, Pose, RobotSpec, SensorNoise, load_world
 from hal.canbus import CanRobot
 from hal.errors import CanBusError, ProtocolError
 from hal.mock import MockController
@@ -24,6 +25,7 @@ SPEC = RobotSpec.from_urdf()
 CODEC = Codec(SPEC)
 OPEN = load_world(WORLDS_DIR / "open.toml")
 PAPER = load_world(WORLDS_DIR / "paper.toml")
+FROM_1 = {"timeout_s": 0.5, "first_seq": 1}  # a host whose requests are numbered from 1
 
 # (frame, signals) with the limits of each signal
 CASES = [
@@ -178,14 +180,16 @@ def test_aborted_trial_is_recorded_and_teaches_nothing(tmp_path: Path) -> None:
         return CanRobot(interface="virtual", channel=virtual_channel(), timeout_s=0.3)
 
     result = train(PAPER, tmp_path / "dead", TrainConfig(trials=2, seed=2), dead)
-    assert [r.outcome for r in read_rows(tmp_path / "dead" / "trials.csv")] == ["aborted", "aborted"]
+    rows = read_rows(tmp_path / "dead" / "trials.csv")
+    assert [r.outcome for r in rows] == ["aborted", "aborted"]
+    assert [(r.steps, r.bias_calls, r.neurons) for r in rows] == [(0, 0, 0)] * 2
     assert result.learner.net.size == 0 and result.learner.trial == 0
 
 
 def test_a_lost_period_times_out_and_the_next_request_is_answered_afresh() -> None:
     """Every answer to one request lost on a live controller: a timeout, then a normal link."""
     period = SPEC.control_period_s
-    with can_robot(OPEN, controller=DroppingController, drop={4}, robot_kwargs={"timeout_s": 0.5}) as robot:
+    with can_robot(OPEN, controller=DroppingController, drop={4}, robot_kwargs=FROM_1) as robot:
         robot.reset(OPEN.home)  # request 1
         robot.step(Command(0.3, 0.0))
         good = robot.step(Command(0.3, 0.0))  # request 3
@@ -202,12 +206,32 @@ def test_a_lost_period_times_out_and_the_next_request_is_answered_afresh() -> No
     assert robot.counters["timeouts"] == 1
 
 
+def test_the_stop_after_a_timeout_is_held_by_the_next_read() -> None:
+    """A read after a timeout, with no command written since, sends speed 0, not the last one."""
+    drive = CODEC.id_of("DRIVE_CMD")
+    with can_robot(OPEN, controller=DroppingController, drop={3}, robot_kwargs=FROM_1) as robot:
+        spy = can.Bus(interface="virtual", channel=robot.channel_name)
+        try:
+            robot.reset(OPEN.home)  # request 1
+            robot.step(Command(0.3, 0.1))  # request 2
+            with pytest.raises(HardwareTimeout, match="no answer to request 3"):
+                robot.step(Command(0.3, 0.1))  # request 3; the stop is request 4
+            assert robot.command == STOP
+            robot.read()  # request 5
+            sent = [
+                CODEC.decode(m)[1] for m in iter(lambda: spy.recv(0.0), None) if m.arbitration_id == drive
+            ]
+        finally:
+            spy.shutdown()
+    assert [(s["seq"], s["speed"], s["turn_rate"]) for s in sent][-2:] == [(4, 0.0, 0.0), (5, 0.0, 0.0)]
+
+
 def test_training_goes_on_after_a_lost_period_with_a_normal_trial(tmp_path: Path) -> None:
     from trc.cli.backends import sim_factory
     from trc.experiment.training import TrainConfig, read_rows, train
 
     def lossy(world):  # request 6 is the fifth move of trial 1 (request 1 is its reset)
-        return can_robot(world, controller=DroppingController, drop={6}, robot_kwargs={"timeout_s": 0.5})
+        return can_robot(world, controller=DroppingController, drop={6}, robot_kwargs=FROM_1)
 
     train(PAPER, tmp_path / "lost", TrainConfig(trials=3, seed=2), lossy)
     train(PAPER, tmp_path / "clean", TrainConfig(trials=2, seed=2), sim_factory())
@@ -222,7 +246,9 @@ def test_training_goes_on_after_a_lost_period_with_a_normal_trial(tmp_path: Path
 def test_a_retried_seeded_reset_leaves_no_seed_for_a_later_reset() -> None:
     noise = SensorNoise.realistic()
     there = Pose(2.0, 2.0, 0.0)
-    with can_robot(OPEN, controller=DroppingController, drop={1}, once=True, noise=noise) as robot:
+    with can_robot(
+        OPEN, controller=DroppingController, drop={1}, once=True, noise=noise, robot_kwargs=FROM_1
+    ) as robot:
         robot.reset(OPEN.home, seed=7)  # the first answer is lost; the retry is answered
         assert robot.counters["retries"] >= 1 and robot.mock.counters["repeats"] >= 1
         robot.step(Command(0.3, 0.0))
@@ -258,11 +284,17 @@ def test_no_controller_stops_the_run_with_one_line_keeping_what_was_written(
     assert (out / "trials.csv").read_bytes().startswith(csv)  # trials 1-2 as they were
     rows = read_rows(out / "trials.csv")
     assert len(rows) == 4 and [r.outcome for r in rows[2:]] == ["aborted", "aborted"]
+    assert [(r.steps, r.bias_calls, r.neurons) for r in rows[2:]] == [(0, 0, rows[1].neurons)] * 2
     assert (rows[2].path_length_m, rows[2].final_error_m) == (None, None)  # no truth over CAN
     assert checkpoint.npz_path(out).read_bytes() == npz  # the aborted trials taught nothing
     learner = make_learner(PAPER, TrainConfig(seed=2))
     meta = checkpoint.restore(out, learner)
     assert meta["trials_recorded"] == 4 and learner.trial == 2
+    # resumed with the controller still gone: the aborted trials before count, so one more stops it
+    assert main([*base, "--trials", "10", "--resume", "--max-aborted", "2", *dead]) == 2
+    assert capsys.readouterr().err.startswith("error: the controller is lost: trials 3-5 aborted in a row")
+    assert [r.outcome for r in read_rows(out / "trials.csv")[2:]] == ["aborted"] * 3
+    assert checkpoint.npz_path(out).read_bytes() == npz
 
 
 def test_truth_columns_are_empty_over_can(tmp_path: Path) -> None:
@@ -276,6 +308,8 @@ def test_truth_columns_are_empty_over_can(tmp_path: Path) -> None:
     assert row.steps > 0 and (row.path_length_m, row.final_error_m) == (None, None)
     with np.load(out / "trajectories.npz") as paths:
         assert paths.files == ["estimated_0001"] and paths["estimated_0001"].shape == (row.steps + 1, 3)
+
+
 def test_a_trial_aborted_part_way_is_recorded_and_teaches_nothing(tmp_path: Path) -> None:
     """The controller stops answering five periods into trial 2: the trial is recorded as
     aborted, and the learner is left exactly as trial 1 left it (the same network and search
@@ -287,28 +321,22 @@ def test_a_trial_aborted_part_way_is_recorded_and_teaches_nothing(tmp_path: Path
 
     trainer = TrainerConfig(max_steps=20)
 
-    def falls_silent(world):
-        channel = virtual_channel()
-        mock_bus = can.Bus(interface="virtual", channel=channel)
-        mock = MockController(world, mock_bus)
-        handle, seen = mock.handle, {"RESET_REQ": 0, "DRIVE_CMD": 0}
+    class FallsSilent(MockController):
+        """Answers until trial 2 is five periods under way, then is gone."""
 
-        def answer_until_trial_2_is_under_way(frame: can.Message) -> None:
+        seen = {"RESET_REQ": 0, "DRIVE_CMD": 0}
+
+        def handle(self, frame: can.Message) -> None:
+            seen = self.seen
             name = CODEC.by_id[frame.arbitration_id].name if frame.arbitration_id in CODEC.by_id else ""
             if name in seen:
                 seen[name] += 1 if name == "RESET_REQ" or seen["RESET_REQ"] >= 2 else 0
             if seen["RESET_REQ"] >= 2 and seen["DRIVE_CMD"] > 5:
                 return  # the controller is gone
-            handle(frame)
+            super().handle(frame)
 
-        mock.handle = answer_until_trial_2_is_under_way  # type: ignore[method-assign]
-        mock.start()
-
-        def stop() -> None:
-            mock.stop()
-            mock_bus.shutdown()
-
-        return CanRobot(interface="virtual", channel=channel, timeout_s=0.3, on_close=stop)
+    def falls_silent(world):
+        return can_robot(world, controller=FallsSilent, robot_kwargs={"timeout_s": 0.3})
 
     result = train(PAPER, tmp_path / "can", TrainConfig(trials=2, seed=2, trainer=trainer), falls_silent)
     first, second = read_rows(tmp_path / "can" / "trials.csv")
@@ -322,6 +350,28 @@ def test_a_trial_aborted_part_way_is_recorded_and_teaches_nothing(tmp_path: Path
     )
     assert two["rng_state"] == one["rng_state"] and two["trials_done"] == one["trials_done"] == 1
     assert result.learner.trial == 1 and second.neurons == first.neurons == result.learner.net.size
+
+
+def test_a_host_that_cannot_be_made_leaves_no_mock_controller_running(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    from can.interfaces import virtual
+
+    from trc.cli import main
+
+    def running() -> int:
+        return sum(t.name == "trc-mock-controller" for t in threading.enumerate())
+
+    blocked = tmp_path / "a-file"
+    blocked.write_text("")
+    before, channel = running(), virtual_channel()
+    with pytest.raises(OSError):
+        can_robot(OPEN, channel=channel, robot_kwargs={"log": blocked / "run.asc"})
+    assert running() == before and channel not in virtual.channels  # stopped, its bus shut down
+    drive = ["drive", "--world", str(OPEN.path), "--backend", "can", "--mock", "--channel", channel]
+    assert main([*drive, "--can-log", str(blocked / "run.asc"), "--seconds", "1"]) == 2
+    assert capsys.readouterr().err.startswith("error: ")
+    assert running() == before and channel not in virtual.channels
 
 
 def test_garbage_burst_is_ignored_and_counted() -> None:
@@ -378,10 +428,11 @@ def test_can_errors_surface_as_one_error(tmp_path: Path) -> None:
 @given(frames=st.lists(st.tuples(st.integers(0, 0x7FF), st.binary(max_size=8)), min_size=1, max_size=20))
 def test_fuzzed_frames_never_crash_the_controller(frames: list[tuple[int, bytes]]) -> None:
     mock = FUZZ_MOCK
-    before = mock.counters["bad_frames"] + sum(mock.counters[n] for n in CODEC.messages)
+    counted = ("bad_frames", "controller_frames", *CODEC.messages)  # every frame lands in one
+    before = sum(mock.counters[n] for n in counted)
     for ident, data in frames:
         mock.handle(can.Message(arbitration_id=ident, data=data, is_extended_id=False))
-    after = mock.counters["bad_frames"] + sum(mock.counters[n] for n in CODEC.messages)
+    after = sum(mock.counters[n] for n in counted)
     assert after >= before + len(frames)
 
 
@@ -399,7 +450,37 @@ def test_fuzzed_frames_never_crash_the_host(frames: list[tuple[int, bytes]]) -> 
     assert after == before + len(frames) - sum(1 for i, d in frames if _answers(i, d, seq))
 
 
-IGNORED = ("malformed", "unknown_id", "stale", "host_frames")  # the host's counters of frames it skips
+def test_echoed_frames_neither_draw_the_losses_nor_count_as_requests() -> None:
+    """The same host frames, alone and with the controller's own frames echoed between them,
+    meet the same simulated losses; the echoes are counted only as controller frames."""
+    host = [CODEC.heartbeat(k) for k in range(40)]
+    echo = CODEC.encode("STATUS", {"seq": 0, "state": 1, "errors": 0, "bad_frames": 0, "stamp_ms": 0})
+    mocks = [MockController(OPEN, InjectBus(), drop_rate=0.5, seed=3) for _ in range(2)]
+    try:
+        for frame in host:
+            mocks[0].handle(frame)
+            mocks[1].handle(echo)
+            mocks[1].handle(frame)
+        alone, echoed = (m.counters for m in mocks)
+        assert 0 < alone["dropped_in"] < len(host)
+        assert (echoed["dropped_in"], echoed["HOST_HEARTBEAT"]) == (
+            alone["dropped_in"],
+            alone["HOST_HEARTBEAT"],
+        )
+        assert echoed["controller_frames"] == len(host) and echoed["STATUS"] == 0
+    finally:
+        for m in mocks:
+            m.stop()
+            m.bus.shutdown()
+
+
+IGNORED = (
+    "malformed",
+    "unknown_id",
+    "stale",
+    "before_ack",
+    "host_frames",
+)  # the host's counters of frames it skips
 
 
 def _answers(ident: int, data: bytes, seq: int) -> bool:
@@ -457,23 +538,31 @@ def test_logged_run_replays_to_the_live_estimate(tmp_path: Path, suffix: str) ->
     from trc.method.estimator import PoseEstimator
 
     log = tmp_path / f"run{suffix}"
-    channel = virtual_channel()
-    mock_bus = can.Bus(interface="virtual", channel=channel)
-    with MockController(OPEN, mock_bus), CanRobot(interface="virtual", channel=channel, log=log) as robot:
+    with can_robot(OPEN, robot_kwargs={"log": log}) as robot:
         est = PoseEstimator(robot.spec)
         est.reset(OPEN.home, robot.reset(OPEN.home))
         for k in range(6):
             est.update(robot.step(Command(0.3, 0.05 * k)))
-    mock_bus.shutdown()
     path = replay_file(log)
     assert len(path) == 7 and {p["trial"] for p in path} == {1}
     assert path[-1]["x"] == pytest.approx(est.pose.x, abs=1e-9)
     assert path[-1]["y"] == pytest.approx(est.pose.y, abs=1e-9)
 
 
-def test_mock_controller_command_serves_a_host(capsys: pytest.CaptureFixture[str]) -> None:
-    import threading
+def wait_for_banner(
+    capsys: pytest.CaptureFixture[str], server: threading.Thread, within_s: float = 30.0
+) -> str:
+    """What ``trc mock-controller`` (in ``server``) wrote on stderr up to its banner, which it
+    prints once its simulator is loaded and its ``--seconds`` start running."""
+    err, deadline = "", time.monotonic() + within_s
+    while "mock controller on" not in err:
+        assert server.is_alive() and time.monotonic() < deadline, f"no banner: {err!r}"
+        time.sleep(0.02)
+        err += capsys.readouterr().err
+    return err
 
+
+def test_mock_controller_command_serves_a_host(capsys: pytest.CaptureFixture[str]) -> None:
     from trc.cli import main
 
     channel = virtual_channel()
@@ -492,14 +581,14 @@ def test_mock_controller_command_serves_a_host(capsys: pytest.CaptureFixture[str
     server = threading.Thread(target=main, args=(args,))
     server.start()
     try:
-        time.sleep(0.5)  # the simulator loads
+        err = wait_for_banner(capsys, server)
         with CanRobot(interface="virtual", channel=channel) as robot:
             start = robot.reset(OPEN.home)
             moved = robot.step(Command(0.3, 0.0))
         assert (moved.encoder_ticks - start.encoder_ticks).min() > 500
     finally:
         server.join(timeout=5)
-    assert "mock controller on" in capsys.readouterr().err
+    assert "mock controller on" in err + capsys.readouterr().err
 
 
 def test_noisy_training_over_can_matches_the_noisy_simulator(tmp_path: Path) -> None:
@@ -517,8 +606,6 @@ def test_noisy_training_over_can_matches_the_noisy_simulator(tmp_path: Path) -> 
 
 
 def test_mock_controller_command_takes_the_noise(capsys: pytest.CaptureFixture[str]) -> None:
-    import threading
-
     from hal.sim import SimRobot
     from trc.cli import main
 
@@ -529,7 +616,7 @@ def test_mock_controller_command_takes_the_noise(capsys: pytest.CaptureFixture[s
     )
     server.start()
     try:
-        time.sleep(0.5)  # the simulator loads
+        err = wait_for_banner(capsys, server)
         with CanRobot(interface="virtual", channel=channel) as robot:
             still = robot.reset(OPEN.home, seed=3)
     finally:
@@ -538,22 +625,45 @@ def test_mock_controller_command_takes_the_noise(capsys: pytest.CaptureFixture[s
         expected = sim.reset(OPEN.home, seed=3)
     assert still.gyro_z == expected.gyro_z != 0.0  # a still gyro reads its bias and noise
     assert np.array_equal(still.sonar_ranges, expected.sonar_ranges)
-    assert "noise realistic" in capsys.readouterr().err
+    assert "noise realistic" in err + capsys.readouterr().err
 
 
 def test_a_new_host_is_not_taken_for_a_repeat_of_the_last() -> None:
-    """A host started again begins at request 1, which the controller may have answered last."""
+    """A host whose first request has the number of the last host's last one: the controller's
+    answer to that one (the closing stop's period frames, which reach the new host's bus since it
+    is open already) does not make the new host's relocation, which waits for its RESET_ACK."""
+    from hal.sim import SimRobot
+
+    there = Pose(2.0, 1.0, -math.pi / 2)  # facing the wall 1 m away: no reading of home's
     channel = virtual_channel()
     mock_bus = can.Bus(interface="virtual", channel=channel)
     try:
         with MockController(OPEN, mock_bus):
-            with CanRobot(interface="virtual", channel=channel) as first:
-                first._seq = 255  # its relocation is request 0, and its closing stop request 1
-                first.reset(OPEN.home)
-            time.sleep(0.2)  # the stop is answered
-            with CanRobot(interface="virtual", channel=channel, timeout_s=0.5) as second:
-                start = second.reset(Pose(2.0, 2.0, 0.0))  # request 1 again
+            first = CanRobot(interface="virtual", channel=channel, first_seq=0)
+            second = CanRobot(interface="virtual", channel=channel, timeout_s=0.5, first_seq=1)
+            with second:
+                with first:
+                    first.reset(OPEN.home)  # request 0; its closing stop is request 1
+                start = second.reset(there)  # request 1 again
                 moved = second.step(Command(0.3, 0.0))
+            assert second.counters["before_ack"] == len(CODEC.period_frames)  # the stop's answer
             assert (moved.encoder_ticks - start.encoder_ticks).min() > 500
     finally:
         mock_bus.shutdown()
+    with SimRobot(OPEN) as sim:
+        sim.reset(OPEN.home)
+        expected = sim.reset(there)
+    assert np.array_equal(start.sonar_ranges, expected.sonar_ranges) and start.gyro_z == expected.gyro_z
+
+
+def test_hosts_start_their_numbers_at_random_unless_told() -> None:
+    firsts = set()
+    for _ in range(20):
+        with CanRobot(bus=InjectBus()) as robot:
+            firsts.add((robot._seq + 1) % 256)
+    assert len(firsts) > 1  # 20 equal draws of 256 would be a 1 in 256^19 chance
+    with CanRobot(bus=InjectBus(), first_seq=255) as robot:
+        assert robot._seq == 254
+    for bad in (256, -1, True, 1.0):
+        with pytest.raises(ValueError, match=r"CanRobot.first_seq: expected an integer in 0..255, got "):
+            CanRobot(bus=InjectBus(), first_seq=bad)  # type: ignore[arg-type]

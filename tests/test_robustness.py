@@ -135,6 +135,9 @@ def test_resume_checks_the_worlds_content_and_the_settings(tmp_path: Path) -> No
     with pytest.raises(ValueError, match=r"learner.json: world: the run is in 'open'"):
         short_run(out, resume=True, world=load_world(WORLDS_DIR / "paper.toml"))
     shutil.copy(OPEN_PATH, world_file)  # the same content again: the run goes on
+    described = world_file.read_text().replace('description = "', 'description = "Described anew. ')
+    world_file.write_text(described.replace('name = "open"', 'name = "open, renamed"'))
+    assert load_world(world_file).digest() == load_world(OPEN_PATH).digest()  # the same task
     other_trainer = TrainConfig(trials=2, seed=3, trainer=TrainerConfig(max_steps=16))
     with pytest.raises(
         ValueError, match=r"trainer: the run has \{max_steps: 15\}, resumed with \{max_steps: 16\}"
@@ -257,6 +260,19 @@ def test_out_naming_a_file_fails_before_any_trial(tmp_path: Path) -> None:
     assert target.read_text() == "keep me\n"
 
 
+def test_resume_in_a_directory_without_a_run_says_so_and_starts_one(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    out = tmp_path / "mistyped"
+    argv = ["train", "--world", str(OPEN_PATH), "--trials", "1", "--seed", "3", "--no-figures", "--json"]
+    assert main([*argv, "--resume", str(out)]) == 0
+    captured = capsys.readouterr()
+    assert captured.err == f"note: {out} holds no run yet: starting one\n"
+    assert json.loads(captured.out)["trials"] == 1 and len(read_rows(out / CSV)) == 1
+    assert main([*argv, "--resume", str(out)]) == 0  # a run now: resumed, without a note
+    assert capsys.readouterr().err == ""
+
+
 def test_resume_dir_with_another_out_is_refused(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     argv = ["train", "--world", str(OPEN_PATH), "--resume", str(tmp_path / "a"), "--out", str(tmp_path / "b")]
     one_line_error(capsys, argv, "--resume", "two run directories")
@@ -271,6 +287,47 @@ def test_result_files_get_the_umasks_mode(tmp_path: Path) -> None:
         assert write_text(tmp_path / "b.txt", "x").stat().st_mode & 0o777 == 0o664
     finally:
         os.umask(old)
+
+
+def test_atomic_writes_neither_read_nor_change_the_umask(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """Setting the umask to read it would race with other threads (an in-process mock
+    controller's); the kernel applies it as the temporary file is created."""
+    old = os.umask(0o027)
+    try:
+
+        def no_umask(mask: int) -> int:
+            raise AssertionError("an atomic write changed the umask")
+
+        monkeypatch.setattr(os, "umask", no_umask)
+        assert write_text(tmp_path / "a.txt", "x").stat().st_mode & 0o777 == 0o640
+        monkeypatch.undo()
+    finally:
+        os.umask(old)
+
+
+def test_atomic_writes_sync_the_file_then_the_rename(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    """The data reaches the disk before the rename and the directory entry after it, so a power
+    cut leaves the old file or the new one under the name."""
+    import stat
+
+    events: list[str] = []
+    fsync, replace = os.fsync, os.replace
+
+    def recorded_fsync(fd: int) -> None:
+        events.append("fsync directory" if stat.S_ISDIR(os.fstat(fd).st_mode) else "fsync file")
+        fsync(fd)
+
+    def recorded_replace(src: str, dst: str) -> None:
+        events.append("replace")
+        replace(src, dst)
+
+    monkeypatch.setattr(os, "fsync", recorded_fsync)
+    monkeypatch.setattr(os, "replace", recorded_replace)
+    write_text(tmp_path / "a.txt", "x")
+    assert events == ["fsync file", "replace", "fsync directory"]
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["a.txt"]
 
 
 def test_debug_after_the_subcommand_shows_the_traceback(tmp_path: Path) -> None:
@@ -305,6 +362,36 @@ def test_bad_learner_settings_are_one_line(
     err = one_line_error(capsys, ["train", "--learner", text, "--out", str(tmp_path / "run")], message)
     assert err == f"error: --learner: {message}\n"
     assert not (tmp_path / "run").exists()  # refused before anything was written
+
+
+@pytest.mark.parametrize("seed", [-1, True, 1.5, "3"])
+def test_a_bad_noise_seed_is_refused_by_the_config_and_the_mock(seed: object) -> None:
+    from hal.mock import MockController
+
+    with pytest.raises(ValueError, match=r"^TrainConfig\.noise_seed: expected an integer >= 0, got "):
+        TrainConfig(noise_seed=seed)  # type: ignore[arg-type]
+    bus = can.Bus(interface="virtual", channel=f"bad-noise-seed-{os.getpid()}")
+    try:
+        with pytest.raises(ValueError, match=r"^MockController\.noise_seed: expected an integer >= 0, got "):
+            MockController(OPEN, bus, noise_seed=seed)  # type: ignore[arg-type]
+    finally:
+        bus.shutdown()
+
+
+@pytest.mark.parametrize("command", ["train", "mock-controller", "evaluate"])
+def test_a_negative_noise_seed_is_one_line_before_anything_is_written(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], command: str
+) -> None:
+    argv = {
+        "train": ["train", "--out", str(tmp_path / "run")],
+        "mock-controller": ["mock-controller", "--interface", "virtual", "--seconds", "1"],
+        "evaluate": ["evaluate", str(tmp_path / "trained")],
+    }[command]
+    if command == "evaluate":
+        short_run(tmp_path / "trained", TrainConfig(trials=1, seed=3, trainer=SHORT.trainer))
+    err = one_line_error(capsys, [*argv, "--noise", "realistic", "--noise-seed", "-1"])
+    assert err == "error: --noise-seed: expected an integer >= 0, got -1\n"
+    assert not (tmp_path / "run").exists()  # no run directory that could never be resumed
 
 
 # -- world files and poses ----------------------------------------------------------------------------

@@ -194,3 +194,40 @@ def test_resume_equals_uninterrupted_with_failure_counts(tmp_path: Path) -> None
     split = run(tmp_path / "split", cfg, resume=True)
     assert (tmp_path / "whole" / CSV).read_bytes() == (tmp_path / "split" / CSV).read_bytes()
     assert np.array_equal(split.learner.fail_counts, whole.learner.fail_counts)
+
+
+def test_a_relocation_without_an_answer_records_no_bias_calls(tmp_path: Path) -> None:
+    """Trial 2's relocation is not answered: its row has no steps and no bias calls of its own
+    (not trial 1's), and the network as trial 1 left it."""
+    from hal import HardwareTimeout
+    from hal.sim import SimRobot
+
+    class LosesTheSecondRelocation(SimRobot):
+        resets = 0
+
+        def _reset(self, pose, seed):  # type: ignore[no-untyped-def]
+            self.resets += 1
+            if self.resets == 2:
+                raise HardwareTimeout("no answer to the relocation")
+            return super()._reset(pose, seed)
+
+    cfg = TrainConfig(trials=3, seed=5, trainer=TrainerConfig(max_steps=10))
+    train(WORLD, tmp_path / "run", cfg, LosesTheSecondRelocation)
+    first, second, third = read_rows(tmp_path / "run" / CSV)
+    assert first.outcome != "aborted" and first.bias_calls > 0
+    assert (second.outcome, second.steps, second.bias_calls) == ("aborted", 0, 0)
+    assert second.neurons == first.neurons and third.outcome != "aborted"
+
+
+def test_a_restored_learner_searches_as_its_checkpoint_says(tmp_path: Path) -> None:
+    """Restoring into a learner made with other settings (as trc evaluate does) brings the search
+    of eq. 6 that the checkpoint's settings name, not only the settings."""
+    from trc.method.search import CorrelatedSearch
+
+    learner_cfg = LearnerConfig(exploration="correlated", rho=0.8)
+    run(tmp_path / "run", TrainConfig(trials=1, seed=5, learner=learner_cfg, trainer=SHORT.trainer))
+    learner = make_learner(WORLD, TrainConfig())
+    assert not isinstance(learner.search, CorrelatedSearch)
+    checkpoint.restore(tmp_path / "run", learner)
+    assert learner.cfg == learner_cfg
+    assert isinstance(learner.search, CorrelatedSearch) and learner.search.rho == 0.8

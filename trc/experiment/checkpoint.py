@@ -26,7 +26,7 @@ from typing import Any
 import numpy as np
 
 from trc.experiment.atomic import write_bytes, write_text
-from trc.method.learner import N_INPUTS, Learner, LearnerConfig, Network, count_grid
+from trc.method.learner import N_INPUTS, Learner, LearnerConfig, Network, count_grid, make_search
 
 FORMAT_VERSION = 3  # 3: the network under a content name that learner.json names; world's SHA-256
 META = "learner.json"
@@ -200,6 +200,7 @@ def restore(directory: str | Path, learner: Learner) -> dict[str, Any]:
         fields["centres"], fields["prototypes"], fields["utilities"], fields["weights"], fields["cooled"]
     )
     learner.cfg, learner.net, learner.trial = cfg, net, trials
+    learner.search = make_search(cfg, learner.arena)  # the search of eq. 6 that cfg names
     learner.r_max = -math.inf if r_max_value is None else float(r_max_value)
     learner.goals, learner.first_goal = goals, first_goal
     learner.fail_counts = fields["fail_counts"]

@@ -14,9 +14,9 @@ resumed with another. One process at a time writes into a run directory
 
 A trial the hardware aborts (``HardwareTimeout``) is recorded as ``aborted`` and teaches the
 learner nothing; after ``TrainConfig.max_aborted`` of them in a row the controller is taken to
-be gone and the run stops with ``ControllerLost``, everything up to there written. Where the
-robot has no truth (over CAN), ``path_length_m``, ``final_error_m`` and ``contacts`` are
-written empty.
+be gone and the run stops with ``ControllerLost``, everything up to there written (the aborted
+trials at the end of a resumed run's ``trials.csv`` count toward them). Where the robot has no
+truth (over CAN), ``path_length_m``, ``final_error_m`` and ``contacts`` are written empty.
 """
 
 from __future__ import annotations
@@ -25,6 +25,7 @@ import dataclasses
 import io
 import json
 import math
+import sys
 import zipfile
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -34,6 +35,7 @@ from typing import Any, TextIO
 import numpy as np
 
 from hal import HardwareTimeout, NoiseLevel, Pose, Robot, World
+from hal.noise import check_seed
 from trc.experiment import checkpoint
 from trc.experiment.atomic import remove_leftovers, write_bytes, write_text
 from trc.experiment.progress import Progress
@@ -73,6 +75,7 @@ class TrainConfig:
             raise ValueError(f"TrainConfig.trials: expected an integer >= 1, got {self.trials!r}")
         if isinstance(self.seed, bool) or not isinstance(self.seed, int) or self.seed < 0:
             raise ValueError(f"TrainConfig.seed: expected an integer >= 0, got {self.seed!r}")
+        check_seed(self.noise_seed, "TrainConfig.noise_seed")
         if self.max_aborted < 1:
             raise ValueError(f"TrainConfig.max_aborted: expected >= 1, got {self.max_aborted!r}")
 
@@ -194,7 +197,7 @@ class RunInfo:
 
     world: str  # the world file's absolute path
     world_name: str
-    world_sha256: str  # ``World.digest()`` of the run's world
+    world_sha256: str  # ``World.digest()`` of the run's world (``World.matches_digest`` checks it)
     seed: int
     no_bias: bool
     trials_recorded: int  # rows of trials.csv the checkpoint covers
@@ -282,12 +285,12 @@ def check_same_run(
     ):
         if have != want:
             raise ValueError(f"{meta_path}: {key}: the run has {have!r}, resumed with {want!r}")
-    if run.world_sha256 != world.digest():
+    if not world.matches_digest(run.world_sha256):
         what = (
             f"the run is in {run.world_name!r} ({run.world}), resumed in {world.name!r} ({world.path})"
             if run.world_name != world.name
-            else f"{world.path} is not the run's world {run.world}: its content differs "
-            "(an edited file, or another with the same name)"
+            else f"{world.path} is not the run's world {run.world}: its task differs (an edited "
+            "arena, home, goal, obstacle or start, or another file with the same name)"
         )
         raise ValueError(f"{meta_path}: world: {what}")
     for key, have_dict, want_cfg in (
@@ -348,6 +351,16 @@ def _resumed_rows(path: Path, run: RunInfo) -> list[TrialRow]:
     return rows
 
 
+def trailing_aborted(rows: list[TrialRow]) -> int:
+    """How many of the last ``rows`` in a row are aborted trials."""
+    n = 0
+    for row in reversed(rows):
+        if row.outcome != Outcome.ABORTED.value:
+            break
+        n += 1
+    return n
+
+
 def prepare_run_dir(out: str | Path) -> Path:
     """``out`` as a run directory: created if missing, refused if it is a file."""
     out = Path(out)
@@ -372,7 +385,8 @@ def train(
     resume: bool = False,
     progress: TextIO | None = None,
 ) -> TrainResult:
-    """Train for ``cfg.trials`` trials in all (with ``resume``, the ones still missing).
+    """Train for ``cfg.trials`` trials in all (with ``resume``, the ones still missing; where
+    ``out`` holds no run yet, a note on stderr says so and the run starts).
 
     ``progress``: a stream for a progress bar (plain lines when it is not a terminal).
     """
@@ -400,6 +414,8 @@ def train(
             rows = _resumed_rows(out / CSV, run)
             paths = _load_trajectories(out / TRAJECTORIES, run.trials_recorded)
         else:
+            if resume:  # a directory never written into, or a mistyped one: say so, then start
+                print(f"note: {out} holds no run yet: starting one", file=sys.stderr)
             checkpoint.save(out, learner, _meta(world, cfg, 0))  # the run's first checkpoint
         _run_trials(world, out, cfg, robot_factory, learner, rows, paths, progress)
     return TrainResult(rows, learner, out)
@@ -425,16 +441,18 @@ def _run_trials(
     try:
         with robot_factory(world) as robot:
             agent = Agent(robot, world, trainer=cfg.trainer)
-            aborted: list[Trial] = []  # the aborted trials in a row up to the last one
+            # the aborted trials in a row up to the last one, counting those the run recorded
+            # before it was resumed: a controller still gone stops the run at its first trial
+            aborted = trailing_aborted(rows)
             for n in range(len(rows) + 1, cfg.trials + 1):
                 before = learner.snapshot()
                 trial = agent.run_trial(learner, seed=trial_seed(cfg.sensor_seed, n))
                 if trial.outcome is Outcome.ABORTED:  # the hardware stopped answering: learn nothing
                     learner.restore(before)
                     trial.neurons = learner.net.size
-                    aborted.append(trial)
+                    aborted += 1
                 else:
-                    aborted.clear()
+                    aborted = 0
                 rows.append(
                     TrialRow(
                         n,
@@ -457,9 +475,9 @@ def _run_trials(
                 if bar is not None:
                     r = rows[-1]
                     bar.update(f"{r.outcome:<17} R = {r.total_reinforcement:8.2f}  neurons {r.neurons:4d}")
-                if len(aborted) >= cfg.max_aborted:
+                if aborted >= cfg.max_aborted:
                     raise ControllerLost(
-                        f"the controller is lost: trials {n - len(aborted) + 1}-{n} aborted in a row "
+                        f"the controller is lost: trials {n - aborted + 1}-{n} aborted in a row "
                         f"(last: {trial.aborted_by or 'no reason given'}); {out} holds trials 1-{n} and "
                         "the checkpoint: start the controller again and resume the run (--resume)"
                     )
