@@ -172,9 +172,13 @@ def test_noise_changes_the_trials_and_the_estimate(tmp_path: Path) -> None:
     noisy, clean = read_rows(tmp_path / "noisy" / CSV), read_rows(tmp_path / "clean" / CSV)
     assert [r.total_reinforcement for r in noisy] != [r.total_reinforcement for r in clean]
     noisy_errors = [r.final_error_m for r in noisy]
-    clean_errors = [r.final_error_m for r in clean]
     assert all(e is not None and e > 0.0 for e in noisy_errors)
-    assert max(noisy_errors) > 2 * max(clean_errors)  # type: ignore[type-var]  (dead reckoning drifts)
+    # dead reckoning drifts with the sensors' errors; a collision's wheel slip drifts it in both
+    # runs alike, so the trials compared are those that ended without one
+    noisy_free = [r.final_error_m for r in noisy if r.outcome != "collision"]
+    clean_free = [r.final_error_m for r in clean if r.outcome != "collision"]
+    assert noisy_free and clean_free
+    assert max(noisy_free) > 2 * max(clean_free)  # type: ignore[type-var]
 
 
 def test_a_run_is_not_resumed_with_other_noise(tmp_path: Path) -> None:
