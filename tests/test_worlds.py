@@ -11,6 +11,7 @@ import pytest
 from hal import WORLDS_DIR, Obstacle, Pose, World, load_world
 from hal.world import ROBOT_CLEARANCE_M
 from trc.cli import main
+from trc.worlds import planning
 from trc.worlds.difficulty import difficulty
 from trc.worlds.generate import KINDS, generate_suite, generate_world, kind_of
 from trc.worlds.planning import Planner, path_efficiency, shortest_path
@@ -31,7 +32,7 @@ def test_one_box_between_home_and_goal_matches_the_hand_computed_path() -> None:
     arc = (math.atan2(-1.0, -3.5) + 2 * math.pi) - math.acos(C / d) - math.pi / 2
     expected = 2 * (math.sqrt(d * d - C * C) + C * arc) + 1.0 - 0.4
     path = shortest_path(world)
-    assert path.length_m == pytest.approx(expected, rel=0.01)
+    assert path.length_m == pytest.approx(expected, rel=0.004)  # the documented 0.3 % along arcs
     assert path.length_m >= expected  # the grown curves are circumscribed: never shorter
     assert path.waypoints[0] == (1.0, 4.0)
     assert math.dist(path.waypoints[-1], world.goal) == pytest.approx(0.4)
@@ -74,11 +75,112 @@ def test_starts_in_the_goal_disc_or_in_an_obstacle() -> None:
     assert straight.length_m == pytest.approx(math.dist((2.0, 7.0), (9.0, 4.0)) - 0.4)
 
 
+def test_a_start_exactly_at_the_clearance_has_a_path() -> None:
+    """The robot may stand where its exact clearance is the planner's, though the circumscribing
+    polygons of the grown obstacles overgrow the true curves by a few millimetres there."""
+    world = world_with(
+        Obstacle("box", (5.0, 4.0), size=(1.0, 1.0)), Obstacle("cylinder", (5.0, 6.5), radius=0.5)
+    )
+    planner = Planner(world)
+    on_arc = (5.0 + (0.5 + C) * math.cos(math.pi / 16), 6.5 + (0.5 + C) * math.sin(math.pi / 16))
+    for p in [(5.0, 4.5 + C), (5.5 + C, 4.0), (5.5 + C, 6.5), on_arc, (C, 2.0)]:
+        assert world.clearance(*p) == pytest.approx(C)
+        path = planner.shortest(p)
+        assert path.exists, p
+        assert path.waypoints[0] == p
+        assert path.length_m == pytest.approx(
+            math.dist(p, path.waypoints[1]) + planner.shortest(path.waypoints[1]).length_m
+        )
+    for p in [(5.0, 4.5 + C - 0.01), (5.5 + C - 0.01, 6.5), (C - 0.01, 2.0)]:  # 1 cm inside
+        assert not planner.shortest(p).exists, p
+
+
+def test_the_goal_end_where_the_disc_overlaps_a_grown_obstacle(monkeypatch: pytest.MonkeyPatch) -> None:
+    """The nearest point of the goal disc is hidden in the grown box; the best end is where the
+    disc's edge meets the box's outline, as a dense sampling of the edge finds."""
+    world = World(
+        "t",
+        "",
+        (10.0, 8.0),
+        Pose(1.0, 4.0, 0.0),
+        (9.0, 4.3),
+        0.4,
+        (Obstacle("box", (8.0, 4.0), size=(1.0, 1.0)),),
+        (),
+    )
+    exact = Planner(world).shortest(world.home).length_m
+    monkeypatch.setattr(planning, "_circle_crossings", lambda *a: np.zeros((0, 2)))
+    monkeypatch.setattr(planning, "GOAL_SAMPLES", 7200)  # 0.35 mm apart round the edge
+    dense = Planner(world).shortest(world.home).length_m
+    assert exact <= dense + 1e-9
+    assert dense - exact < 1e-4
+    assert exact == pytest.approx(8.0678, abs=1e-4)
+
+
+def _brute_force(world: World, start: Pose) -> float:
+    """The shortest path over the free space's polygons with nothing pruned: every vertex of its
+    boundary, every visible pair, and from every vertex every end into the goal disc among its
+    nearest point, 720 points round its edge and the points where the edge meets the boundary
+    (found by shapely on a 16384-gon)."""
+    import networkx as nx
+    import shapely
+    from shapely.geometry import MultiPolygon
+    from shapely.geometry import Point as SPoint
+
+    space = planning.free_space(world)
+    test = space.buffer(1e-7)
+    parts = space.geoms if isinstance(space, MultiPolygon) else [space]
+    verts = np.concatenate(
+        [np.asarray(ring.coords)[:-1] for part in parts for ring in [part.exterior, *part.interiors]]
+    )
+    nodes = np.concatenate([[[start.x, start.y]], verts])
+    g, r = np.asarray(world.goal), world.goal_radius
+    edge = SPoint(world.goal).buffer(r, 4096).exterior
+    crossings = shapely.get_coordinates(space.boundary.intersection(edge))
+    a = 2 * np.pi * np.arange(720) / 720
+    ends = np.concatenate([crossings, g + r * np.stack([np.cos(a), np.sin(a)], axis=1)])
+    graph = nx.Graph()
+    i, j = np.triu_indices(len(nodes), k=1)
+    seen = shapely.covers(test, shapely.linestrings(np.stack([nodes[i], nodes[j]], axis=1)))
+    lengths = np.hypot(*(nodes[j] - nodes[i]).T)
+    graph.add_weighted_edges_from(
+        zip(i[seen].tolist(), j[seen].tolist(), lengths[seen].tolist(), strict=True)
+    )
+    for k, p in enumerate(nodes):
+        off = p - g
+        d = float(np.hypot(*off))
+        if d <= r:
+            graph.add_edge(k, "goal", weight=0.0)
+            continue
+        cands = np.concatenate([[g + off * r / d], ends])
+        ok = shapely.covers(
+            test, shapely.linestrings(np.stack([np.repeat([p], len(cands), axis=0), cands], axis=1))
+        )
+        ok &= shapely.covers(test, shapely.points(cands))
+        if ok.any():
+            graph.add_edge(k, "goal", weight=float(np.hypot(*(cands[ok] - p).T).min()))
+    try:
+        return float(nx.dijkstra_path_length(graph, 0, "goal"))
+    except nx.NetworkXNoPath:
+        return math.inf
+
+
+@pytest.mark.parametrize(
+    "name", ["suite_00_posts", "suite_01_boxes", "suite_02_wall_gap", "suite_03_staggered", "suite_04_u_trap"]
+)
+def test_the_planner_agrees_with_a_brute_force_search(name: str) -> None:
+    world = load_world(SUITE / f"{name}.toml")
+    for pose in (world.home, *world.starts):
+        assert shortest_path(world, pose).length_m == pytest.approx(_brute_force(world, pose), abs=1e-6)
+
+
 def test_path_efficiency() -> None:
     assert path_efficiency(8.0, 10.0) == pytest.approx(0.8)
     assert path_efficiency(8.0, None) is None
     assert path_efficiency(math.inf, 10.0) is None
     assert path_efficiency(8.0, 0.0) is None
+    assert path_efficiency(None, 10.0) is None
+    assert path_efficiency(8.0, 10.0, reached=False) is None
 
 
 def test_difficulty_of_a_wall_with_a_gap() -> None:

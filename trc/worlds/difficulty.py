@@ -12,7 +12,7 @@ from shapely.geometry import LineString, Polygon
 from shapely.ops import nearest_points
 
 from hal import Pose, World
-from trc.worlds.planning import Planner, ShortestPath, segment_blocked
+from trc.worlds.planning import Planner, ShortestPath, planner_for, segment_blocked
 
 
 @dataclass(frozen=True)
@@ -21,7 +21,8 @@ class Difficulty:
 
     straight_m: float  # from the start to the goal disc's edge along the straight line [m]
     shortest_m: float  # the shortest collision-free path [m] (inf: none)
-    line_obstacles: int  # obstacles the robot would hit driving the straight line
+    line_obstacles: int  # obstacles the straight segment from the start to the goal's centre
+    # meets when grown by the robot's clearance (0.44 m): those the robot's disc would touch driving it
     narrowest_m: float  # the narrowest gap between two obstacles (or one and a wall) that the
     # shortest path passes through [m]; inf where it passes through none
     max_goal_angle_deg: float  # the largest angle between the shortest path and the direction to
@@ -94,9 +95,10 @@ def max_goal_angle(world: World, path: ShortestPath, step_m: float = 0.05) -> fl
 
 
 def difficulty(world: World, start: Pose | None = None, planner: Planner | None = None) -> Difficulty:
-    """The difficulty figures of ``world`` from ``start`` (home)."""
+    """The difficulty figures of ``world`` from ``start`` (home), with ``planner`` (default the
+    world's cached one, ``planner_for``)."""
     start = start or world.home
-    planner = planner or Planner(world)
+    planner = planner or planner_for(world)
     path = planner.shortest(start)
     straight = max(0.0, math.dist((start.x, start.y), world.goal) - world.goal_radius)
     return Difficulty(

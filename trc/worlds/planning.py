@@ -18,8 +18,18 @@ those vertices with Dijkstra's algorithm is exact (Lozano-Pérez and Wesley, 197
 edges are kept only where the line is tangent to the free space's boundary at both ends (a
 shortest path cannot turn into an obstacle), then tested against the free space with shapely;
 networkx runs Dijkstra. The goal is a disc: from each vertex the path may end at the disc's
-nearest point when the segment to it is free, or at one of ``GOAL_SAMPLES`` points round the
-disc's edge when that one is hidden.
+nearest point when the segment to it is free; when that one is hidden, at a point where the
+disc's edge meets the free space's boundary (where the best end lies when the nearest point is
+inside a grown obstacle) or at one of ``GOAL_SAMPLES`` points round the edge.
+
+A start whose exact clearance (``World.clearance``: the distance to the nearest obstacle or
+wall) is at least the planner's, but which lies in the few millimetres by which a circumscribing
+polygon overgrows its curve, is joined to the nearest point of the free space, and that distance
+is added to its path.
+
+"The straight line blocked" (``segment_blocked``, ``Difficulty.line_obstacles``) counts the
+obstacles that the straight segment meets when grown by the robot's clearance (0.44 m): those
+the robot's disc would touch driving it.
 """
 
 from __future__ import annotations
@@ -34,6 +44,7 @@ import numpy.typing as npt
 import shapely
 from shapely.geometry import LineString, MultiPolygon, Point, Polygon, box
 from shapely.geometry.polygon import orient
+from shapely.ops import nearest_points
 
 from hal import Pose, World
 from hal.world import ROBOT_CLEARANCE_M, Obstacle
@@ -58,15 +69,48 @@ class ShortestPath:
         return math.isfinite(self.length_m)
 
 
-def path_efficiency(shortest_m: float, driven_m: float | None) -> float | None:
-    """Shortest length / driven length; ``None`` where either is unknown or no path exists.
+def path_efficiency(
+    shortest_m: float | None, driven_m: float | None, *, reached: bool = True
+) -> float | None:
+    """Shortest length / driven length of a run that ``reached`` the goal; ``None`` where it did
+    not, where either length is unknown (``None``) or where no path exists (inf).
 
     Above 1 only where the robot passed closer to an obstacle than the clearance the planner
     keeps (its footprint is a square, the planner's a disc round its corners).
     """
-    if driven_m is None or not math.isfinite(shortest_m) or not driven_m > 0:
+    if not reached or driven_m is None or shortest_m is None or not math.isfinite(shortest_m):
+        return None
+    if not driven_m > 0:
         return None
     return shortest_m / driven_m
+
+
+def _circle_crossings(space: Polygon | MultiPolygon, centre: Point2, radius: float) -> Array:
+    """The points (k, 2) where the circle of ``radius`` [m] round ``centre`` crosses or touches
+    the boundary of ``space`` (every ring's segments, solved exactly)."""
+    parts = space.geoms if isinstance(space, MultiPolygon) else [space]
+    starts, ends = [], []
+    for part in parts:
+        for ring in [part.exterior, *part.interiors]:
+            pts = np.asarray(ring.coords)
+            starts.append(pts[:-1])
+            ends.append(pts[1:])
+    if not starts:
+        return np.zeros((0, 2))
+    a, b = np.concatenate(starts), np.concatenate(ends)
+    d, f = b - a, a - np.asarray(centre, dtype=float)
+    qa = (d * d).sum(axis=1)
+    qb = 2.0 * (f * d).sum(axis=1)
+    qc = (f * f).sum(axis=1) - radius * radius
+    disc = qb * qb - 4.0 * qa * qc
+    ok = (disc >= 0.0) & (qa > 0.0)
+    root = np.sqrt(np.where(ok, disc, 0.0))
+    found = []
+    for sign in (-1.0, 1.0):
+        t = (-qb + sign * root) / (2.0 * np.where(ok, qa, 1.0))
+        keep = ok & (t >= 0.0) & (t <= 1.0)
+        found.append(a[keep] + t[keep, None] * d[keep])
+    return np.concatenate(found)
 
 
 def grown(obstacle: Obstacle, clearance: float) -> Polygon:
@@ -177,10 +221,14 @@ class Planner:
     # -- the goal disc --------------------------------------------------------------------------
     @cached_property
     def _goal_samples(self) -> Array:
+        """Candidate ends on the goal disc's edge for vertices that cannot see its nearest point:
+        where the edge meets the free space's boundary, and ``GOAL_SAMPLES`` points round it,
+        those in the free space."""
         gx, gy = self.world.goal
         r = self.world.goal_radius
         a = 2 * math.pi * np.arange(GOAL_SAMPLES) / GOAL_SAMPLES
-        pts = np.stack([gx + r * np.cos(a), gy + r * np.sin(a)], axis=1)
+        round_edge = np.stack([gx + r * np.cos(a), gy + r * np.sin(a)], axis=1)
+        pts = np.concatenate([_circle_crossings(self.space, (gx, gy), r), round_edge])
         inside = np.asarray(shapely.covers(self._test_space, shapely.points(pts)), dtype=bool)
         return pts[inside]
 
@@ -220,11 +268,32 @@ class Planner:
     def shortest(self, start: Pose | Point2) -> ShortestPath:
         """The shortest path from ``start`` (a pose or a point [m]) to the goal disc.
 
-        ``length_m`` is inf where the start is not in the free space or no path exists.
+        ``length_m`` is inf where the robot cannot stand at the start (its exact clearance is
+        less than the planner's) or no path exists.
         """
         s = (start.x, start.y) if isinstance(start, Pose) else (float(start[0]), float(start[1]))
-        if not all(math.isfinite(c) for c in s) or not self.contains(s):
+        entry = self._entry(s) if all(math.isfinite(c) for c in s) else None
+        if entry is None:
             return ShortestPath(math.inf, ())
+        path = self._shortest_from(entry)
+        if entry == s or not path.exists:
+            return path
+        return ShortestPath(math.dist(s, entry) + path.length_m, (s, *path.waypoints))
+
+    def _entry(self, s: Point2) -> Point2 | None:
+        """Where a path from ``s`` enters the free space: ``s`` itself where it is inside; the
+        nearest point of the free space where ``s`` is clear of every obstacle and wall by the
+        clearance but inside a circumscribing polygon's overgrowth (a few millimetres); else
+        ``None``."""
+        if self.contains(s):
+            return s
+        if self.space.is_empty or self.world.clearance(*s) < self.clearance - _TOUCH_M:
+            return None
+        nearest = nearest_points(self.space, Point(s))[0]
+        return (float(nearest.x), float(nearest.y))
+
+    def _shortest_from(self, s: Point2) -> ShortestPath:
+        """The shortest path from ``s``, a point of the free space."""
         sp = np.array([s])
         start_cost, start_end = self._ends(sp)
         best_len, best = float(start_cost[0]), [s, (float(start_end[0, 0]), float(start_end[0, 1]))]
@@ -273,6 +342,8 @@ def shortest_path(world: World, start: Pose | Point2 | None = None) -> ShortestP
 
 
 def segment_blocked(world: World, a: Point2, b: Point2, clearance: float = ROBOT_CLEARANCE_M) -> list[int]:
-    """Indices of the obstacles whose footprint grown by ``clearance`` the segment a-b meets."""
+    """Indices of the obstacles that the straight segment a-b meets when grown by ``clearance``
+    (the robot's, 0.44 m): those the robot's disc would touch driving from a to b. This is what
+    "the straight line blocked" means in the difficulty figures and the generator."""
     line = LineString([a, b])
     return [i for i, o in enumerate(world.obstacles) if grown(o, clearance).intersects(line)]
