@@ -12,8 +12,8 @@ from hal import WORLDS_DIR, Obstacle, Pose, World, load_world
 from hal.world import ROBOT_CLEARANCE_M
 from trc.cli import main
 from trc.worlds import planning
-from trc.worlds.difficulty import difficulty
-from trc.worlds.generate import KINDS, generate_suite, generate_world, kind_of
+from trc.worlds.difficulty import difficulty, max_goal_angle
+from trc.worlds.generate import KINDS, MAX_GOAL_ANGLE_DEG, generate_suite, generate_world, kind_of, name_width
 from trc.worlds.planning import Planner, path_efficiency, shortest_path
 
 C = ROBOT_CLEARANCE_M
@@ -215,6 +215,24 @@ def test_the_generator_is_deterministic_and_every_world_is_valid() -> None:
             assert world.clearance(pose.x, pose.y) >= 0.6
         assert g.difficulty.line_obstacles >= 1  # the straight line is blocked
         assert g.difficulty.max_goal_angle_deg <= 100.0
+        for start in world.starts:  # every start too has a path within 100 deg of the goal direction
+            assert math.degrees(max_goal_angle(world, planner.shortest(start))) <= 100.0
+
+
+def test_every_start_of_the_committed_suite_keeps_within_the_angle() -> None:
+    assert math.isclose(MAX_GOAL_ANGLE_DEG, 100.0)
+    for f in sorted(SUITE.glob("*.toml")):
+        world = load_world(f)
+        for pose in (world.home, *world.starts):
+            angle = math.degrees(max_goal_angle(world, shortest_path(world, pose)))
+            assert angle <= MAX_GOAL_ANGLE_DEG, (f.name, pose)
+
+
+def test_names_sort_in_order_beyond_100_worlds() -> None:
+    assert name_width(1) == name_width(100) == 2  # suite_00 ... suite_99, the committed suite's names
+    assert name_width(101) == 3 and name_width(1000) == 3 and name_width(1001) == 4
+    assert generate_world(5, 0, width=3).world.name == "suite_005_posts"
+    assert generate_world(5, 0, width=3).toml.replace("suite_005", "suite_05") == generate_world(5, 0).toml
 
 
 def test_worlds_generate_writes_loadable_files_and_keeps_what_differs(
@@ -235,6 +253,30 @@ def test_worlds_generate_writes_loadable_files_and_keeps_what_differs(
     err = capsys.readouterr().err
     assert "suite_00_posts.toml: exists and differs" in err and err.count("\n") == 1
     assert "radius = 0.5" in files[0].read_text()
+
+
+def test_worlds_generate_bad_input_and_another_suite(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    out = tmp_path / "suite"
+    assert main(["worlds", "generate", "--count", "3", "--seed", "-1", "--out", str(out)]) == 2
+    assert capsys.readouterr().err == "error: generate: --seed: expected an integer >= 0, got -1\n"
+    assert main(["worlds", "generate", "--count", "4", "--seed", "3", "--out", str(out)]) == 0
+    capsys.readouterr()
+    # a smaller suite into the same directory: suite_03 would stay while index.md lists 0-1
+    assert main(["worlds", "generate", "--count", "2", "--seed", "3", "--out", str(out)]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "suite_02_wall_gap.toml and 1 more" in err and "--force" in err
+    assert len(list(out.glob("suite_*.toml"))) == 4
+    (out / "notes.toml").write_text("")  # not a suite's world: left alone
+    assert main(["worlds", "generate", "--count", "2", "--seed", "3", "--out", str(out), "--force"]) == 0
+    assert "removed 2 world files of another suite" in capsys.readouterr().out
+    assert sorted(f.name for f in out.glob("*.toml")) == [
+        "notes.toml",
+        "suite_00_posts.toml",
+        "suite_01_boxes.toml",
+    ]
+    assert (out / "index.md").read_text().count("| suite_") == 2
 
 
 def test_the_committed_suite_is_what_its_command_writes() -> None:

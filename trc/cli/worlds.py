@@ -17,7 +17,12 @@ def register(sub: Any) -> None:
     gen.add_argument("--count", type=int, default=50, help="number of worlds (default 50)")
     gen.add_argument("--seed", type=int, default=0, help="seed of the suite (default 0)")
     gen.add_argument("--out", type=Path, required=True, help="directory for the world files")
-    gen.add_argument("--force", action="store_true", help="replace world files that differ")
+    gen.add_argument(
+        "--force",
+        action="store_true",
+        help="replace world files that differ, and remove the other suite_*.toml files in --out "
+        "(of another suite, e.g. a larger one), so that index.md lists every world there",
+    )
     add_json_argument(gen)
     gen.set_defaults(func=run_generate)
     desc = verbs.add_parser("describe", help="difficulty of world files from home")
@@ -62,7 +67,8 @@ def index_markdown(records: list[dict[str, Any]], title: str) -> str:
     lines = [
         f"# {title}",
         "",
-        "| world | kind | straight line [m] | shortest path [m] | detour | obstacles on the line "
+        "| world | kind | straight line [m] | shortest path [m] | detour "
+        "| obstacles on the line (grown by the robot's clearance, 0.44 m) "
         "| narrowest passage [m] | largest angle from the goal direction [deg] |",
         "| --- | --- | --- | --- | --- | --- | --- | --- |",
     ]
@@ -88,6 +94,17 @@ def run_generate(args: argparse.Namespace) -> int:
             raise ValueError(
                 f"{path}: exists and differs from the generated world; pass --force to replace it"
             )
+    names = {f"{g.world.name}.toml" for g in suite}
+    present = sorted(args.out.glob("suite_*.toml")) if args.out.is_dir() else []
+    others = [p for p in present if p.name not in names]
+    if others and not args.force:
+        more = f" and {len(others) - 1} more" if len(others) > 1 else ""
+        raise ValueError(
+            f"{args.out}: holds world files of another suite ({others[0].name}{more}) that index.md "
+            "would not list; pass --force to remove them, or choose another --out"
+        )
+    for p in others:
+        p.unlink()
     records = []
     for g in suite:
         write_text(args.out / f"{g.world.name}.toml", g.toml)
@@ -97,7 +114,8 @@ def run_generate(args: argparse.Namespace) -> int:
     if args.json:
         print_json(records)
     else:
-        print(f"wrote {len(suite)} worlds and index.md to {args.out}")
+        removed = f", removed {len(others)} world files of another suite" if others else ""
+        print(f"wrote {len(suite)} worlds and index.md to {args.out}{removed}")
     return 0
 
 

@@ -19,10 +19,12 @@ least ``MIN_CLEARANCE_M`` from obstacles and walls; a collision-free path from h
 every start to the goal (``trc.worlds.planning``) that never turns more than ``MAX_GOAL_ANGLE_DEG``
 (100 deg) from the direction to the goal (the trainer ends a trial beyond Theta = 120 deg as a
 virtual collision, so a world whose every way round needs more is no task at all); and the
-straight line from home to the goal blocked. Each world's description gives its kind and its
+straight line from home to the goal blocked: some obstacle, grown by the robot's clearance
+(0.44 m), meets the straight segment. Each world's description gives its kind and its
 difficulty (``trc.worlds.difficulty``).
 World i is drawn from ``numpy.random.default_rng([seed, i])``, so a suite is the same for the
-same seed whatever its size.
+same seed whatever its size; its name is ``suite_<i>_<kind>``, i with two digits up to 100
+worlds and with as many as the largest number needs beyond, so that names sort in order.
 """
 
 from __future__ import annotations
@@ -37,7 +39,7 @@ import numpy as np
 from hal import World, WorldError, load_world
 from hal.world import Obstacle
 from trc.method.trainer import DEFAULT_TRAINER
-from trc.worlds.difficulty import Difficulty, difficulty
+from trc.worlds.difficulty import Difficulty, difficulty, max_goal_angle
 from trc.worlds.planning import Planner
 
 KINDS = ("posts", "boxes", "wall_gap", "staggered", "u_trap")
@@ -229,11 +231,18 @@ def _load_text(text: str, name: str) -> World:
         return load_world(path)
 
 
-def generate_world(index: int, seed: int) -> Generated:
-    """World ``index`` of the suite drawn with ``seed`` (kind ``KINDS[index % 5]``)."""
+def name_width(count: int) -> int:
+    """Digits of the world numbers in a suite of ``count`` worlds, so that names sort in order:
+    2 up to 100 worlds (suite_00 ... suite_99), more beyond."""
+    return max(2, len(str(count - 1)))
+
+
+def generate_world(index: int, seed: int, width: int = 2) -> Generated:
+    """World ``index`` of the suite drawn with ``seed`` (kind ``KINDS[index % 5]``), its number
+    written with ``width`` digits in its name."""
     kind = KINDS[index % len(KINDS)]
     rng = np.random.default_rng([seed, index])
-    name = f"suite_{index:02d}_{kind}"
+    name = f"suite_{index:0{width}d}_{kind}"
     for _ in range(MAX_ATTEMPTS):
         d = _Draw(rng)
         obstacles = _BUILDERS[kind](d)
@@ -253,10 +262,13 @@ def generate_world(index: int, seed: int) -> Generated:
         if not _inside(world) or min(world.clearance(*p) for p in places) < MIN_CLEARANCE_M:
             continue
         planner = Planner(world)
-        if not all(planner.shortest(p).exists for p in places[:1] + places[2:]):
+        paths = [planner.shortest(p) for p in places[:1] + places[2:]]  # from home and every start
+        if not all(path.exists for path in paths):
+            continue
+        if any(math.degrees(max_goal_angle(world, path)) > MAX_GOAL_ANGLE_DEG for path in paths):
             continue
         diff = difficulty(world, planner=planner)
-        if diff.line_obstacles == 0 or diff.max_goal_angle_deg > MAX_GOAL_ANGLE_DEG:
+        if diff.line_obstacles == 0:
             continue
         description = f"Generated ({kind}, suite seed {seed}, world {index}): {diff.describe()}."
         text = world_toml(name, description, (d.ax, d.ay), home, goal, obstacles, starts)
@@ -278,6 +290,9 @@ def kind_of(world: World) -> str:
 
 def generate_suite(count: int, seed: int) -> list[Generated]:
     """``count`` worlds drawn with ``seed``, ``KINDS`` in turn."""
-    if count < 1:
-        raise ValueError(f"generate: --count: expected >= 1, got {count}")
-    return [generate_world(i, seed) for i in range(count)]
+    if isinstance(count, bool) or not isinstance(count, int) or count < 1:
+        raise ValueError(f"generate: --count: expected an integer >= 1, got {count!r}")
+    if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
+        raise ValueError(f"generate: --seed: expected an integer >= 0, got {seed!r}")
+    width = name_width(count)
+    return [generate_world(i, seed, width) for i in range(count)]
