@@ -75,6 +75,10 @@ def test_a_small_benchmark_runs_and_writes_its_files(tmp_path: Path) -> None:
     doc = benchmark(worlds, tmp_path, seeds=1, cfg=cfg, executor=LocalExecutor(1))
     assert [r["world"] for r in doc["records"]] == ["open", "suite_00_posts"]
     assert {r["kind"] for r in doc["records"]} == {"hand-made", "posts"}
+    for r in doc["records"]:  # evaluated with the run's trainer: its 30 steps, not the default 300
+        assert r["greedy_steps"] <= 30 and r["bias_steps"] <= 30
+    open_world = doc["records"][0]  # 30 steps at 0.3 m/s are 4.5 m of the 7.6 m to the goal
+    assert open_world["greedy_outcome"] == open_world["bias_outcome"] == "step_limit"
     saved = json.loads((tmp_path / "benchmark.json").read_text())
     assert saved["records"][0]["trials"] == 2 and saved["summary"] == doc["summary"]
     assert (tmp_path / "benchmark.png").read_bytes()[:4] == b"\x89PNG"

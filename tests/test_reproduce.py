@@ -106,3 +106,17 @@ def test_reproduce_runs_the_seeds_it_is_given(tmp_path) -> None:  # type: ignore
     assert [m["seed"] for m in s["per_seed"]] == [7]
     assert len(read_rows(tmp_path / "seed_7" / "trials.csv")) == 1
     assert not (tmp_path / "seed_0").exists()
+
+
+def test_the_evaluation_uses_the_runs_trainer(tmp_path) -> None:  # type: ignore[no-untyped-def]
+    """The greedy run and the bias's from home end where the run's trials end: after 20 steps
+    (3 m of the 7.6 m to the goal), not the default 300."""
+    from trc.experiment.reproduce import run_seed
+    from trc.experiment.training import TrainConfig
+    from trc.method.trainer import TrainerConfig
+
+    cfg = TrainConfig(trials=1, trainer=TrainerConfig(max_steps=20))
+    run = run_seed(WORLDS_DIR / "open.toml", tmp_path, cfg)
+    assert run.rows[0].steps <= 20 and run.greedy_steps == run.bias_steps == 20
+    assert run.greedy_outcome == run.bias_outcome == "step_limit"
+    assert run.greedy_efficiency is None and run.shortest_m is not None

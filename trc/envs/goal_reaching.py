@@ -203,7 +203,7 @@ class GoalReachingEnv(gym.Env[npt.NDArray[np.float32], npt.NDArray[np.float32]])
             "total_reinforcement": trial.total_reinforcement,
             "path_length_m": trial.path_length_m,
             "shortest_path_m": shortest if math.isfinite(shortest) else None,
-            "path_efficiency": path_efficiency(shortest, trial.path_length_m) if reached else None,
+            "path_efficiency": path_efficiency(shortest, trial.path_length_m, reached=reached),
         }
 
 

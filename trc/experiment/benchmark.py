@@ -2,8 +2,9 @@
 
 For every world and seed: a training run of the learner (``trc.experiment.training.train``, in
 ``OUT/runs/<world>/seed_<k>``, so an interrupted benchmark resumes), then from home the learner
-greedily and the bias alone, each against the shortest path (``trc.worlds.planning``). The
-records are aggregated over the worlds the bias alone reaches and over those it does not.
+greedily and the bias alone, both with the run's trainer and bias settings, each against the
+shortest path (``trc.worlds.planning``): ``reproduce.run_seed``. The records are aggregated over
+the worlds the bias alone reaches and over those it does not.
 """
 
 from __future__ import annotations
@@ -22,10 +23,10 @@ from hal import World, load_world
 from trc.experiment.atomic import write_text
 from trc.experiment.executor import Executor, LocalExecutor
 from trc.experiment.progress import Progress
-from trc.experiment.training import TrainConfig, TrialRow, evaluate, success, train
+from trc.experiment.reproduce import first_success, learner_changes, run_seed
+from trc.experiment.training import TrainConfig, TrialRow, success
 from trc.worlds.difficulty import difficulty
 from trc.worlds.generate import kind_of
-from trc.worlds.planning import path_efficiency
 
 STEADY = 0.9  # a run succeeds steadily with at least this share of goals over its last trials
 LAST = 20  # the trials at the end of a run that its late figures are taken over
@@ -47,45 +48,38 @@ def late(rows: list[TrialRow], last: int = LAST) -> list[TrialRow]:
 
 
 def run_job(job: Job) -> dict[str, Any]:
-    """Train, then run greedily and the bias alone from home: one record."""
-    from trc.cli.backends import sim_factory
-
+    """Train, then run greedily and the bias alone from home (``reproduce.run_seed``): one record."""
     world = load_world(job.world_path)
     cfg = dataclasses.replace(job.cfg, seed=job.seed)
     start = time.perf_counter()
-    factory = sim_factory(noise=cfg.noise, seed=cfg.sensor_seed)
-    result = train(world, job.out, cfg, factory, resume=Path(job.out, "learner.json").exists())
-    home = evaluate(world, result.learner, factory, cfg.sensor_seed, home_only=True)[0]
+    run = run_seed(world, job.out, cfg)
     wall = time.perf_counter() - start
     diff = difficulty(world)
-    rows = result.rows
+    rows = run.rows
     window = late(rows)
-    first = next((r.trial for r in rows if success(r.outcome)), None)
-
-    def efficiency(outcome: str, path_m: float | None) -> float | None:
-        return path_efficiency(diff.shortest_m, path_m) if success(outcome) else None
-
     return {
         "world": world.name,
         "path": job.world_path,
         "kind": kind_of(world),
         "seed": job.seed,
         "trials": len(rows),
-        "shortest_m": diff.shortest_m if math.isfinite(diff.shortest_m) else None,
+        "shortest_m": run.shortest_m,
         "straight_m": diff.straight_m,
         "detour": diff.detour if math.isfinite(diff.shortest_m) else None,
         "narrowest_m": diff.narrowest_m if math.isfinite(diff.narrowest_m) else None,
-        "bias_outcome": home.bias.outcome.value,
-        "bias_path_m": home.bias.path_length_m,
-        "bias_efficiency": efficiency(home.bias.outcome.value, home.bias.path_length_m),
-        "first_success": first,
+        "bias_outcome": run.bias_outcome,
+        "bias_path_m": run.bias_path_m,
+        "bias_efficiency": run.bias_efficiency,
+        "bias_steps": run.bias_steps,
+        "first_success": first_success(rows),
         "success_last": sum(success(r.outcome) for r in window) / len(window),
         "bias_calls_last": statistics.mean(r.bias_calls for r in window),
         "neurons": rows[-1].neurons,
-        "greedy_outcome": home.greedy.outcome.value,
-        "greedy_path_m": home.greedy.path_length_m,
-        "greedy_efficiency": efficiency(home.greedy.outcome.value, home.greedy.path_length_m),
-        "greedy_r": home.greedy.total_reinforcement,
+        "greedy_outcome": run.greedy_outcome,
+        "greedy_path_m": run.greedy_path_m,
+        "greedy_efficiency": run.greedy_efficiency,
+        "greedy_r": run.greedy_r,
+        "greedy_steps": run.greedy_steps,
         "steps": sum(r.steps for r in rows),
         "wall_s": wall,
     }
@@ -263,8 +257,6 @@ def benchmark(
     )
     wall = time.perf_counter() - start
     summary = summarize(records)
-    from trc.experiment.reproduce import learner_changes
-
     changes = learner_changes(cfg.learner)
     setting = (
         (" with `--no-bias`" if cfg.no_bias else "")

@@ -99,9 +99,10 @@ class BiasAlone:
 
     def run(self, world: World, seed: int, trials: int, run_dir: Path, options: RunOptions) -> dict[str, Any]:
         from trc.cli.backends import sim_factory
-        from trc.experiment.training import bias_trial, efficiency_of, evaluation_seed, trial_seed
+        from trc.experiment.training import bias_trial, evaluation_seed, trial_seed
         from trc.method.agent import Agent
-        from trc.worlds.planning import shortest_path
+        from trc.method.trainer import Outcome
+        from trc.worlds.planning import path_efficiency, shortest_path
 
         with sim_factory(seed=seed)(world) as robot:
             agent = Agent(robot, world)
@@ -115,7 +116,9 @@ class BiasAlone:
             "steps": sum(t.steps for t in runs),
             "greedy_outcome": home.outcome.value,
             "greedy_path_m": home.path_length_m,
-            "greedy_efficiency": efficiency_of(home, shortest),
+            "greedy_efficiency": path_efficiency(
+                shortest, home.path_length_m, reached=home.outcome is Outcome.GOAL
+            ),
             "greedy_r": home.total_reinforcement,
             "shortest_m": shortest if math.isfinite(shortest) else None,
         }
@@ -134,26 +137,22 @@ class LearnerMethod:
         return None
 
     def run(self, world: World, seed: int, trials: int, run_dir: Path, options: RunOptions) -> dict[str, Any]:
-        from trc.cli.backends import sim_factory
-        from trc.experiment.training import TrainConfig, efficiency_of, evaluate, success, train
+        from trc.experiment.reproduce import run_seed
+        from trc.experiment.training import TrainConfig, success
         from trc.method.learner import learner_config
-        from trc.worlds.planning import shortest_path
 
         cfg = TrainConfig(trials=trials, seed=seed, no_bias=self.no_bias, learner=learner_config(self.preset))
-        factory = sim_factory(seed=cfg.sensor_seed)
-        result = train(world, run_dir, cfg, factory, resume=(run_dir / "learner.json").exists())
-        home = evaluate(world, result.learner, factory, cfg.sensor_seed, home_only=True)[0]
-        shortest = shortest_path(world).length_m
+        run = run_seed(world, run_dir, cfg)
         return {
-            "episodes": len(result.rows),
-            "successes": [int(success(r.outcome)) for r in result.rows],
-            "outcomes": _counts(r.outcome for r in result.rows),
-            "steps": sum(r.steps for r in result.rows),
-            "greedy_outcome": home.greedy.outcome.value,
-            "greedy_path_m": home.greedy.path_length_m,
-            "greedy_efficiency": efficiency_of(home.greedy, shortest),
-            "greedy_r": home.greedy.total_reinforcement,
-            "shortest_m": shortest if math.isfinite(shortest) else None,
+            "episodes": len(run.rows),
+            "successes": [int(success(r.outcome)) for r in run.rows],
+            "outcomes": _counts(r.outcome for r in run.rows),
+            "steps": sum(r.steps for r in run.rows),
+            "greedy_outcome": run.greedy_outcome,
+            "greedy_path_m": run.greedy_path_m,
+            "greedy_efficiency": run.greedy_efficiency,
+            "greedy_r": run.greedy_r,
+            "shortest_m": run.shortest_m,
         }
 
 

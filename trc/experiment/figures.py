@@ -8,8 +8,10 @@ import numpy as np
 
 from hal import World
 from trc.experiment.plotting import draw_path, draw_robot, draw_shortest, plt, save_figure, world_axes
-from trc.experiment.training import TrialRow, efficiency_of, success
+from trc.experiment.training import TrialRow, success
 from trc.method.agent import Trial
+from trc.method.trainer import Outcome
+from trc.worlds.planning import path_efficiency
 
 OUTCOME_STYLE = {
     "collision": ("x", "tab:red"),
@@ -27,7 +29,7 @@ def _length(trial: Trial) -> str:
 def _summary(trial: Trial, shortest_m: float | None = None) -> str:
     """Outcome, length and R of a run; with ``shortest_m``, its path efficiency where it
     reached the goal."""
-    eff = efficiency_of(trial, shortest_m) if shortest_m is not None else None
+    eff = path_efficiency(shortest_m, trial.path_length_m, reached=trial.outcome is Outcome.GOAL)
     length = _length(trial) + ("" if eff is None else f" (efficiency {eff:.2f})")
     return f"{trial.outcome.value}, {length}, R = {trial.total_reinforcement:.1f}"
 

@@ -76,12 +76,18 @@ class SeedResult:
     bias_outcome: str
     bias_path_m: float | None
     shortest_m: float | None = None  # the shortest path from home [m]; None where there is none
+    greedy_steps: int | None = None  # steps of the greedy run from home
+    bias_steps: int | None = None  # steps of the bias's run from home
 
-    def efficiency(self, outcome: str, path_m: float | None) -> float | None:
-        """Shortest / driven length of a run from home that reached the goal, else ``None``."""
-        if not success(outcome) or self.shortest_m is None:
-            return None
-        return path_efficiency(self.shortest_m, path_m)
+    @property
+    def greedy_efficiency(self) -> float | None:
+        """Shortest / driven length of the greedy run from home where it reached the goal."""
+        return path_efficiency(self.shortest_m, self.greedy_path_m, reached=success(self.greedy_outcome))
+
+    @property
+    def bias_efficiency(self) -> float | None:
+        """Shortest / driven length of the bias's run from home where it reached the goal."""
+        return path_efficiency(self.shortest_m, self.bias_path_m, reached=success(self.bias_outcome))
 
     def metrics(self) -> dict[str, Any]:
         late = [r.bias_calls for r in self.rows if r.trial >= 20]
@@ -97,10 +103,10 @@ class SeedResult:
             "greedy_outcome": self.greedy_outcome,
             "greedy_path_m": self.greedy_path_m,
             "greedy_r": self.greedy_r,
-            "greedy_efficiency": self.efficiency(self.greedy_outcome, self.greedy_path_m),
+            "greedy_efficiency": self.greedy_efficiency,
             "bias_outcome": self.bias_outcome,
             "bias_path_m": self.bias_path_m,
-            "bias_efficiency": self.efficiency(self.bias_outcome, self.bias_path_m),
+            "bias_efficiency": self.bias_efficiency,
             "shortest_path_m": self.shortest_m,
         }
 
@@ -120,14 +126,21 @@ def run_seed_job(job: SeedJob) -> SeedResult:
     return run_seed(job.world_path, job.out, job.cfg)
 
 
-def run_seed(world_path: str, out: str, cfg: TrainConfig) -> SeedResult:
-    """One seed's training run and its greedy evaluation from home (a worker of ``reproduce``)."""
+def run_seed(world: World | str | Path, out: str | Path, cfg: TrainConfig) -> SeedResult:
+    """Train, then evaluate from home: one seed's training run in the simulator (resumed where
+    ``out`` holds one), then the learner greedily and the bias alone from home, both with the
+    run's trainer and bias settings (``cfg.trainer``, ``cfg.bias``), against the shortest path.
+
+    The one run of ``reproduce``, ``trc benchmark`` and ``trc compare``'s learners.
+    """
     from trc.cli.backends import sim_factory
 
-    world = load_world(world_path)
+    world = world if isinstance(world, World) else load_world(world)
     factory = sim_factory(noise=cfg.noise, seed=cfg.sensor_seed)
     result = train(world, out, cfg, factory, resume=Path(out, "learner.json").exists())
-    home = evaluate(world, result.learner, factory, cfg.sensor_seed, home_only=True)[0]
+    home = evaluate(
+        world, result.learner, factory, cfg.sensor_seed, home_only=True, trainer=cfg.trainer, bias=cfg.bias
+    )[0]
     shortest = shortest_path(world, home.pose).length_m
     return SeedResult(
         cfg.seed,
@@ -138,6 +151,8 @@ def run_seed(world_path: str, out: str, cfg: TrainConfig) -> SeedResult:
         home.bias.outcome.value,
         home.bias.path_length_m,
         shortest if math.isfinite(shortest) else None,
+        home.greedy.steps,
+        home.bias.steps,
     )
 
 

@@ -488,17 +488,10 @@ def starts_of(world: World) -> list[tuple[str, Pose]]:
     return [("home", world.home), *((f"start{i}", s) for i, s in enumerate(world.starts))]
 
 
-def efficiency_of(trial: Trial, shortest_m: float) -> float | None:
-    """Path efficiency (shortest / driven length) of a trial that reached the goal, else ``None``."""
-    if trial.outcome is not Outcome.GOAL:
-        return None
-    return path_efficiency(shortest_m, trial.path_length_m)
-
-
 def record(name: str, start: Pose, trial: Trial, world: World) -> dict[str, Any]:
     """A run's figures for reports, with the shortest path from its start and its efficiency."""
     shortest = shortest_path(world, start).length_m
-    efficiency = efficiency_of(trial, shortest)
+    efficiency = path_efficiency(shortest, trial.path_length_m, reached=trial.outcome is Outcome.GOAL)
     return {
         "start": name,
         "outcome": trial.outcome.value,
