@@ -8,7 +8,7 @@ from pathlib import Path
 import pytest
 
 from hal import WORLDS_DIR
-from trc.experiment.benchmark import aggregate, benchmark, markdown, summarize
+from trc.experiment.benchmark import aggregate, benchmark, bias_reaches, figure, markdown, summarize
 from trc.experiment.executor import LocalExecutor
 from trc.experiment.training import TrainConfig
 from trc.method.trainer import TrainerConfig
@@ -65,8 +65,76 @@ def test_the_table_has_the_groups_and_a_row_per_world() -> None:
     assert "reaches the goal from home in 0.67 of the worlds" in text
     assert "| runs with steady success (>= 90% over the last 20 trials) | 0.75 | 0.50 | 0.67 |" in text
     rows = [line for line in text.splitlines() if line.startswith("| a |") or line.startswith("| c |")]
-    assert rows[0] == "| a | posts | 8.00 | goal | 0.80 | 3.00 | 1/2 | 0.93 | 0.00 | 2/2 | 0.88 |"
-    assert rows[1].startswith("| c | posts | 8.00 | collision | - | 30 | 1/2 |")
+    assert rows[0] == "| a | posts | 8.00 | goal 2/2 | 0.80 | 3.0 | 1/2 | 0.93 | 0.00 | 2/2 | 0.88 |"
+    assert rows[1].startswith("| c | posts | 8.00 | goal 0/2 | - | 30.0 | 1/2 |")
+
+
+def test_each_column_has_one_format() -> None:
+    """Counts as integers, medians of trial numbers (which may end in .5) with one decimal."""
+    text = markdown(summarize(RECORDS), RECORDS, "t")
+    assert "| worlds | 2 | 1 | 3 |" in text and "| runs (worlds x seeds) | 4 | 2 | 6 |" in text
+    assert "| trial of first success (median of the runs that reached it) | 2.5 | 30.0 | 3.0 |" in text
+    rows = [line.split(" | ")[5] for line in text.splitlines() if line.startswith(("| a |", "| b |"))]
+    assert rows == ["3.0", "2.0"]  # medians 3 and 2 of worlds a and b, beside c's 30.0
+
+
+def test_the_late_window_is_the_runs_own_when_shorter() -> None:
+    short = [{**r, "trials": 10} for r in RECORDS]
+    text = markdown(summarize(short), short, "t")
+    assert "over the last 10 trials" in text and "| success last 10 | bias calls last 10 |" in text
+    assert "last 20" not in text
+    assert "over the last 20 trials" in markdown(summarize(RECORDS), RECORDS, "t")
+
+
+def test_a_world_is_grouped_by_the_bias_on_most_of_its_seeds() -> None:
+    """With sensor noise the bias may reach the goal on some seeds of a world and not on others:
+    the world is one the bias reaches when it does on at least half of its seeds, and all its runs
+    go into that group."""
+    records = [
+        rec("d", 0, "goal", 2, 1.0, "goal", 0.9),
+        rec("d", 1, "collision", 3, 1.0, "goal", 0.9),
+        rec("d", 2, "goal", 4, 1.0, "goal", 0.9),
+        rec("e", 0, "collision", None, 0.0, "collision", None),
+        rec("e", 1, "goal", 5, 0.5, "goal", 0.8),
+        rec("e", 2, "collision", None, 0.0, "collision", None),
+        rec("f", 0, "goal", 1, 1.0, "goal", 0.95),
+        rec("f", 1, "collision", 1, 1.0, "goal", 0.95),
+    ]
+    assert bias_reaches(records) == {"d", "f"}  # 2/3 and 1/2 of the seeds; e only 1/3
+    s = summarize(records)
+    assert s["bias_reaches_worlds"] == pytest.approx(2 / 3)
+    assert (s["bias_reached"]["worlds"], s["bias_reached"]["runs"]) == (2, 5)
+    assert (s["bias_missed"]["worlds"], s["bias_missed"]["runs"]) == (1, 3)
+    assert s["bias_missed"]["bias_efficiency"] == pytest.approx(0.8)  # e's seed 1, where it reached
+    text = markdown(s, records, "t")
+    assert "(2 of 3)" in text and "at least half of its seeds" in text
+    rows = {
+        line.split(" | ")[0][2:]: line.split(" | ")[3]
+        for line in text.splitlines()
+        if line[:4] in ("| d ", "| e ", "| f ")
+    }
+    assert rows == {"d": "goal 2/3", "e": "goal 1/3", "f": "goal 1/2"}
+
+
+def test_the_figure_marks_the_bias_per_seed(tmp_path: Path) -> None:
+    import matplotlib.pyplot as plt
+
+    from trc.experiment import plotting
+
+    kept = []
+    monkey = pytest.MonkeyPatch()
+    monkey.setattr(plotting, "save_figure", lambda fig, out: kept.append(fig) or out)
+    try:
+        figure(RECORDS, tmp_path / "f.png", "t")
+    finally:
+        monkey.undo()
+    ax = kept[0].axes[0]
+    labels = [t.get_text() for t in ax.get_legend().get_texts()]
+    assert "bias alone did not reach the goal (at 0)" in labels
+    assert "learner did not reach the goal (at 0)" in labels
+    marks = [line for line in ax.lines if line.get_xdata().size and line.get_color() == "0.45"]
+    assert len(marks) == len(RECORDS)  # one per seed, not one per world
+    plt.close(kept[0])
 
 
 def test_a_small_benchmark_runs_and_writes_its_files(tmp_path: Path) -> None:
@@ -82,7 +150,56 @@ def test_a_small_benchmark_runs_and_writes_its_files(tmp_path: Path) -> None:
     saved = json.loads((tmp_path / "benchmark.json").read_text())
     assert saved["records"][0]["trials"] == 2 and saved["summary"] == doc["summary"]
     assert (tmp_path / "benchmark.png").read_bytes()[:4] == b"\x89PNG"
-    assert (tmp_path / "runs" / "open" / "seed_0" / "trials.csv").exists()
+    csv = tmp_path / "runs" / "open" / "seed_0" / "trials.csv"
+    assert csv.exists()
+    before = (csv.read_bytes(), csv.stat().st_mtime_ns)
     again = benchmark(worlds, tmp_path, seeds=1, cfg=cfg, executor=LocalExecutor(1))  # resumes: nothing new
+    assert (csv.read_bytes(), csv.stat().st_mtime_ns) == before  # no trial run again
     strip = [{k: v for k, v in r.items() if k != "wall_s"} for r in again["records"]]
     assert strip == [{k: v for k, v in r.items() if k != "wall_s"} for r in doc["records"]]
+
+
+def _renamed(tmp_path: Path, name: str, file: str = "w.toml") -> Path:
+    text = (WORLDS_DIR / "open.toml").read_text().replace('name = "open"', f"name = {json.dumps(name)}", 1)
+    path = tmp_path / file
+    path.write_text(text)
+    return path
+
+
+def test_world_names_are_checked_before_they_name_run_directories(tmp_path: Path) -> None:
+    open_toml = WORLDS_DIR / "open.toml"
+    out = tmp_path / "out"
+    with pytest.raises(ValueError, match=r"open.toml: given twice; expected each world file once"):
+        benchmark([open_toml, open_toml], out, seeds=1)
+    with pytest.raises(ValueError, match=r"given twice \(also as "):
+        benchmark([open_toml, WORLDS_DIR / ".." / "worlds" / "open.toml"], out, seeds=1)
+    twin = _renamed(tmp_path, "open")
+    with pytest.raises(
+        ValueError, match=r"w.toml: name: 'open' is also the name of .*open.toml; expected unique"
+    ):
+        benchmark([open_toml, twin], out, seeds=1)
+    for bad in ("", ".", ".."):
+        with pytest.raises(ValueError, match=r"w.toml: name: expected a name that can name a run directory"):
+            benchmark([_renamed(tmp_path, bad)], out, seeds=1)
+    with pytest.raises(ValueError, match=r"gives the run directory 'a_b'"):
+        benchmark([_renamed(tmp_path, "a b", "1.toml"), _renamed(tmp_path, "a/b", "2.toml")], out, seeds=1)
+    assert not out.exists()
+    cfg = TrainConfig(trials=1, trainer=TrainerConfig(max_steps=5))
+    doc = benchmark([_renamed(tmp_path, "../x")], out, seeds=1, cfg=cfg, executor=LocalExecutor(1))
+    assert doc["records"][0]["world"] == "../x"
+    assert (out / "runs" / ".._x" / "seed_0" / "trials.csv").exists()
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["1.toml", "2.toml", "out", "w.toml"]
+
+
+def test_the_progress_counts_every_run(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    from trc.cli import main
+
+    worlds = [str(WORLDS_DIR / "open.toml"), str(_renamed(tmp_path, "open_2"))]
+    args = ["benchmark", "--worlds", *worlds, "--seeds", "2", "--trials", "1", "--workers", "1"]
+    assert main([*args, "--out", str(tmp_path / "out")]) == 0
+    lines = capsys.readouterr().err.splitlines()
+    runs = [line for line in lines if line.startswith("benchmark: run")]
+    assert [line.split()[2] for line in runs] == ["1/4", "2/4", "3/4", "4/4"]
+    assert main([*args[:3], worlds[0], *args[3:], "--out", str(tmp_path / "out2")]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "open.toml: given twice" in err

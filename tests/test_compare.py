@@ -134,6 +134,21 @@ def test_a_tiny_comparison_writes_its_files_and_resumes(tmp_path: Path) -> None:
         compare([world], tmp_path, seeds=1, trials=3, chosen=chosen, executor=LocalExecutor(1))
 
 
+def test_world_names_are_safe_directory_names(tmp_path: Path) -> None:
+    text = (WORLDS_DIR / "open.toml").read_text().replace('name = "open"', 'name = "../x"', 1)
+    world = tmp_path / "w.toml"
+    world.write_text(text)
+    out = tmp_path / "out"
+    with pytest.raises(ValueError, match="w.toml: given twice; expected each world file once"):
+        compare([world, world], out, seeds=1, trials=1, chosen=methods(["bias"]))
+    doc = compare([world], out, seeds=1, trials=1, chosen=methods(["bias"]), executor=LocalExecutor(1))
+    assert doc["records"][0]["world"] == "../x"
+    assert (out / "records" / "bias" / ".._x" / "seed_0.json").exists()
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["out", "w.toml"]
+    again = compare([world], out, seeds=1, trials=1, chosen=methods(["bias"]), executor=LocalExecutor(1))
+    assert again["jobs_run"] == 0
+
+
 def test_cli_bad_input_is_one_line(capsys: pytest.CaptureFixture[str], tmp_path: Path) -> None:
     world = str(WORLDS_DIR / "open.toml")
     assert main(["compare", "--world", world, "--methods", "dqn", "--out", str(tmp_path)]) == 2

@@ -1,10 +1,12 @@
 """The benchmark: the bias alone and the learner on a suite of worlds, several seeds each.
 
 For every world and seed: a training run of the learner (``trc.experiment.training.train``, in
-``OUT/runs/<world>/seed_<k>``, so an interrupted benchmark resumes), then from home the learner
+``OUT/runs/<world>/seed_<k>``, ``<world>`` the world's name as a directory name,
+``trc.experiment.naming``; so an interrupted benchmark resumes), then from home the learner
 greedily and the bias alone, both with the run's trainer and bias settings, each against the
 shortest path (``trc.worlds.planning``): ``reproduce.run_seed``. The records are aggregated over
-the worlds the bias alone reaches and over those it does not.
+the worlds the bias alone reaches (on at least half of the world's seeds; ``bias_reaches``) and
+over those it does not.
 """
 
 from __future__ import annotations
@@ -22,6 +24,7 @@ from typing import Any
 from hal import World, load_world
 from trc.experiment.atomic import write_text
 from trc.experiment.executor import Executor, LocalExecutor
+from trc.experiment.naming import run_names
 from trc.experiment.progress import Progress
 from trc.experiment.reproduce import first_success, learner_changes, run_seed
 from trc.experiment.training import TrainConfig, TrialRow, success
@@ -110,13 +113,29 @@ def aggregate(records: Sequence[dict[str, Any]], steady: float = STEADY) -> dict
     }
 
 
+def bias_shares(records: Sequence[dict[str, Any]]) -> dict[str, tuple[int, int]]:
+    """Per world: (seeds on which the bias alone reached the goal from home, seeds)."""
+    out: dict[str, tuple[int, int]] = {}
+    for r in records:
+        hits, n = out.get(r["world"], (0, 0))
+        out[r["world"]] = (hits + success(r["bias_outcome"]), n + 1)
+    return out
+
+
+def bias_reaches(records: Sequence[dict[str, Any]]) -> set[str]:
+    """The worlds the bias reaches: where the bias alone reaches the goal from home on at least
+    half of the world's seeds (with sensor noise it may differ between seeds)."""
+    return {w for w, (hits, n) in bias_shares(records).items() if 2 * hits >= n}
+
+
 def summarize(records: Sequence[dict[str, Any]], steady: float = STEADY) -> dict[str, Any]:
-    """The suite's figures: over the runs where the bias alone reaches the goal from home, over
-    those where it does not, and over all; and the share of worlds the bias reaches."""
-    reached = [r for r in records if success(r["bias_outcome"])]
-    missed = [r for r in records if not success(r["bias_outcome"])]
+    """The suite's figures: over the runs in the worlds the bias reaches (``bias_reaches``: all
+    seeds of such a world), over those in the other worlds, and over all; and the share of worlds
+    the bias reaches."""
+    bias_worlds = bias_reaches(records)
+    reached = [r for r in records if r["world"] in bias_worlds]
+    missed = [r for r in records if r["world"] not in bias_worlds]
     worlds = {r["world"] for r in records}
-    bias_worlds = {r["world"] for r in reached}
     return {
         "bias_reaches_worlds": len(bias_worlds) / len(worlds) if worlds else None,
         "bias_reached": aggregate(reached, steady),
@@ -125,48 +144,62 @@ def summarize(records: Sequence[dict[str, Any]], steady: float = STEADY) -> dict
     }
 
 
+def window_of(records: Sequence[dict[str, Any]]) -> int:
+    """The trials the late figures were taken over: ``LAST``, or all of a shorter run's."""
+    return min([LAST, *(r["trials"] for r in records if "trials" in r)])
+
+
 def _fmt(v: Any, digits: int = 2) -> str:
+    """A figure with ``digits`` decimals (0: an integer), ``-`` for none."""
     if v is None:
         return "-"
-    if isinstance(v, float):
-        return f"{v:.{digits}f}"
-    return str(v)
+    return f"{v:.{digits}f}"
 
 
-AGGREGATE_ROWS = (
-    ("worlds", "worlds"),
-    ("runs", "runs (worlds x seeds)"),
-    ("steady", f"runs with steady success (>= {STEADY:.0%} over the last {LAST} trials)"),
-    ("ever_reached", "runs that ever reached the goal"),
-    ("first_success", "trial of first success (median of the runs that reached it)"),
-    ("success_last", f"success over the last {LAST} trials (median)"),
-    ("bias_calls_last", f"bias calls per trial over the last {LAST} (median)"),
-    ("greedy_reached", "greedy run from home reaches the goal"),
-    ("greedy_efficiency", "greedy path efficiency (median of the runs that reached it)"),
-    ("bias_efficiency", "the bias alone: path efficiency (median where it reaches)"),
-)
+def aggregate_rows(last: int = LAST) -> tuple[tuple[str, str, int], ...]:
+    """The aggregate table's rows: key, name, decimals (0 for counts, 1 for medians of trial
+    numbers, which may end in .5, 2 for shares, rates and efficiencies)."""
+    return (
+        ("worlds", "worlds", 0),
+        ("runs", "runs (worlds x seeds)", 0),
+        ("steady", f"runs with steady success (>= {STEADY:.0%} over the last {last} trials)", 2),
+        ("ever_reached", "runs that ever reached the goal", 2),
+        ("first_success", "trial of first success (median of the runs that reached it)", 1),
+        ("success_last", f"success over the last {last} trials (median)", 2),
+        ("bias_calls_last", f"bias calls per trial over the last {last} (median)", 2),
+        ("greedy_reached", "greedy run from home reaches the goal", 2),
+        ("greedy_efficiency", "greedy path efficiency (median of the runs that reached it)", 2),
+        ("bias_efficiency", "the bias alone: path efficiency (median where it reaches)", 2),
+    )
 
 
 def markdown(summary: dict[str, Any], records: Sequence[dict[str, Any]], title: str) -> str:
     """The benchmark's table: the aggregate, then one row per world (medians over its seeds)."""
     s = summary
+    last = window_of(records)
+    shares = bias_shares(records)
+    reached = bias_reaches(records)
     lines = [
         f"# {title}",
         "",
-        f"The bias alone reaches the goal from home in {_fmt(s['bias_reaches_worlds'])} of the worlds.",
+        f"The bias alone reaches the goal from home in {_fmt(s['bias_reaches_worlds'])} of the worlds "
+        f"({len(reached)} of {len(shares)}). A world counts as one the bias reaches when the bias "
+        "alone reaches the goal from home on at least half of its seeds; all its runs are in that "
+        "group.",
         "",
         "| figure | worlds the bias reaches | worlds the bias does not reach | all |",
         "| --- | --- | --- | --- |",
     ]
-    for key, name in AGGREGATE_ROWS:
-        cells = (_fmt(s[group][key]) for group in ("bias_reached", "bias_missed", "all"))
+    for key, name, digits in aggregate_rows(last):
+        cells = (_fmt(s[group][key], digits) for group in ("bias_reached", "bias_missed", "all"))
         lines.append(f"| {name} | " + " | ".join(cells) + " |")
     lines += [
         "",
-        "Per world (medians over its seeds; efficiency = shortest / driven path length):",
+        "Per world (over its seeds: medians, and how many seeds of all; bias alone: the seeds on "
+        "which it reached the goal from home; efficiency = shortest / driven path length):",
         "",
         "| world | kind | shortest [m] | bias alone | bias efficiency | first success | steady runs "
-        f"| success last {LAST} | bias calls last {LAST} | greedy reached | greedy efficiency |",
+        f"| success last {last} | bias calls last {last} | greedy reached | greedy efficiency |",
         "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |",
     ]
     by_world: dict[str, list[dict[str, Any]]] = {}
@@ -175,9 +208,10 @@ def markdown(summary: dict[str, Any], records: Sequence[dict[str, Any]], title: 
     for name, rs in by_world.items():
         a = aggregate(rs)
         k = len(rs)
+        hits, _ = shares[name]
         lines.append(
-            f"| {name} | {rs[0]['kind']} | {_fmt(rs[0]['shortest_m'])} | {rs[0]['bias_outcome']} "
-            f"| {_fmt(rs[0]['bias_efficiency'])} | {_fmt(a['first_success'])} "
+            f"| {name} | {rs[0]['kind']} | {_fmt(rs[0]['shortest_m'])} | goal {hits}/{k} "
+            f"| {_fmt(a['bias_efficiency'])} | {_fmt(a['first_success'], 1)} "
             f"| {sum(r['success_last'] >= STEADY for r in rs)}/{k} | {_fmt(a['success_last'])} "
             f"| {_fmt(a['bias_calls_last'])} | {sum(success(r['greedy_outcome']) for r in rs)}/{k} "
             f"| {_fmt(a['greedy_efficiency'])} |"
@@ -186,23 +220,27 @@ def markdown(summary: dict[str, Any], records: Sequence[dict[str, Any]], title: 
 
 
 def figure(records: Sequence[dict[str, Any]], out: Path, title: str) -> Path:
-    """Per world: the bias's path efficiency beside the learner's greedy ones, failures at 0."""
+    """Per world: the bias's path efficiencies beside the learner's greedy ones (one mark per
+    seed each), failures at 0; the worlds the bias reaches (``bias_reaches``) shaded."""
     from trc.experiment.plotting import plt, save_figure
 
     names = list(dict.fromkeys(r["world"] for r in records))
+    reached = bias_reaches(records)
     fig, ax = plt.subplots(figsize=(max(7.0, 0.22 * len(names) + 2), 4.2))
     for i, name in enumerate(names):
-        rs = [r for r in records if r["world"] == name]
-        b = rs[0]["bias_efficiency"]
-        ax.plot(
-            [i - 0.15],
-            [b if b is not None else 0.0],
-            ls="",
-            marker="s" if b is not None else "x",
-            color="0.45",
-            ms=5,
-        )
-        for r in rs:
+        if name in reached:
+            ax.axvspan(i - 0.5, i + 0.5, color="tab:green", alpha=0.08, lw=0)
+        for r in (r for r in records if r["world"] == name):
+            b = r["bias_efficiency"]
+            ax.plot(
+                [i - 0.15],
+                [b if b is not None else 0.0],
+                ls="",
+                marker="s" if b is not None else "x",
+                color="0.45",
+                ms=5,
+                alpha=0.8,
+            )
             g = r["greedy_efficiency"]
             ax.plot(
                 [i + 0.15],
@@ -213,11 +251,21 @@ def figure(records: Sequence[dict[str, Any]], out: Path, title: str) -> Path:
                 ms=4,
                 alpha=0.8,
             )
-    ax.plot([], [], ls="", marker="s", color="0.45", label="bias alone")
+    ax.plot([], [], ls="", marker="s", color="0.45", label="bias alone (one per seed)")
+    ax.plot([], [], ls="", marker="x", color="0.45", label="bias alone did not reach the goal (at 0)")
     ax.plot([], [], ls="", marker="o", color="tab:blue", label="learner, greedy (one per seed)")
-    ax.plot([], [], ls="", marker="x", color="tab:red", label="did not reach the goal (at 0)")
+    ax.plot([], [], ls="", marker="x", color="tab:red", label="learner did not reach the goal (at 0)")
+    ax.fill_between(
+        [],
+        [],
+        color="tab:green",
+        alpha=0.15,
+        lw=0,
+        label="a world the bias reaches (on at least half of its seeds)",
+    )
     ax.set_xticks(range(len(names)))
     ax.set_xticklabels(names, rotation=90, fontsize=6)
+    ax.set_xlim(-0.5, len(names) - 0.5)
     ax.set_ylim(-0.05, 1.1)
     ax.set_ylabel("path efficiency (shortest / driven)")
     ax.set_title(title, fontsize=9)
@@ -239,16 +287,10 @@ def benchmark(
     out = Path(out)
     cfg = cfg or TrainConfig()
     loaded: list[World] = [load_world(w) for w in worlds]
-    seen: dict[str, str] = {}
-    for w in loaded:
-        if w.name in seen:
-            raise ValueError(
-                f"{w.path}: name: {w.name!r} is also the name of {seen[w.name]}; expected unique names"
-            )
-        seen[w.name] = w.path
+    dirs = run_names(loaded)
     jobs = [
-        Job(str(Path(w.path).resolve()), seed, str((out / "runs" / w.name / f"seed_{seed}").resolve()), cfg)
-        for w in loaded
+        Job(str(Path(w.path).resolve()), seed, str((out / "runs" / d / f"seed_{seed}").resolve()), cfg)
+        for w, d in zip(loaded, dirs, strict=True)
         for seed in range(first_seed, first_seed + seeds)
     ]
     start = time.perf_counter()

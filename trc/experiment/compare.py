@@ -7,7 +7,8 @@ and with ``factor`` times as many, and residual SAC (a correction to the bias's 
 trial of an RL baseline is one episode from home, counted exactly.
 
 Every (method, world, seed) is one job and one record, written atomically to
-``OUT/records/<method>/<world>/seed_<k>.json`` as it finishes; a job whose record exists is not
+``OUT/records/<method>/<world>/seed_<k>.json`` as it finishes (``<world>`` the world's name as
+a directory name, ``trc.experiment.naming``); a job whose record exists is not
 run again, so an interrupted comparison resumes (a learner's run directory resumes within the job
 too; an RL baseline's job starts afresh). The tables cover every record in ``OUT``, so a
 comparison can be extended by later runs into the same directory (e.g. the 20-times budgets on
@@ -40,6 +41,7 @@ import numpy.typing as npt
 from hal import World, load_world
 from trc.experiment.atomic import write_text
 from trc.experiment.executor import Executor, LocalExecutor
+from trc.experiment.naming import dir_name, run_names, safe
 from trc.experiment.progress import Progress
 
 LAST = 20  # the trials at the end of a run that its late success is taken over
@@ -255,7 +257,7 @@ def run_job(job: CompareJob) -> dict[str, Any]:
     """One record: the method's figures with its name, world, seed, budget and wall time."""
     world = load_world(job.world_path)
     budget = job.trials * job.method.factor
-    run_dir = Path(job.out) / "runs" / job.method.name / world.name / f"seed_{job.seed}"
+    run_dir = Path(job.out) / "runs" / job.method.name / dir_name(world) / f"seed_{job.seed}"
     start = time.perf_counter()
     figures = job.method.run(world, job.seed, budget, run_dir, job.options)
     wall = time.perf_counter() - start
@@ -521,7 +523,7 @@ def figure(records: Sequence[dict[str, Any]], order: Sequence[str], out: Path, t
         longest = max(longest, n)
     if longest > 100:
         ax.set_xscale("log")
-    ax.set_xlim(1, longest)
+    ax.set_xlim(1, max(longest, 2))  # one trial: a span to draw it in
     ax.set_ylim(-0.02, 1.02)
     ax.set_xlabel("trial (episode from home)")
     ax.set_ylabel(f"success rate (last {WINDOW} trials)")
@@ -554,17 +556,11 @@ def compare(
     if seeds < 1:
         raise ValueError(f"compare: --seeds: expected >= 1, got {seeds}")
     loaded = [load_world(w) for w in worlds]
-    seen: dict[str, str] = {}
-    for w in loaded:
-        if w.name in seen:
-            raise ValueError(
-                f"{w.path}: name: {w.name!r} is also the name of {seen[w.name]}; expected unique names"
-            )
-        seen[w.name] = w.path
+    dirs = run_names(loaded)
     existing = read_records(out)
     for r in existing:
         if r["trials"] != trials:
-            path = record_path(out, r["method"], r["world"], r["seed"])
+            path = record_path(out, r["method"], safe(r["world"]), r["seed"])
             raise ValueError(
                 f"{path}: trials: the record has {r['trials']}, this comparison {trials}; "
                 "choose another --out"
@@ -586,7 +582,7 @@ def compare(
         for seed in range(first_seed, first_seed + seeds)
         if (m.name, w.name, seed) not in done
     ]
-    names = {str(Path(w.path).resolve()): w.name for w in loaded}
+    names = {str(Path(w.path).resolve()): d for w, d in zip(loaded, dirs, strict=True)}
 
     def keep(k: int, record: dict[str, Any]) -> None:
         job = jobs[k]
