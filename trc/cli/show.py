@@ -1,4 +1,5 @@
-"""``trc show``: a top-down picture of a world with the robot at home and its sonar cones."""
+"""``trc show``: a top-down picture of a world with the robot (at home or a given pose) and its
+sonar cones."""
 
 from __future__ import annotations
 
@@ -30,7 +31,7 @@ def register(sub: Any) -> None:
         "--shortest",
         action="store_true",
         help="draw the shortest collision-free path from the pose to the goal, and the obstacles "
-        "grown by the robot's clearance",
+        "and walls grown by the robot's clearance (one line says so where there is no path)",
     )
     parser.set_defaults(func=run)
 
@@ -41,13 +42,17 @@ def show(world: World, out: Path, pose: Pose | None = None, shortest: bool = Fal
     from hal.sim import RAY_START_OFFSET_M, SimRobot
     from trc.experiment.plotting import draw_robot, draw_shortest, save_figure, world_axes
 
+    at_home = pose is None or pose == world.home
     pose = pose or world.home
     with SimRobot(world) as robot:
         robot.reset(pose)
         ranges = robot.sonar_ray_ranges()  # (n_sonars, rays) [m], from the sensor face
         spec, k = robot.spec, robot.config.rays_per_sonar
         ray_from, ray_to = robot.ray_from, robot.ray_to  # base frame [m]
-    fig, ax = world_axes(world, f"{world.name}: robot at home, sonar cones as cast")
+    where = (
+        "robot at home" if at_home else f"robot at ({pose.x:g} m, {pose.y:g} m, {pose.heading_deg:.0f} deg)"
+    )
+    fig, ax = world_axes(world, f"{world.name}: {where}, sonar cones as cast")
     draw_robot(ax, pose, color="tab:blue")
     c, s = math.cos(pose.theta), math.sin(pose.theta)
     rot = np.array([[c, -s], [s, c]])
@@ -80,4 +85,10 @@ def run(args: argparse.Namespace) -> int:
     pose = world.pose(*args.pose) if args.pose else None
     path = show(world, args.out, pose, shortest=args.shortest)
     print(f"wrote {path}")
+    if args.shortest:
+        from trc.worlds.planning import shortest_path
+
+        at = pose or world.home
+        if not shortest_path(world, at).exists:
+            print(f"no collision-free path from ({at.x:g}, {at.y:g}) to the goal: none drawn")
     return 0

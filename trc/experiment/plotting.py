@@ -72,20 +72,32 @@ def draw_path(ax: Axes, xy: npt.ArrayLike, **style: Any) -> None:
 
 
 def draw_shortest(ax: Axes, world: World, start: Pose, label: bool = True) -> float:
-    """The shortest collision-free path from ``start`` to the goal disc, and the obstacles grown
-    by the robot's clearance it keeps to; returns its length [m] (inf: none)."""
-    from shapely.geometry import MultiPolygon
+    """The shortest collision-free path from ``start`` to the goal disc, and the outlines it keeps
+    to: every obstacle grown by the robot's clearance (``trc.worlds.planning.grown``) and the
+    arena shrunk by it; returns the path's length [m] (inf: none, said in the legend)."""
+    from trc.worlds.planning import grown, planner_for
 
-    from trc.worlds.planning import free_space, shortest_path
-
-    space = free_space(world)
-    for part in space.geoms if isinstance(space, MultiPolygon) else [space]:
-        for ring in part.interiors:
-            ax.add_patch(Polygon(np.asarray(ring.coords), closed=True, fill=False, ec="0.6", ls=":", lw=0.8))
-    path = shortest_path(world, start)
+    planner = planner_for(world)
+    c = planner.clearance
+    style: dict[str, Any] = {"fill": False, "ec": "0.6", "ls": ":", "lw": 0.8}
+    w, h = world.arena
+    ax.add_patch(
+        Rectangle(
+            (c, c),
+            w - 2 * c,
+            h - 2 * c,
+            label=f"obstacles and walls grown by the robot's clearance ({c:.2f} m)" if label else None,
+            **style,
+        )
+    )
+    for o in world.obstacles:
+        ax.add_patch(Polygon(np.asarray(grown(o, c).exterior.coords), closed=True, **style))
+    path = planner.shortest(start)
     if path.exists:
         text = f"shortest path: {path.length_m:.2f} m" if label else None
         draw_path(ax, path.waypoints, color="tab:green", ls="-.", lw=1.2, label=text)
+    elif label:
+        ax.plot([], [], ls="", label="no collision-free path to the goal from here")
     return path.length_m
 
 
