@@ -89,6 +89,7 @@ def bias_home_run(world: World, cfg: BiasConfig | None = None):
 def test_the_bias_passes_an_obstacle_centred_on_the_straight_line(shape: str, size: float, x: float) -> None:
     trial = bias_home_run(on_the_line(shape, size, x))
     assert trial.outcome is Outcome.GOAL
+    assert trial.contacts == 0  # without a collision: no contact, not even one no bumper saw
 
 
 def test_the_plain_centroid_drives_into_a_post_on_the_straight_line() -> None:
