@@ -295,9 +295,13 @@ def test_learner_config_from_a_preset_or_json() -> None:
     mixed = learner_config('{"preset": "paper", "anneal": "success", "t_decay": 0.7}')
     assert mixed == dataclasses.replace(paper, anneal="success", t_decay=0.7)
     assert learner_config('{"rho": 0.5}') == LearnerConfig(rho=0.5)
-    with pytest.raises(ValueError, match=r"^--learner: expected a preset \(paper\) or a JSON object"):
+    detour = learner_config("detour")
+    assert detour == LearnerConfig(
+        anneal="after_goal", gamma=0.8, failure_utility=-30.0, t_decay=0.85, delta_split=-5.0
+    )
+    with pytest.raises(ValueError, match=r"^--learner: expected a preset \(paper, detour\) or a JSON object"):
         learner_config("papper")
-    with pytest.raises(ValueError, match="^--learner: preset: expected one of paper, got 'fast'$"):
+    with pytest.raises(ValueError, match="^--learner: preset: expected one of paper, detour, got 'fast'$"):
         learner_config('{"preset": "fast"}')
     with pytest.raises(ValueError, match="^--learner: sigma: expected one of "):
         learner_config('{"sigma": 0.1}')

@@ -353,7 +353,7 @@ def test_debug_after_the_subcommand_shows_the_traceback(tmp_path: Path) -> None:
         ('{"f_slope": NaN}', "LearnerConfig.f_slope: expected a finite number, got nan"),
         ('{"t0": Infinity}', "LearnerConfig.t0: expected a finite number, got inf"),
         ('{"rho": "0.5"}', "LearnerConfig.rho: expected a finite number, got '0.5'"),
-        ('{"preset": ["paper"]}', "preset: expected one of paper, got ['paper']"),
+        ('{"preset": ["paper"]}', "preset: expected one of paper, detour, got ['paper']"),
     ],
 )
 def test_bad_learner_settings_are_one_line(

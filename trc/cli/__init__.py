@@ -46,7 +46,8 @@ def add_learner_argument(parser: argparse.ArgumentParser) -> None:
         "--learner",
         default="{}",
         metavar="JSON",
-        help="a preset ('paper': the paper's search) or LearnerConfig fields changed from the defaults, "
+        help="a preset ('paper': the paper's search; 'detour': for worlds the bias cannot pass) "
+        "or LearnerConfig fields changed from the defaults, "
         'e.g. \'{"exploration": "correlated"}\' or \'{"preset": "paper", "anneal": "success"}\'',
     )
 
