@@ -57,6 +57,9 @@ The open points, decided:
   | keep the larger of L and R (mean of maxima) | 82 | 23 | 24 (small posts: it flips with the goal side) |
   | resolve only the rules naming L and R, to the open side | 79 | 22 | 21 |
 
+  On the committed suite (judging only): from home 22 of 50 worlds against the centroid's 18,
+  from home and the two other starts 78 of 150 runs against 63.
+
   "open" leaves paper.toml's Figure 3 as it was (10.95 m). Walls with a gap, staggered walls and
   U traps stay hard for any of them: the robot must guess the side of a gap it cannot see, and
   turning away from a long wall takes it beyond Theta (a virtual collision).
