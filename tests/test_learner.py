@@ -492,6 +492,33 @@ def test_a_failure_is_charged_the_failure_utility() -> None:
     assert goal.net.utilities[0] == pytest.approx(-0.2 + CFG.eta_p * (-1.0 - -0.2))
 
 
+@pytest.mark.parametrize("outcome", [Outcome.COLLISION, Outcome.VIRTUAL_COLLISION])
+def test_a_crash_far_below_the_split_threshold_is_charged_not_split(outcome: Outcome) -> None:
+    learner = make_learner(failure_utility=-30.0)
+    learner.begin(obs())
+    learner.net.move(0, learner.net.centres[0] + 0.01)  # the winner's centre off the situation
+    learner.act(obs())
+    learner.feedback(-3.0, obs(x=1.05), outcome)
+    delta = -3.0 + CFG.gamma * -30.0 - -0.2  # -11.8, far below Δ = -1.5
+    assert learner.net.size == 1  # no split: the failure is charged to the neuron that drove into it
+    assert learner.net.utilities[0] == pytest.approx(-0.2 + CFG.eta_p * delta)
+    plain = make_learner()  # failure_utility 0, the paper's rule: a large TD error splits
+    plain.begin(obs())
+    plain.net.move(0, plain.net.centres[0] + 0.01)
+    plain.act(obs())
+    plain.feedback(-3.0, obs(x=1.05), outcome)
+    assert plain.net.size == 2 and plain.net.utilities[0] == pytest.approx(-0.2)
+
+
+def test_the_step_limit_is_no_failure() -> None:
+    learner = make_learner(failure_utility=-30.0)
+    learner.begin(obs())
+    learner.act(obs())
+    learner.feedback(-0.5, obs(), Outcome.STEP_LIMIT)  # bootstraps from its own neuron, u = -0.2
+    delta = -0.5 + CFG.gamma * -0.2 - -0.2
+    assert learner.net.utilities[0] == pytest.approx(-0.2 + CFG.eta_p * delta)
+
+
 def test_consolidation_pulls_prototypes_toward_a_goal_trial_short_of_the_best() -> None:
     learner = make_learner(consolidate=0.25)
     for k in range(2):
@@ -540,9 +567,10 @@ def test_failed_trials_widen_the_search_in_their_cells() -> None:
     learner.net.add(np.zeros(N_INPUTS), 0.0, -1.0)
     x = situation(np.full(5, 2.0), 0.0, 1.5, 4.5, (10.0, 8.0), CFG.depth_scale_m)  # cell (1, 4)
     for outcome in (Outcome.COLLISION, Outcome.VIRTUAL_COLLISION, Outcome.STEP_LIMIT, Outcome.COLLISION):
-        learner._steps = [Step(0, x, 0.0, -1.0), Step(0, x, 0.0, -1.0)]  # the cell twice: counted once
+        cell = learner._cell(1.5, 4.5)
+        learner._steps = [Step(0, x, 0.0, -1.0, cell), Step(0, x, 0.0, -1.0, cell)]  # counted once
         learner.end(SimpleNamespace(outcome=outcome, bias_calls=0, neurons=1, total_reinforcement=-2.0))
-    learner._steps = [Step(0, x, 0.0, -1.0)]
+    learner._steps = [Step(0, x, 0.0, -1.0, (1, 4))]
     learner.end(SimpleNamespace(outcome=Outcome.GOAL, bias_calls=0, neurons=1, total_reinforcement=-1.0))
     assert learner.fail_counts[1, 4] == 4 and learner.fail_counts.sum() == 4
     learner._current = 0
@@ -550,5 +578,6 @@ def test_failed_trials_widen_the_search_in_their_cells() -> None:
     assert learner._sigma == pytest.approx(search_width(-1.0, 5, learner.cfg) * (1 + 0.5 * 2.0))
     learner.act(SimpleNamespace(depths=np.full(5, 2.0), pose=Pose(7.5, 4.5, 0.0), theta=0.0, bumped=False))
     assert learner._sigma == pytest.approx(search_width(-1.0, 5, learner.cfg))  # a cell no failure crossed
+    assert learner._steps[-2].cell == (1, 4) and learner._steps[-1].cell == (7, 4)  # as the moves counted
     with pytest.raises(ValueError, match="count_cell_m: expected > 0"):
         LearnerConfig(count_cell_m=0.0)

@@ -17,9 +17,10 @@ WORLD = load_world(WORLDS_DIR / "paper.toml")
 
 
 def test_the_paper_preset_drives_the_trials_of_its_table(tmp_path: Path) -> None:
-    """``paper_preset_seed0.csv`` is the head of seed 0's ``trials.csv`` in the run behind
+    """``paper_preset_seed0.csv`` is seed 0's ``trials.csv`` in the run behind
     ``docs/reproduce/paper_preset/paper.md`` (``trc reproduce --seeds 10 --learner paper``):
-    the preset, trained again, gives those trials byte for byte."""
+    the preset, trained again, gives those 50 trials byte for byte, and so seed 0's row of the
+    table (first success, neurons, success and R over trials 31-50)."""
     golden = (DATA / "paper_preset_seed0.csv").read_text().splitlines()
     trials = len(golden) - 1
     cfg = TrainConfig(trials=trials, seed=0, learner=LearnerConfig(**PRESETS["paper"]))

@@ -60,6 +60,9 @@ was chosen with seeds 0-49 and judged on seeds 50-69, used for nothing else):
   t_decay 0.85 is better on paper.toml (seeds 70-79: 10.65 m, 10 of 10 shorter, bias quiet
   after trial 19, 167 neurons; 0.9 on them: 10.72 m, 7 of 10, 27, 210) but reaches the goal
   on bias_trap.toml on 1 of 10 seeds against 3.
+- Measured again with today's code (the bias's decided turn, the heading on the circle;
+  docs/reproduce/): seeds 0-9 greedy 10.72 m, 8 of 10 seeds shorter than the bias's 10.95 m;
+  held-out seeds 200-209 11.10 m, 3 shorter and 5 longer, one seed repeating a crash.
 - Σ = 0.005, η_p = 0.25 (with the paper's search): with Σ = 0.01 a neuron spans about 0.7 m of
   the arena, its stale prototype steers the robot into the box; with η_p = 0.02 the cost of a
   crash barely reached the neurons before it, and the robot crashed at the same place 46
@@ -147,10 +150,10 @@ class LearnerConfig:
     rho: float = 0.9  # correlation of successive search draws with exploration "correlated" [1 per period]
     field_length_m: float = 1.0  # length scale of the search field with exploration "field" [m]
     hold_max_periods: int = 20  # longest hold of a draw with exploration "held" [control periods]
-    failure_utility: float = 0.0  # u_i(t+1) of eq. 8 after a collision or virtual collision [1]
-    consolidate: float = 0.0  # κ: a goal trial short of R_max pulls p_j toward its actions by κ [1]
+    failure_utility: float = 0.0  # u_fail: u_i(t+1) of eq. 8 after a crash, charged to u_j, no split [1]
+    consolidate: float = 0.0  # κ: a goal trial short of R_max pulls p_j toward its actions by κ per move [1]
     sigma_inherit: float = 0.0  # Σ_i: a novel situation this near a centre takes its prototype [normalized^2]
-    count_gain: float = 0.0  # ν: sigma times 1 + ν sqrt(N), N the failed trials through the robot's cell [1]
+    count_gain: float = 0.0  # ν: sigma times 1 + ν sqrt(N), N the failed trials through the cell [1]
     count_cell_m: float = 1.0  # side of the cells of the estimated position N counts over [m]
     max_turn_rate_rps: float = math.pi / 9  # actions are clipped to +- this [rad/s]
     depth_scale_m: float = 6.0  # D' = D / this in the situation of eq. 3 [m]
@@ -451,6 +454,7 @@ class Step:
     x: Array
     action: float  # the actual (clipped) turn rate a = p_j + s [rad/s]
     r: float = 0.0  # the reinforcement the move earned
+    cell: tuple[int, int] = (0, 0)  # the count cell of the estimated position (count_gain)
 
 
 class Learner:
@@ -569,13 +573,14 @@ class Learner:
             return a
         mu = float(net.weights[j])
         sigma = 0.0 if self.greedy else search_width(float(net.utilities[j]), self._age(j), cfg)
+        cell = self._cell(obs.pose.x, obs.pose.y) if cfg.count_gain > 0 else (0, 0)
         if cfg.count_gain > 0 and sigma > 0:
-            sigma *= 1.0 + cfg.count_gain * math.sqrt(self.fail_counts[self._cell(obs.pose.x, obs.pose.y)])
+            sigma *= 1.0 + cfg.count_gain * math.sqrt(self.fail_counts[cell])
         s = self._draw(mu, sigma, obs)
         p = float(net.prototypes[j])
         a = float(np.clip(p + s, -cfg.max_turn_rate_rps, cfg.max_turn_rate_rps))
         self._s, self._mu, self._sigma = a - p, mu, sigma  # the draw as driven, after the clip
-        self._steps.append(Step(j, self._x.copy(), a))
+        self._steps.append(Step(j, self._x.copy(), a, cell=cell))
         return a
 
     def feedback(self, r: float, obs: Observation, outcome: Outcome) -> None:
@@ -603,7 +608,8 @@ class Learner:
             i = self._winner_or_new(x_next, obs)
             u_next = float(net.utilities[i])
         delta = td_error(r, u_next, float(net.utilities[j]), cfg.gamma)
-        if delta < cfg.delta_split and not np.array_equal(net.centres[j], self._x):
+        charged = cfg.failure_utility < 0 and outcome in (Outcome.COLLISION, Outcome.VIRTUAL_COLLISION)
+        if delta < cfg.delta_split and not charged and not np.array_equal(net.centres[j], self._x):
             assert self._obs is not None
             self._add(self._x, self._obs)  # error driven: split the situation off neuron j
         else:
@@ -618,7 +624,7 @@ class Learner:
         trial.neurons = self.net.size
         if not self.greedy and trial.outcome is not Outcome.ABORTED:
             if trial.outcome is not Outcome.GOAL and self.cfg.count_gain > 0:
-                cells = {self._cell(st.x[7] * self.arena[0], st.x[8] * self.arena[1]) for st in self._steps}
+                cells = {st.cell for st in self._steps if st.neuron >= 0}
                 for c in cells:
                     self.fail_counts[c] += 1.0
             if trial.outcome is Outcome.GOAL:
