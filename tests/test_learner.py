@@ -285,6 +285,14 @@ def test_config_is_checked() -> None:
         LearnerConfig(rho=1.0)
     with pytest.raises(ValueError, match="depth_scale_m: expected > 0, got 0.0"):
         LearnerConfig(depth_scale_m=0.0)
+    with pytest.raises(ValueError, match="failure_utility: expected <= 0, got 5.0"):
+        LearnerConfig(failure_utility=5.0)
+    with pytest.raises(ValueError, match="consolidate: expected in \\[0, 1\\], got 1.5"):
+        LearnerConfig(consolidate=1.5)
+    with pytest.raises(ValueError, match="hold_max_periods: expected an integer >= 1, got 0"):
+        LearnerConfig(hold_max_periods=0)
+    with pytest.raises(ValueError, match="count_gain: expected >= 0, got -1.0"):
+        LearnerConfig(count_gain=-1.0)
 
 
 def test_learner_config_from_a_preset_or_json() -> None:
@@ -296,9 +304,7 @@ def test_learner_config_from_a_preset_or_json() -> None:
     assert mixed == dataclasses.replace(paper, anneal="success", t_decay=0.7)
     assert learner_config('{"rho": 0.5}') == LearnerConfig(rho=0.5)
     detour = learner_config("detour")
-    assert detour == LearnerConfig(
-        anneal="after_goal", gamma=0.8, failure_utility=-30.0, t_decay=0.85, delta_split=-5.0
-    )
+    assert detour == LearnerConfig(anneal="after_goal", gamma=0.8, t_decay=0.85, delta_split=-5.0)
     with pytest.raises(ValueError, match=r"^--learner: expected a preset \(paper, detour\) or a JSON object"):
         learner_config("papper")
     with pytest.raises(ValueError, match="^--learner: preset: expected one of paper, detour, got 'fast'$"):

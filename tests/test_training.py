@@ -200,6 +200,18 @@ def test_resume_equals_uninterrupted_with_failure_counts(tmp_path: Path) -> None
     assert np.array_equal(split.learner.fail_counts, whole.learner.fail_counts)
 
 
+def test_resume_equals_uninterrupted_after_the_first_goal(tmp_path: Path) -> None:
+    """``anneal = "after_goal"`` counts T(n) from the first goal: a resume after it keeps the
+    trial it came in, and the search continues as it would have."""
+    cfg = TrainConfig(trials=4, seed=3, learner=LearnerConfig(anneal="after_goal"))  # goal in trial 1
+    whole = run(tmp_path / "whole", cfg)
+    assert whole.learner.first_goal is not None and whole.learner.first_goal < 3
+    run(tmp_path / "split", dataclasses.replace(cfg, trials=3))
+    split = run(tmp_path / "split", cfg, resume=True)
+    assert (tmp_path / "whole" / CSV).read_bytes() == (tmp_path / "split" / CSV).read_bytes()
+    assert split.learner.first_goal == whole.learner.first_goal
+
+
 def test_a_relocation_without_an_answer_records_no_bias_calls(tmp_path: Path) -> None:
     """Trial 2's relocation is not answered: its row has no steps and no bias calls of its own
     (not trial 1's), and the network as trial 1 left it."""

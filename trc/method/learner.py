@@ -84,15 +84,14 @@ Other variants of the search, off by default:
   success over trials 31-50 stayed at 0.08-0.12 (t_decay 0.7-0.9).
 
 For worlds the bias cannot pass (docs/learner.md, "Learning where the bias fails"), off by
-default: ``failure_utility`` (u_i(t+1) after a crash), ``anneal = "after_goal"`` (T stays at
-T(0) until the first goal), ``exploration = "held"``, ``count_gain`` (a visit count of failed
-trials over cells of the estimated position), ``consolidate`` and ``sigma_inherit``. None alone
-helps on bias_trap.toml; together, the preset ``PRESETS["detour"]`` (after_goal, gamma 0.8,
-u_fail -30, t_decay 0.85, Delta -5), chosen on seeds 100-109, keeps the way round the U on 7 of
-10 held-out seeds (200-209) against 3 with the defaults and leaves paper.toml's figures as they
-were, but does not win on a development subset of the generated suite (steady runs 0.83 | 0.39
-on the worlds the bias reaches | misses, against the defaults' 1.00 | 0.50), so the defaults
-stay.
+default: ``failure_utility`` (u_i(t+1) after a crash, charged to the neuron that drove into it
+instead of splitting it off), ``anneal = "after_goal"`` (T stays at T(0) until the first goal),
+``exploration = "held"``, ``count_gain`` (a count of failed trials over cells of the estimated
+position widens the search there), ``consolidate`` and ``sigma_inherit``. None alone helps on
+bias_trap.toml; together, the preset ``PRESETS["detour"]`` (after_goal, gamma 0.8, t_decay
+0.85, Delta -5), chosen on seeds 100-109, keeps the way round the U on 7 of 10 held-out seeds
+(200-209) against 3 with the defaults and leaves paper.toml's figures as they were, but does
+not win on a development subset of the generated suite, so the defaults stay.
 """
 
 from __future__ import annotations
@@ -237,12 +236,12 @@ PRESETS: dict[str, dict[str, Any]] = {
         "beta_r": 0.05,
         "beta_p": 0.01,
     },
-    # for worlds the bias cannot pass: search wide until the first goal, a crash that costs
-    # what a detour would, a longer horizon, fewer splits (measured in docs/learner.md)
+    # for worlds the bias cannot pass: search wide until the first goal, then cool faster; a
+    # longer horizon, and a crash's TD error charged to the neuron before it rather than split
+    # off (measured in docs/learner.md)
     "detour": {
         "anneal": "after_goal",
         "gamma": 0.8,
-        "failure_utility": -30.0,
         "t_decay": 0.85,
         "delta_split": -5.0,
     },
