@@ -42,3 +42,10 @@ def test_ppo_steps_two_environments_in_processes_of_their_own() -> None:
     assert len(result.episodes) == 4
     assert result.env_steps % 2 == 0  # both environments step together
     assert result.greedy["outcome"] in ("goal", "collision", "virtual_collision", "step_limit")
+
+
+def test_ppo_updates_within_a_budget_of_short_episodes() -> None:
+    """Episodes of at most 40 steps: SB3's rollout of 2048 would hold all 12 of them and end
+    the run before the first update; PPO's rollout here is 256 steps."""
+    result = run_baseline(OPEN, BaselineConfig("ppo", 12, seed=2, trainer=TrainerConfig(max_steps=40)))
+    assert result.env_steps >= 256 and result.updates >= 10  # n_epochs 10 per rollout

@@ -132,6 +132,12 @@ def test_a_tiny_comparison_writes_its_files_and_resumes(tmp_path: Path) -> None:
     assert again["jobs_run"] == 0 and again["records"] == doc["records"]
     with pytest.raises(ValueError, match="trials: the record has 2, this comparison 3"):
         compare([world], tmp_path, seeds=1, trials=3, chosen=chosen, executor=LocalExecutor(1))
+    twin = tmp_path / "elsewhere" / "open.toml"  # another file of the same name: not the same world
+    twin.parent.mkdir()
+    twin.write_text(world.read_text().replace("[goal]", "[goal]\n# moved", 1))
+    moved = "path: the record's world 'open' is .*open.toml, this comparison's .*elsewhere"
+    with pytest.raises(ValueError, match=moved):
+        compare([twin], tmp_path, seeds=1, trials=2, chosen=chosen, executor=LocalExecutor(1))
 
 
 def test_world_names_are_safe_directory_names(tmp_path: Path) -> None:

@@ -2,7 +2,9 @@
 
 Each trains for a budget of episodes, an episode being one trial from home as in the trial loop,
 counted exactly (``EpisodeBudget`` stops the training at the last one), with SB3's default
-hyperparameters for the algorithm, then drives one greedy episode from home
+hyperparameters for the algorithm but PPO's rollout: 256 steps per update instead of 2048 per
+environment, which would be more than a budget of 50 episodes holds (they end in some 25 steps
+while the policy is poor), so that PPO would never update; then drives one greedy episode from home
 (``predict(deterministic=True)``). Residual SAC learns a correction to the bias component's turn
 rate (``trc.envs.residual.ResidualBias``).
 
@@ -26,6 +28,7 @@ from typing import Any
 from trc.method.trainer import DEFAULT_TRAINER, TrainerConfig
 
 ALGORITHMS = ("ppo", "sac")
+PPO_ROLLOUT_STEPS = 256  # PPO's steps per update, over all its environments (batch 64, 10 epochs)
 
 
 @dataclass(frozen=True)
@@ -67,6 +70,7 @@ class BaselineResult:
     env_steps: int  # environment steps taken in training (all environments) [1]
     wall_s: float  # training and the greedy episode [s]
     greedy: dict[str, Any]  # outcome, steps, total_reinforcement, path_length_m, path_efficiency
+    updates: int = 0  # gradient steps the algorithm took [1]
 
 
 def make_env(world_path: str, residual: bool, residual_scale: float, trainer: TrainerConfig) -> Any:
@@ -119,7 +123,10 @@ def run_baseline(world_path: str, cfg: BaselineConfig) -> BaselineResult:
     env = make_vec_env(factory, n_envs=cfg.n_envs, seed=cfg.seed, vec_env_cls=vec_cls)
     try:
         if cfg.algo == "ppo":
-            model: Any = PPO("MlpPolicy", env, seed=cfg.seed, device="cpu", **cfg.hyperparameters)
+            # a rollout of PPO_ROLLOUT_STEPS over the environments, not SB3's 2048 per environment:
+            # a budget of 50 episodes of about 25 steps would end before PPO's first update
+            ppo = {"n_steps": max(1, PPO_ROLLOUT_STEPS // cfg.n_envs), **cfg.hyperparameters}
+            model: Any = PPO("MlpPolicy", env, seed=cfg.seed, device="cpu", **ppo)
         else:
             # the buffer never holds more than the run's steps: SB3's default 1e6, where that is fewer
             bound = min(1_000_000, cfg.episodes * cfg.trainer.max_steps)
@@ -128,10 +135,11 @@ def run_baseline(world_path: str, cfg: BaselineConfig) -> BaselineResult:
         budget = _budget_callback(cfg.episodes)
         model.learn(total_timesteps=cfg.episodes * cfg.trainer.max_steps + 1, callback=budget)
         steps = int(model.num_timesteps)
+        updates = int(getattr(model, "_n_updates", 0))
     finally:
         env.close()
     greedy = greedy_episode(model, world_path, cfg)
-    return BaselineResult(budget.records, steps, time.perf_counter() - start, greedy)
+    return BaselineResult(budget.records, steps, time.perf_counter() - start, greedy, updates)
 
 
 def greedy_episode(model: Any, world_path: str, cfg: BaselineConfig) -> dict[str, Any]:

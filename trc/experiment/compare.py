@@ -194,6 +194,7 @@ class SB3Method:
             "successes": [int(e["outcome"] == "goal") for e in result.episodes],
             "outcomes": _counts(e["outcome"] for e in result.episodes),
             "steps": result.env_steps,
+            "updates": result.updates,
             "greedy_outcome": g["outcome"],
             "greedy_path_m": g["path_length_m"],
             "greedy_efficiency": g["path_efficiency"],
@@ -564,6 +565,14 @@ def compare(
             raise ValueError(
                 f"{path}: trials: the record has {r['trials']}, this comparison {trials}; "
                 "choose another --out"
+            )
+    paths = {w.name: str(Path(w.path).resolve()) for w in loaded}
+    for r in existing:
+        if r["world"] in paths and r.get("path") != paths[r["world"]]:
+            path = record_path(out, r["method"], safe(r["world"]), r["seed"])
+            raise ValueError(
+                f"{path}: path: the record's world {r['world']!r} is {r.get('path')}, this "
+                f"comparison's {paths[r['world']]}; choose another --out"
             )
     chosen = list(chosen if chosen is not None else methods())
     notes: list[str] = []
