@@ -27,6 +27,20 @@ def test_local_results_come_in_the_jobs_order() -> None:
     assert out == [1, 4, 9] and sorted(finished) == [0, 1, 2] and finished[-1] == 0
 
 
+def square_or_fail(job: tuple[int, float]) -> int:
+    if job[0] == 2:
+        raise RuntimeError("job 2 failed")
+    return slow_square(job)
+
+
+def test_a_failed_job_keeps_the_others_results() -> None:
+    finished: list[int] = []
+    jobs = [(1, 0.2), (2, 0.0), (3, 0.2), (4, 0.0)]  # job 2 fails first
+    with pytest.raises(RuntimeError, match="job 2 failed"):
+        LocalExecutor(2).map(square_or_fail, jobs, done=lambda k, r: finished.append(k))
+    assert sorted(finished) == [0, 2, 3]  # every other job ran and was handed over
+
+
 def test_make_executor_refuses_bad_names() -> None:
     with pytest.raises(ValueError, match="--executor: expected one of local, ray, got 'slurm'"):
         make_executor("slurm")

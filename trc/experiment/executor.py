@@ -80,15 +80,22 @@ class LocalExecutor:
                     progress.update(_note(label, job))
             return results
         out: list[Any] = [None] * len(jobs)
+        failed: BaseException | None = None  # the first job that failed: raised once the others end
         with ProcessPoolExecutor(max_workers=min(self.workers, len(jobs))) as pool:
             futures = {pool.submit(fn, job): k for k, job in enumerate(jobs)}
             for future in as_completed(futures):
                 k = futures[future]
-                out[k] = future.result()
+                try:
+                    out[k] = future.result()
+                except Exception as exc:  # the other jobs run on; what they give is kept
+                    failed = failed or exc
+                    continue
                 if done is not None:
                     done(k, out[k])
                 if progress is not None:
                     progress.update(_note(label, jobs[k]))
+        if failed is not None:
+            raise failed
         return out
 
 
