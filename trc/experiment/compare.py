@@ -39,6 +39,7 @@ import numpy as np
 import numpy.typing as npt
 
 from hal import World, load_world
+from trc.baselines.sb3 import PPO_ROLLOUT_STEPS
 from trc.experiment.atomic import write_text
 from trc.experiment.executor import Executor, LocalExecutor
 from trc.experiment.naming import dir_name, run_names, safe
@@ -617,7 +618,8 @@ def compare(
         f"{', '.join(str(s) for s in sorted({r['seed'] for r in records}))}, {trials} trials"
     )
     notes.append(
-        "RL baselines: an episode is one trial from home; SB3's default hyperparameters; torch "
+        "RL baselines: an episode is one trial from home; SB3's default hyperparameters, PPO "
+        f"updating every {PPO_ROLLOUT_STEPS} steps; torch "
         f"{options.torch_threads} CPU thread(s) per job (see trc.baselines.sb3 on determinism)"
     )
     document = {
