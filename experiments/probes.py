@@ -187,7 +187,12 @@ sys.exit(main(["train", "--world", {str(OPEN)!r}, "--trials", "3", "--out", {str
         proc = subprocess.Popen(
             cmd, cwd=ROOT, env=ENV, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True
         )
-        time.sleep(4.0)
+        csv = out / "trials.csv"
+        deadline = time.monotonic() + 60.0
+        while time.monotonic() < deadline and proc.poll() is None:  # interrupt it after trial 2
+            if csv.exists() and len(csv.read_text().splitlines()) >= 3:
+                break
+            time.sleep(0.05)
         proc.send_signal(signal.SIGINT)
         _, err = proc.communicate(timeout=60)
         if crashed(subprocess.CompletedProcess(cmd, proc.returncode, "", err)):
@@ -206,7 +211,7 @@ sys.exit(main(["train", "--world", {str(OPEN)!r}, "--trials", "3", "--out", {str
         shutil.copy(OPEN, world)
         out = self.run_run("edited_world", world=world)
         world.write_text(OPEN.read_text().replace("radius = 0.4", "radius = 0.6"))
-        return refused(train(out, "--resume", world=world, trials=3), "world:", "content differs")
+        return refused(train(out, "--resume", world=world, trials=3), "world:", "its task differs")
 
     def same_name_other_world(self) -> tuple[str, str]:
         out = self.run_run("same_name")
