@@ -35,12 +35,16 @@ def register(sub: Any) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    import signal
     import threading
 
     from hal import load_world
     from hal.canbus import describe_bus, open_bus
     from hal.mock import MockController
 
+    # Ctrl-C (SIGINT) stops it even where it was started with SIGINT ignored, as a shell
+    # without job control starts a background command
+    signal.signal(signal.SIGINT, signal.default_int_handler)
     noise, noise_seed = noise_of(args)
     world = load_world(args.world)
     bus = open_bus(args.interface, args.channel, args.bitrate)
