@@ -43,8 +43,9 @@ def run(args: argparse.Namespace) -> int:
     from hal.mock import MockController
 
     # Ctrl-C (SIGINT) stops it even where it was started with SIGINT ignored, as a shell
-    # without job control starts a background command
-    signal.signal(signal.SIGINT, signal.default_int_handler)
+    # without job control starts a background command (signals reach only the main thread)
+    if threading.current_thread() is threading.main_thread():
+        signal.signal(signal.SIGINT, signal.default_int_handler)
     noise, noise_seed = noise_of(args)
     world = load_world(args.world)
     bus = open_bus(args.interface, args.channel, args.bitrate)
