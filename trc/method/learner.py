@@ -90,8 +90,9 @@ instead of splitting it off), ``anneal = "after_goal"`` (T stays at T(0) until t
 position widens the search there), ``consolidate`` and ``sigma_inherit``. None alone helps on
 bias_trap.toml; together, the preset ``PRESETS["detour"]`` (after_goal, gamma 0.8, t_decay
 0.85, Delta -5), chosen on seeds 100-109, keeps the way round the U on 7 of 10 held-out seeds
-(200-209) against 3 with the defaults and leaves paper.toml's figures as they were, but does
-not win on a development subset of the generated suite, so the defaults stay.
+(200-209) against 3 with the defaults and leaves paper.toml's figures as they were. On the
+committed suite it keeps the goal on more of the worlds the bias misses (steady runs 0.56
+against 0.40) but on fewer of those it reaches (0.92 against 0.97), so the defaults stay.
 """
 
 from __future__ import annotations
