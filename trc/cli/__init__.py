@@ -12,6 +12,7 @@ from __future__ import annotations
 import argparse
 import importlib
 import json
+import os
 import sys
 from collections.abc import Sequence
 from typing import Any
@@ -53,8 +54,10 @@ def add_learner_argument(parser: argparse.ArgumentParser) -> None:
 
 
 def add_executor_arguments(parser: argparse.ArgumentParser) -> None:
-    """``--executor local|ray`` and ``--address ADDR`` (``trc.experiment.executor.make_executor``)."""
+    """``--workers N``, ``--executor local|ray`` and ``--address ADDR``
+    (``trc.experiment.executor.make_executor``)."""
     group = parser.add_argument_group("where the runs execute")
+    group.add_argument("--workers", type=int, default=os.cpu_count() or 1, help="processes (default: cores)")
     group.add_argument(
         "--executor",
         choices=("local", "ray"),

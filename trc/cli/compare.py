@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import argparse
-import os
 import sys
 from pathlib import Path
 from typing import Any
@@ -53,7 +52,6 @@ def register(sub: Any) -> None:
         "--torch-threads", type=int, default=1, help="torch's CPU threads per run (default 1)"
     )
     parser.add_argument("--out", type=Path, default=Path("runs/compare"), help="output directory")
-    parser.add_argument("--workers", type=int, default=os.cpu_count() or 1, help="processes (default: cores)")
     add_executor_arguments(parser)
     add_json_argument(parser)
     parser.set_defaults(func=run)

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import argparse
-import os
 from pathlib import Path
 from typing import Any
 
@@ -30,7 +29,6 @@ def register(sub: Any) -> None:
     add_learner_argument(parser)
     add_noise_arguments(parser, seed_default="each run's seed")
     parser.add_argument("--out", type=Path, default=Path("runs/reproduce"), help="output directory")
-    parser.add_argument("--workers", type=int, default=os.cpu_count() or 1, help="processes (default: cores)")
     add_executor_arguments(parser)
     add_json_argument(parser)
     parser.set_defaults(func=run)
