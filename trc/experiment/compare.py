@@ -560,17 +560,15 @@ def compare(
     loaded = [load_world(w) for w in worlds]
     dirs = run_names(loaded)
     existing = read_records(out)
+    paths = {w.name: str(Path(w.path).resolve()) for w in loaded}
     for r in existing:
+        path = record_path(out, r["method"], safe(r["world"]), r["seed"])
         if r["trials"] != trials:
-            path = record_path(out, r["method"], safe(r["world"]), r["seed"])
             raise ValueError(
                 f"{path}: trials: the record has {r['trials']}, this comparison {trials}; "
                 "choose another --out"
             )
-    paths = {w.name: str(Path(w.path).resolve()) for w in loaded}
-    for r in existing:
         if r["world"] in paths and r.get("path") != paths[r["world"]]:
-            path = record_path(out, r["method"], safe(r["world"]), r["seed"])
             raise ValueError(
                 f"{path}: path: the record's world {r['world']!r} is {r.get('path')}, this "
                 f"comparison's {paths[r['world']]}; choose another --out"
