@@ -20,6 +20,8 @@ from pathlib import Path
 
 import numpy as np
 
+from trc.experiment.training import load_trajectories
+
 ROOT = Path(__file__).resolve().parent.parent
 
 
@@ -97,9 +99,17 @@ def run(
     same_net = npz[0] == npz[1] and all(
         (killed / a).read_bytes() == (reference / b).read_bytes() for a, b in zip(*npz, strict=True)
     )
-    with np.load(killed / "trajectories.npz") as a, np.load(reference / "trajectories.npz") as b:
-        same_paths = sorted(a.files) == sorted(b.files) and all(np.array_equal(a[k], b[k]) for k in a.files)
-    leftovers = [p.name for p in killed.iterdir() if p.name.startswith(".") and p.name != ".trc-train.lock"]
+    trials = rows(reference)
+    a, b = load_trajectories(killed, trials), load_trajectories(reference, trials)
+    extra = sorted(p.name for p in (killed / "trajectories").iterdir()) != sorted(
+        p.name for p in (reference / "trajectories").iterdir()
+    )
+    same_paths = not extra and a.keys() == b.keys() and all(np.array_equal(a[k], b[k]) for k in a)
+    leftovers = [
+        p.name
+        for p in [*killed.iterdir(), *(killed / "trajectories").iterdir()]
+        if p.name.startswith(".") and p.name != ".trc-train.lock"
+    ]
     print(
         f"{done_kills} kills ({mid_trial} after the first trial was written), {attempts} attempts; "
         f"trials.csv byte-identical: {same_csv}; network identical: {same_net}; trajectories identical: "

@@ -236,7 +236,7 @@ sys.exit(main(["train", "--world", {str(OPEN)!r}, "--trials", "3", "--out", {str
         out = self.dir("evaluate_trainer")
         code = f"""
 from hal import load_world
-from trc.cli.backends import sim_factory
+from trc.experiment.robots import sim_factory
 from trc.experiment.training import TrainConfig, train
 from trc.method.trainer import TrainerConfig
 train(load_world({str(OPEN)!r}), {str(out)!r}, TrainConfig(trials=1, trainer=TrainerConfig(max_steps=12)), sim_factory())

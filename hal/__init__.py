@@ -24,6 +24,7 @@ from hal.errors import (
 )
 from hal.noise import NoiseLevel, SensorNoise
 from hal.robot import Robot
+from hal.simconfig import DEFAULT_PHYSICS_HZ, DEFAULT_SOLVER_ITERATIONS, SimConfig
 from hal.spec import DEFAULT_URDF, BumperSpec, RobotSpec, SonarSpec
 from hal.types import REGIONS, STOP, Command, Pose, Reading, Region, wrap_angle
 from hal.world import DEFAULT_WORLD, WORLDS_DIR, Obstacle, World, load_world
@@ -55,6 +56,8 @@ def make_robot(backend: str, **kwargs: Any) -> Robot:
 
 __all__ = [
     "BACKENDS",
+    "DEFAULT_PHYSICS_HZ",
+    "DEFAULT_SOLVER_ITERATIONS",
     "DEFAULT_URDF",
     "DEFAULT_WORLD",
     "REGIONS",
@@ -76,6 +79,7 @@ __all__ = [
     "RobotClosedError",
     "RobotSpec",
     "SensorNoise",
+    "SimConfig",
     "SonarSpec",
     "SpecError",
     "World",

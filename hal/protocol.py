@@ -67,8 +67,62 @@ def unwrap_ticks(previous: int, raw: int) -> int:
     return previous + step
 
 
+class Layout:
+    """One message's little-endian signals, packed and unpacked with integer arithmetic.
+
+    The DBC (through cantools) stays the definition: each signal's start bit, length, sign,
+    limits and its cantools conversion (scaling, rounding) are taken from the database's
+    ``Message``, and a value is converted by that very conversion object, so the bytes and the
+    decoded values are cantools' own (``tests/test_can.py`` checks them against
+    ``Message.encode(..., strict=True)`` and ``Message.decode``). What it leaves out is cantools'
+    per-call machinery, about ten times the cost of the arithmetic on a period's eight frames.
+    A value out of its limits, a missing or unknown signal, or anything else cantools would
+    refuse is handed to cantools, whose error is the one raised.
+    """
+
+    def __init__(self, message: Any) -> None:
+        self.message = message
+        self.length = int(message.length)
+        fields = []
+        for sig in message.signals:
+            if sig.byte_order != "little_endian" or sig.is_multiplexer or sig.multiplexer_ids or sig.is_float:
+                raise ProtocolError(f"{message.name}: {sig.name}: expected a little-endian integer signal")
+            tol = abs(sig.conversion.scale) * 1e-6  # cantools' own tolerance on the limits
+            lo = -math.inf if sig.minimum is None else sig.minimum - tol
+            hi = math.inf if sig.maximum is None else sig.maximum + tol
+            fields.append((sig.name, sig.start, sig.length, sig.is_signed, sig.conversion, lo, hi))
+        self.fields = tuple(fields)
+        self.names = frozenset(f[0] for f in fields)
+
+    def encode(self, values: dict[str, Any]) -> bytes:
+        if values.keys() != self.names:
+            return bytes(self.message.encode(values, strict=True))
+        word = 0
+        for name, start, length, signed, conversion, lo, hi in self.fields:
+            value = values[name]
+            if not (isinstance(value, int | float) and lo <= value <= hi):
+                return bytes(self.message.encode(values, strict=True))
+            raw = conversion.numeric_scaled_to_raw(value)
+            if not (
+                -(1 << (length - 1)) <= raw < (1 << (length - 1)) if signed else 0 <= raw < (1 << length)
+            ):
+                return bytes(self.message.encode(values, strict=True))
+            word |= (raw & ((1 << length) - 1)) << start
+        return word.to_bytes(self.length, "little")
+
+    def decode(self, data: bytes) -> dict[str, Any]:
+        word = int.from_bytes(data[: self.length], "little")
+        out = {}
+        for name, start, length, signed, conversion, _, _ in self.fields:
+            raw = (word >> start) & ((1 << length) - 1)
+            if signed and raw >> (length - 1):
+                raw -= 1 << length
+            out[name] = conversion.raw_to_scaled(raw, False)
+        return out
+
+
 class Codec:
-    """Encode and decode the protocol's frames for a robot ``spec``."""
+    """Encode and decode the protocol's frames for a robot ``spec`` (``Layout`` per message)."""
 
     def __init__(self, spec: RobotSpec, dbc: Path = DBC_PATH) -> None:
         self.spec = spec
@@ -78,6 +132,7 @@ class Codec:
         self.db = db
         self.messages = {m.name: m for m in self.db.messages}
         self.by_id = {m.frame_id: m for m in self.db.messages}
+        self.layouts = {m.name: Layout(m) for m in self.db.messages}
         frames = math.ceil(spec.n_sonars / SONARS_PER_FRAME)
         if frames > len(SONAR_FRAMES):
             raise ProtocolError(
@@ -106,8 +161,8 @@ class Codec:
         """A frame ``name`` with the signal ``values`` (physical units); limits are checked."""
         msg = self.messages[name]
         try:
-            data = msg.encode(values, strict=True)
-        except (cantools.database.EncodeError, KeyError, ValueError) as exc:
+            data = self.layouts[name].encode(values)
+        except (cantools.database.EncodeError, KeyError, ValueError, TypeError) as exc:
             raise ProtocolError(f"{name}: {exc}") from None
         return can.Message(arbitration_id=msg.frame_id, data=data, is_extended_id=False)
 
@@ -123,13 +178,7 @@ class Codec:
             return None
         if len(frame.data) != msg.length:
             raise ProtocolError(f"{msg.name}: expected {msg.length} bytes, got {len(frame.data)}")
-        try:
-            signals = msg.decode(bytes(frame.data), decode_choices=False, scaling=True)
-        except Exception as exc:  # cantools raises several kinds for bad payloads
-            raise ProtocolError(f"{msg.name}: {exc}") from None
-        if not isinstance(signals, dict):
-            raise ProtocolError(f"{msg.name}: expected signals, got {type(signals).__name__}")
-        return str(msg.name), signals
+        return str(msg.name), self.layouts[msg.name].decode(bytes(frame.data))
 
     # -- host side ------------------------------------------------------------------------------
     def drive(self, seq: int, command: Command) -> can.Message:

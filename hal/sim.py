@@ -6,10 +6,13 @@ bumpers and collisions are contact points; encoders are the wheel joints' angles
 ticks; the gyro is the base's yaw rate. Each simulator owns its physics client, so several can
 live in one process.
 
-Each ``reset`` rebuilds the scene in a fresh physics world, so that a trial does not depend on
-the solver's warm-started history: the same seed and the same commands give the same readings
-whatever ran before (which makes resumed training runs equal uninterrupted ones). Encoder
-counts stay cumulative across resets, as on a real robot that is carried home.
+Each ``reset`` gives the scene as it is in a fresh physics world, so that a trial does not
+depend on the solver's warm-started history: the same seed and the same commands give the same
+readings whatever ran before (which makes resumed training runs equal uninterrupted ones). A
+relocation to a new pose rebuilds the world and lets the robot settle there, then saves that
+state; a relocation to the same pose again (every training trial starts at home) restores it,
+which costs microseconds where a rebuild costs milliseconds. Encoder counts stay cumulative
+across resets, as on a real robot that is carried home.
 """
 
 from __future__ import annotations
@@ -22,7 +25,6 @@ import tempfile
 import time
 import warnings
 from collections.abc import Iterator
-from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -32,6 +34,7 @@ import pybullet as p
 
 from hal.noise import SensorNoise
 from hal.robot import Robot
+from hal.simconfig import SimConfig
 from hal.spec import RobotSpec, quantize
 from hal.types import Command, Pose, Reading, wrap_angle
 from hal.world import WALL_HEIGHT_M, WALL_THICKNESS_M, World, load_world
@@ -70,28 +73,9 @@ def _report_pybullet_output(lines: list[str]) -> None:
             warnings.warn(f"PyBullet: {line.strip()}", RuntimeWarning, stacklevel=3)
 
 
-@dataclass(frozen=True)
-class SimConfig:
-    """Settings of the simulation (the robot's own figures are in ``RobotSpec``)."""
-
-    physics_hz: float = 240.0  # physics steps per second [Hz]
-    rays_per_sonar: int = 5  # rays in each sonar's horizontal fan over +-cone half angle
-    motor_force_nm: float = 20.0  # wheel motor torque limit [N m]
-    contact_margin_m: float = 0.002  # a contact point closer than this counts as touching [m]
-    gui: bool = False  # open PyBullet's GUI instead of DIRECT
-    realtime: bool = False  # pace the GUI at wall-clock speed
-
-    def __post_init__(self) -> None:
-        if self.physics_hz <= 0:
-            raise ValueError(f"SimConfig.physics_hz: expected > 0 [Hz], got {self.physics_hz!r}")
-        if self.rays_per_sonar < 1:
-            raise ValueError(f"SimConfig.rays_per_sonar: expected >= 1, got {self.rays_per_sonar!r}")
-        if self.motor_force_nm <= 0:
-            raise ValueError(f"SimConfig.motor_force_nm: expected > 0 [N m], got {self.motor_force_nm!r}")
-
-
 RAY_START_OFFSET_M = 0.001  # rays start this far outside the sensor face [m]
 _SETTLE_S = 0.25  # physics time a relocated robot is left to settle, wheels stopped [s]
+_STANDING_RPS = 0.05  # a stopped wheel turning slower than this is held where it stands [rad/s]
 
 
 def sonar_rays(
@@ -143,13 +127,7 @@ class SimRobot(Robot):
         self.world = world if isinstance(world, World) else load_world(world)
         self.config = config or SimConfig()
         self.noise = noise or SensorNoise()
-        substeps = self.spec.control_period_s * self.config.physics_hz
-        if abs(substeps - round(substeps)) > 1e-9 or round(substeps) < 1:
-            raise ValueError(
-                f"SimRobot: control period {self.spec.control_period_s} s is not a whole number "
-                f"of physics steps at {self.config.physics_hz} Hz"
-            )
-        self.substeps = int(round(substeps))
+        self.substeps = self.config.substeps(self.spec.control_period_s)
         self.dt = 1.0 / self.config.physics_hz
         self._settle_steps = int(round(_SETTLE_S * self.config.physics_hz))
         self.ray_from, self.ray_to = sonar_rays(self.spec, self.config.rays_per_sonar)
@@ -167,14 +145,24 @@ class SimRobot(Robot):
         self._last_ticks = np.zeros(2, dtype=np.int64)
         self.physics_seconds = 0.0  # wall time spent stepping the physics, for profiles [s]
         self._touching = False
+        self._holding = False  # the wheels are held where they stood (a stop, once they stand)
+        self._settled: tuple[Pose, int] | None = None  # the last pose built at, and its saved state
         self._build(self.world.home)
 
     # -- scene ------------------------------------------------------------------------------------
     def _build(self, pose: Pose) -> None:
         c = self.client
+        if self._settled is not None:  # the world it was saved in goes now
+            p.removeState(self._settled[1], physicsClientId=c)
+            self._settled = None
         p.resetSimulation(physicsClientId=c)
         p.setGravity(0, 0, -9.81, physicsClientId=c)
         p.setTimeStep(self.dt, physicsClientId=c)
+        p.setPhysicsEngineParameter(
+            numSolverIterations=self.config.solver_iterations,
+            enableConeFriction=int(self.config.cone_friction),
+            physicsClientId=c,
+        )
         if self.config.gui:
             p.configureDebugVisualizer(p.COV_ENABLE_GUI, 0, physicsClientId=c)
         plane = p.createCollisionShape(p.GEOM_PLANE, physicsClientId=c)
@@ -211,10 +199,31 @@ class SimRobot(Robot):
         self._ray_from_com = self.ray_from - self._com_offset
         self._ray_to_com = self.ray_to - self._com_offset
         self._obstacle_set = frozenset(self.obstacle_ids)
+        self._holding = False
         self._apply_wheels(Command(0.0, 0.0))
-        for _ in range(self._settle_steps):  # let the robot come to rest on its wheels
+        # the scene as built, before the solver has warm-start impulses of its own (a saved state
+        # does not hold them all): a relocation here again restores it and settles afresh
+        self._settled = (pose, p.saveState(physicsClientId=c))
+        self._settle()
+
+    def _settle(self) -> None:
+        """Let the robot come to rest on its wheels, wheels stopped."""
+        c = self.client
+        for _ in range(self._settle_steps):
             p.stepSimulation(physicsClientId=c)
         self._yaw = self.true_pose().theta  # the gyro's reference for the next period
+
+    def _relocate(self, pose: Pose) -> None:
+        """The scene as a fresh build at ``pose`` leaves it: where the last build was at
+        ``pose``, the state saved right after it was built restored (PyBullet's ``restoreState``)
+        and the robot settled again, bit for bit what a build gives, as a test checks; else built."""
+        if self._settled is None or self._settled[0] != pose:
+            self._build(pose)
+            return
+        p.restoreState(stateId=self._settled[1], physicsClientId=self.client)
+        self._holding = False
+        self._apply_wheels(Command(0.0, 0.0))  # motor targets are not part of a saved state
+        self._settle()
 
     def _base_position(self, pose: Pose) -> tuple[float, float, float]:
         return (pose.x, pose.y, self.spec.base_height_m + 0.001)
@@ -294,13 +303,21 @@ class SimRobot(Robot):
             self._rng = np.random.default_rng(seed)
             self._draw_calibration()
         self._tick_offset = self._last_ticks.copy()
-        self._build(pose)
+        self._relocate(pose)
         return self._sense()
 
     def _write(self, command: Command) -> None:
         self._apply_wheels(command)
 
     def _apply_wheels(self, command: Command) -> None:
+        """Wheel rates for ``command``. A stop brakes the wheels (a velocity target of 0) and,
+        once they stand, holds them where they are, as a motor controller holds a stopped wheel:
+        with the velocity target alone the solver lets a robot at rest creep by a few encoder
+        ticks a period at few iterations (``_hold_if_standing``)."""
+        c = self.client
+        if command.speed == 0.0 and command.turn_rate == 0.0 and self._hold_if_standing():
+            return  # held where they stood: a stop written again keeps the hold
+        self._holding = False
         left, right = wheel_rates(self.spec, command)
         p.setJointMotorControlArray(
             self.body_id,
@@ -308,18 +325,43 @@ class SimRobot(Robot):
             p.VELOCITY_CONTROL,
             targetVelocities=(left, right),
             forces=(self.config.motor_force_nm,) * 2,
-            physicsClientId=self.client,
+            physicsClientId=c,
         )
 
+    def _hold_if_standing(self) -> bool:
+        """Hold the wheels at their angles if they stand (below ``_STANDING_RPS``); whether so."""
+        if self._holding:
+            return True
+        c = self.client
+        states = p.getJointStates(self.body_id, self.wheel_joints, physicsClientId=c)
+        if max(abs(s[1]) for s in states) > _STANDING_RPS:
+            return False
+        p.setJointMotorControlArray(
+            self.body_id,
+            self.wheel_joints,
+            p.POSITION_CONTROL,
+            targetPositions=[s[0] for s in states],
+            forces=(self.config.motor_force_nm,) * 2,
+            physicsClientId=c,
+        )
+        self._holding = True
+        return True
+
     def _read(self, timeout: float | None) -> Reading:
+        if self.command.speed == 0.0 and self.command.turn_rate == 0.0:
+            self._hold_if_standing()
         start = time.perf_counter()
-        for _ in range(self.substeps):
-            p.stepSimulation(physicsClientId=self.client)
+        self._step_physics()
         self.physics_seconds += time.perf_counter() - start
         self._time += self.substeps * self.dt
         if self.config.gui and self.config.realtime:
             time.sleep(max(0.0, self.spec.control_period_s - (time.perf_counter() - start)))
         return self._sense(self.substeps * self.dt)
+
+    def _step_physics(self) -> None:
+        """The physics steps of one control period."""
+        for _ in range(self.substeps):
+            p.stepSimulation(physicsClientId=self.client)
 
     def _close(self) -> None:
         with contextlib.suppress(Exception):

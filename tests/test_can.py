@@ -58,6 +58,32 @@ def test_out_of_range_values_are_refused_with_the_signal_named() -> None:
         CODEC.encode("ENCODERS", {"seq": 0, "left": 1 << 23, "right": 0})
 
 
+@settings(max_examples=300, deadline=None)
+@given(st.data())
+def test_the_layouts_encode_and_decode_as_cantools_does(data: st.DataObject) -> None:
+    """Every message's ``Layout`` gives cantools' bytes for values within the limits (strict
+    encoding) and cantools' values for any payload; outside the limits, cantools' error."""
+    msg = data.draw(st.sampled_from(CODEC.db.messages))
+    layout = CODEC.layouts[msg.name]
+    values = {}
+    for sig in msg.signals:
+        if sig.conversion.scale == 1:
+            values[sig.name] = data.draw(st.integers(int(sig.minimum), int(sig.maximum)))
+        else:
+            values[sig.name] = data.draw(st.floats(sig.minimum, sig.maximum, allow_nan=False))
+    assert layout.encode(values) == bytes(msg.encode(values, strict=True))
+    payload = data.draw(st.binary(min_size=msg.length, max_size=msg.length))
+    assert layout.decode(payload) == msg.decode(payload, decode_choices=False, scaling=True)
+    bad = dict(values)
+    sig = data.draw(st.sampled_from(msg.signals))
+    bad[sig.name] = sig.maximum + max(1.0, abs(sig.maximum))
+    with pytest.raises(Exception) as ours:
+        layout.encode(bad)
+    with pytest.raises(Exception) as theirs:
+        msg.encode(bad, strict=True)
+    assert (type(ours.value), str(ours.value)) == (type(theirs.value), str(theirs.value))
+
+
 def test_short_payload_and_unknown_ids() -> None:
     with pytest.raises(ProtocolError, match="STATUS: expected 8 bytes, got 3"):
         CODEC.decode(can.Message(arbitration_id=0x220, data=b"abc", is_extended_id=False))
@@ -306,8 +332,8 @@ def test_truth_columns_are_empty_over_can(tmp_path: Path) -> None:
     assert line.endswith(",,") and not line.startswith("1,aborted")
     row = read_rows(out / "trials.csv")[0]
     assert row.steps > 0 and (row.path_length_m, row.final_error_m) == (None, None)
-    with np.load(out / "trajectories.npz") as paths:
-        assert paths.files == ["estimated_0001"] and paths["estimated_0001"].shape == (row.steps + 1, 3)
+    with np.load(out / "trajectories" / "trial_0001.npz") as paths:
+        assert paths.files == ["estimated"] and paths["estimated"].shape == (row.steps + 1, 3)
 
 
 def test_a_trial_aborted_part_way_is_recorded_and_teaches_nothing(tmp_path: Path) -> None:

@@ -132,11 +132,17 @@ def test_a_tiny_comparison_writes_its_files_and_resumes(tmp_path: Path) -> None:
     assert again["jobs_run"] == 0 and again["records"] == doc["records"]
     with pytest.raises(ValueError, match="trials: the record has 2, this comparison 3"):
         compare([world], tmp_path, seeds=1, trials=3, chosen=chosen, executor=LocalExecutor(1))
-    twin = tmp_path / "elsewhere" / "open.toml"  # another file of the same name: not the same world
+    twin = tmp_path / "elsewhere" / "open.toml"  # the same task in another file: the same world
     twin.parent.mkdir()
-    twin.write_text(world.read_text().replace("[goal]", "[goal]\n# moved", 1))
-    moved = "path: the record's world 'open' is .*open.toml, this comparison's .*elsewhere"
-    with pytest.raises(ValueError, match=moved):
+    twin.write_text(world.read_text().replace("[goal]", "[goal]\n# a comment", 1))
+    assert (
+        compare([twin], tmp_path, seeds=1, trials=2, chosen=chosen, executor=LocalExecutor(1))["jobs_run"]
+        == 0
+    )
+    moved = twin.read_text().replace("position = [8.5, 5.5]", "position = [8.5, 5.0]", 1)
+    assert moved != twin.read_text()
+    twin.write_text(moved)  # the goal moved: the records answer another question
+    with pytest.raises(ValueError, match=r"world_sha256: the record has '[0-9a-f]+', this comparison '"):
         compare([twin], tmp_path, seeds=1, trials=2, chosen=chosen, executor=LocalExecutor(1))
 
 

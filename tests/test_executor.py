@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import os
+import shutil
 import time
 from pathlib import Path
 
@@ -47,7 +49,65 @@ def test_make_executor_refuses_bad_names() -> None:
 
 
 def strip(doc: dict) -> list[dict]:
-    return [{k: v for k, v in r.items() if k not in ("wall_s", "path")} for r in doc["records"]]
+    return [{k: v for k, v in r.items() if k not in ("wall_s", "path", "run_dir")} for r in doc["records"]]
+
+
+class Vanishing:
+    """An executor that deletes the world files before its jobs run, in workers whose working
+    directory is an empty one of their own, and that does not share the driver's files: what a
+    cluster's node is to the driver."""
+
+    shares_files = False
+
+    def __init__(self, executor: object, files: list[Path]) -> None:
+        self.executor, self.files = executor, files
+
+    def map(self, fn, jobs, progress=None, label=None, done=None):  # type: ignore[no-untyped-def]
+        for f in self.files:
+            f.unlink()
+        return self.executor.map(fn, jobs, progress, label, done)  # type: ignore[attr-defined]
+
+
+def _cwd(job: int) -> str:
+    return os.getcwd()
+
+
+def test_jobs_carry_their_world_and_send_back_their_records_and_runs(tmp_path: Path) -> None:
+    """The jobs run in workers whose working directory holds no world file and no checkout, the
+    world files gone: the records are the same as those of jobs run beside the driver, and with
+    ``keep_runs`` so are the run directories; without, they stay where the worker wrote them and
+    the records say where."""
+    cfg = TrainConfig(trials=2, trainer=TrainerConfig(max_steps=25))
+    local = benchmark(
+        [WORLDS_DIR / "open.toml"], tmp_path / "local", seeds=2, cfg=cfg, executor=LocalExecutor(1)
+    )
+    empty = tmp_path / "node"
+    empty.mkdir()
+    for keep in (True, False):
+        world = tmp_path / f"w{keep}" / "open.toml"
+        world.parent.mkdir()
+        world.write_bytes((WORLDS_DIR / "open.toml").read_bytes())
+        workers = LocalExecutor(2, initializer=os.chdir, initargs=(str(empty),))
+        assert workers.map(_cwd, [0, 1]) == [str(empty)] * 2
+        out = tmp_path / f"out{keep}"
+        doc = benchmark([world], out, seeds=2, cfg=cfg, executor=Vanishing(workers, [world]), keep_runs=keep)
+        assert not world.exists() and list(empty.iterdir()) == []
+        assert strip(doc) == strip(local)
+        csv = out / "runs" / "open" / "seed_1" / "trials.csv"
+        if keep:
+            assert (
+                csv.read_bytes()
+                == (tmp_path / "local" / "runs" / "open" / "seed_1" / "trials.csv").read_bytes()
+            )
+            assert doc["records"][1]["run_dir"] == {"host": "driver", "path": str(csv.parent.resolve())}
+        else:
+            assert not csv.exists()
+            there = Path(doc["records"][1]["run_dir"]["path"])
+            assert (there / "trials.csv").read_bytes() == (
+                tmp_path / "local" / "runs" / "open" / "seed_1" / "trials.csv"
+            ).read_bytes()
+            for r in doc["records"]:
+                shutil.rmtree(r["run_dir"]["path"])
 
 
 def test_local_and_ray_give_the_same_tables(tmp_path: Path) -> None:
@@ -61,7 +121,7 @@ def test_local_and_ray_give_the_same_tables(tmp_path: Path) -> None:
     try:
         where = ray.get(ray.remote(lambda: __import__("trc").__file__).remote())
         assert Path(where).resolve().is_relative_to(ROOT)  # the workers run this tree's trc
-        on_ray = benchmark(worlds, tmp_path / "ray", seeds=2, cfg=cfg, executor=executor)
+        on_ray = benchmark(worlds, tmp_path / "ray", seeds=2, cfg=cfg, executor=executor, keep_runs=True)
     finally:
         executor.shutdown()
     assert [r["seed"] for r in on_ray["records"]] == [0, 1]

@@ -28,7 +28,7 @@ from trc.method.learner import (
     weight_update,
     winner,
 )
-from trc.method.search import HeldSearch, field_anchors, search_field, zeta_hold_probabilities
+from trc.method.search import FieldSearch, HeldSearch, field_axes, search_field, zeta_hold_probabilities
 from trc.method.trainer import Outcome, total_reinforcement
 
 # hand-computed values below use the paper preset's numbers: beta 0.05 / 0.01, T(n) = 0.3 * 0.93^n, u0 = -1
@@ -390,11 +390,11 @@ def test_success_annealing_cools_only_the_neurons_of_goal_trials() -> None:
 
 
 def test_search_field_is_standard_normal_and_smooth_in_space() -> None:
-    anchors = field_anchors((10.0, 8.0))
-    eps = np.random.default_rng(3).standard_normal((4000, len(anchors)))
+    xs, ys = field_axes((10.0, 8.0), 1.0)
+    eps = np.random.default_rng(3).standard_normal((4000, len(ys), len(xs)))
 
     def z(x: float, y: float) -> np.ndarray:
-        return np.array([search_field(anchors, e, x, y, 1.0) for e in eps])
+        return np.array([search_field(xs, ys, e, x, y, 1.0) for e in eps])
 
     here, near, far = z(4.3, 2.7), z(4.5, 2.7), z(8.3, 2.7)
     assert abs(here.std() - 1.0) < 0.05 and abs(here.mean()) < 0.1
@@ -411,18 +411,49 @@ def test_field_search_is_drawn_once_per_trial_and_not_in_greedy_mode() -> None:
     sigma = learner._sigma
     # the field's weights are the generator's first draws, one per anchor of the 1 m grid over the
     # 10 x 8 m arena, row by row from (0, 0); z at (1, 4) m by the formula of the search field
-    assert np.array_equal(field, np.random.default_rng(0).standard_normal(11 * 9))
+    assert np.array_equal(field.ravel(), np.random.default_rng(0).standard_normal(11 * 9))
     num = den = 0.0
     for row in range(9):
         for col in range(11):
             g = math.exp(-((col - 1.0) ** 2 + (row - 4.0) ** 2) / 2.0)
-            num += g * field[row * 11 + col]
+            num += g * field.ravel()[row * 11 + col]
             den += g * g
     assert a1 == pytest.approx(0.1 + sigma * num / math.sqrt(den))
     state = dict(learner.rng.bit_generator.state)
     learner.greedy = True
     learner.begin(obs(x=1.0))
     assert learner.rng.bit_generator.state == state and (learner.search.weights == field).all()
+
+
+@pytest.mark.parametrize("length", [0.5, 1.0, 2.5])
+def test_the_field_s_anchors_are_its_length_apart(length: float) -> None:
+    search = FieldSearch((10.0, 8.0), length)
+    assert np.allclose(np.diff(search.xs), length) and np.allclose(np.diff(search.ys), length)
+    assert search.xs[-1] <= 10.0 < search.xs[-1] + length and search.ys[-1] <= 8.0 < search.ys[-1] + length
+    search.begin(np.random.default_rng(0))
+    assert search.weights.shape == (len(search.ys), len(search.xs))
+    # correlated over about the length: a fifth of it apart nearly the same, three lengths apart not
+    eps = np.random.default_rng(1).standard_normal((3000, *search.weights.shape))
+    here = np.array([search_field(search.xs, search.ys, e, 1.0, 4.0, length) for e in eps])
+    near = np.array([search_field(search.xs, search.ys, e, 1.0 + length / 5, 4.0, length) for e in eps])
+    far = np.array([search_field(search.xs, search.ys, e, 1.0 + 3 * length, 4.0, length) for e in eps])
+    assert np.corrcoef(here, near)[0, 1] > 0.95 and abs(np.corrcoef(here, far)[0, 1]) < 0.15
+
+
+def test_the_field_search_reads_the_field_within_its_lattice_s_error() -> None:
+    """The draws interpolate the field on its lattice: within (h / l)^2 / 8 of the field's range
+    everywhere (h = l / 20), and at the lattice's points the field itself."""
+    search = FieldSearch((10.0, 8.0), 1.0)
+    search.begin(np.random.default_rng(4))
+    points = np.random.default_rng(5).uniform((-0.9, -0.9), (10.9, 8.9), size=(500, 2))
+    exact = np.array([search_field(search.xs, search.ys, search.weights, x, y, 1.0) for x, y in points])
+    read = np.array([search.at(x, y) for x, y in points])
+    bound = (1 / FieldSearch.LATTICE_STEPS) ** 2 / 8 * (exact.max() - exact.min())
+    assert np.abs(read - exact).max() < bound
+    x, y = float(search.px[37]), float(search.py[91])
+    assert search.at(x, y) == pytest.approx(
+        search_field(search.xs, search.ys, search.weights, x, y, 1.0), abs=1e-12
+    )
 
 
 def test_held_search_holds_each_draw_for_a_zeta_number_of_periods() -> None:

@@ -24,7 +24,7 @@ from hal import WORLDS_DIR, Command, Pose, RobotSpec, load_world
 from hal.protocol import Codec, Errors, State
 from hal.types import Reading
 from trc.cli import main
-from trc.cli.backends import sim_factory
+from trc.experiment.robots import sim_factory
 from trc.experiment import checkpoint
 from trc.experiment.atomic import write_text
 from trc.experiment.training import CSV, TRAJECTORIES, TrainConfig, make_learner, read_rows, train
@@ -84,10 +84,11 @@ def test_resume_without_the_checkpoint_refuses_and_keeps_the_trials(tmp_path: Pa
     out = tmp_path / "run"
     short_run(out)
     (out / checkpoint.META).unlink()
-    kept = (out / CSV).read_bytes(), (out / TRAJECTORIES).read_bytes()
-    with pytest.raises(ValueError, match=r"learner.json: missing, though trials.csv and trajectories.npz"):
+    first = out / TRAJECTORIES / "trial_0001.npz"
+    kept = (out / CSV).read_bytes(), first.read_bytes()
+    with pytest.raises(ValueError, match=r"learner.json: missing, though trials.csv and trajectories hold"):
         short_run(out, TrainConfig(trials=3, seed=3, trainer=SHORT.trainer), resume=True)
-    assert ((out / CSV).read_bytes(), (out / TRAJECTORIES).read_bytes()) == kept
+    assert ((out / CSV).read_bytes(), first.read_bytes()) == kept
 
 
 def test_a_second_writer_into_a_run_directory_fails_at_once(tmp_path: Path) -> None:
@@ -233,7 +234,8 @@ def test_a_damaged_trajectories_file_is_one_line(tmp_path: Path, capsys: pytest.
         == 0
     )
     capsys.readouterr()
-    (out / TRAJECTORIES).write_bytes((out / TRAJECTORIES).read_bytes()[:100])
+    first = out / TRAJECTORIES / "trial_0001.npz"
+    first.write_bytes(first.read_bytes()[:100])
     argv = [
         "train",
         "--world",
@@ -245,7 +247,7 @@ def test_a_damaged_trajectories_file_is_one_line(tmp_path: Path, capsys: pytest.
         "--resume",
         "--no-figures",
     ]
-    one_line_error(capsys, argv, "trajectories.npz: damaged")
+    one_line_error(capsys, argv, "trial_0001.npz: damaged")
 
 
 def test_out_naming_a_file_fails_before_any_trial(tmp_path: Path) -> None:

@@ -184,6 +184,41 @@ def test_control_period_must_be_whole_physics_steps(open_world: World) -> None:
     with pytest.raises(ValueError, match="whole number of physics steps"):
         SimRobot(open_world, spec=RobotSpec.from_urdf(control_period_s=0.3031))
     with SimRobot(open_world, spec=RobotSpec.from_urdf(control_period_s=0.25)) as robot:
-        assert robot.substeps == 60
+        assert robot.substeps == round(0.25 * SimConfig().physics_hz)
     with pytest.raises(ValueError, match="rays_per_sonar"):
         SimConfig(rays_per_sonar=0)
+
+
+def _drive(robot: SimRobot, pose: Pose, seed: int | None = None) -> list[tuple[object, ...]]:
+    """A relocation to ``pose``, then 30 periods that turn into the box and push against it."""
+    out: list[tuple[object, ...]] = []
+    reading = robot.reset(pose, seed=seed)
+    for k in range(30):
+        out.append(
+            (reading.sonar_ranges.tobytes(), reading.bumpers.tobytes(), reading.gyro_z, robot.true_pose())
+        )
+        reading = robot.step(Command(0.3, 0.2 * math.sin(k / 4)))
+    return out
+
+
+@pytest.mark.parametrize(
+    "config",
+    [SimConfig(), SimConfig(physics_hz=240.0, solver_iterations=50), SimConfig(solver_iterations=5)],
+    ids=["default", "240-50", "120-5"],
+)
+def test_a_relocation_restores_the_scene_a_fresh_build_gives(paper_world: World, config: SimConfig) -> None:
+    """Relocating to the pose built at last restores the state saved after the build and settles
+    the robot again: every reading and true pose after it is, bit for bit, what a new simulator
+    built at that pose gives, with contacts and sensor noise, however few the solver's iterations
+    (a saved state does not hold all its warm start); a relocation to another pose builds afresh."""
+    home, start = paper_world.home, Pose(3.4, 4.0, 0.0)  # start: 1.1 m before the box, facing it
+    noise = SensorNoise.realistic()
+    with SimRobot(paper_world, config=config, noise=noise) as robot:
+        first = _drive(robot, start, seed=7)
+        again = _drive(robot, start, seed=7)  # restored
+        _drive(robot, home, seed=1)  # built afresh at home
+        third = _drive(robot, start, seed=7)  # built afresh at the start again
+    with SimRobot(paper_world, config=config, noise=noise) as fresh:
+        reference = _drive(fresh, start, seed=7)
+    assert any(robot_touched for robot_touched in (np.frombuffer(r[1], dtype=bool).any() for r in first))
+    assert first == again == third == reference

@@ -10,9 +10,18 @@ import numpy as np
 import pytest
 
 from hal import WORLDS_DIR, NoiseLevel, load_world
-from trc.cli.backends import sim_factory
+from trc.experiment.robots import sim_factory
 from trc.experiment import checkpoint
-from trc.experiment.training import CSV, CSV_HEADER, TRAJECTORIES, TrainConfig, make_learner, read_rows, train
+from trc.experiment.training import (
+    CSV,
+    CSV_HEADER,
+    TRAJECTORIES,
+    TrainConfig,
+    load_trajectories,
+    make_learner,
+    read_rows,
+    train,
+)
 from trc.method.learner import LearnerConfig
 from trc.method.trainer import TrainerConfig
 
@@ -35,8 +44,11 @@ def test_writes_the_csv_and_the_checkpoint(tmp_path: Path) -> None:
     meta = json.loads((tmp_path / "a" / checkpoint.META).read_text())
     assert meta["format_version"] == checkpoint.FORMAT_VERSION and meta["seed"] == 5
     assert meta["trials_recorded"] == 4 and meta["neurons"] == result.learner.net.size
-    with np.load(tmp_path / "a" / TRAJECTORIES) as paths:
-        assert paths["true_0004"].shape[1] == 3 and paths["estimated_0001"].shape == paths["true_0001"].shape
+    paths = load_trajectories(tmp_path / "a", 4)
+    assert paths["true_0004"].shape[1] == 3 and paths["estimated_0001"].shape == paths["true_0001"].shape
+    assert sorted(p.name for p in (tmp_path / "a" / TRAJECTORIES).iterdir()) == [
+        f"trial_{n:04d}.npz" for n in range(1, 5)
+    ]
 
 
 def test_same_seed_gives_a_byte_identical_csv(tmp_path: Path) -> None:
@@ -247,3 +259,86 @@ def test_a_restored_learner_searches_as_its_checkpoint_says(tmp_path: Path) -> N
     checkpoint.restore(tmp_path / "run", learner)
     assert learner.cfg == learner_cfg
     assert isinstance(learner.search, CorrelatedSearch) and learner.search.rho == 0.8
+
+
+# -- what a trial writes, and the physics a run records ---------------------------------------------
+def test_a_trial_appends_its_row_and_writes_only_its_own_paths(tmp_path: Path) -> None:
+    """Nothing a trial writes grows with the trials before it: the table is appended to (the same
+    file, one line longer), the earlier trials' path files are left as they were."""
+    out = tmp_path / "run"
+    run(out, TrainConfig(trials=2, seed=5, trainer=SHORT.trainer))
+    csv_before = (out / CSV).stat()
+    first = (out / TRAJECTORIES / "trial_0001.npz").stat()
+    run(out, resume=True)
+    csv_after = (out / CSV).stat()
+    assert csv_after.st_ino == csv_before.st_ino and len(read_rows(out / CSV)) == 4
+    again = (out / TRAJECTORIES / "trial_0001.npz").stat()
+    assert (again.st_ino, again.st_mtime_ns) == (first.st_ino, first.st_mtime_ns)
+
+
+def test_resume_drops_a_trial_the_checkpoint_lacks_and_a_torn_row(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """A kill after trial 3's row and paths were written but before its checkpoint: the resumed
+    run drops them and runs trial 3 again, as if it had never been; likewise a row torn in the
+    middle of its line after them."""
+    run(tmp_path / "whole")
+    out = tmp_path / "run"
+    real_save = checkpoint.save
+
+    def killed_at_trial_3(directory, learner, meta):  # type: ignore[no-untyped-def]
+        if meta["trials_recorded"] == 3:
+            raise KeyboardInterrupt
+        return real_save(directory, learner, meta)
+
+    monkeypatch.setattr(checkpoint, "save", killed_at_trial_3)
+    with pytest.raises(KeyboardInterrupt):
+        run(out)
+    monkeypatch.setattr(checkpoint, "save", real_save)
+    assert len(read_rows(out / CSV)) == 3 and (out / TRAJECTORIES / "trial_0003.npz").exists()
+    with open(out / CSV, "a", encoding="utf-8") as fh:
+        fh.write("4,goal,12,-3.5")  # and a row torn by the kill
+    run(out, resume=True)
+    assert (out / CSV).read_bytes() == (tmp_path / "whole" / CSV).read_bytes()
+    names = sorted(p.name for p in (out / TRAJECTORIES).iterdir())
+    assert names == [f"trial_{n:04d}.npz" for n in range(1, 5)]
+    whole, resumed = load_trajectories(tmp_path / "whole", 4), load_trajectories(out, 4)
+    assert all(np.array_equal(whole[k], resumed[k]) for k in whole)
+
+
+def test_a_run_of_an_earlier_trc_with_one_trajectories_file_resumes(tmp_path: Path) -> None:
+    run(tmp_path / "whole")
+    out = tmp_path / "run"
+    run(out, TrainConfig(trials=2, seed=5, trainer=SHORT.trainer))
+    arrays = load_trajectories(out, 2)
+    np.savez_compressed(out / "trajectories.npz", **arrays)  # as trc kept them before
+    for path in (out / TRAJECTORIES).iterdir():
+        path.unlink()
+    (out / TRAJECTORIES).rmdir()
+    run(out, resume=True)
+    assert not (out / "trajectories.npz").exists()
+    whole, resumed = load_trajectories(tmp_path / "whole", 4), load_trajectories(out, 4)
+    assert whole.keys() == resumed.keys() and all(np.array_equal(whole[k], resumed[k]) for k in whole)
+
+
+def test_the_run_records_its_physics_and_is_not_resumed_with_other(tmp_path: Path) -> None:
+    from hal import SimConfig
+    from trc.experiment.training import LEGACY_SIM, RunInfo
+
+    sim = SimConfig(physics_hz=120.0, solver_iterations=20)
+    cfg = TrainConfig(trials=1, seed=5, trainer=SHORT.trainer, sim=sim)
+    out = tmp_path / "run"
+    train(WORLD, out, cfg, sim_factory(sim))
+    meta = json.loads((out / checkpoint.META).read_text())
+    assert meta["sim"]["physics_hz"] == 120.0 and meta["sim"]["solver_iterations"] == 20
+    assert RunInfo.from_meta(meta, out).sim == sim
+    other = dataclasses.replace(cfg, trials=2, sim=SimConfig(physics_hz=240.0, solver_iterations=20))
+    with pytest.raises(ValueError, match=r"learner.json: sim: the run has \{physics_hz: 120.0\}"):
+        train(WORLD, out, other, sim_factory(other.sim), resume=True)
+    del meta["sim"]  # a run recorded before its physics was: 240 Hz, 50 iterations, as trc ran then
+    assert RunInfo.from_meta(meta, out).sim == LEGACY_SIM == SimConfig(physics_hz=240.0, solver_iterations=50)
+    meta["sim"] = {**sim.physics(), "physics_hz": -1}
+    with pytest.raises(
+        checkpoint.CheckpointError, match="sim: SimConfig.physics_hz: expected a finite number"
+    ):
+        RunInfo.from_meta(meta, out)

@@ -25,6 +25,7 @@ import time
 from dataclasses import dataclass, field
 from typing import Any
 
+from hal import SimConfig, World
 from trc.method.trainer import DEFAULT_TRAINER, TrainerConfig
 
 ALGORITHMS = ("ppo", "sac")
@@ -44,6 +45,7 @@ class BaselineConfig:
     torch_threads: int = 1  # torch's CPU threads (1: a run repeats exactly on this machine)
     trainer: TrainerConfig = DEFAULT_TRAINER
     hyperparameters: dict[str, Any] = field(default_factory=dict)  # changes to SB3's defaults
+    sim: SimConfig = field(default_factory=SimConfig)  # the simulation's physics
 
     def __post_init__(self) -> None:
         if self.algo not in ALGORITHMS:
@@ -73,11 +75,18 @@ class BaselineResult:
     updates: int = 0  # gradient steps the algorithm took [1]
 
 
-def make_env(world_path: str, residual: bool, residual_scale: float, trainer: TrainerConfig) -> Any:
-    """The goal-reaching environment of ``world_path`` (wrapped in ``ResidualBias`` if asked)."""
+def make_env(
+    world: World | str,
+    residual: bool,
+    residual_scale: float,
+    trainer: TrainerConfig,
+    sim: SimConfig | None = None,
+) -> Any:
+    """The goal-reaching environment of ``world`` (a ``World`` or a file; wrapped in
+    ``ResidualBias`` if asked), in the simulation ``sim``."""
     from trc.envs import GoalReachingEnv, ResidualBias
 
-    env = GoalReachingEnv(world_path, trainer=trainer)
+    env = GoalReachingEnv(world, trainer=trainer, robot_options={"config": sim or SimConfig()})
     return ResidualBias(env, scale=residual_scale) if residual else env
 
 
@@ -109,7 +118,7 @@ def _budget_callback(episodes: int) -> Any:
     return EpisodeBudget()
 
 
-def run_baseline(world_path: str, cfg: BaselineConfig) -> BaselineResult:
+def run_baseline(world: World | str, cfg: BaselineConfig) -> BaselineResult:
     """Train ``cfg.algo`` for ``cfg.episodes`` episodes in the world, then one greedy episode."""
     import torch
     from stable_baselines3 import PPO, SAC
@@ -118,7 +127,7 @@ def run_baseline(world_path: str, cfg: BaselineConfig) -> BaselineResult:
 
     torch.set_num_threads(cfg.torch_threads)
     start = time.perf_counter()
-    factory = functools.partial(make_env, world_path, cfg.residual, cfg.residual_scale, cfg.trainer)
+    factory = functools.partial(make_env, world, cfg.residual, cfg.residual_scale, cfg.trainer, cfg.sim)
     vec_cls = SubprocVecEnv if cfg.n_envs > 1 else DummyVecEnv
     env = make_vec_env(factory, n_envs=cfg.n_envs, seed=cfg.seed, vec_env_cls=vec_cls)
     try:
@@ -138,13 +147,13 @@ def run_baseline(world_path: str, cfg: BaselineConfig) -> BaselineResult:
         updates = int(getattr(model, "_n_updates", 0))
     finally:
         env.close()
-    greedy = greedy_episode(model, world_path, cfg)
+    greedy = greedy_episode(model, world, cfg)
     return BaselineResult(budget.records, steps, time.perf_counter() - start, greedy, updates)
 
 
-def greedy_episode(model: Any, world_path: str, cfg: BaselineConfig) -> dict[str, Any]:
+def greedy_episode(model: Any, world: World | str, cfg: BaselineConfig) -> dict[str, Any]:
     """One episode from home with the policy's deterministic action."""
-    env = make_env(world_path, cfg.residual, cfg.residual_scale, cfg.trainer)
+    env = make_env(world, cfg.residual, cfg.residual_scale, cfg.trainer, cfg.sim)
     try:
         obs, info = env.reset(seed=cfg.seed)
         done = False
@@ -161,7 +170,14 @@ def greedy_episode(model: Any, world_path: str, cfg: BaselineConfig) -> dict[str
         env.close()
 
 
-def steps_per_second(world_path: str, algo: str, steps: int = 2000, n_envs: int = 1, seed: int = 0) -> float:
+def steps_per_second(
+    world: World | str,
+    algo: str,
+    steps: int = 2000,
+    n_envs: int = 1,
+    seed: int = 0,
+    sim: SimConfig | None = None,
+) -> float:
     """Training speed of ``algo`` [environment steps / s] over ``steps`` steps (episodes not counted)."""
     import torch
     from stable_baselines3 import PPO, SAC
@@ -169,7 +185,7 @@ def steps_per_second(world_path: str, algo: str, steps: int = 2000, n_envs: int 
     from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv
 
     torch.set_num_threads(1)
-    factory = functools.partial(make_env, world_path, False, 1.0, DEFAULT_TRAINER)
+    factory = functools.partial(make_env, world, False, 1.0, DEFAULT_TRAINER, sim)
     env = make_vec_env(
         factory, n_envs=n_envs, seed=seed, vec_env_cls=SubprocVecEnv if n_envs > 1 else DummyVecEnv
     )

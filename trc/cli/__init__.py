@@ -10,11 +10,15 @@ is a defect of trc, and ``--debug`` shows where it happened.
 from __future__ import annotations
 
 import argparse
+import contextlib
 import importlib
 import json
 import os
+import signal
 import sys
-from collections.abc import Sequence
+import threading
+from collections.abc import Iterator, Sequence
+from pathlib import Path
 from typing import Any
 
 from hal import DEFAULT_WORLD, HalError
@@ -71,6 +75,42 @@ def add_executor_arguments(parser: argparse.ArgumentParser) -> None:
         help="with --executor ray: 'auto' (the cluster 'ray start --head' runs here) or "
         "ray://HOST:10001; default: a Ray instance started on this machine for the run",
     )
+    group.add_argument(
+        "--keep-runs",
+        action="store_true",
+        help="with --executor ray: bring each run directory back into OUT with its record (default: "
+        "it stays on the node that ran it, and the record's run_dir says where)",
+    )
+
+
+@contextlib.contextmanager
+def executor_of(args: argparse.Namespace) -> Iterator[Any]:
+    """The executor ``--executor``, ``--workers`` and ``--address`` ask for, left (a Ray cluster)
+    or stopped (a Ray instance started for the run) at the end, however it ends."""
+    from trc.experiment.executor import make_executor
+
+    executor = make_executor(args.executor, args.workers, args.address)
+    try:
+        yield executor
+    finally:
+        shutdown = getattr(executor, "shutdown", None)
+        if shutdown is not None:
+            with contextlib.suppress(Exception):
+                shutdown()
+
+
+def output_directory(path: Path, option: str = "--out") -> Path:
+    """``path`` as an output directory (it may not exist yet): a one-line ``ValueError`` where
+    it is a file, or a symbolic link that loops or points at a file."""
+    try:
+        resolved = path.resolve(strict=False)
+    except (RuntimeError, OSError) as exc:  # a loop of symbolic links: RuntimeError before Python 3.13
+        raise ValueError(f"{path}: {option}: cannot be followed ({exc}); expected a directory") from None
+    if path.is_symlink() and not path.exists():
+        raise ValueError(f"{path}: {option}: a symbolic link to nothing ({resolved}); expected a directory")
+    if path.exists() and not path.is_dir():
+        raise ValueError(f"{path}: {option}: expected a directory, got a file")
+    return path
 
 
 def add_json_argument(parser: argparse.ArgumentParser) -> None:
@@ -113,14 +153,28 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+class Terminated(BaseException):
+    """SIGTERM arrived: the command stops as on Ctrl-C (a sweep ends its workers), status 143."""
+
+
+def _terminate(signum: int, frame: Any) -> None:
+    raise Terminated
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
+    previous = None
+    if threading.current_thread() is threading.main_thread():
+        previous = signal.signal(signal.SIGTERM, _terminate)
     try:
         return int(args.func(args))
     except KeyboardInterrupt:
         print("error: interrupted", file=sys.stderr)
         return 130
+    except Terminated:
+        print("error: terminated (SIGTERM)", file=sys.stderr)
+        return 143
     except (HalError, ValueError, OSError) as exc:
         if args.debug:
             raise
@@ -134,6 +188,9 @@ def main(argv: Sequence[str] | None = None) -> int:
             file=sys.stderr,
         )
         return 3
+    finally:
+        if previous is not None:
+            signal.signal(signal.SIGTERM, previous)
 
 
 def _one_line(exc: BaseException) -> str:

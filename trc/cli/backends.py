@@ -1,23 +1,25 @@
 """Choosing the robot from the command line: the simulator, or a controller on a CAN bus.
 
 ``add_backend_arguments`` and ``robot_factory`` pick the backend; ``add_noise_arguments`` and
-``noise_of`` / ``sim_factory`` give the simulated robot (and the in-process mock controller)
-its sensor errors.
+``noise_of`` give the simulated robot (and the in-process mock controller) its sensor errors, and
+``add_sim_arguments`` and ``sim_of`` its physics (``trc.experiment.robots.sim_factory``).
 """
 
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import sys
-from collections.abc import Callable
 from pathlib import Path
 
-from hal import Backend, NoiseLevel, Robot, World
+from hal import Backend, NoiseLevel, Robot, RobotSpec, SimConfig, World
+from trc.experiment.robots import RobotFactory, sim_factory
 
-RobotFactory = Callable[[World], Robot]
+__all__ = ["RobotFactory", "sim_factory"]
 
 
-def add_backend_arguments(parser: argparse.ArgumentParser) -> None:
+def add_backend_arguments(parser: argparse.ArgumentParser, *, from_run: bool = False) -> None:
+    """``--backend`` and the bus's settings; the simulation's physics (``add_sim_arguments``)."""
     group = parser.add_argument_group("robot backend")
     group.add_argument(
         "--backend",
@@ -41,6 +43,7 @@ def add_backend_arguments(parser: argparse.ArgumentParser) -> None:
         help="record all CAN traffic (.asc, .blf, .log); an existing FILE is kept and the "
         "recording goes to FILE's name numbered, e.g. run.1.asc",
     )
+    add_sim_arguments(parser, from_run=from_run)
 
 
 def add_noise_arguments(
@@ -77,27 +80,53 @@ def noise_of(args: argparse.Namespace) -> tuple[NoiseLevel, int | None]:
     return getattr(args, "noise", None) or NoiseLevel.NONE, seed
 
 
-def sim_factory(
-    gui: bool = False, noise: NoiseLevel = NoiseLevel.NONE, seed: int | None = None
-) -> RobotFactory:
-    """Simulated robots (in real time when watched in the GUI) with the sensor errors ``noise``.
+def add_sim_arguments(parser: argparse.ArgumentParser, *, from_run: bool = False) -> None:
+    """``--physics-hz HZ`` and ``--solver-iterations N``: the simulation's physics (with
+    ``from_run``, default ``None``, for the caller to take a run's own)."""
+    default = SimConfig()
+    run = "the run's; else " if from_run else ""
+    group = parser.add_argument_group("physics of the simulated robot")
+    group.add_argument(
+        "--physics-hz",
+        type=float,
+        metavar="HZ",
+        default=None if from_run else default.physics_hz,
+        help="physics steps per second, a whole number of them per 0.5 s control period "
+        f"(default {run}{default.physics_hz:g}, chosen by measurement: docs/physics.md)",
+    )
+    group.add_argument(
+        "--solver-iterations",
+        type=int,
+        metavar="N",
+        default=None if from_run else default.solver_iterations,
+        help=f"PyBullet's solver iterations per physics step (default {run}{default.solver_iterations})",
+    )
 
-    ``seed`` seeds the errors until a reset is seeded (training seeds every trial's).
-    """
 
-    def make_sim(world: World) -> Robot:
-        from hal.sim import SimConfig, SimRobot
-
-        return SimRobot(world, config=SimConfig(gui=gui, realtime=gui), noise=noise.noise(), seed=seed)
-
-    return make_sim
+def sim_of(args: argparse.Namespace, run: SimConfig | None = None) -> SimConfig:
+    """The simulation the arguments ask for; where they leave a figure out (``None``), ``run``'s."""
+    base = run or SimConfig()
+    hz = getattr(args, "physics_hz", None)
+    iterations = getattr(args, "solver_iterations", None)
+    try:
+        sim = dataclasses.replace(
+            base,
+            physics_hz=base.physics_hz if hz is None else hz,
+            solver_iterations=base.solver_iterations if iterations is None else iterations,
+        )
+        sim.substeps(RobotSpec.control_period_s)  # the spec's control period, as its field's default
+        return sim
+    except ValueError as exc:
+        text = str(exc).replace("SimConfig.physics_hz", "--physics-hz")
+        raise ValueError(text.replace("SimConfig.solver_iterations", "--solver-iterations")) from None
 
 
 def robot_factory(args: argparse.Namespace, gui: bool = False) -> RobotFactory:
     """A function making the robot the arguments ask for, in a given world."""
     noise, noise_seed = noise_of(args)
+    sim = sim_of(args)
     if getattr(args, "backend", Backend.SIM) == Backend.SIM:
-        return sim_factory(gui, noise, noise_seed)
+        return sim_factory(sim, noise, noise_seed, gui=gui)
 
     def make_can(world: World) -> Robot:
         from hal.canbus import CanRobot
@@ -114,6 +143,7 @@ def robot_factory(args: argparse.Namespace, gui: bool = False) -> RobotFactory:
                 robot_kwargs={"log": args.can_log},
                 noise=noise.noise(),
                 noise_seed=noise_seed,
+                sim_config=sim,
             )
         else:
             robot = CanRobot(

@@ -3,45 +3,100 @@
 from __future__ import annotations
 
 import argparse
+from collections.abc import Callable
 from typing import Any
 
 from hal import load_world
 from trc.cli import add_json_argument, add_world_argument, print_json
+from trc.cli.backends import add_sim_arguments, sim_of
 
-TARGETS = ("sim", "bias", "estimator", "learner", "run", "can", "env", "ppo")
+
+def _sim(args: argparse.Namespace) -> dict[str, Any]:
+    from trc.experiment import bench
+
+    return bench.bench_sim(load_world(args.world), args.periods, args.rounds, sim_of(args))
+
+
+def _bias(args: argparse.Namespace) -> dict[str, Any]:
+    from trc.experiment import bench
+
+    return bench.bench_bias(rounds=args.rounds)
+
+
+def _estimator(args: argparse.Namespace) -> dict[str, Any]:
+    from trc.experiment import bench
+
+    return bench.bench_estimator(rounds=args.rounds)
+
+
+def _learner(args: argparse.Namespace) -> dict[str, Any]:
+    from trc.experiment import bench
+
+    return bench.bench_learner(rounds=args.rounds)
+
+
+def _run(args: argparse.Namespace) -> dict[str, Any]:
+    from trc.experiment import bench
+
+    return bench.bench_run(load_world(args.world), sim=sim_of(args))
+
+
+def _trials(args: argparse.Namespace) -> dict[str, Any]:
+    from trc.experiment import bench
+
+    return bench.bench_trials(load_world(args.world), trials=args.trials, sim=sim_of(args))
+
+
+def _can(args: argparse.Namespace) -> dict[str, Any]:
+    from trc.experiment import bench
+
+    return bench.bench_can(load_world(args.world), rounds=args.rounds, sim=sim_of(args))
+
+
+def _env(args: argparse.Namespace) -> dict[str, Any]:
+    from trc.experiment import bench
+
+    return bench.bench_env(load_world(args.world), rounds=args.rounds, sim=sim_of(args))
+
+
+def _ppo(args: argparse.Namespace) -> dict[str, Any]:
+    from trc.experiment import bench
+
+    return bench.bench_ppo(load_world(args.world), sim=sim_of(args))
+
+
+#: What ``trc bench TARGET`` measures, each a function of the parsed arguments.
+TARGETS: dict[str, Callable[[argparse.Namespace], dict[str, Any]]] = {
+    "sim": _sim,
+    "bias": _bias,
+    "estimator": _estimator,
+    "learner": _learner,
+    "run": _run,
+    "trials": _trials,
+    "can": _can,
+    "env": _env,
+    "ppo": _ppo,
+}
 
 
 def register(sub: Any) -> None:
     parser = sub.add_parser("bench", help="benchmarks: " + ", ".join(TARGETS))
-    parser.add_argument("target", choices=TARGETS, help="what to measure")
+    parser.add_argument("target", choices=list(TARGETS), help="what to measure")
     add_world_argument(parser)
     parser.add_argument("--periods", type=int, default=100, help="control periods per round")
     parser.add_argument("--rounds", type=int, default=3, help="alternating rounds, best kept")
+    parser.add_argument(
+        "--trials", type=int, default=1000, help="trials of the run 'trials' measures (default 1000)"
+    )
+    add_sim_arguments(parser)
     add_json_argument(parser)
     parser.set_defaults(func=run)
 
 
 def run(args: argparse.Namespace) -> int:
-    from trc.experiment import bench
-
     if args.periods < 1 or args.rounds < 1:
         raise ValueError("bench: --periods and --rounds: expected positive integers")
-    if args.target == "sim":
-        out = bench.bench_sim(load_world(args.world), args.periods, args.rounds)
-    elif args.target == "bias":
-        out = bench.bench_bias(rounds=args.rounds)
-    elif args.target == "estimator":
-        out = bench.bench_estimator(rounds=args.rounds)
-    elif args.target == "learner":
-        out = bench.bench_learner(rounds=args.rounds)
-    elif args.target == "run":
-        out = bench.bench_run(load_world(args.world))
-    elif args.target == "can":
-        out = bench.bench_can(load_world(args.world), rounds=args.rounds)
-    elif args.target == "env":
-        out = bench.bench_env(load_world(args.world), rounds=args.rounds)
-    else:
-        out = bench.bench_ppo(load_world(args.world))
+    out = TARGETS[args.target](args)
     if args.json:
         print_json(out)
         return 0

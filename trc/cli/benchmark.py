@@ -7,8 +7,15 @@ import sys
 from pathlib import Path
 from typing import Any
 
-from trc.cli import add_executor_arguments, add_json_argument, add_learner_argument, print_json
-from trc.cli.backends import add_noise_arguments, noise_of
+from trc.cli import (
+    add_executor_arguments,
+    add_json_argument,
+    add_learner_argument,
+    executor_of,
+    output_directory,
+    print_json,
+)
+from trc.cli.backends import add_noise_arguments, add_sim_arguments, noise_of, sim_of
 
 
 def register(sub: Any) -> None:
@@ -29,6 +36,7 @@ def register(sub: Any) -> None:
     parser.add_argument("--no-bias", action="store_true", help="zero prototypes instead of the bias")
     add_learner_argument(parser)
     add_noise_arguments(parser)
+    add_sim_arguments(parser)
     parser.add_argument("--out", type=Path, default=Path("runs/benchmark"), help="output directory")
     add_executor_arguments(parser)
     add_json_argument(parser)
@@ -38,7 +46,6 @@ def register(sub: Any) -> None:
 def run(args: argparse.Namespace) -> int:
     from trc.cli.worlds import world_files
     from trc.experiment.benchmark import benchmark, markdown
-    from trc.experiment.executor import make_executor
     from trc.experiment.progress import Progress
     from trc.experiment.training import TrainConfig
     from trc.method.learner import learner_config
@@ -47,8 +54,7 @@ def run(args: argparse.Namespace) -> int:
         raise ValueError(f"benchmark: --seeds: expected >= 1, got {args.seeds}")
     if args.first_seed < 0:
         raise ValueError(f"benchmark: --first-seed: expected >= 0, got {args.first_seed}")
-    if args.out.exists() and not args.out.is_dir():
-        raise ValueError(f"{args.out}: --out: expected a directory, got a file")
+    output_directory(args.out)
     files = world_files(args.worlds)
     noise, noise_seed = noise_of(args)
     cfg = TrainConfig(
@@ -57,13 +63,23 @@ def run(args: argparse.Namespace) -> int:
         learner=learner_config(args.learner),
         noise=noise,
         noise_seed=noise_seed,
+        sim=sim_of(args),
     )
-    executor = make_executor(args.executor, args.workers, args.address)
     progress = (
         None if args.json else Progress(len(files) * args.seeds, "run", desc="benchmark", stream=sys.stderr)
     )
     try:
-        doc = benchmark(files, args.out, args.seeds, cfg, args.first_seed, executor, progress)
+        with executor_of(args) as executor:
+            doc = benchmark(
+                files,
+                args.out,
+                args.seeds,
+                cfg,
+                args.first_seed,
+                executor,
+                progress,
+                keep_runs=args.keep_runs,
+            )
     finally:
         if progress is not None:
             progress.close()

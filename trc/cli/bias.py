@@ -6,8 +6,9 @@ import argparse
 from pathlib import Path
 from typing import Any
 
-from hal import Pose, World, load_world
+from hal import Pose, SimConfig, World, load_world
 from trc.cli import add_json_argument, add_world_argument, fmt_efficiency, fmt_length, metres, print_json
+from trc.cli.backends import add_sim_arguments, sim_of
 
 
 def register(sub: Any) -> None:
@@ -16,12 +17,16 @@ def register(sub: Any) -> None:
     parser.add_argument("--trials", type=int, default=1, help="runs from each start (default 1)")
     parser.add_argument("--starts", action="store_true", help="also from every start of the world")
     parser.add_argument("--out", type=Path, help="directory for bias.png")
+    add_sim_arguments(parser)
     add_json_argument(parser)
     parser.set_defaults(func=run)
 
 
-def bias_runs(world: World, trials: int = 1, starts: bool = False) -> tuple[list[dict[str, Any]], list[Any]]:
-    """Bias-only trials from home (and the starts): records and the trials themselves."""
+def bias_runs(
+    world: World, trials: int = 1, starts: bool = False, sim: SimConfig | None = None
+) -> tuple[list[dict[str, Any]], list[Any]]:
+    """Bias-only trials from home (and the starts) in the simulation ``sim``: records and the
+    trials themselves."""
     from hal.sim import SimRobot
     from trc.experiment.training import bias_trial, record
     from trc.method.agent import Agent
@@ -32,7 +37,7 @@ def bias_runs(world: World, trials: int = 1, starts: bool = False) -> tuple[list
     if starts:
         poses += [(f"start{i}", s) for i, s in enumerate(world.starts)]
     records, runs = [], []
-    with SimRobot(world) as robot:
+    with SimRobot(world, config=sim) as robot:
         agent = Agent(robot, world)
         for name, pose in poses:
             for k in range(trials):
@@ -56,7 +61,7 @@ def plot_bias(world: World, runs: list[Any], out: Path) -> Path:
 
 def run(args: argparse.Namespace) -> int:
     world = load_world(args.world)
-    records, runs = bias_runs(world, args.trials, args.starts)
+    records, runs = bias_runs(world, args.trials, args.starts, sim_of(args))
     if args.out:
         path = plot_bias(world, runs, args.out)
         if not args.json:

@@ -7,7 +7,8 @@ import sys
 from pathlib import Path
 from typing import Any
 
-from trc.cli import add_executor_arguments, add_json_argument, print_json
+from trc.cli import add_executor_arguments, add_json_argument, executor_of, output_directory, print_json
+from trc.cli.backends import add_sim_arguments, sim_of
 
 
 def register(sub: Any) -> None:
@@ -52,6 +53,7 @@ def register(sub: Any) -> None:
         "--torch-threads", type=int, default=1, help="torch's CPU threads per run (default 1)"
     )
     parser.add_argument("--out", type=Path, default=Path("runs/compare"), help="output directory")
+    add_sim_arguments(parser)
     add_executor_arguments(parser)
     add_json_argument(parser)
     parser.set_defaults(func=run)
@@ -60,7 +62,6 @@ def register(sub: Any) -> None:
 def run(args: argparse.Namespace) -> int:
     from trc.cli.worlds import world_files
     from trc.experiment.compare import RunOptions, compare, markdown, methods
-    from trc.experiment.executor import make_executor
 
     if args.first_seed < 0:
         raise ValueError(f"compare: --first-seed: expected >= 0, got {args.first_seed}")
@@ -68,18 +69,20 @@ def run(args: argparse.Namespace) -> int:
         raise ValueError("compare: --ppo-envs and --torch-threads: expected integers >= 1")
     chosen = methods(args.methods, args.budget_factor)
     files = world_files(args.world)
-    executor = make_executor(args.executor, args.workers, args.address)
-    doc = compare(
-        files,
-        args.out,
-        args.seeds,
-        args.trials,
-        chosen,
-        args.first_seed,
-        executor,
-        RunOptions(ppo_envs=args.ppo_envs, torch_threads=args.torch_threads),
-        progress=None if args.json else sys.stderr,
-    )
+    output_directory(args.out)
+    with executor_of(args) as executor:
+        doc = compare(
+            files,
+            args.out,
+            args.seeds,
+            args.trials,
+            chosen,
+            args.first_seed,
+            executor,
+            RunOptions(ppo_envs=args.ppo_envs, torch_threads=args.torch_threads, sim=sim_of(args)),
+            progress=None if args.json else sys.stderr,
+            keep_runs=args.keep_runs,
+        )
     for note in doc["notes"]:
         if note.startswith("skipped "):
             print(f"note: {note}", file=sys.stderr)

@@ -6,9 +6,9 @@ import argparse
 import math
 from typing import Any
 
-from hal import Command, NoiseLevel, Pose, Robot, SensorNoise, World, load_world
+from hal import Command, NoiseLevel, Pose, Robot, SensorNoise, SimConfig, World, load_world
 from trc.cli import add_json_argument, add_world_argument, print_json
-from trc.cli.backends import RobotFactory, add_backend_arguments, robot_factory
+from trc.cli.backends import RobotFactory, add_backend_arguments, robot_factory, sim_of
 from trc.method.estimator import PoseEstimator
 from trc.method.odometry import Odometry
 
@@ -54,11 +54,13 @@ def drive(
     noise: SensorNoise | None = None,
     seed: int = 0,
     factory: RobotFactory | None = None,
+    sim: SimConfig | None = None,
 ) -> dict[str, Any]:
     """Drive for ``seconds`` (rounded up to whole control periods).
 
     Returns the truth (``None`` on hardware), plain encoder odometry and the EKF's estimate at
-    the end. ``noise`` applies to the default simulated robot; ``factory`` makes another.
+    the end. ``noise`` and the physics ``sim`` apply to the default simulated robot; ``factory``
+    makes another.
     """
     if not seconds >= 0:
         raise ValueError(f"drive: --seconds: expected >= 0, got {seconds}")
@@ -66,7 +68,7 @@ def drive(
         from hal.sim import SimRobot
 
         def factory(w: World) -> Robot:
-            return SimRobot(w, noise=noise, seed=seed)
+            return SimRobot(w, config=sim, noise=noise, seed=seed)
 
     with factory(world) as robot:
         reading = robot.reset(pose, seed=seed)
@@ -95,7 +97,17 @@ def run(args: argparse.Namespace) -> int:
     world = load_world(args.world)
     pose = world.pose(*args.pose) if args.pose else world.home
     factory = robot_factory(args) if args.backend != "sim" else None
-    out = drive(world, pose, args.turn_rate, args.seconds, args.speed, args.noise.noise(), args.seed, factory)
+    out = drive(
+        world,
+        pose,
+        args.turn_rate,
+        args.seconds,
+        args.speed,
+        args.noise.noise(),
+        args.seed,
+        factory,
+        sim_of(args),
+    )
     if args.json:
         print_json(out)
         return 0

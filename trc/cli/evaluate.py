@@ -8,14 +8,14 @@ from typing import Any
 
 from hal import load_world
 from trc.cli import add_json_argument, fmt_efficiency, fmt_length, metres, print_json
-from trc.cli.backends import add_backend_arguments, add_noise_arguments, robot_factory
+from trc.cli.backends import add_backend_arguments, add_noise_arguments, robot_factory, sim_of
 
 
 def register(sub: Any) -> None:
     parser = sub.add_parser("evaluate", help="greedy runs of a trained learner; outcome, path, R")
     parser.add_argument("dir", type=Path, help="a run directory of trc train")
     parser.add_argument("--world", help="world file (default: the run's)")
-    add_backend_arguments(parser)
+    add_backend_arguments(parser, from_run=True)
     add_noise_arguments(parser, from_run=True, seed_default="the run's")
     add_json_argument(parser)
     parser.set_defaults(func=run)
@@ -41,6 +41,8 @@ def run(args: argparse.Namespace) -> int:
         args.noise = info.noise
     if args.noise_seed is None:
         args.noise_seed = info.noise_seed
+    sim = sim_of(args, info.sim)  # the run's physics, where not told otherwise
+    args.physics_hz, args.solver_iterations = sim.physics_hz, sim.solver_iterations
     records = []
     for ev in evaluate(
         world, learner, robot_factory(args), args.noise_seed, trainer=cfg.trainer, bias=cfg.bias

@@ -12,9 +12,11 @@ from trc.cli import (
     add_json_argument,
     add_learner_argument,
     add_world_argument,
+    executor_of,
+    output_directory,
     print_json,
 )
-from trc.cli.backends import add_noise_arguments, noise_of
+from trc.cli.backends import add_noise_arguments, add_sim_arguments, noise_of, sim_of
 
 
 def register(sub: Any) -> None:
@@ -28,6 +30,7 @@ def register(sub: Any) -> None:
     parser.add_argument("--no-bias", action="store_true", help="zero prototypes instead of the bias")
     add_learner_argument(parser)
     add_noise_arguments(parser, seed_default="each run's seed")
+    add_sim_arguments(parser)
     parser.add_argument("--out", type=Path, default=Path("runs/reproduce"), help="output directory")
     add_executor_arguments(parser)
     add_json_argument(parser)
@@ -35,7 +38,6 @@ def register(sub: Any) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from trc.experiment.executor import make_executor
     from trc.experiment.reproduce import markdown, reproduce
     from trc.experiment.training import TrainConfig
     from trc.method.learner import learner_config
@@ -45,22 +47,26 @@ def run(args: argparse.Namespace) -> int:
     if args.first_seed < 0:
         raise ValueError(f"reproduce: --first-seed: expected >= 0, got {args.first_seed}")
     world = load_world(args.world)
-    executor = make_executor(args.executor, args.workers, args.address)
-    summary = reproduce(
-        world,
-        args.out,
-        args.seeds,
-        TrainConfig(
-            trials=args.trials,
-            no_bias=args.no_bias,
-            learner=learner_config(args.learner),
-            noise=noise_of(args)[0],
-            noise_seed=noise_of(args)[1],
-        ),
-        workers=args.workers,
-        first_seed=args.first_seed,
-        executor=executor,
+    output_directory(args.out)
+    cfg = TrainConfig(
+        trials=args.trials,
+        no_bias=args.no_bias,
+        learner=learner_config(args.learner),
+        noise=noise_of(args)[0],
+        noise_seed=noise_of(args)[1],
+        sim=sim_of(args),
     )
+    with executor_of(args) as executor:
+        summary = reproduce(
+            world,
+            args.out,
+            args.seeds,
+            cfg,
+            workers=args.workers,
+            first_seed=args.first_seed,
+            executor=executor,
+            keep_runs=args.keep_runs,
+        )
     if args.json:
         print_json(summary)
     else:

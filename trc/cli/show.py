@@ -10,8 +10,9 @@ from typing import Any
 
 import numpy as np
 
-from hal import REGIONS, Pose, World, load_world
+from hal import REGIONS, Pose, SimConfig, World, load_world
 from trc.cli import add_world_argument
+from trc.cli.backends import add_sim_arguments, sim_of
 
 REGION_COLORS = ("tab:red", "tab:orange", "tab:olive", "tab:cyan", "tab:blue")
 
@@ -33,10 +34,13 @@ def register(sub: Any) -> None:
         help="draw the shortest collision-free path from the pose to the goal, and the obstacles "
         "and walls grown by the robot's clearance (one line says so where there is no path)",
     )
+    add_sim_arguments(parser)
     parser.set_defaults(func=run)
 
 
-def show(world: World, out: Path, pose: Pose | None = None, shortest: bool = False) -> Path:
+def show(
+    world: World, out: Path, pose: Pose | None = None, shortest: bool = False, sim: SimConfig | None = None
+) -> Path:
     """Draw ``world`` with the robot at ``pose`` (home) and every sonar ray as cast; with
     ``shortest``, the shortest path from there to the goal over the grown obstacles."""
     from hal.sim import RAY_START_OFFSET_M, SimRobot
@@ -44,7 +48,7 @@ def show(world: World, out: Path, pose: Pose | None = None, shortest: bool = Fal
 
     at_home = pose is None or pose == world.home
     pose = pose or world.home
-    with SimRobot(world) as robot:
+    with SimRobot(world, config=sim) as robot:
         robot.reset(pose)
         ranges = robot.sonar_ray_ranges()  # (n_sonars, rays) [m], from the sensor face
         spec, k = robot.spec, robot.config.rays_per_sonar
@@ -83,7 +87,7 @@ def show(world: World, out: Path, pose: Pose | None = None, shortest: bool = Fal
 def run(args: argparse.Namespace) -> int:
     world = load_world(args.world)
     pose = world.pose(*args.pose) if args.pose else None
-    path = show(world, args.out, pose, shortest=args.shortest)
+    path = show(world, args.out, pose, shortest=args.shortest, sim=sim_of(args))
     print(f"wrote {path}")
     if args.shortest:
         from trc.worlds.planning import shortest_path

@@ -17,7 +17,7 @@ from trc.cli import (
     metres,
     print_json,
 )
-from trc.cli.backends import add_backend_arguments, add_noise_arguments, noise_of, robot_factory
+from trc.cli.backends import add_backend_arguments, add_noise_arguments, noise_of, robot_factory, sim_of
 
 
 def register(sub: Any) -> None:
@@ -94,6 +94,7 @@ def run(args: argparse.Namespace) -> int:
         max_aborted=args.max_aborted,
         noise=noise_of(args)[0],
         noise_seed=noise_of(args)[1],
+        sim=sim_of(args),
     )
     out = prepare_run_dir(run_dir(args))
     factory = robot_factory(args, gui=args.gui)

@@ -16,7 +16,7 @@ from typing import Any
 import numpy as np
 import pybullet as p
 
-from hal import Command, Reading, World
+from hal import Command, Reading, SimConfig, World
 
 
 def _best_of(rounds: int, *runs: Callable[[], float]) -> list[float]:
@@ -28,7 +28,9 @@ def _best_of(rounds: int, *runs: Callable[[], float]) -> list[float]:
     return best
 
 
-def bench_sim(world: World, periods: int = 100, rounds: int = 3) -> dict[str, Any]:
+def bench_sim(
+    world: World, periods: int = 100, rounds: int = 3, sim: SimConfig | None = None
+) -> dict[str, Any]:
     """Control periods per second of the sim backend against a bare PyBullet loop.
 
     The bare loop does the same physics steps and the same ray batch per period, nothing else
@@ -37,7 +39,7 @@ def bench_sim(world: World, periods: int = 100, rounds: int = 3) -> dict[str, An
     from hal.sim import SimRobot
 
     command = Command(0.3, math.pi / 18)
-    with SimRobot(world) as robot:
+    with SimRobot(world, config=sim) as robot:
         client, body = robot.client, robot.body_id
 
         def backend() -> float:
@@ -65,6 +67,7 @@ def bench_sim(world: World, periods: int = 100, rounds: int = 3) -> dict[str, An
         return {
             "world": world.name,
             "periods": periods,
+            "physics_hz": robot.config.physics_hz,
             "physics_steps_per_period": robot.substeps,
             "rays_per_period": len(robot.ray_from),
             "backend_periods_per_s": periods / t_backend,
@@ -185,7 +188,7 @@ def bench_learner(
     return out
 
 
-def bench_run(world: World, trials: int = 50, seed: int = 0) -> dict[str, Any]:
+def bench_run(world: World, trials: int = 50, seed: int = 0, sim: SimConfig | None = None) -> dict[str, Any]:
     """A whole training run (no files written): wall time and the physics' share of it."""
     import tempfile
 
@@ -195,17 +198,18 @@ def bench_run(world: World, trials: int = 50, seed: int = 0) -> dict[str, Any]:
     robots: list[SimRobot] = []
 
     def factory(w: World) -> SimRobot:
-        robots.append(SimRobot(w))
+        robots.append(SimRobot(w, config=sim))
         return robots[-1]
 
     with tempfile.TemporaryDirectory() as tmp:
         t0 = time.perf_counter()
-        result = train(world, tmp, TrainConfig(trials=trials, seed=seed), factory)
+        result = train(world, tmp, TrainConfig(trials=trials, seed=seed, sim=sim or SimConfig()), factory)
         wall = time.perf_counter() - t0
     physics = sum(r.physics_seconds for r in robots)
     periods = sum(r.steps for r in result.rows)
     return {
         "world": world.name,
+        "physics_hz": (sim or SimConfig()).physics_hz,
         "trials": trials,
         "control_periods": periods,
         "wall_s": wall,
@@ -215,7 +219,81 @@ def bench_run(world: World, trials: int = 50, seed: int = 0) -> dict[str, Any]:
     }
 
 
-def bench_env(world: World, episodes: int = 3, rounds: int = 3) -> dict[str, Any]:
+def _rss_mb() -> float:
+    """This process's resident memory now [MB] (Linux; nan elsewhere)."""
+    try:
+        with open("/proc/self/status", encoding="ascii") as fh:
+            for line in fh:
+                if line.startswith("VmRSS:"):
+                    return int(line.split()[1]) / 1024
+    except OSError:
+        pass
+    return math.nan
+
+
+def bench_trials(
+    world: World, trials: int = 1000, window: int = 50, seed: int = 0, sim: SimConfig | None = None
+) -> dict[str, Any]:
+    """Cost per trial as a run grows: a ``trials``-trial training run written to a run directory
+    as ``trc train`` writes it; the wall time per trial over the first and the last ``window``
+    trials (their ratio: 1 where what a trial costs does not grow with the trials before it),
+    the resident memory after the first and the last window, the peak, and the size of the
+    checkpoint and of the run directory at the end."""
+    import resource
+    import tempfile
+
+    from trc.experiment import checkpoint
+    from trc.experiment.robots import sim_factory
+    from trc.experiment.training import TrainConfig, TrialRow, train
+
+    if trials < 2 * window:
+        raise ValueError(f"bench trials: expected at least 2 windows ({2 * window}) of trials, got {trials}")
+    config = sim or SimConfig()
+    stamps: list[float] = []
+    rss: dict[int, float] = {}
+
+    def tick(row: TrialRow) -> None:
+        stamps.append(time.perf_counter())
+        if row.trial in (window, trials):
+            rss[row.trial] = _rss_mb()
+
+    with tempfile.TemporaryDirectory() as tmp:
+        start = time.perf_counter()
+        result = train(
+            world, tmp, TrainConfig(trials=trials, seed=seed, sim=config), sim_factory(config), on_trial=tick
+        )
+        wall = time.perf_counter() - start
+        meta = Path(tmp) / checkpoint.META
+        checkpoint_bytes = meta.stat().st_size + checkpoint.npz_path(tmp).stat().st_size
+        run_bytes = sum(p.stat().st_size for p in Path(tmp).rglob("*") if p.is_file())
+    times = np.diff([start, *stamps])
+    first, last = times[:window], times[-window:]
+    steps = [r.steps for r in result.rows]
+    return {
+        "world": world.name,
+        "physics_hz": config.physics_hz,
+        "trials": trials,
+        "wall_s": wall,
+        "first_window_s_per_trial": float(first.mean()),
+        "last_window_s_per_trial": float(last.mean()),
+        "last_over_first": float(last.mean() / first.mean()),
+        "first_window_steps_per_trial": float(np.mean(steps[:window])),
+        "last_window_steps_per_trial": float(np.mean(steps[-window:])),
+        "first_window_ms_per_step": float(first.sum() / sum(steps[:window]) * 1e3),
+        "last_window_ms_per_step": float(last.sum() / sum(steps[-window:]) * 1e3),
+        "neurons": result.rows[-1].neurons,
+        "rss_mb_after_first_window": rss.get(window, math.nan),
+        "rss_mb_at_end": rss.get(trials, math.nan),
+        "peak_rss_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024,
+        "checkpoint_kb": checkpoint_bytes / 1024,
+        "run_directory_kb": run_bytes / 1024,
+        "target_last_over_first": 1.2,
+    }
+
+
+def bench_env(
+    world: World, episodes: int = 3, rounds: int = 3, sim: SimConfig | None = None
+) -> dict[str, Any]:
     """Steps per second of ``trc/GoalReaching-v0`` (through ``gymnasium.make``) against the trial
     loop (``Agent.run_trial``) on the same world, in one run.
 
@@ -229,12 +307,13 @@ def bench_env(world: World, episodes: int = 3, rounds: int = 3) -> dict[str, Any
     from trc.method.agent import Agent, BiasController
     from trc.method.bias import bias_turn_rate
 
-    env = gymnasium.make("trc/GoalReaching-v0", world=world)
+    config = sim or SimConfig()
+    env = gymnasium.make("trc/GoalReaching-v0", world=world, robot_options={"config": config})
     goal_env = env.unwrapped
     assert isinstance(goal_env, trc.envs.GoalReachingEnv)
     limit = goal_env.turn_rate_limit
     steps = {"env": 0, "loop": 0}
-    with SimRobot(world) as robot:
+    with SimRobot(world, config=config) as robot:
         agent = Agent(robot, world)
 
         def loop() -> float:
@@ -273,14 +352,14 @@ def bench_env(world: World, episodes: int = 3, rounds: int = 3) -> dict[str, Any
     }
 
 
-def bench_ppo(world: World, steps: int = 2048) -> dict[str, Any]:
+def bench_ppo(world: World, steps: int = 2048, sim: SimConfig | None = None) -> dict[str, Any]:
     """PPO's training speed with one environment and with two, each in a process of its own
     (``SubprocVecEnv``): the second uses both cores of a 2-core machine."""
     from trc.baselines.sb3 import steps_per_second
 
-    one = steps_per_second(world.path, "ppo", steps, n_envs=1)
-    two = steps_per_second(world.path, "ppo", steps, n_envs=2)
-    sac = steps_per_second(world.path, "sac", steps // 4, n_envs=1)
+    one = steps_per_second(world, "ppo", steps, n_envs=1, sim=sim)
+    two = steps_per_second(world, "ppo", steps, n_envs=2, sim=sim)
+    sac = steps_per_second(world, "sac", steps // 4, n_envs=1, sim=sim)
     return {
         "world": world.name,
         "ppo_steps_per_s_1_env": one,
@@ -291,7 +370,12 @@ def bench_ppo(world: World, steps: int = 2048) -> dict[str, Any]:
 
 
 def bench_can(
-    world: World, trials: int = 5, rounds: int = 2, seed: int = 0, udp: bool = True
+    world: World,
+    trials: int = 5,
+    rounds: int = 2,
+    seed: int = 0,
+    udp: bool = True,
+    sim: SimConfig | None = None,
 ) -> dict[str, Any]:
     """Lockstep training over CAN against the sim backend, in one run.
 
@@ -313,12 +397,13 @@ def bench_can(
     from trc.experiment.mock_process import MockProcess, local_group, reserved_udp_port
     from trc.experiment.training import TrainConfig, train
 
-    cfg = TrainConfig(trials=trials, seed=seed)
+    config = sim or SimConfig()
+    cfg = TrainConfig(trials=trials, seed=seed, sim=config)
     names = itertools.count()
     periods: dict[str, set[int]] = {}  # each side's control periods, over its rounds
 
     def over_can(w: World) -> CanRobot:
-        return mock_robot(w, "virtual", f"bench-can-{next(names)}")
+        return mock_robot(w, "virtual", f"bench-can-{next(names)}", sim_config=config)
 
     def timed(side: str, factory: Callable[[World], Any]) -> Callable[[], float]:
         def run() -> float:
@@ -334,14 +419,24 @@ def bench_can(
     spec = RobotSpec.from_urdf()
     codec = Codec(spec)
     out: dict[str, Any] = {"world": world.name, "trials": trials}
-    sides = [timed("sim", SimRobot), timed("can", over_can)]
+    sides = [timed("sim", lambda w: SimRobot(w, config=config)), timed("can", over_can)]
     with contextlib.ExitStack() as stack:
         if udp:
             try:
                 port = stack.enter_context(reserved_udp_port())
                 log = Path(stack.enter_context(tempfile.TemporaryDirectory())) / "controller.log"
                 controller = stack.enter_context(
-                    MockProcess(world.path, log, "--lockstep", group=local_group(), port=port)
+                    MockProcess(
+                        world.path,
+                        log,
+                        "--lockstep",
+                        "--physics-hz",
+                        repr(config.physics_hz),
+                        "--solver-iterations",
+                        str(config.solver_iterations),
+                        group=local_group(),
+                        port=port,
+                    )
                 )
             except (RuntimeError, OSError) as exc:
                 out["udp"] = f"not measured: {exc}"

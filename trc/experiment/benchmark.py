@@ -2,9 +2,10 @@
 
 For every world and seed: a training run of the learner (``trc.experiment.training.train``, in
 ``OUT/runs/<world>/seed_<k>``, ``<world>`` the world's name as a directory name,
-``trc.experiment.naming``; so an interrupted benchmark resumes), then from home the learner
-greedily and the bias alone, both with the run's trainer and bias settings, each against the
-shortest path (``trc.worlds.planning``): ``reproduce.run_seed``. The records are aggregated over
+``trc.experiment.naming``), then from home the learner greedily and the bias alone, both with
+the run's trainer and bias settings, each against the shortest path (``trc.worlds.planning``):
+``reproduce.run_seed``. Each run's record is kept in ``OUT/records`` as it ends, so an
+interrupted benchmark resumes (``trc.experiment.records``). The records are aggregated over
 the worlds the bias alone reaches (on at least half of the world's seeds; ``bias_reaches``) and
 over those it does not.
 """
@@ -21,12 +22,14 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from hal import World, load_world
+from hal import SimConfig, World, load_world
 from trc.experiment.atomic import write_text
 from trc.experiment.executor import Executor, LocalExecutor
 from trc.experiment.naming import run_names
 from trc.experiment.progress import Progress
+from trc.experiment.records import RECORDS, check_record, read_record, write_record
 from trc.experiment.reproduce import first_success, learner_changes, run_seed
+from trc.experiment.runplace import RunPlace, unpack
 from trc.experiment.training import TrainConfig, TrialRow, success
 from trc.worlds.difficulty import difficulty
 from trc.worlds.generate import kind_of
@@ -35,13 +38,17 @@ STEADY = 0.9  # a run succeeds steadily with at least this share of goals over i
 LAST = 20  # the trials at the end of a run that its late figures are taken over
 
 
+RECORD_FORMAT = 1  # the records in OUT/records/<world>/seed_<k>.json
+
+
 @dataclass(frozen=True)
 class Job:
-    """One training run of the benchmark."""
+    """One training run of the benchmark: the world itself (a worker reads no file), its seed,
+    the settings and where its run directory goes."""
 
-    world_path: str  # absolute, as a worker of a cluster may run in another directory
+    world: World
     seed: int
-    out: str  # the run directory, absolute
+    place: RunPlace
     cfg: TrainConfig = field(default_factory=TrainConfig)
 
 
@@ -50,22 +57,29 @@ def late(rows: list[TrialRow], last: int = LAST) -> list[TrialRow]:
     return rows[-last:]
 
 
-def run_job(job: Job) -> dict[str, Any]:
-    """Train, then run greedily and the bias alone from home (``reproduce.run_seed``): one record."""
-    world = load_world(job.world_path)
+def run_job(job: Job) -> tuple[dict[str, Any], bytes | None]:
+    """Train, then run greedily and the bias alone from home (``reproduce.run_seed``): the record,
+    and the run directory where it comes back to the driver (``RunPlace.pack``)."""
+    world = job.world
     cfg = dataclasses.replace(job.cfg, seed=job.seed)
     start = time.perf_counter()
-    run = run_seed(world, job.out, cfg)
-    wall = time.perf_counter() - start
+    with job.place.directory() as directory:
+        run = run_seed(world, directory, cfg)
+        wall = time.perf_counter() - start
+        where = job.place.where(directory)
+        archive = job.place.pack(directory)
     diff = difficulty(world)
     rows = run.rows
     window = late(rows)
-    return {
+    record = {
+        "format": RECORD_FORMAT,
         "world": world.name,
-        "path": job.world_path,
+        "path": world.path,
+        "world_sha256": world.digest(),
         "kind": kind_of(world),
         "seed": job.seed,
         "trials": len(rows),
+        "settings": cfg.settings(),
         "shortest_m": run.shortest_m,
         "straight_m": diff.straight_m,
         "detour": diff.detour if math.isfinite(diff.shortest_m) else None,
@@ -85,7 +99,9 @@ def run_job(job: Job) -> dict[str, Any]:
         "greedy_steps": run.greedy_steps,
         "steps": sum(r.steps for r in rows),
         "wall_s": wall,
+        "run_dir": where,
     }
+    return record, archive
 
 
 def _median(values: Sequence[float | None]) -> float | None:
@@ -282,28 +298,70 @@ def benchmark(
     first_seed: int = 0,
     executor: Executor | None = None,
     progress: Progress | None = None,
+    keep_runs: bool = False,
 ) -> dict[str, Any]:
-    """Every world x seed; writes ``benchmark.md``, ``benchmark.json`` and ``benchmark.png``."""
+    """Every world x seed; writes ``benchmark.md``, ``benchmark.json`` and ``benchmark.png``.
+
+    Each run's record is written to ``OUT/records/<world>/seed_<k>.json`` as it ends, and a run
+    whose record exists is not run again (a record of other trials, another world file's task or
+    other settings is refused: ``trc.experiment.records``). Run directories are
+    ``OUT/runs/<world>/seed_<k>``; on an executor whose jobs do not share this machine's files,
+    they come back with the records (``keep_runs``) or stay on the nodes (``RunPlace``).
+    """
     out = Path(out)
     cfg = cfg or TrainConfig()
+    executor = executor or LocalExecutor()
     loaded: list[World] = [load_world(w) for w in worlds]
     dirs = run_names(loaded)
-    jobs = [
-        Job(str(Path(w.path).resolve()), seed, str((out / "runs" / d / f"seed_{seed}").resolve()), cfg)
-        for w, d in zip(loaded, dirs, strict=True)
-        for seed in range(first_seed, first_seed + seeds)
-    ]
+    jobs, paths = [], []
+    for w, d in zip(loaded, dirs, strict=True):
+        for seed in range(first_seed, first_seed + seeds):
+            place = RunPlace(
+                str((out / "runs" / d / f"seed_{seed}").resolve()), executor.shares_files, keep_runs
+            )
+            jobs.append(Job(w, seed, place, cfg))
+            paths.append(out / RECORDS / d / f"seed_{seed}.json")
+    found: dict[int, dict[str, Any]] = {}
+    for k, (job, path) in enumerate(zip(jobs, paths, strict=True)):
+        if path.exists():
+            record = read_record(path, RECORD_FORMAT)
+            expected = {
+                "trials": cfg.trials,
+                "world_sha256": job.world.digest(),
+                "settings": dataclasses.replace(cfg, seed=job.seed).settings(),
+            }
+            check_record(path, record, expected, "this benchmark")
+            found[k] = record
+    todo = [k for k in range(len(jobs)) if k not in found]
+    if progress is not None:
+        for k in found:
+            progress.update(f"{jobs[k].world.name} seed {jobs[k].seed} (recorded)")
+
+    def keep(i: int, result: tuple[dict[str, Any], bytes | None]) -> None:
+        record, archive = result
+        job = jobs[todo[i]]
+        if archive is not None:
+            unpack(archive, job.place.path)
+        write_record(paths[todo[i]], record)
+        found[todo[i]] = record
+
     start = time.perf_counter()
-    records = (executor or LocalExecutor()).map(
-        run_job, jobs, progress, label=lambda j: f"{Path(j.world_path).stem} seed {j.seed}"
+    executor.map(
+        run_job,
+        [jobs[k] for k in todo],
+        progress,
+        label=lambda j: f"{j.world.name} seed {j.seed}",
+        done=keep,
     )
     wall = time.perf_counter() - start
+    records = [found[k] for k in range(len(jobs))]
     summary = summarize(records)
     changes = learner_changes(cfg.learner)
     setting = (
         (" with `--no-bias`" if cfg.no_bias else "")
         + (f" with `--learner '{json.dumps(changes)}'`" if changes else "")
         + (f" with `--noise {cfg.noise.value}`" if cfg.noise.value != "none" else "")
+        + (f" at {cfg.sim.physics_hz:g} Hz" if cfg.sim.physics_hz != SimConfig().physics_hz else "")
     )
     title = (
         f"Benchmark: {len(loaded)} worlds x {seeds} seeds ({first_seed}-{first_seed + seeds - 1}) x "
@@ -316,7 +374,9 @@ def benchmark(
         "learner_changes": changes,
         "no_bias": cfg.no_bias,
         "noise": cfg.noise.value,
+        "sim": cfg.sim.physics(),
         "wall_s": wall,
+        "jobs_run": len(todo),
         "summary": summary,
         "records": records,
     }

@@ -31,19 +31,22 @@ import statistics
 import time
 import warnings
 from collections.abc import Iterable, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Protocol, TextIO
 
 import numpy as np
 import numpy.typing as npt
 
-from hal import World, load_world
+from hal import SimConfig, World, load_world
 from trc.baselines.sb3 import PPO_ROLLOUT_STEPS
 from trc.experiment.atomic import write_text
 from trc.experiment.executor import Executor, LocalExecutor
-from trc.experiment.naming import dir_name, run_names, safe
+from trc.experiment.naming import run_names, safe
 from trc.experiment.progress import Progress
+from trc.experiment.records import RECORDS, check_record, read_record, write_record
+from trc.experiment.runplace import RunPlace, unpack
+from trc.experiment.training import LEGACY_SIM
 
 LAST = 20  # the trials at the end of a run that its late success is taken over
 WINDOW = 10  # trials of the running success rate in the figure
@@ -79,6 +82,7 @@ class RunOptions:
 
     ppo_envs: int = 1  # PPO's environments, each in a process of its own above 1
     torch_threads: int = 1  # torch's CPU threads per job
+    sim: SimConfig = field(default_factory=SimConfig)  # the simulation's physics, for every method
 
 
 def _counts(outcomes: Iterable[str]) -> dict[str, int]:
@@ -101,13 +105,13 @@ class BiasAlone:
         return None
 
     def run(self, world: World, seed: int, trials: int, run_dir: Path, options: RunOptions) -> dict[str, Any]:
-        from trc.cli.backends import sim_factory
+        from trc.experiment.robots import sim_factory
         from trc.experiment.training import bias_trial, evaluation_seed, trial_seed
         from trc.method.agent import Agent
         from trc.method.trainer import Outcome
         from trc.worlds.planning import path_efficiency, shortest_path
 
-        with sim_factory(seed=seed)(world) as robot:
+        with sim_factory(options.sim, seed=seed)(world) as robot:
             agent = Agent(robot, world)
             runs = [bias_trial(agent, world.home, seed=trial_seed(seed, n)) for n in range(1, trials + 1)]
             home = bias_trial(agent, world.home, seed=evaluation_seed(seed, 0))
@@ -144,7 +148,13 @@ class LearnerMethod:
         from trc.experiment.training import TrainConfig, success
         from trc.method.learner import learner_config
 
-        cfg = TrainConfig(trials=trials, seed=seed, no_bias=self.no_bias, learner=learner_config(self.preset))
+        cfg = TrainConfig(
+            trials=trials,
+            seed=seed,
+            no_bias=self.no_bias,
+            learner=learner_config(self.preset),
+            sim=options.sim,
+        )
         run = run_seed(world, run_dir, cfg)
         return {
             "episodes": len(run.rows),
@@ -187,8 +197,9 @@ class SB3Method:
             residual=self.residual,
             n_envs=options.ppo_envs if self.algo == "ppo" else 1,
             torch_threads=options.torch_threads,
+            sim=options.sim,
         )
-        result = run_baseline(world.path, cfg)
+        result = run_baseline(world, cfg)
         g = result.greedy
         return {
             "episodes": len(result.episodes),
@@ -233,64 +244,63 @@ def methods(names: Sequence[str] = METHOD_NAMES, factors: Sequence[int] = (1, 20
 # -- jobs and records ----------------------------------------------------------------------------------
 @dataclass(frozen=True)
 class CompareJob:
-    """One (method, world, seed) of a comparison; paths absolute (a cluster's worker may run
-    elsewhere)."""
+    """One (method, world, seed) of a comparison: the world itself (a worker reads no file), and
+    where its run directory goes."""
 
     method: Method
-    world_path: str
+    world: World
     seed: int
     trials: int  # the comparison's trials; the method trains ``trials * method.factor``
-    out: str  # the comparison's directory
+    place: RunPlace
     options: RunOptions = RunOptions()
-
-    @property
-    def world_name(self) -> str:
-        return Path(self.world_path).stem
-
-    def record_path(self, world_name: str) -> Path:
-        return record_path(Path(self.out), self.method.name, world_name, self.seed)
 
 
 def record_path(out: Path, method: str, world: str, seed: int) -> Path:
-    return out / "records" / method / world / f"seed_{seed}.json"
+    return out / RECORDS / method / world / f"seed_{seed}.json"
 
 
-def run_job(job: CompareJob) -> dict[str, Any]:
-    """One record: the method's figures with its name, world, seed, budget and wall time."""
-    world = load_world(job.world_path)
+def run_job(job: CompareJob) -> tuple[dict[str, Any], bytes | None]:
+    """One record: the method's figures with its name, world, seed, budget and wall time; and
+    the run directory where it comes back to the driver (``RunPlace.pack``)."""
+    world = job.world
     budget = job.trials * job.method.factor
-    run_dir = Path(job.out) / "runs" / job.method.name / dir_name(world) / f"seed_{job.seed}"
     start = time.perf_counter()
-    figures = job.method.run(world, job.seed, budget, run_dir, job.options)
-    wall = time.perf_counter() - start
+    with job.place.directory() as run_dir:
+        figures = job.method.run(world, job.seed, budget, run_dir, job.options)
+        wall = time.perf_counter() - start
+        where = job.place.where(run_dir)
+        archive = job.place.pack(run_dir) if run_dir.exists() else None
     successes = figures["successes"]
     window = successes[-LAST:]
     first = next((k + 1 for k, s in enumerate(successes) if s), None)
-    return {
+    record = {
         "format": RECORD_FORMAT,
         "method": job.method.name,
         "world": world.name,
-        "path": job.world_path,
+        "path": world.path,
+        "world_sha256": world.digest(),
         "seed": job.seed,
         "trials": job.trials,
+        "sim": job.options.sim.physics(),
         "budget": budget,
         "first_success": first,
         "success_last": sum(window) / len(window) if window else 0.0,
         **figures,
         "wall_s": wall,
+        "run_dir": where,
     }
+    return record, archive
 
 
 def read_records(out: Path) -> list[dict[str, Any]]:
-    """Every record under ``OUT/records``; a damaged one is a one-line error naming it."""
+    """Every record under ``OUT/records``; a damaged one, or one that is no record, is a one-line
+    error naming it."""
     records = []
-    for path in sorted((out / "records").glob("*/*/seed_*.json")):
-        try:
-            record = json.loads(path.read_text(encoding="utf-8"))
-        except (UnicodeDecodeError, json.JSONDecodeError) as exc:
-            raise ValueError(f"{path}: damaged: {exc}; remove it to run its job again") from None
-        if not isinstance(record, dict) or record.get("format") != RECORD_FORMAT:
-            raise ValueError(f"{path}: format: expected {RECORD_FORMAT}, got {record.get('format')!r}")
+    for path in sorted((out / RECORDS).glob("*/*/seed_*.json")):
+        record = read_record(path, RECORD_FORMAT)
+        for key in ("method", "world", "seed", "trials"):
+            if key not in record:
+                raise ValueError(f"{path}: {key}: missing; remove the record to run its job again")
         records.append(record)
     return records
 
@@ -546,9 +556,14 @@ def compare(
     executor: Executor | None = None,
     options: RunOptions | None = None,
     progress: TextIO | None = None,
+    keep_runs: bool = False,
 ) -> dict[str, Any]:
     """Run the jobs whose records are missing; write ``compare.md``, ``compare.json`` and
-    ``compare.png`` over every record in ``out``. ``progress``: a stream for a progress bar."""
+    ``compare.png`` over every record in ``out``. ``progress``: a stream for a progress bar;
+    ``keep_runs``: see ``trc.experiment.runplace.RunPlace``.
+
+    A record of other trials or another physics, or of a world of this comparison whose task has
+    changed since (``World.digest``), is refused with one line naming it."""
     options = options or RunOptions()
     out = Path(out)
     if out.exists() and not out.is_dir():
@@ -560,19 +575,13 @@ def compare(
     loaded = [load_world(w) for w in worlds]
     dirs = run_names(loaded)
     existing = read_records(out)
-    paths = {w.name: str(Path(w.path).resolve()) for w in loaded}
+    digests = {w.name: w.digest() for w in loaded}
     for r in existing:
         path = record_path(out, r["method"], safe(r["world"]), r["seed"])
-        if r["trials"] != trials:
-            raise ValueError(
-                f"{path}: trials: the record has {r['trials']}, this comparison {trials}; "
-                "choose another --out"
-            )
-        if r["world"] in paths and r.get("path") != paths[r["world"]]:
-            raise ValueError(
-                f"{path}: path: the record's world {r['world']!r} is {r.get('path')}, this "
-                f"comparison's {paths[r['world']]}; choose another --out"
-            )
+        expected: dict[str, Any] = {"trials": trials, "sim": options.sim.physics()}
+        if r["world"] in digests:
+            expected["world_sha256"] = digests[r["world"]]
+        check_record(path, {"sim": LEGACY_SIM.physics(), **r}, expected, "this comparison")
     chosen = list(chosen if chosen is not None else methods())
     notes: list[str] = []
     runnable: list[Method] = []
@@ -582,27 +591,30 @@ def compare(
             runnable.append(m)
         else:
             notes.append(f"skipped {m.name}: {why}")
+    executor = executor or LocalExecutor()
     done = {(r["method"], r["world"], r["seed"]) for r in existing}
-    jobs = [
-        CompareJob(m, str(Path(w.path).resolve()), seed, trials, str(out.resolve()), options)
-        for w in loaded
-        for m in runnable
-        for seed in range(first_seed, first_seed + seeds)
-        if (m.name, w.name, seed) not in done
-    ]
-    names = {str(Path(w.path).resolve()): d for w, d in zip(loaded, dirs, strict=True)}
+    jobs, paths = [], []
+    for w, d in zip(loaded, dirs, strict=True):
+        for m in runnable:
+            for seed in range(first_seed, first_seed + seeds):
+                if (m.name, w.name, seed) in done:
+                    continue
+                run_dir = out / "runs" / m.name / d / f"seed_{seed}"
+                place = RunPlace(str(run_dir.resolve()), executor.shares_files, keep_runs)
+                jobs.append(CompareJob(m, w, seed, trials, place, options))
+                paths.append(record_path(out, m.name, d, seed))
 
-    def keep(k: int, record: dict[str, Any]) -> None:
-        job = jobs[k]
-        write_text(
-            job.record_path(names[job.world_path]), json.dumps(record, indent=1, allow_nan=False) + "\n"
-        )
+    def keep(k: int, result: tuple[dict[str, Any], bytes | None]) -> None:
+        record, archive = result
+        if archive is not None:
+            unpack(archive, jobs[k].place.path)
+        write_record(paths[k], record)
 
     bar = Progress(len(jobs), "run", desc="compare", stream=progress) if progress is not None else None
     start = time.perf_counter()
     try:
-        (executor or LocalExecutor()).map(
-            run_job, jobs, bar, label=lambda j: f"{j.method.name} {j.world_name} seed {j.seed}", done=keep
+        executor.map(
+            run_job, jobs, bar, label=lambda j: f"{j.method.name} {j.world.name} seed {j.seed}", done=keep
         )
     finally:
         if bar is not None:

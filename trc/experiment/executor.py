@@ -7,14 +7,17 @@ finish), for callers that write results as they come so that an interrupted swee
 
 ``RayExecutor`` (the optional extra ``cluster``) sends every job to a Ray cluster: a local one
 started on the spot, or one that ``ray start --head`` runs (``address="auto"``, or a Ray client
-address ``ray://HOST:10001``). Every node needs trc installed, and the world files and run
-directories at the same paths as here (a shared filesystem, or the same checkout), since a job
-reads its world and writes its run where it runs.
+address ``ray://HOST:10001``). Every node needs trc installed; nothing else of this machine's
+files: a job carries its world and its settings, and its record (and, where asked, its run
+directory) comes back to the driver (``trc.experiment.runplace``).
 """
 
 from __future__ import annotations
 
+import contextlib
 import os
+import signal
+import time
 from collections.abc import Callable, Sequence
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from enum import StrEnum
@@ -37,7 +40,13 @@ class ExecutorKind(StrEnum):
 
 
 class Executor(Protocol):
-    """Runs ``fn`` on every job; results in the jobs' order."""
+    """Runs ``fn`` on every job; results in the jobs' order.
+
+    ``shares_files``: whether the jobs run where the driver's files are (so a job may write its
+    run directory where the driver names it; ``trc.experiment.runplace``).
+    """
+
+    shares_files: bool
 
     def map(
         self,
@@ -56,11 +65,19 @@ def _note(label: Callable[[Any], str] | None, job: Any) -> str:
 class LocalExecutor:
     """Processes on this machine (``workers``: default the cores); one worker runs in-process."""
 
-    def __init__(self, workers: int | None = None) -> None:
+    shares_files = True
+
+    def __init__(
+        self,
+        workers: int | None = None,
+        initializer: Callable[..., object] | None = None,
+        initargs: tuple[Any, ...] = (),
+    ) -> None:
         workers = workers if workers is not None else (os.cpu_count() or 1)
         if workers < 1:
             raise ValueError(f"--workers: expected >= 1, got {workers}")
         self.workers = workers
+        self.initializer, self.initargs = initializer, initargs  # run in each worker process first
 
     def map(
         self,
@@ -81,7 +98,11 @@ class LocalExecutor:
             return results
         out: list[Any] = [None] * len(jobs)
         failed: BaseException | None = None  # the first job that failed: raised once the others end
-        with ProcessPoolExecutor(max_workers=min(self.workers, len(jobs))) as pool:
+        pool_size = min(self.workers, len(jobs))
+        pool = ProcessPoolExecutor(
+            pool_size, initializer=_start_worker, initargs=(self.initializer, self.initargs)
+        )
+        try:
             futures = {pool.submit(fn, job): k for k, job in enumerate(jobs)}
             for future in as_completed(futures):
                 k = futures[future]
@@ -94,9 +115,38 @@ class LocalExecutor:
                     done(k, out[k])
                 if progress is not None:
                     progress.update(_note(label, jobs[k]))
+        except BaseException:  # Ctrl-C or SIGTERM (trc.cli): the queued jobs are not run, the running stopped
+            _stop(pool)
+            raise
+        pool.shutdown(wait=True)
         if failed is not None:
             raise failed
         return out
+
+
+def _start_worker(initializer: Callable[..., object] | None, initargs: tuple[Any, ...]) -> None:
+    """A worker process's start: Ctrl-C is the driver's to handle (it stops the workers), and
+    SIGTERM ends a worker at once, whatever handler it inherited from the driver."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)
+    if initializer is not None:
+        initializer(*initargs)
+
+
+def _stop(pool: ProcessPoolExecutor, grace_s: float = 2.0) -> None:
+    """Drop ``pool``'s queued jobs and end its workers: SIGTERM, then SIGKILL after ``grace_s``."""
+    processes = list(getattr(pool, "_processes", {}).values())  # the executor keeps no public list
+    pool.shutdown(wait=False, cancel_futures=True)
+    for proc in processes:
+        with contextlib.suppress(Exception):
+            proc.terminate()
+    deadline = time.monotonic() + grace_s
+    for proc in processes:
+        with contextlib.suppress(Exception):
+            proc.join(max(0.0, deadline - time.monotonic()))
+            if proc.is_alive():
+                proc.kill()
+                proc.join(1.0)
 
 
 class RayExecutor:
@@ -112,6 +162,8 @@ class RayExecutor:
     code as this process (on a node without it, the trc installed there).
     """
 
+    shares_files = False  # a job's node may be another machine: run directories come back to the driver
+
     def __init__(self, address: str | None = None, num_cpus: int | None = None) -> None:
         try:
             import ray
@@ -122,6 +174,8 @@ class RayExecutor:
         self._ray = ray
         self.address = address
         if not ray.is_initialized():
+            if address not in (None, "auto", "local"):
+                probe_address(address)
             path = os.pathsep.join(p for p in (str(ROOT), os.environ.get("PYTHONPATH", "")) if p)
             kwargs: dict[str, Any] = {
                 "runtime_env": {"env_vars": {"PYTHONPATH": path}},
@@ -130,7 +184,13 @@ class RayExecutor:
             }
             if address is None:
                 kwargs["num_cpus"] = num_cpus
-            ray.init(address=address, **kwargs)
+            # a job cancelled on Ctrl-C is not an error to report, nor a result left unread
+            os.environ.setdefault("RAY_IGNORE_UNHANDLED_ERRORS", "1")
+            try:
+                ray.init(address=address, **kwargs)
+            except (ConnectionError, RuntimeError, ValueError) as exc:
+                first = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
+                raise ValueError(f"--address {address}: cannot join the Ray cluster: {first}") from None
 
     def map(
         self,
@@ -145,21 +205,70 @@ class RayExecutor:
         refs = [task.remote(job) for job in jobs]
         index = {ref: k for k, ref in enumerate(refs)}
         out: list[Any] = [None] * len(jobs)
+        failed: BaseException | None = None  # the first job that failed: raised once the others end
         pending = list(refs)
-        while pending:
-            ready, pending = ray.wait(pending, num_returns=1)
-            for ref in ready:
-                k = index[ref]
-                out[k] = ray.get(ref)
-                if done is not None:
-                    done(k, out[k])
-                if progress is not None:
-                    progress.update(_note(label, jobs[k]))
+        try:
+            while pending:
+                ready, pending = ray.wait(pending, num_returns=1)
+                for ref in ready:
+                    k = index[ref]
+                    try:
+                        out[k] = ray.get(ref)
+                    except ray.exceptions.RayTaskError as exc:  # the job's own error, not Ray's report of it
+                        cause = getattr(exc, "cause", None)
+                        failed = failed or (cause if isinstance(cause, Exception) else _plain_error(exc))
+                        continue
+                    except ray.exceptions.RayError as exc:  # a worker died, a node was lost, ...
+                        failed = failed or _plain_error(exc)
+                        continue
+                    if done is not None:
+                        done(k, out[k])
+                    if progress is not None:
+                        progress.update(_note(label, jobs[k]))
+        except BaseException:  # Ctrl-C or SIGTERM (trc.cli): the jobs not yet finished are cancelled
+            for ref in pending:
+                with contextlib.suppress(Exception):
+                    ray.cancel(ref, force=True)
+            raise
+        if failed is not None:
+            raise failed
         return out
 
     def shutdown(self) -> None:
         """Leave the cluster (a local instance stops)."""
         self._ray.shutdown()
+
+
+def _plain_error(exc: BaseException) -> RuntimeError:
+    """A Ray error as one plain line: its first line, without the terminal's colour codes."""
+    import re
+
+    text = re.sub(r"\x1b\[[0-9;]*m", "", str(exc)).strip()
+    first = text.splitlines()[0] if text else type(exc).__name__
+    return RuntimeError(f"a Ray job failed: {first}")
+
+
+def probe_address(address: str, timeout_s: float = 5.0) -> None:
+    """Check that something listens at a Ray address (``HOST:PORT`` or ``ray://HOST:PORT``)
+    before Ray is asked to join it, since Ray retries an address nothing answers for minutes; a
+    one-line ``ValueError`` otherwise."""
+    import socket
+    from urllib.parse import urlsplit
+
+    text = address if "://" in address else f"ray://{address}"
+    try:
+        parts = urlsplit(text)
+        host, port = parts.hostname, parts.port
+    except ValueError:
+        host = port = None
+    if parts.scheme != "ray" or not host or port is None:
+        raise ValueError(f"--address: expected 'auto', HOST:PORT or ray://HOST:PORT, got {address!r}")
+    try:
+        with socket.create_connection((host, port), timeout=timeout_s):
+            pass
+    except OSError as exc:
+        reason = exc.strerror or type(exc).__name__
+        raise ValueError(f"--address {address}: no Ray cluster answers at {host}:{port} ({reason})") from None
 
 
 def make_executor(

@@ -10,9 +10,12 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from hal import World, load_world
+from hal import SimConfig, World, load_world
 from trc.experiment.atomic import write_text
 from trc.experiment.executor import Executor, LocalExecutor
+from trc.experiment.records import RECORDS, check_record, read_record, write_record
+from trc.experiment.robots import sim_factory
+from trc.experiment.runplace import RunPlace, unpack
 from trc.experiment.training import TrainConfig, TrialRow, evaluate, success, train
 from trc.method.learner import PRESETS, LearnerConfig
 from trc.worlds.planning import path_efficiency, shortest_path
@@ -110,20 +113,48 @@ class SeedResult:
             "shortest_path_m": self.shortest_m,
         }
 
+    def as_record(self) -> dict[str, Any]:
+        """The result as plain data (``from_record`` reads it back)."""
+        out = dataclasses.asdict(self)
+        out["rows"] = [dataclasses.asdict(r) for r in self.rows]
+        return out
+
+    @classmethod
+    def from_record(cls, data: dict[str, Any]) -> SeedResult:
+        return cls(**{**data, "rows": [TrialRow(**r) for r in data["rows"]]})
+
+
+RECORD_FORMAT = 1  # the records in OUT/records/seed_<k>.json
+
 
 @dataclass(frozen=True)
 class SeedJob:
-    """One seed's run of ``reproduce``."""
+    """One seed's run of ``reproduce``: the world itself (a worker reads no file), the settings
+    with the seed, and where the run directory goes."""
 
-    world_path: str
-    out: str  # the run directory
+    world: World
+    place: RunPlace
     cfg: TrainConfig
 
 
-def run_seed_job(job: SeedJob) -> SeedResult:
-    """``run_seed`` of a ``SeedJob`` (what the executors map over; its paths are absolute, as a
-    worker of a cluster may run in another directory)."""
-    return run_seed(job.world_path, job.out, job.cfg)
+def run_seed_job(job: SeedJob) -> tuple[dict[str, Any], bytes | None]:
+    """``run_seed`` of a ``SeedJob``: its record, and the run directory where it comes back to the
+    driver (``RunPlace.pack``)."""
+    with job.place.directory() as directory:
+        result = run_seed(job.world, directory, job.cfg)
+        where = job.place.where(directory)
+        archive = job.place.pack(directory)
+    record = {
+        "format": RECORD_FORMAT,
+        "world": job.world.name,
+        "world_sha256": job.world.digest(),
+        "seed": job.cfg.seed,
+        "trials": job.cfg.trials,
+        "settings": job.cfg.settings(),
+        "result": result.as_record(),
+        "run_dir": where,
+    }
+    return record, archive
 
 
 def run_seed(world: World | str | Path, out: str | Path, cfg: TrainConfig) -> SeedResult:
@@ -133,10 +164,8 @@ def run_seed(world: World | str | Path, out: str | Path, cfg: TrainConfig) -> Se
 
     The one run of ``reproduce``, ``trc benchmark`` and ``trc compare``'s learners.
     """
-    from trc.cli.backends import sim_factory
-
     world = world if isinstance(world, World) else load_world(world)
-    factory = sim_factory(noise=cfg.noise, seed=cfg.sensor_seed)
+    factory = sim_factory(cfg.sim, cfg.noise, cfg.sensor_seed)
     result = train(world, out, cfg, factory, resume=Path(out, "learner.json").exists())
     home = evaluate(
         world, result.learner, factory, cfg.sensor_seed, home_only=True, trainer=cfg.trainer, bias=cfg.bias
@@ -215,6 +244,9 @@ def markdown(world: World, summary: dict[str, Any]) -> str:
     setting = " with `--no-bias`" if s.get("no_bias") else ""
     if s.get("noise", "none") != "none":
         setting += f", with `--noise {s['noise']}`"
+    sim = s.get("sim")
+    if sim is not None and sim["physics_hz"] != SimConfig().physics_hz:
+        setting += f", with `--physics-hz {sim['physics_hz']:g}`"
     changes = s.get("learner_changes")
     preset = next((name for name, fields in PRESETS.items() if changes == fields), None)
     if preset:
@@ -271,26 +303,56 @@ def reproduce(
     workers: int = 2,
     first_seed: int = 0,
     executor: Executor | None = None,
+    keep_runs: bool = False,
 ) -> dict[str, Any]:
     """Train ``seeds`` runs (seeds first_seed..first_seed + K - 1) on ``executor`` (default:
-    ``workers`` local processes); write ``reproduce.md`` and ``.json``."""
+    ``workers`` local processes); write ``reproduce.md`` and ``.json``.
+
+    Each seed's record is written to ``OUT/records/seed_<k>.json`` as it ends, and a seed whose
+    record exists is not run again (a record of other trials, another world or other settings is
+    refused); run directories are ``OUT/seed_<k>`` (``keep_runs``: see ``RunPlace``)."""
     out = Path(out)
     if out.exists() and not out.is_dir():
         raise ValueError(f"{out}: expected a directory for the runs and the table, got a file")
     base = cfg or TrainConfig()
+    executor = executor or LocalExecutor(workers)
     jobs = [
         SeedJob(
-            str(Path(world.path).resolve()),
-            str((out / f"seed_{seed}").resolve()),
+            world,
+            RunPlace(str((out / f"seed_{seed}").resolve()), executor.shares_files, keep_runs),
             dataclasses.replace(base, seed=seed),
         )
         for seed in range(first_seed, first_seed + seeds)
     ]
-    results = (executor or LocalExecutor(workers)).map(run_seed_job, jobs)
+    paths = [out / RECORDS / f"seed_{job.cfg.seed}.json" for job in jobs]
+    found: dict[int, dict[str, Any]] = {}
+    for k, (job, path) in enumerate(zip(jobs, paths, strict=True)):
+        if path.exists():
+            record = read_record(path, RECORD_FORMAT)
+            expected = {
+                "trials": job.cfg.trials,
+                "world_sha256": world.digest(),
+                "settings": job.cfg.settings(),
+            }
+            check_record(path, record, expected, "this reproduction")
+            found[k] = record
+    todo = [k for k in range(len(jobs)) if k not in found]
+
+    def keep(i: int, result: tuple[dict[str, Any], bytes | None]) -> None:
+        record, archive = result
+        job = jobs[todo[i]]
+        if archive is not None:
+            unpack(archive, job.place.path)
+        write_record(paths[todo[i]], record)
+        found[todo[i]] = record
+
+    executor.map(run_seed_job, [jobs[k] for k in todo], done=keep)
+    results = [SeedResult.from_record(found[k]["result"]) for k in range(len(jobs))]
     summary = summarize(results)
     summary["learner_changes"] = learner_changes(base.learner)
     summary["no_bias"] = base.no_bias
     summary["noise"] = base.noise.value
+    summary["sim"] = base.sim.physics()
     write_text(
         out / "reproduce.json", json.dumps({"world": world.name, **summary}, indent=2, allow_nan=False) + "\n"
     )

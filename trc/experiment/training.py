@@ -1,15 +1,19 @@
 """Training runs: the paper's experiment (section 4) as a function the CLI and the tests call.
 
 ``train`` runs trials of the learner on a robot from the world's home, writing after every
-trial, atomically and in this order: ``trials.csv``, ``trajectories.npz`` and the checkpoint
-(``learner.json`` and the network it names), so the checkpoint never counts a trial the other
-two lack. The run's first checkpoint (no trial yet) is written before its first trial, so a
-directory with trials but no checkpoint has lost it and is refused. A run resumed from its
+trial, in this order: its row, appended to ``trials.csv`` and flushed to disk; its paths, in a
+file of its own, ``trajectories/trial_NNNN.npz``; and the checkpoint (``learner.json`` and the
+network it names, each replaced atomically). So the checkpoint never counts a trial the other two
+lack, and what a trial writes does not grow with the trials run before it (a resumed run drops
+the rows and paths of a trial written before a kill that the checkpoint lacks). The run's first
+checkpoint (no trial yet) is written before its first trial, so a directory with trials but no
+checkpoint has lost it and is refused. A run resumed from its
 directory continues exactly as the uninterrupted run would: the learner's state and its
 exploration generator's state are in the checkpoint, each trial's simulated sensor noise is
-seeded from (noise seed, trial), and the simulator rebuilds its scene on every reset. The noise
-setting (``TrainConfig.noise``, ``noise_seed``) is in the checkpoint's metadata, and a run is not
-resumed with another. One process at a time writes into a run directory
+seeded from (noise seed, trial), and the simulator starts every trial from the scene a fresh
+build gives. The noise setting (``TrainConfig.noise``, ``noise_seed``) and the simulation's
+physics (``TrainConfig.sim``) are in the checkpoint's metadata, and a run is not resumed with
+others. One process at a time writes into a run directory
 (``trc.experiment.runlock``).
 
 A trial the hardware aborts (``HardwareTimeout``) is recorded as ``aborted`` and teaches the
@@ -25,6 +29,7 @@ import dataclasses
 import io
 import json
 import math
+import os
 import sys
 import zipfile
 from collections.abc import Callable
@@ -34,10 +39,10 @@ from typing import Any, TextIO
 
 import numpy as np
 
-from hal import HardwareTimeout, NoiseLevel, Pose, Robot, World
+from hal import HardwareTimeout, NoiseLevel, Pose, Robot, SimConfig, World
 from hal.noise import check_seed
 from trc.experiment import checkpoint
-from trc.experiment.atomic import remove_leftovers, write_bytes, write_text
+from trc.experiment.atomic import remove_leftovers, write_bytes
 from trc.experiment.progress import Progress
 from trc.experiment.runlock import run_lock
 from trc.method.agent import Agent, BiasController, Observation, Trial
@@ -47,8 +52,11 @@ from trc.method.trainer import DEFAULT_TRAINER, Outcome, TrainerConfig, f1_obsta
 from trc.worlds.planning import path_efficiency, shortest_path
 
 CSV_HEADER = "trial,outcome,steps,total_reinforcement,neurons,bias_calls,path_length_m,final_error_m,contacts"
-CSV, TRAJECTORIES = "trials.csv", "trajectories.npz"
-RUN_FILES = (CSV, TRAJECTORIES)  # written only once the run's first checkpoint exists
+CSV, TRAJECTORIES = "trials.csv", "trajectories"  # the trials' table; the directory of their paths
+LEGACY_TRAJECTORIES = "trajectories.npz"  # every trial's paths in one file, as earlier runs kept them
+RUN_FILES = (CSV, TRAJECTORIES, LEGACY_TRAJECTORIES)  # written only once the run's first checkpoint exists
+#: The simulation of runs recorded before their checkpoint named it (format 3 without "sim").
+LEGACY_SIM = SimConfig(physics_hz=240.0, solver_iterations=50)
 
 
 @dataclass(frozen=True)
@@ -64,6 +72,21 @@ class TrainConfig:
     max_aborted: int = 3  # aborted trials in a row after which the run stops (the controller is gone)
     noise: NoiseLevel = NoiseLevel.NONE  # the simulated robot's sensor errors (the robot factory's)
     noise_seed: int | None = None  # seed of the sensor errors; None: ``seed``
+    # the simulation's physics (the robot factory's; over CAN, what the controller was started with)
+    sim: SimConfig = field(default_factory=SimConfig)
+
+    def settings(self) -> dict[str, Any]:
+        """What shapes the run's trials besides its length and its seed, as plain data (for the
+        records of a sweep: ``trc.experiment.records``)."""
+        return {
+            "no_bias": self.no_bias,
+            "learner": dataclasses.asdict(self.learner),
+            "trainer": dataclasses.asdict(self.trainer),
+            "bias": dataclasses.asdict(self.bias),
+            "noise": self.noise.value,
+            "noise_seed": self.noise_seed,
+            "sim": self.sim.physics(),
+        }
 
     @property
     def sensor_seed(self) -> int:
@@ -136,9 +159,15 @@ def _parse_optional(field: str) -> float | None:
 def read_rows(path: Path) -> list[TrialRow]:
     """The rows of a ``trials.csv``."""
     try:
-        lines = path.read_text(encoding="utf-8").splitlines()
+        text = path.read_text(encoding="utf-8")
     except UnicodeDecodeError as exc:
         raise ValueError(f"{path}: damaged: not UTF-8 text ({exc.reason} at offset {exc.start})") from None
+    return parse_rows(text, path)
+
+
+def parse_rows(text: str, path: Path) -> list[TrialRow]:
+    """The rows of the text of the ``trials.csv`` at ``path`` (for messages)."""
+    lines = text.splitlines()
     if not lines or lines[0] != CSV_HEADER:
         raise ValueError(f"{path}: header: expected {CSV_HEADER!r}, got {lines[0] if lines else ''!r}")
     try:
@@ -188,6 +217,7 @@ def _meta(world: World, cfg: TrainConfig, rows: int) -> dict[str, Any]:
         "bias": dataclasses.asdict(cfg.bias),
         "noise": cfg.noise.value,
         "noise_seed": cfg.sensor_seed,
+        "sim": cfg.sim.physics(),
     }
 
 
@@ -206,6 +236,7 @@ class RunInfo:
     bias: BiasConfig
     noise: NoiseLevel
     noise_seed: int
+    sim: SimConfig = LEGACY_SIM  # the physics of the simulated robot (``LEGACY_SIM`` where unrecorded)
 
     @classmethod
     def from_meta(cls, meta: dict[str, Any], where: str | Path) -> RunInfo:
@@ -226,6 +257,12 @@ class RunInfo:
             raise checkpoint.CheckpointError(
                 f"{where}: noise: expected one of {', '.join(NoiseLevel)}, got {meta['noise']!r}"
             ) from None
+        sim = LEGACY_SIM
+        if "sim" in meta:
+            try:
+                sim = SimConfig(**req(meta, "sim", "dict", where))
+            except (TypeError, ValueError) as exc:
+                raise checkpoint.CheckpointError(f"{where}: sim: {exc}") from None
         info = cls(
             world=req(meta, "world", "str", where),
             world_name=req(meta, "world_name", "str", where),
@@ -238,6 +275,7 @@ class RunInfo:
             bias=bias,
             noise=noise,
             noise_seed=req(meta, "noise_seed", "int", where),
+            sim=sim,
         )
         if info.trials_done > info.trials_recorded:
             raise checkpoint.CheckpointError(
@@ -257,6 +295,7 @@ class RunInfo:
             bias=self.bias,
             noise=self.noise,
             noise_seed=self.noise_seed,
+            sim=self.sim,
         )
 
 
@@ -293,61 +332,120 @@ def check_same_run(
             "arena, home, goal, obstacle or start, or another file with the same name)"
         )
         raise ValueError(f"{meta_path}: world: {what}")
-    for key, have_dict, want_cfg in (
-        ("learner", meta.get("learner"), cfg.learner),
-        ("trainer", dataclasses.asdict(run.trainer), cfg.trainer),
-        ("bias", dataclasses.asdict(run.bias), cfg.bias),
+    for key, have_dict, want_dict in (
+        ("learner", meta.get("learner"), dataclasses.asdict(cfg.learner)),
+        ("trainer", dataclasses.asdict(run.trainer), dataclasses.asdict(cfg.trainer)),
+        ("bias", dataclasses.asdict(run.bias), dataclasses.asdict(cfg.bias)),
+        ("sim", run.sim.physics(), cfg.sim.physics()),
     ):
-        have, want = _plain(have_dict), _plain(dataclasses.asdict(want_cfg))
+        have, want = _plain(have_dict), _plain(want_dict)
         if have != want:
             raise ValueError(f"{meta_path}: {key}: {_differences(have, want)}")
 
 
-def _write_trajectories(path: Path, paths: dict[str, np.ndarray]) -> None:
+def trajectory_path(out: str | Path, trial: int) -> Path:
+    """The file of trial ``trial``'s paths in run directory ``out``."""
+    return Path(out) / TRAJECTORIES / f"trial_{trial:04d}.npz"
+
+
+def write_trajectory(out: Path, trial: int, estimated: np.ndarray, true: np.ndarray | None) -> None:
+    """Trial ``trial``'s paths, ``estimated`` and (where the robot has a truth) ``true``, each
+    ``(steps + 1, 3)`` x [m], y [m], theta [rad], in a file of their own, written once."""
+    arrays = {"estimated": estimated} if true is None else {"estimated": estimated, "true": true}
     buf = io.BytesIO()
-    np.savez_compressed(buf, **paths)  # type: ignore[arg-type]
-    write_bytes(path, buf.getvalue())
+    np.savez_compressed(buf, **arrays)  # type: ignore[arg-type]
+    write_bytes(trajectory_path(out, trial), buf.getvalue())
 
 
-def _load_trajectories(path: Path, trials: int) -> dict[str, np.ndarray]:
-    """The paths of trials 1..``trials`` (later ones, of a trial the checkpoint lacks, dropped)."""
-    keys = [f"estimated_{n:04d}" for n in range(1, trials + 1)]
-    if not path.exists():
-        if trials:
+def load_trajectories(out: str | Path, trials: int) -> dict[str, np.ndarray]:
+    """The paths of trials 1..``trials`` of the run in ``out``: ``estimated_0001``, ``true_0001``
+    (where the robot had a truth), ..."""
+    paths: dict[str, np.ndarray] = {}
+    for n in range(1, trials + 1):
+        path = trajectory_path(out, n)
+        if not path.exists():
             raise ValueError(f"{path}: missing, though the checkpoint counts {trials} trials")
-        return {}
-    if not zipfile.is_zipfile(path):
-        raise ValueError(f"{path}: damaged: not a zip archive (.npz)")
+        if not zipfile.is_zipfile(path):
+            raise ValueError(f"{path}: damaged: not a zip archive (.npz)")
+        try:
+            with np.load(path) as data:
+                if "estimated" not in data.files:
+                    raise ValueError(f"{path}: estimated: missing")
+                paths[f"estimated_{n:04d}"] = np.array(data["estimated"])
+                if "true" in data.files:
+                    paths[f"true_{n:04d}"] = np.array(data["true"])
+        except ValueError as exc:
+            if str(exc).startswith(str(path)):
+                raise
+            raise ValueError(f"{path}: damaged: {exc}") from None
+        except Exception as exc:  # numpy and zipfile raise many kinds on a damaged archive
+            raise ValueError(f"{path}: damaged: {type(exc).__name__}: {exc}") from None
+    return paths
+
+
+def _split_legacy_trajectories(out: Path) -> None:
+    """A run of an earlier trc kept every trial's paths in one ``trajectories.npz``, rewritten
+    after every trial: give each trial its file."""
+    legacy = out / LEGACY_TRAJECTORIES
+    if not legacy.exists() or (out / TRAJECTORIES).exists():
+        return
     try:
-        with np.load(path) as data:
-            missing = [k for k in keys if k not in data.files]
-            if missing:
-                raise ValueError(
-                    f"{path}: {missing[0]}: missing, though the checkpoint counts {trials} trials"
-                )
-            truth = [f"true_{n:04d}" for n in range(1, trials + 1)]  # none where the robot has no truth
-            return {k: np.array(data[k]) for k in keys + [k for k in truth if k in data.files]}
-    except ValueError as exc:
-        if str(exc).startswith(str(path)):
-            raise
-        raise ValueError(f"{path}: damaged: {exc}") from None
+        with np.load(legacy) as data:
+            arrays = {k: np.array(data[k]) for k in data.files}
     except Exception as exc:  # numpy and zipfile raise many kinds on a damaged archive
-        raise ValueError(f"{path}: damaged: {type(exc).__name__}: {exc}") from None
+        raise ValueError(f"{legacy}: damaged: {type(exc).__name__}: {exc}") from None
+    for key in sorted(k for k in arrays if k.startswith("estimated_")):
+        n = int(key.removeprefix("estimated_"))
+        write_trajectory(out, n, arrays[key], arrays.get(f"true_{n:04d}"))
+    legacy.unlink()
+
+
+def _check_trajectories(out: Path, trials: int) -> None:
+    """Refuse a run whose trajectory files of trials 1..``trials`` are missing or damaged; remove
+    the files of later trials (written before a kill, for trials the checkpoint lacks)."""
+    _split_legacy_trajectories(out)
+    load_trajectories(out, trials)
+    directory = out / TRAJECTORIES
+    for path in directory.glob("trial_*.npz"):
+        number = path.stem.removeprefix("trial_")
+        if number.isdigit() and int(number) > trials:
+            path.unlink(missing_ok=True)
+
+
+def append_row(path: Path, row: TrialRow) -> None:
+    """Add ``row`` to the ``trials.csv`` at ``path`` (created with its header), on disk before this
+    returns: a trial's cost does not grow with the trials before it."""
+    new = not path.exists()
+    with open(path, "a", encoding="utf-8") as fh:
+        if new:
+            fh.write(CSV_HEADER + "\n")
+        fh.write(row.csv() + "\n")
+        fh.flush()
+        os.fsync(fh.fileno())
 
 
 def _resumed_rows(path: Path, run: RunInfo) -> list[TrialRow]:
-    """The checkpoint's trials from ``trials.csv``; refused when the file has fewer."""
-    rows = read_rows(path) if path.exists() else []
+    """The checkpoint's trials from ``trials.csv``; refused when the file has fewer. Lines after
+    them (a trial written before a kill that the checkpoint lacks, or its torn end) are dropped
+    from the file."""
     n = run.trials_recorded
+    data = path.read_bytes() if path.exists() else b""
+    lines = data.split(b"\n")
+    head = b"".join(line + b"\n" for line in lines[: n + 1]) if len(lines) > n + 1 else data
+    try:
+        rows = parse_rows(head.decode("utf-8"), path) if data else []
+    except UnicodeDecodeError as exc:
+        raise ValueError(f"{path}: damaged: not UTF-8 text ({exc.reason} at offset {exc.start})") from None
     if len(rows) < n:
         raise ValueError(
             f"{path}: holds {len(rows)} trials, the checkpoint {n}: trials are missing, so the run "
             "cannot be resumed"
         )
-    rows = rows[:n]
     for k, row in enumerate(rows, 1):
         if row.trial != k:
             raise ValueError(f"{path}: row {k}: expected trial {k}, got {row.trial}")
+    if head != data:
+        write_bytes(path, head)
     return rows
 
 
@@ -384,18 +482,20 @@ def train(
     robot_factory: Callable[[World], Robot],
     resume: bool = False,
     progress: TextIO | None = None,
+    on_trial: Callable[[TrialRow], None] | None = None,
 ) -> TrainResult:
     """Train for ``cfg.trials`` trials in all (with ``resume``, the ones still missing; where
     ``out`` holds no run yet, a note on stderr says so and the run starts).
 
-    ``progress``: a stream for a progress bar (plain lines when it is not a terminal).
+    ``progress``: a stream for a progress bar (plain lines when it is not a terminal);
+    ``on_trial``: called with each trial's row once everything of it is written.
     """
     out = prepare_run_dir(out)
     with run_lock(out):
-        remove_leftovers(out, [CSV, TRAJECTORIES, checkpoint.META, checkpoint.NPZ_GLOB])
+        remove_leftovers(out, [CSV, LEGACY_TRAJECTORIES, checkpoint.META, checkpoint.NPZ_GLOB])
+        remove_leftovers(out / TRAJECTORIES, ["trial_*.npz"])
         learner = make_learner(world, cfg)
         rows: list[TrialRow] = []
-        paths: dict[str, np.ndarray] = {}
         meta_path = out / checkpoint.META
         present = [name for name in RUN_FILES if (out / name).exists()]
         if meta_path.exists() or present:
@@ -412,12 +512,12 @@ def train(
             run = RunInfo.from_meta(meta, meta_path)
             check_same_run(meta_path, meta, run, world, cfg)
             rows = _resumed_rows(out / CSV, run)
-            paths = _load_trajectories(out / TRAJECTORIES, run.trials_recorded)
+            _check_trajectories(out, run.trials_recorded)
         else:
             if resume:  # a directory never written into, or a mistyped one: say so, then start
                 print(f"note: {out} holds no run yet: starting one", file=sys.stderr)
             checkpoint.save(out, learner, _meta(world, cfg, 0))  # the run's first checkpoint
-        _run_trials(world, out, cfg, robot_factory, learner, rows, paths, progress)
+        _run_trials(world, out, cfg, robot_factory, learner, rows, progress, on_trial)
     return TrainResult(rows, learner, out)
 
 
@@ -428,8 +528,8 @@ def _run_trials(
     robot_factory: Callable[[World], Robot],
     learner: Learner,
     rows: list[TrialRow],
-    paths: dict[str, np.ndarray],
     progress: TextIO | None,
+    on_trial: Callable[[TrialRow], None] | None = None,
 ) -> None:
     if len(rows) >= cfg.trials:
         return
@@ -466,12 +566,11 @@ def _run_trials(
                         trial.contacts,
                     )
                 )
-                if trial.true_path is not None:
-                    paths[f"true_{n:04d}"] = trial.true_path
-                paths[f"estimated_{n:04d}"] = trial.estimated_path
-                write_text(out / CSV, "\n".join([CSV_HEADER, *(r.csv() for r in rows)]) + "\n")
-                _write_trajectories(out / TRAJECTORIES, paths)
+                append_row(out / CSV, rows[-1])
+                write_trajectory(out, n, trial.estimated_path, trial.true_path)
                 checkpoint.save(out, learner, _meta(world, cfg, len(rows)))
+                if on_trial is not None:
+                    on_trial(rows[-1])
                 if bar is not None:
                     r = rows[-1]
                     bar.update(f"{r.outcome:<17} R = {r.total_reinforcement:8.2f}  neurons {r.neurons:4d}")

@@ -336,15 +336,21 @@ def centre_shift(c: Array, x: Array, epsilon: float) -> Array:
 
 
 # -- the network ----------------------------------------------------------------------------------
+def _centres(capacity: int) -> Array:
+    """Room for ``capacity`` centres, column-major (``Network``)."""
+    return np.zeros((capacity, N_INPUTS), order="F")
+
+
 @dataclass
 class Network:
     """Neuron parameters in growable arrays (capacity doubles).
 
     The squared norms |c_j|^2 are kept beside the centres, so eq. 7's distances are one
-    matrix-vector product: d_j = |c_j|^2 - 2 c_j . x + |x|^2.
+    matrix-vector product: d_j = |c_j|^2 - 2 c_j . x + |x|^2. The centres are stored column by
+    column (Fortran order), which halves that product's cost for nine inputs.
     """
 
-    centres: Array = field(default_factory=lambda: np.zeros((64, N_INPUTS)))
+    centres: Array = field(default_factory=lambda: _centres(64))
     prototypes: Array = field(default_factory=lambda: np.zeros(64))
     utilities: Array = field(default_factory=lambda: np.zeros(64))
     weights: Array = field(default_factory=lambda: np.zeros(64))
@@ -360,7 +366,7 @@ class Network:
         n = len(prototypes)
         capacity = max(64, 1 << max(n - 1, 0).bit_length())
         net = cls(
-            np.zeros((capacity, N_INPUTS)),
+            _centres(capacity),
             np.zeros(capacity),
             np.zeros(capacity),
             np.zeros(capacity),
@@ -375,14 +381,18 @@ class Network:
             weights,
             cooled,
         )
-        net.sq_norms[:n] = np.einsum("ij,ij->i", net.centres[:n], net.centres[:n])
+        for j in range(n):  # as ``move`` computes them, so a restored network is the saved one
+            c = net.centres[j]
+            net.sq_norms[j] = float(c @ c)
         return net
 
     def add(self, c: Array, p: float, u: float) -> int:
         """A new neuron (c, p, u, w = 0); its index."""
         if self.size == len(self.prototypes):
             grow = len(self.prototypes)
-            self.centres = np.vstack([self.centres, np.zeros((grow, N_INPUTS))])
+            centres = _centres(2 * grow)
+            centres[:grow] = self.centres
+            self.centres = centres
             for name in ("prototypes", "utilities", "weights", "sq_norms", "cooled"):
                 setattr(self, name, np.concatenate([getattr(self, name), np.zeros(grow)]))
         j = self.size
@@ -406,13 +416,23 @@ class Network:
         self.centres[j] = c
         self.sq_norms[j] = float(c @ c)
 
+    def shift(self, j: int, x: Array, epsilon: float) -> None:
+        """Eq. 13 in place: c_j += epsilon (x - c_j) (the same arithmetic as ``centre_shift``)."""
+        c = self.centres[j]
+        c += epsilon * (x - c)
+        self.sq_norms[j] = float(c @ c)
+
     def winner(self, x: Array) -> tuple[int, float]:
-        """Eq. 7 over the live neurons; (-1, inf) when there are none."""
-        if self.size == 0:
-            return -1, math.inf
+        """Eq. 7 over the live neurons; (-1, inf) when there are none.
+
+        d_j + |x|^2 with d_j = |c_j|^2 - 2 c_j . x, as one product C (-2 x) and one sum in place.
+        """
         n = self.size
-        d = self.sq_norms[:n] - 2.0 * (self.centres[:n] @ x)
-        j = int(np.argmin(d))
+        if n == 0:
+            return -1, math.inf
+        d = self.centres[:n] @ (-2.0 * x)
+        d += self.sq_norms[:n]
+        j = int(d.argmin())
         return j, max(float(d[j] + x @ x), 0.0)
 
 
@@ -567,9 +587,10 @@ class Learner:
 
     def act(self, obs: Observation) -> float:
         j, net, cfg = self._current, self.net, self.cfg
+        limit = cfg.max_turn_rate_rps
         if j < 0:  # greedy mode, novel situation: the bias component's action
-            a = float(np.clip(self._greedy_bias, -cfg.max_turn_rate_rps, cfg.max_turn_rate_rps))
-            self._steps.append(Step(j, self._x.copy(), a))
+            a = min(max(float(self._greedy_bias), -limit), limit)
+            self._steps.append(Step(j, self._x, a))
             return a
         mu = float(net.weights[j])
         sigma = 0.0 if self.greedy else search_width(float(net.utilities[j]), self._age(j), cfg)
@@ -578,9 +599,9 @@ class Learner:
             sigma *= 1.0 + cfg.count_gain * math.sqrt(self.fail_counts[cell])
         s = self._draw(mu, sigma, obs)
         p = float(net.prototypes[j])
-        a = float(np.clip(p + s, -cfg.max_turn_rate_rps, cfg.max_turn_rate_rps))
+        a = min(max(p + s, -limit), limit)
         self._s, self._mu, self._sigma = a - p, mu, sigma  # the draw as driven, after the clip
-        self._steps.append(Step(j, self._x.copy(), a, cell=cell))
+        self._steps.append(Step(j, self._x, a, cell=cell))  # self._x is replaced, never changed
         return a
 
     def feedback(self, r: float, obs: Observation, outcome: Outcome) -> None:
@@ -616,7 +637,7 @@ class Learner:
             net.utilities[j] = utility_update(float(net.utilities[j]), delta, cfg)
             e = eligibility(self._s, self._mu, self._sigma)
             net.weights[j] = weight_update(float(net.weights[j]), delta, e, cfg)
-            net.move(j, centre_shift(net.centres[j], self._x, cfg.epsilon))
+            net.shift(j, self._x, cfg.epsilon)
         self._x, self._obs, self._current = x_next, obs, i
 
     def end(self, trial: Trial) -> None:

@@ -9,8 +9,9 @@ differ in how successive draws hang together.
 - ``"correlated"``: z(t) = rho z(t-1) + sqrt(1 - rho^2) eps(t) from z = 0 at the start of each
   trial, so the search keeps one direction for about 1 / (1 - rho) periods.
 - ``"field"``: z read from a smooth random field over the arena, z(x, y), drawn once per trial
-  (``search_field``): the whole path bends where the field says, and a place visited twice in
-  a trial gets the same deviation (state-dependent exploration, Rückstieß et al. 2008).
+  (``search_field``, Gaussian bumps of width l on a grid l apart, l = ``field_length_m``): the
+  whole path bends where the field says, and a place visited twice in a trial gets the same
+  deviation (state-dependent exploration, Rückstieß et al. 2008).
 - ``"held"``: a z held for a random number of periods, from a zeta distribution p(n) ~ n^-2 on
   1..``hold_max_periods`` (temporally extended exploration, Dabney et al. 2021): mostly short
   holds, now and then a long one that carries a deviation far.
@@ -30,21 +31,23 @@ if TYPE_CHECKING:
 Array = npt.NDArray[np.float64]
 
 
-def field_anchors(arena: tuple[float, float], spacing_m: float = 1.0) -> Array:
-    """Anchor points of the search field: a grid over the arena [m]."""
-    gx, gy = np.meshgrid(
-        np.arange(0.0, arena[0] + 1e-9, spacing_m), np.arange(0.0, arena[1] + 1e-9, spacing_m)
-    )
-    return np.stack([gx.ravel(), gy.ravel()], axis=1)
+def field_axes(arena: tuple[float, float], spacing_m: float) -> tuple[Array, Array]:
+    """The search field's anchors, a grid over the arena ``spacing_m`` apart [m]: their x and
+    their y coordinates (the anchors are every pair)."""
+    return np.arange(0.0, arena[0] + 1e-9, spacing_m), np.arange(0.0, arena[1] + 1e-9, spacing_m)
 
 
-def search_field(anchors: Array, weights: Array, x: float, y: float, length_m: float) -> float:
-    """z(x, y) = sum_k g_k eps_k / sqrt(sum_k g_k^2), g_k = exp(-|p - q_k|^2 / (2 l^2)).
+def search_field(xs: Array, ys: Array, weights: Array, x: float, y: float, length_m: float) -> float:
+    """z(x, y) = sum_k g_k eps_k / sqrt(sum_k g_k^2), g_k = exp(-|p - q_k|^2 / (2 l^2)), over the
+    anchors q_k = (xs[i], ys[j]) with ``weights[j, i]`` = eps_k.
 
-    With eps_k standard normal, z is N(0, 1) at every point and correlated over about l.
+    With eps_k standard normal, z is N(0, 1) at every point and correlated over about l. On the
+    grid the Gaussian is a product, g_k = gx_i gy_j, so the sums are gy^T W gx and |gx|^2 |gy|^2.
     """
-    g = np.exp(-((anchors[:, 0] - x) ** 2 + (anchors[:, 1] - y) ** 2) / (2.0 * length_m * length_m))
-    return float(g @ weights / math.sqrt(float(g @ g)))
+    k = -1.0 / (2.0 * length_m * length_m)
+    dx, dy = xs - x, ys - y
+    gx, gy = np.exp(k * dx * dx), np.exp(k * dy * dy)
+    return float(gy @ weights @ gx) / math.sqrt(float(gx @ gx) * float(gy @ gy))
 
 
 def zeta_hold_probabilities(max_periods: int, exponent: float = 2.0) -> Array:
@@ -90,19 +93,59 @@ class CorrelatedSearch:
         return self.state
 
 
+def field_lattice(xs: Array, ys: Array, weights: Array, px: Array, py: Array, length_m: float) -> Array:
+    """``search_field`` at every point (px[i], py[j]) of a lattice, ``(len(py), len(px))``: the
+    products gy^T W gx of all points at once."""
+    k = -1.0 / (2.0 * length_m * length_m)
+    gx = np.exp(k * (px[:, None] - xs[None, :]) ** 2)  # (points along x, anchors along x)
+    gy = np.exp(k * (py[:, None] - ys[None, :]) ** 2)
+    norm = np.sqrt(np.einsum("ij,ij->i", gy, gy))[:, None] * np.sqrt(np.einsum("ij,ij->i", gx, gx))[None, :]
+    return (gy @ weights @ gx.T) / norm  # type: ignore[no-any-return]
+
+
 class FieldSearch:
-    """z from a smooth random field over the arena, one field per trial."""
+    """z from a smooth random field over the arena, one field per trial: Gaussian bumps of width
+    ``length_m`` on a grid of anchors ``length_m`` apart.
+
+    The field is evaluated once per trial on a lattice ``LATTICE_STEPS`` points per length (1 m
+    beyond the arena on every side, where an estimate may stray), and each draw interpolates it
+    bilinearly: a few Python operations a move instead of a dozen array operations. The
+    interpolant differs from the field by at most about (h / l)^2 / 8 of its range, h the
+    lattice step (a test checks it against ``search_field``).
+    """
+
+    LATTICE_STEPS = 20  # lattice points per field length [1]
+    MARGIN_M = 1.0  # the lattice's reach beyond the arena [m]
 
     def __init__(self, arena: tuple[float, float], length_m: float) -> None:
-        self.anchors = field_anchors(arena)
+        self.xs, self.ys = field_axes(arena, length_m)
         self.length_m = length_m
-        self.weights = np.zeros(len(self.anchors))
+        self.weights = np.zeros((len(self.ys), len(self.xs)))
+        self.step = length_m / self.LATTICE_STEPS
+        m = self.MARGIN_M
+        self.origin = (-m, -m)
+        self.px = np.arange(-m, arena[0] + m + self.step, self.step)
+        self.py = np.arange(-m, arena[1] + m + self.step, self.step)
+        self.values: list[list[float]] = []
 
     def begin(self, rng: np.random.Generator) -> None:
-        self.weights = rng.standard_normal(len(self.anchors))
+        self.weights = rng.standard_normal(self.weights.size).reshape(self.weights.shape)
+        self.values = field_lattice(self.xs, self.ys, self.weights, self.px, self.py, self.length_m).tolist()
 
     def z(self, rng: np.random.Generator, obs: Observation) -> float:
-        return search_field(self.anchors, self.weights, obs.pose.x, obs.pose.y, self.length_m)
+        return self.at(obs.pose.x, obs.pose.y)
+
+    def at(self, x: float, y: float) -> float:
+        """The field at (x, y) [m], bilinear between the lattice's points (clamped to it)."""
+        h = self.step
+        fx = min(max((x - self.origin[0]) / h, 0.0), len(self.px) - 1.000001)
+        fy = min(max((y - self.origin[1]) / h, 0.0), len(self.py) - 1.000001)
+        i, j = int(fx), int(fy)
+        tx, ty = fx - i, fy - j
+        row, above = self.values[j], self.values[j + 1]
+        low = row[i] + tx * (row[i + 1] - row[i])
+        high = above[i] + tx * (above[i + 1] - above[i])
+        return low + ty * (high - low)
 
 
 class HeldSearch:

@@ -1,0 +1,37 @@
+"""The simulated robot of an experiment: a run's physics and sensor errors, in one factory.
+
+Training, evaluation, the reproduction table, the benchmark and the comparison make their robots
+through ``sim_factory``, so that every part of a run drives the same simulation.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from collections.abc import Callable
+
+from hal import NoiseLevel, Robot, SimConfig, World
+
+RobotFactory = Callable[[World], Robot]
+
+
+def sim_factory(
+    sim: SimConfig | None = None,
+    noise: NoiseLevel = NoiseLevel.NONE,
+    seed: int | None = None,
+    gui: bool = False,
+) -> RobotFactory:
+    """Simulated robots with the physics ``sim`` (default ``SimConfig()``) and the sensor errors
+    ``noise``; in PyBullet's GUI, in real time, with ``gui``.
+
+    ``seed`` seeds the errors until a reset is seeded (training seeds every trial's).
+    """
+    config = sim or SimConfig()
+    if gui:
+        config = dataclasses.replace(config, gui=True, realtime=True)
+
+    def make_sim(world: World) -> Robot:
+        from hal.sim import SimRobot
+
+        return SimRobot(world, config=config, noise=noise.noise(), seed=seed)
+
+    return make_sim
