@@ -137,6 +137,8 @@ class CanRobot(Robot):
         first_seq: the sequence number of the first request (0-255); default one drawn at
             random, so a new host is unlikely to share the number a controller still tags its
             periods with for the last host.
+        idle: called each time the host is about to wait for a frame (a controller served from
+            this thread, ``hal.mock.mock_robot``).
     """
 
     def __init__(
@@ -152,6 +154,7 @@ class CanRobot(Robot):
         log: str | Path | None = None,
         on_close: Callable[[], None] | None = None,
         first_seq: int | None = None,
+        idle: Callable[[], object] | None = None,
         **bus_kwargs: Any,
     ) -> None:
         if first_seq is not None and (
@@ -182,6 +185,7 @@ class CanRobot(Robot):
         self._heartbeats = 0
         self._ticks: np.ndarray | None = None
         self._on_close = on_close
+        self._idle = idle
 
     @property
     def log_path(self) -> Path | None:
@@ -207,7 +211,13 @@ class CanRobot(Robot):
         deadline = time.monotonic() + max(timeout, 0.0)
         while True:
             try:
-                msg = self.bus.recv(timeout=max(deadline - time.monotonic(), 0.0))
+                msg = None
+                if self._idle is not None:  # frames waiting first; the controller's turn when none
+                    msg = self.bus.recv(timeout=0.0)
+                    if msg is None:
+                        self._idle()
+                if msg is None:
+                    msg = self.bus.recv(timeout=max(deadline - time.monotonic(), 0.0))
             except can.CanError as exc:
                 raise CanBusError(f"CAN receive failed on {describe_bus(self.bus)}: {exc}") from None
             if msg is None:

@@ -184,6 +184,22 @@ class MockController:
             self.state = State.DRIVING
         self._answer_period(self._command_seq, self.sim.step(self._command))
 
+    def poll(self) -> int:
+        """Answer the frames that have arrived, without waiting: a lockstep controller served from
+        its host's own thread (``mock_robot`` on python-can's virtual bus, whose frames arrive as
+        they are sent); how many it handled."""
+        handled = 0
+        while True:
+            try:
+                frame = self.bus.recv(timeout=0.0)
+            except can.CanError:
+                self.counters["recv_errors"] += 1
+                return handled
+            if frame is None:
+                return handled
+            self.handle(frame)
+            handled += 1
+
     def serve(self, stop: threading.Event | None = None, poll_s: float = 0.005) -> None:
         """Answer until ``stop`` is set."""
         stop = stop or self._stop
@@ -244,12 +260,21 @@ def mock_robot(
     **mock_kwargs: Any,
 ) -> MockedRobot:
     """A host and its mock controller on a bus (``interface``, ``channel``, ``bitrate``, as
-    ``open_bus`` takes them): the ``controller`` (``mock_kwargs`` to it) answers in a thread,
-    and closing the robot (``robot_kwargs`` to ``CanRobot``) stops it and shuts its bus. Where
-    either cannot be made, nothing is left running."""
+    ``open_bus`` takes them): the ``controller`` (``mock_kwargs`` to it) answers, and closing the
+    robot (``robot_kwargs`` to ``CanRobot``) stops it and shuts its bus. Where either cannot be
+    made, nothing is left running.
+
+    A lockstep controller on python-can's virtual bus answers in the host's own thread, each time
+    the host waits for frames (``MockController.poll``, the host's ``idle``): the same frames on
+    the same bus, without two threads handing the interpreter to each other twice a period. Any
+    other (real time, or a bus whose frames take time to arrive) answers in a thread of its own.
+    """
+    inline = interface == "virtual" and mock_kwargs.get("lockstep", True)
     mock_bus = open_bus(interface, channel, bitrate)
     try:
-        mock = controller(world, mock_bus, **mock_kwargs).start()
+        mock = controller(world, mock_bus, **mock_kwargs)
+        if not inline:
+            mock.start()
     except BaseException:
         mock_bus.shutdown()
         raise
@@ -262,7 +287,12 @@ def mock_robot(
 
     try:
         robot = MockedRobot(
-            interface=interface, channel=channel, bitrate=bitrate, on_close=stop, **(robot_kwargs or {})
+            interface=interface,
+            channel=channel,
+            bitrate=bitrate,
+            on_close=stop,
+            idle=mock.poll if inline else None,
+            **(robot_kwargs or {}),
         )
     except BaseException:
         stop()

@@ -67,6 +67,9 @@ def unwrap_ticks(previous: int, raw: int) -> int:
     return previous + step
 
 
+_NUMBERS = (int, float)  # the value types a Layout packs itself (others, numpy's too, go to cantools)
+
+
 class Layout:
     """One message's little-endian signals, packed and unpacked with integer arithmetic.
 
@@ -93,31 +96,54 @@ class Layout:
             fields.append((sig.name, sig.start, sig.length, sig.is_signed, sig.conversion, lo, hi))
         self.fields = tuple(fields)
         self.names = frozenset(f[0] for f in fields)
+        # per signal: name, start bit, the raw range, the bit mask, the conversion's two ways, limits
+        self._packing = tuple(
+            (
+                name,
+                start,
+                -(1 << (length - 1)) if signed else 0,
+                (1 << (length - 1)) - 1 if signed else (1 << length) - 1,
+                (1 << length) - 1,
+                conversion.numeric_scaled_to_raw,
+                lo,
+                hi,
+            )
+            for name, start, length, signed, conversion, lo, hi in fields
+        )
+        self._unpacking = tuple(
+            (
+                name,
+                start,
+                (1 << length) - 1,
+                (1 << (length - 1)) if signed else 0,
+                1 << length,
+                conversion.raw_to_scaled,
+            )
+            for name, start, length, signed, conversion, _, _ in fields
+        )
 
     def encode(self, values: dict[str, Any]) -> bytes:
         if values.keys() != self.names:
             return bytes(self.message.encode(values, strict=True))
         word = 0
-        for name, start, length, signed, conversion, lo, hi in self.fields:
+        for name, start, low, high, mask, to_raw, lo, hi in self._packing:
             value = values[name]
-            if not (isinstance(value, int | float) and lo <= value <= hi):
+            if value.__class__ not in _NUMBERS or not lo <= value <= hi:
                 return bytes(self.message.encode(values, strict=True))
-            raw = conversion.numeric_scaled_to_raw(value)
-            if not (
-                -(1 << (length - 1)) <= raw < (1 << (length - 1)) if signed else 0 <= raw < (1 << length)
-            ):
+            raw = to_raw(value)
+            if not low <= raw <= high:
                 return bytes(self.message.encode(values, strict=True))
-            word |= (raw & ((1 << length) - 1)) << start
+            word |= (raw & mask) << start
         return word.to_bytes(self.length, "little")
 
     def decode(self, data: bytes) -> dict[str, Any]:
         word = int.from_bytes(data[: self.length], "little")
         out = {}
-        for name, start, length, signed, conversion, _, _ in self.fields:
-            raw = (word >> start) & ((1 << length) - 1)
-            if signed and raw >> (length - 1):
-                raw -= 1 << length
-            out[name] = conversion.raw_to_scaled(raw, False)
+        for name, start, mask, sign, span, to_scaled in self._unpacking:
+            raw = (word >> start) & mask
+            if sign and raw & sign:
+                raw -= span
+            out[name] = to_scaled(raw, False)
         return out
 
 
@@ -201,16 +227,14 @@ class Codec:
     ) -> list[can.Message]:
         """The frames of one control period, ``STATUS`` last."""
         frames = []
-        r = reading.sonar_ranges
+        r = reading.sonar_ranges.tolist()
+        r += [self.spec.sonar_max_range_m] * (SONARS_PER_FRAME * len(self.sonar_frames) - len(r))
         for k, name in enumerate(self.sonar_frames):
-            chunk = list(r[k * SONARS_PER_FRAME : (k + 1) * SONARS_PER_FRAME])
-            chunk += [self.spec.sonar_max_range_m] * (SONARS_PER_FRAME - len(chunk))
-            frames.append(
-                self.encode(name, {"seq": seq, **{f"range_{i}": float(v) for i, v in enumerate(chunk)}})
-            )
+            a, b, c = r[k * SONARS_PER_FRAME : (k + 1) * SONARS_PER_FRAME]
+            frames.append(self.encode(name, {"seq": seq, "range_0": a, "range_1": b, "range_2": c}))
         bits = sum(1 << i for i, b in enumerate(reading.bumpers) if b)
         frames.append(self.encode("BUMPER_GYRO", {"seq": seq, "bumpers": bits, "gyro_z": reading.gyro_z}))
-        left, right = (wrap_ticks(t) for t in reading.encoder_ticks)
+        left, right = (wrap_ticks(t) for t in reading.encoder_ticks.tolist())
         frames.append(self.encode("ENCODERS", {"seq": seq, "left": left, "right": right}))
         frames.append(
             self.encode(

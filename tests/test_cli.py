@@ -94,7 +94,10 @@ def test_show_shortest_draws_every_grown_obstacle(
 
 def test_bench_sim_json(capsys: pytest.CaptureFixture[str]) -> None:
     out = run_json(capsys, "bench", "sim", "--periods", "3", "--rounds", "1")
-    assert out["physics_steps_per_period"] == round(0.5 * SimConfig().physics_hz) and out["rays_per_period"] == 75
+    assert (
+        out["physics_steps_per_period"] == round(0.5 * SimConfig().physics_hz)
+        and out["rays_per_period"] == 75
+    )
     assert out["backend_periods_per_s"] > 0 and out["bare_periods_per_s"] > 0
     assert out["ratio"] == pytest.approx(out["backend_periods_per_s"] / out["bare_periods_per_s"], rel=1e-12)
 

@@ -11,28 +11,33 @@ from trc.cli import add_json_argument, add_world_argument, print_json
 from trc.cli.backends import add_sim_arguments, sim_of
 
 
+def _rounds(args: argparse.Namespace) -> dict[str, int]:
+    """``rounds=`` where ``--rounds`` is given, else nothing: each benchmark's own default."""
+    return {} if args.rounds is None else {"rounds": args.rounds}
+
+
 def _sim(args: argparse.Namespace) -> dict[str, Any]:
     from trc.experiment import bench
 
-    return bench.bench_sim(load_world(args.world), args.periods, args.rounds, sim_of(args))
+    return bench.bench_sim(load_world(args.world), args.periods, sim=sim_of(args), **_rounds(args))
 
 
 def _bias(args: argparse.Namespace) -> dict[str, Any]:
     from trc.experiment import bench
 
-    return bench.bench_bias(rounds=args.rounds)
+    return bench.bench_bias(**_rounds(args))
 
 
 def _estimator(args: argparse.Namespace) -> dict[str, Any]:
     from trc.experiment import bench
 
-    return bench.bench_estimator(rounds=args.rounds)
+    return bench.bench_estimator(**_rounds(args))
 
 
 def _learner(args: argparse.Namespace) -> dict[str, Any]:
     from trc.experiment import bench
 
-    return bench.bench_learner(rounds=args.rounds)
+    return bench.bench_learner(rounds=args.rounds or 3)
 
 
 def _run(args: argparse.Namespace) -> dict[str, Any]:
@@ -50,13 +55,13 @@ def _trials(args: argparse.Namespace) -> dict[str, Any]:
 def _can(args: argparse.Namespace) -> dict[str, Any]:
     from trc.experiment import bench
 
-    return bench.bench_can(load_world(args.world), rounds=args.rounds, sim=sim_of(args))
+    return bench.bench_can(load_world(args.world), sim=sim_of(args), rounds=args.rounds or 5)
 
 
 def _env(args: argparse.Namespace) -> dict[str, Any]:
     from trc.experiment import bench
 
-    return bench.bench_env(load_world(args.world), rounds=args.rounds, sim=sim_of(args))
+    return bench.bench_env(load_world(args.world), sim=sim_of(args), **_rounds(args))
 
 
 def _ppo(args: argparse.Namespace) -> dict[str, Any]:
@@ -84,7 +89,9 @@ def register(sub: Any) -> None:
     parser.add_argument("target", choices=list(TARGETS), help="what to measure")
     add_world_argument(parser)
     parser.add_argument("--periods", type=int, default=100, help="control periods per round")
-    parser.add_argument("--rounds", type=int, default=3, help="alternating rounds, best kept")
+    parser.add_argument(
+        "--rounds", type=int, help="alternating rounds, best kept (default: each benchmark's own)"
+    )
     parser.add_argument(
         "--trials", type=int, default=1000, help="trials of the run 'trials' measures (default 1000)"
     )
@@ -94,7 +101,7 @@ def register(sub: Any) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    if args.periods < 1 or args.rounds < 1:
+    if args.periods < 1 or (args.rounds is not None and args.rounds < 1):
         raise ValueError("bench: --periods and --rounds: expected positive integers")
     out = TARGETS[args.target](args)
     if args.json:

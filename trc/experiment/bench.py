@@ -19,13 +19,20 @@ import pybullet as p
 from hal import Command, Reading, SimConfig, World
 
 
+def _rounds(rounds: int, *runs: Callable[[], float]) -> list[list[float]]:
+    """Alternate the runs ``rounds`` times: each round's time of each run [s]."""
+    return [[run() for run in runs] for _ in range(rounds)]
+
+
 def _best_of(rounds: int, *runs: Callable[[], float]) -> list[float]:
     """Alternate the runs ``rounds`` times; each run's shortest time [s]."""
-    best = [math.inf] * len(runs)
-    for _ in range(rounds):
-        for i, run in enumerate(runs):
-            best[i] = min(best[i], run())
-    return best
+    return [min(col) for col in zip(*_rounds(rounds, *runs), strict=True)]
+
+
+def _ratio(times: list[list[float]], first: int, other: int) -> float:
+    """The median over the rounds of run ``first``'s time over run ``other``'s in the same round:
+    a machine that speeds up or slows down over the rounds moves both alike."""
+    return float(np.median([t[first] / t[other] for t in times]))
 
 
 def bench_sim(
@@ -372,7 +379,7 @@ def bench_ppo(world: World, steps: int = 2048, sim: SimConfig | None = None) -> 
 def bench_can(
     world: World,
     trials: int = 5,
-    rounds: int = 2,
+    rounds: int = 5,
     seed: int = 0,
     udp: bool = True,
     sim: SimConfig | None = None,
@@ -381,10 +388,11 @@ def bench_can(
 
     Three sides train the same ``trials`` trials from the same seed (so the same control
     periods, which ``same_periods`` confirms): the simulator; python-can's virtual bus with the
-    mock controller in a thread of this process; and, with ``udp``, python-can's
-    ``udp_multicast`` bus with the mock controller in a process of its own (``trc
-    mock-controller --lockstep``, started once, before the timing, on a group and a port of its
-    own). The figures are control periods per second and the sim's time over each CAN side's.
+    mock controller in this process (served in the host's thread, ``hal.mock.mock_robot``); and,
+    with ``udp``, python-can's ``udp_multicast`` bus with the mock controller in a process of its
+    own (``trc mock-controller --lockstep``, started once, before the timing, on a group and a
+    port of its own). The figures are control periods per second (each side's best round) and
+    the sim's time over each CAN side's, the median over the rounds of the ratio within a round.
     """
     import itertools
     import tempfile
@@ -442,21 +450,23 @@ def bench_can(
                 out["udp"] = f"not measured: {exc}"
             else:
                 sides.append(timed("udp", lambda w: CanRobot(**controller.bus)))
-        times = _best_of(rounds, *sides)
+        per_round = _rounds(rounds, *sides)
+    times = [min(col) for col in zip(*per_round, strict=True)]
     (n,) = periods["sim"]
     t_sim, t_can = times[:2]
     out |= {
         "control_periods": n,
         "same_periods": all(p == {n} for p in periods.values()),
+        "rounds": rounds,
         "sim_periods_per_s": n / t_sim,
         "can_periods_per_s": n / t_can,
-        "ratio": t_sim / t_can,
+        "ratio": _ratio(per_round, 0, 1),
     }
     if len(times) == 3:
         out |= {
             "udp_periods_per_s": n / times[2],
-            "udp_ratio": t_sim / times[2],
-            "udp_vs_virtual_ratio": t_can / times[2],
+            "udp_ratio": _ratio(per_round, 0, 2),
+            "udp_vs_virtual_ratio": _ratio(per_round, 1, 2),
         }
     return out | {
         "frames_per_period": frames_per_period(codec),

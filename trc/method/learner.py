@@ -282,13 +282,12 @@ def situation(
 ) -> Array:
     """Eq. 3: x = (D'_1..D'_5, theta', x'_r, y'_r): depths / depth_scale_m, the heading theta' as
     (cos theta, sin theta) / pi (two numbers), position / arena size."""
-    out = np.empty(N_INPUTS)
-    out[:5] = depths / depth_scale_m
-    out[5] = math.cos(heading) / math.pi
-    out[6] = math.sin(heading) / math.pi
-    out[7] = x / arena[0]
-    out[8] = y / arena[1]
-    return out
+    d0, d1, d2, d3, d4 = depths.tolist()
+    s = depth_scale_m
+    return np.array(
+        (d0 / s, d1 / s, d2 / s, d3 / s, d4 / s, math.cos(heading) / math.pi, math.sin(heading) / math.pi)
+        + (x / arena[0], y / arena[1])
+    )
 
 
 def winner(centres: Array, x: Array) -> tuple[int, float]:
@@ -419,7 +418,9 @@ class Network:
     def shift(self, j: int, x: Array, epsilon: float) -> None:
         """Eq. 13 in place: c_j += epsilon (x - c_j) (the same arithmetic as ``centre_shift``)."""
         c = self.centres[j]
-        c += epsilon * (x - c)
+        t = x - c
+        t *= epsilon
+        c += t
         self.sq_norms[j] = float(c @ c)
 
     def winner(self, x: Array) -> tuple[int, float]:
@@ -433,7 +434,7 @@ class Network:
         d = self.centres[:n] @ (-2.0 * x)
         d += self.sq_norms[:n]
         j = int(d.argmin())
-        return j, max(float(d[j] + x @ x), 0.0)
+        return j, max(float(d[j]) + float(x @ x), 0.0)
 
 
 @dataclass(frozen=True)
@@ -466,7 +467,7 @@ def make_search(cfg: LearnerConfig, arena: tuple[float, float]) -> Search:
 
 
 # -- the learner ------------------------------------------------------------------------------------
-@dataclass
+@dataclass(slots=True)
 class Step:
     """What the learner remembers of one move along the trajectory."""
 
@@ -616,7 +617,10 @@ class Learner:
         net, cfg = self.net, self.cfg
         j = self._current
         x_next = self.situation_of(obs)
-        if outcome is Outcome.GOAL:
+        if outcome is Outcome.RUNNING:
+            i = self._winner_or_new(x_next, obs)
+            u_next = float(net.utilities[i])
+        elif outcome is Outcome.GOAL:
             i, u_next = -1, 0.0
         elif outcome in (Outcome.COLLISION, Outcome.VIRTUAL_COLLISION):
             i, u_next = -1, cfg.failure_utility
@@ -626,15 +630,15 @@ class Learner:
             u_next = float(self.trainer_terms(obs)) if novel else float(net.utilities[i])
             i = -1
         else:
-            i = self._winner_or_new(x_next, obs)
-            u_next = float(net.utilities[i])
-        delta = td_error(r, u_next, float(net.utilities[j]), cfg.gamma)
+            raise ValueError(f"Learner.feedback: expected an outcome of a trial, got {outcome!r}")
+        u_j = float(net.utilities[j])
+        delta = td_error(r, u_next, u_j, cfg.gamma)
         charged = cfg.failure_utility < 0 and outcome in (Outcome.COLLISION, Outcome.VIRTUAL_COLLISION)
         if delta < cfg.delta_split and not charged and not np.array_equal(net.centres[j], self._x):
             assert self._obs is not None
             self._add(self._x, self._obs)  # error driven: split the situation off neuron j
         else:
-            net.utilities[j] = utility_update(float(net.utilities[j]), delta, cfg)
+            net.utilities[j] = utility_update(u_j, delta, cfg)
             e = eligibility(self._s, self._mu, self._sigma)
             net.weights[j] = weight_update(float(net.weights[j]), delta, e, cfg)
             net.shift(j, self._x, cfg.epsilon)

@@ -93,25 +93,16 @@ class CorrelatedSearch:
         return self.state
 
 
-def field_lattice(xs: Array, ys: Array, weights: Array, px: Array, py: Array, length_m: float) -> Array:
-    """``search_field`` at every point (px[i], py[j]) of a lattice, ``(len(py), len(px))``: the
-    products gy^T W gx of all points at once."""
-    k = -1.0 / (2.0 * length_m * length_m)
-    gx = np.exp(k * (px[:, None] - xs[None, :]) ** 2)  # (points along x, anchors along x)
-    gy = np.exp(k * (py[:, None] - ys[None, :]) ** 2)
-    norm = np.sqrt(np.einsum("ij,ij->i", gy, gy))[:, None] * np.sqrt(np.einsum("ij,ij->i", gx, gx))[None, :]
-    return (gy @ weights @ gx.T) / norm  # type: ignore[no-any-return]
-
-
 class FieldSearch:
     """z from a smooth random field over the arena, one field per trial: Gaussian bumps of width
     ``length_m`` on a grid of anchors ``length_m`` apart.
 
-    The field is evaluated once per trial on a lattice ``LATTICE_STEPS`` points per length (1 m
-    beyond the arena on every side, where an estimate may stray), and each draw interpolates it
-    bilinearly: a few Python operations a move instead of a dozen array operations. The
-    interpolant differs from the field by at most about (h / l)^2 / 8 of its range, h the
-    lattice step (a test checks it against ``search_field``).
+    The field is read on a lattice ``LATTICE_STEPS`` points per length (1 m beyond the arena on
+    every side, where an estimate may stray), bilinearly between its points: a few Python
+    operations a move instead of a dozen array operations. The lattice's rows are computed as
+    the robot first needs them (the Gaussians along x and y are the arena's, computed once;
+    ``begin`` only draws the weights). The interpolant differs from the field by at most about
+    (h / l)^2 / 8 of its range, h the lattice step (a test checks it against ``search_field``).
     """
 
     LATTICE_STEPS = 20  # lattice points per field length [1]
@@ -126,14 +117,28 @@ class FieldSearch:
         self.origin = (-m, -m)
         self.px = np.arange(-m, arena[0] + m + self.step, self.step)
         self.py = np.arange(-m, arena[1] + m + self.step, self.step)
-        self.values: list[list[float]] = []
+        k = -1.0 / (2.0 * length_m * length_m)
+        gx = np.exp(k * (self.px[:, None] - self.xs[None, :]) ** 2)  # (lattice x, anchors x)
+        gy = np.exp(k * (self.py[:, None] - self.ys[None, :]) ** 2)  # (lattice y, anchors y)
+        self._gx_t = np.ascontiguousarray(gx.T / np.sqrt(np.einsum("ij,ij->i", gx, gx)))  # normalized
+        self._gy = gy / np.sqrt(np.einsum("ij,ij->i", gy, gy))[:, None]
+        self._v = np.zeros((len(self.py), len(self.xs)))  # gy W per lattice row, per trial
+        self._rows: dict[int, list[float]] = {}
 
     def begin(self, rng: np.random.Generator) -> None:
         self.weights = rng.standard_normal(self.weights.size).reshape(self.weights.shape)
-        self.values = field_lattice(self.xs, self.ys, self.weights, self.px, self.py, self.length_m).tolist()
+        self._v = self._gy @ self.weights
+        self._rows = {}
+
+    def _row(self, j: int) -> list[float]:
+        row = self._rows.get(j)
+        if row is None:
+            row = self._rows[j] = (self._v[j] @ self._gx_t).tolist()
+        return row
 
     def z(self, rng: np.random.Generator, obs: Observation) -> float:
-        return self.at(obs.pose.x, obs.pose.y)
+        pose = obs.pose
+        return self.at(pose.x, pose.y)
 
     def at(self, x: float, y: float) -> float:
         """The field at (x, y) [m], bilinear between the lattice's points (clamped to it)."""
@@ -142,7 +147,7 @@ class FieldSearch:
         fy = min(max((y - self.origin[1]) / h, 0.0), len(self.py) - 1.000001)
         i, j = int(fx), int(fy)
         tx, ty = fx - i, fy - j
-        row, above = self.values[j], self.values[j + 1]
+        row, above = self._row(j), self._row(j + 1)
         low = row[i] + tx * (row[i + 1] - row[i])
         high = above[i] + tx * (above[i + 1] - above[i])
         return low + ty * (high - low)
