@@ -60,13 +60,18 @@ class ContactProbe(SimRobot):
 
     def _step_physics(self) -> None:
         self.pressed_during = self.touched_during = False
+        latch = bool(self._near_obstacles())  # as the robot itself latches its bumpers (hal.sim)
+        pressed = None
         for _ in range(self.substeps):
             p.stepSimulation(physicsClientId=self.client)
             t0 = time.perf_counter()
             bumpers, touching = self.contacts()
             self.pressed_during |= bool(bumpers.any())
             self.touched_during |= touching
+            if latch:
+                pressed = bumpers if pressed is None else pressed | bumpers
             self.probe_seconds += time.perf_counter() - t0
+        self._pressed_in_period = pressed
 
 
 @dataclass(frozen=True)
@@ -152,7 +157,7 @@ def run_learner(job: LearnerJob) -> dict[str, Any]:
         t0 = time.perf_counter()
         result = train(world, tmp, cfg, factory)
         wall = time.perf_counter() - t0
-        home = evaluate(world, result.learner, factory, cfg.sensor_seed, home_only=True)[0]
+        home = evaluate(world, result.learner, factory, cfg, home_only=True)[0]
     rows = result.rows
     late = rows[-LAST:]
     shortest = shortest_path(world, home.pose).length_m

@@ -19,6 +19,7 @@ from hal.errors import (
     HardwareTimeout,
     ProtocolError,
     RobotClosedError,
+    SecondHost,
     SpecError,
     WorldError,
 )
@@ -78,6 +79,7 @@ __all__ = [
     "Robot",
     "RobotClosedError",
     "RobotSpec",
+    "SecondHost",
     "SensorNoise",
     "SimConfig",
     "SonarSpec",

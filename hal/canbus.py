@@ -19,7 +19,7 @@ import importlib.util
 import os
 import secrets
 import time
-from collections import Counter
+from collections import Counter, deque
 from collections.abc import Callable
 from pathlib import Path
 from typing import Any
@@ -27,8 +27,8 @@ from typing import Any
 import can
 import numpy as np
 
-from hal.errors import CanBusError, HardwareTimeout, ProtocolError
-from hal.protocol import Codec, PeriodAssembler
+from hal.errors import CanBusError, HardwareTimeout, ProtocolError, SecondHost
+from hal.protocol import Codec, Errors, PeriodAssembler
 from hal.robot import Robot
 from hal.spec import RobotSpec
 from hal.types import STOP, Command, Pose, Reading
@@ -37,6 +37,7 @@ from hal.types import STOP, Command, Pose, Reading
 #: interface-local scope (ff01::/16), which the kernel delivers to the processes of this machine
 #: and never sends on a network (nor announces there), so two shells meet as on a ``vcan0``.
 UDP_LOCAL_GROUP = "ff01::7472:6300"
+SENT_KEPT = 32  # frames a host remembers sending, to tell its own echoes from another host's
 
 
 def open_bus(
@@ -186,6 +187,8 @@ class CanRobot(Robot):
         self._ticks: np.ndarray | None = None
         self._on_close = on_close
         self._idle = idle
+        self._sent: deque[tuple[int, bytes]] = deque(maxlen=SENT_KEPT)  # the frames sent last
+        self._first_sent: float | None = None  # when this host sent its first frame [s since the epoch]
 
     @property
     def log_path(self) -> Path | None:
@@ -199,14 +202,18 @@ class CanRobot(Robot):
         except can.CanError as exc:
             raise CanBusError(f"CAN send failed on {describe_bus(self.bus)}: {exc}") from None
         self.counters["sent"] += 1
+        self._sent.append((msg.arbitration_id, bytes(msg.data)))
+        if self._first_sent is None:
+            self._first_sent = time.time()
         if self._log is not None:
             self._log(msg, sent=True)
 
     def _recv(self, timeout: float) -> can.Message | None:
         """The next frame from the controller's side within ``timeout`` [s], or ``None``.
 
-        Frames with a host's IDs are counted and skipped: on a bus that echoes every frame to
-        its sender (python-can's ``udp_multicast``) they are our own.
+        Frames with a host's IDs that this host sent are counted and skipped: a bus such as
+        python-can's ``udp_multicast`` echoes every frame to its sender. Any other is another
+        host's, which ends the run (``SecondHost``): the controller's answers would be its too.
         """
         deadline = time.monotonic() + max(timeout, 0.0)
         while True:
@@ -224,11 +231,33 @@ class CanRobot(Robot):
                 return None
             self.counters["received"] += 1
             if self.codec.sent_by_host(msg):
+                if (msg.arbitration_id, bytes(msg.data)) not in self._sent:
+                    self._other_host(msg)
                 self.counters["host_frames"] += 1
                 continue
             if self._log is not None:
                 self._log(msg, sent=False)
             return msg
+
+    def _other_host(self, msg: can.Message) -> None:
+        """A host's frame that this host did not send: a request of another host (a ``DRIVE_CMD``
+        or ``RESET_REQ`` that decodes, sent since this host's first request) ends the run
+        (``SecondHost``); anything else is counted (``other_host_frames``): a heartbeat, a frame
+        that does not decode, a previous host's last words."""
+        self.counters["other_host_frames"] += 1
+        try:
+            decoded = self.codec.decode(msg)
+        except ProtocolError:
+            return
+        since = self._first_sent
+        stale = since is None or (msg.timestamp and msg.timestamp < since)
+        if decoded is None or decoded[0] not in ("DRIVE_CMD", "RESET_REQ") or stale:
+            return
+        self._command = STOP
+        raise SecondHost(
+            f"CAN: another host on {describe_bus(self.bus)}: its {decoded[0]} (request "
+            f"{int(decoded[1]['seq'])}), which this host did not send; one controller answers one host"
+        )
 
     def _request(self, frames: list[can.Message], want_ack: bool, timeout: float | None) -> Reading:
         """Send ``frames`` (tagged ``self._seq``) and wait for the answer; resend on silence."""
@@ -289,6 +318,12 @@ class CanRobot(Robot):
                 assembler.add(name, signals)
             if acked and assembler.complete:
                 self.controller_status = dict(assembler.status)
+                if int(assembler.status.get("errors", 0)) & Errors.SECOND_HOST:
+                    self._command = STOP
+                    raise SecondHost(
+                        f"CAN: the controller on {describe_bus(self.bus)} reports the requests of a second "
+                        "host (STATUS errors bit 3); one controller answers one host"
+                    )
                 reading = assembler.reading(self._ticks)
                 self._ticks = reading.encoder_ticks.copy()
                 return reading

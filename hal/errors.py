@@ -28,5 +28,11 @@ class CanBusError(HalError):
     """The CAN bus failed (python-can's ``CanError``, bus off, interface gone)."""
 
 
+class SecondHost(CanBusError):
+    """Another host drives the controller on this bus: its requests are there, or the controller
+    says so (``STATUS.errors`` bit 3). One controller answers one host; the trials of two are
+    neither's."""
+
+
 class ProtocolError(HalError, ValueError):
     """A frame that does not decode as its ID says."""

@@ -17,7 +17,7 @@ from __future__ import annotations
 import contextlib
 import threading
 import time
-from collections import Counter
+from collections import Counter, deque
 from pathlib import Path
 from typing import Any
 
@@ -32,6 +32,9 @@ from hal.sim import SimConfig, SimRobot
 from hal.spec import RobotSpec
 from hal.types import STOP, Command, Pose, Reading
 from hal.world import World, load_world
+
+SECOND_HOST_WINDOW = 8  # the last requests the controller looks back over for a second host
+SECOND_HOST_JUMPS = 3  # requests among them not numbered on from the one before: two hosts
 
 
 class MockController:
@@ -77,6 +80,7 @@ class MockController:
         self.state = State.IDLE
         self.errors = Errors.NONE
         self._seq = -1  # last request answered
+        self._jumps: deque[bool] = deque(maxlen=SECOND_HOST_WINDOW)  # requests not numbered on
         self._request: tuple[int, bytes] | None = None  # that request's frame: ID and payload
         self._answer: list[can.Message] = []
         self._pending_seed: tuple[int, int] | None = None  # (seq, seed) of the next RESET_REQ
@@ -153,6 +157,7 @@ class MockController:
             self.counters["repeats"] += 1
             self._send(self._answer)
             return
+        self._watch_numbering(name, seq)
         self._request = request
         if name == "RESET_REQ":
             pose = Pose(float(sig["x"]), float(sig["y"]), float(sig["heading"]))
@@ -171,6 +176,20 @@ class MockController:
             if self.lockstep:
                 self.state = State.DRIVING
                 self._answer_period(seq, self.sim.step(self._command))
+
+    def _watch_numbering(self, name: str, seq: int) -> None:
+        """A host numbers its requests on, one by one (a repeat is a request again, a restarted host
+        starts anew at a relocation): where, since the last relocation, ``SECOND_HOST_JUMPS`` of the
+        last ``SECOND_HOST_WINDOW`` requests did not follow the one before, two hosts' requests
+        interleave, and ``STATUS`` says so until the next relocation (``Errors.SECOND_HOST``)."""
+        if name == "RESET_REQ":
+            self._jumps.clear()
+            return
+        if self._seq >= 0:
+            self._jumps.append(seq != (self._seq + 1) % 256)
+        if sum(self._jumps) >= SECOND_HOST_JUMPS and not self.errors & Errors.SECOND_HOST:
+            self.counters["second_host"] += 1
+            self.errors |= Errors.SECOND_HOST
 
     def run_period(self) -> None:
         """One real-time control period: the watchdog, then the physics, then the frames."""

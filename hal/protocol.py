@@ -52,6 +52,7 @@ class Errors(IntFlag):
     COMMAND_TIMEOUT = 1  # no valid command within the timeout; wheels stopped
     BAD_FRAME = 2  # a frame with an unknown ID or a malformed payload arrived
     REPEATED_SEQ = 4  # a request came again (the host lost an answer)
+    SECOND_HOST = 8  # requests of two hosts interleave: the controller answers neither for sure
 
 
 def wrap_ticks(ticks: int) -> int:

@@ -37,7 +37,7 @@ from hal.robot import Robot
 from hal.simconfig import SimConfig
 from hal.spec import RobotSpec, quantize
 from hal.types import Command, Pose, Reading, wrap_angle
-from hal.world import WALL_HEIGHT_M, WALL_THICKNESS_M, World, load_world
+from hal.world import ROBOT_CLEARANCE_M, WALL_HEIGHT_M, WALL_THICKNESS_M, World, load_world
 
 
 @contextlib.contextmanager
@@ -146,6 +146,7 @@ class SimRobot(Robot):
         self.physics_seconds = 0.0  # wall time spent stepping the physics, for profiles [s]
         self._touching = False
         self._holding = False  # the wheels are held where they stood (a stop, once they stand)
+        self._pressed_in_period: npt.NDArray[np.bool_] | None = None  # bumpers pressed in the period
         self._settled: tuple[Pose, int] | None = None  # the last pose built at, and its saved state
         self._build(self.world.home)
 
@@ -359,9 +360,40 @@ class SimRobot(Robot):
         return self._sense(self.substeps * self.dt)
 
     def _step_physics(self) -> None:
-        """The physics steps of one control period."""
+        """The physics steps of one control period; where the robot may touch something in it
+        (``_may_touch``), the bumpers are read after every step, and a press at any of them is
+        kept for the period's reading, as a controller that samples its bumpers fast latches them
+        (a press that comes and goes within a period is not lost)."""
+        c, body, margin = self.client, self.body_id, self.config.contact_margin_m
+        near = self._near_obstacles()
+        pressed = None
         for _ in range(self.substeps):
-            p.stepSimulation(physicsClientId=self.client)
+            p.stepSimulation(physicsClientId=c)
+            for k in near:
+                touches = [
+                    cp for cp in p.getContactPoints(bodyA=body, bodyB=k, physicsClientId=c) if cp[8] <= margin
+                ]
+                if touches:
+                    bumpers = self._classify(touches)
+                    pressed = bumpers if pressed is None else pressed | bumpers
+        self._pressed_in_period = pressed
+
+    def _near_obstacles(self) -> list[int]:
+        """The obstacles and walls the robot may touch within the next period: those less than its
+        clearance and a period at its top speed from it (the truth's distance, which only the
+        simulator has)."""
+        pose = self.true_pose()
+        reach = ROBOT_CLEARANCE_M + self.spec.max_speed_mps * self.spec.control_period_s + 0.05
+        x, y = pose.x, pose.y
+        ax, ay = self.world.arena
+        walls = (y, ay - y, x, ax - x)  # the order _build_walls builds them in
+        out = [k for k, d in zip(self.obstacle_ids[:4], walls, strict=True) if d < reach]
+        out += [
+            k
+            for k, o in zip(self.obstacle_ids[4:], self.world.obstacles, strict=True)
+            if o.distance(x, y) < reach
+        ]
+        return out
 
     def _close(self) -> None:
         with contextlib.suppress(Exception):
@@ -391,14 +423,18 @@ class SimRobot(Robot):
         A bumper is pressed when a contact point on the robot lies on its panel (the panel's
         box from the URDF, grown by the contact margin).
         """
-        bumpers = np.zeros(len(self.spec.bumpers), dtype=bool)
         margin = self.config.contact_margin_m
         touches = [
             cp
             for cp in p.getContactPoints(bodyA=self.body_id, physicsClientId=self.client)
             if cp[2] in self._obstacle_set and cp[8] <= margin
         ]
-        touching = bool(touches)
+        return self._classify(touches), bool(touches)
+
+    def _classify(self, touches: list[Any]) -> npt.NDArray[np.bool_]:
+        """The bumpers pressed by the contact points ``touches`` (PyBullet's, with obstacles)."""
+        bumpers = np.zeros(len(self.spec.bumpers), dtype=bool)
+        margin = self.config.contact_margin_m
         points = [cp[5] for cp in touches if cp[3] == -1]  # on the base (wheels are links 0, 1)
         if points and len(bumpers):
             pos, orn = p.getBasePositionAndOrientation(self.body_id, physicsClientId=self.client)
@@ -409,7 +445,7 @@ class SimRobot(Robot):
                 & (local[:, None, :] <= self._bumper_hi + margin)
             ).all(axis=2)
             bumpers = inside.any(axis=0)
-        return bumpers, touching
+        return bumpers
 
     def _sense(self, elapsed: float = 0.0) -> Reading:
         spec, n = self.spec, self.noise
@@ -419,6 +455,9 @@ class SimRobot(Robot):
         q = spec.sonar_resolution_m
         ranges = np.clip(np.round(ranges / q) * q, 0.0, spec.sonar_max_range_m)
         bumpers, self._touching = self.contacts()
+        if self._pressed_in_period is not None:
+            bumpers = bumpers | self._pressed_in_period
+            self._pressed_in_period = None
         angles = np.array(
             [s[0] for s in p.getJointStates(self.body_id, self.wheel_joints, physicsClientId=self.client)]
         )

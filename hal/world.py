@@ -22,6 +22,7 @@ from hal.types import Pose
 
 WORLDS_DIR = Path(__file__).resolve().parent.parent / "experiments" / "worlds"
 DEFAULT_WORLD = WORLDS_DIR / "paper.toml"
+ROBOT_HALF_SIDE_M = 0.30  # half the side of the robot's square body: inside this, it overlaps [m]
 ROBOT_CLEARANCE_M = 0.44  # half the diagonal of the TRC's footprint with bumpers [m]
 DEFAULT_OBSTACLE_HEIGHT_M = 1.0
 WALL_HEIGHT_M = 1.0
@@ -104,19 +105,54 @@ class World:
         text = json.dumps(data, sort_keys=True, separators=(",", ":"))
         return hashlib.sha256(text.encode()).hexdigest()
 
-    def pose(self, x: float, y: float, heading_deg: float, field: str = "--pose") -> Pose:
-        """A pose given by a user: finite, its position inside the arena, its heading wrapped
-        to [-180, 180) deg; a ``WorldError`` naming ``field`` otherwise."""
+    def pose(
+        self, x: float, y: float, heading_deg: float, field: str = "--pose", start: bool = False
+    ) -> Pose:
+        """A pose given by a user: finite, its heading wrapped to [-180, 180) deg, and the robot's
+        body (``ROBOT_HALF_SIDE_M`` around its centre) inside the arena and in no obstacle; with
+        ``start``, a start as a world file's (``start_problem``). A ``WorldError`` naming ``field``
+        otherwise."""
         values = (x, y, heading_deg)
-        if not all(isinstance(v, int | float) and math.isfinite(v) for v in values):
+        if not all(
+            isinstance(v, int | float) and not isinstance(v, bool) and math.isfinite(v) for v in values
+        ):
             raise WorldError(f"{field}: expected 3 finite numbers [m, m, deg], got {list(values)}")
-        ax, ay = self.arena
-        if not (0 < x < ax and 0 < y < ay):
-            raise WorldError(
-                f"{field}: expected a position inside the arena [0, {ax:g}] x [0, {ay:g}] of "
-                f"{Path(self.path).name or self.name}, got [{x:g}, {y:g}]"
+        where = Path(self.path).name or self.name
+        pose = Pose.from_degrees(x, y, wrap_degrees(heading_deg))
+        problem = self.start_problem(pose) if start else self._body_problem(pose, ROBOT_HALF_SIDE_M)
+        if problem is not None:
+            raise WorldError(f"{field}: {problem} (in {where})")
+        return pose
+
+    def start_problem(self, pose: Pose) -> str | None:
+        """What keeps ``pose`` from being a start of this world, as a world file's home and starts
+        must be: outside the goal, and the robot (``ROBOT_CLEARANCE_M`` around its centre) inside
+        the arena and clear of every obstacle; ``None`` where nothing does."""
+        gx, gy = self.goal
+        to_goal = math.hypot(pose.x - gx, pose.y - gy)
+        if to_goal <= self.goal_radius:
+            return (
+                f"expected a start outside the goal ({self.goal_radius:g} m around [{gx:g}, {gy:g}]), got "
+                f"[{pose.x:g}, {pose.y:g}], {to_goal:.2f} m from its centre"
             )
-        return Pose.from_degrees(x, y, wrap_degrees(heading_deg))
+        return self._body_problem(pose, ROBOT_CLEARANCE_M)
+
+    def _body_problem(self, pose: Pose, c: float) -> str | None:
+        ax, ay = self.arena
+        if not (c <= pose.x <= ax - c and c <= pose.y <= ay - c):
+            return (
+                f"expected the robot ({c:g} m around its centre) inside the arena [0, {ax:g}] x "
+                f"[0, {ay:g}], got [{pose.x:g}, {pose.y:g}]"
+            )
+        for i, o in enumerate(self.obstacles):
+            d = o.distance(pose.x, pose.y)
+            if d < c:
+                where = "inside" if d == 0.0 else f"{d:.2f} m from"
+                return (
+                    f"expected the robot ({c:g} m around its centre) clear of obstacles, got "
+                    f"[{pose.x:g}, {pose.y:g}] {where} obstacles[{i}]"
+                )
+        return None
 
 
 def wrap_degrees(a: float) -> float:
@@ -286,23 +322,6 @@ def _check_places(r: _Reader, world: World) -> None:
             )
     poses = [("home.pose", world.home)] + [(f"starts[{i}].pose", p) for i, p in enumerate(world.starts)]
     for field, pose in poses:
-        to_goal = math.hypot(pose.x - gx, pose.y - gy)
-        if to_goal <= world.goal_radius:
-            raise WorldError(
-                f"{r.file}: {field}: expected a start outside the goal ({world.goal_radius:g} m around "
-                f"[{gx:g}, {gy:g}]), got [{pose.x:g}, {pose.y:g}], {to_goal:.2f} m from its centre"
-            )
-        c = ROBOT_CLEARANCE_M
-        if not (c <= pose.x <= ax - c and c <= pose.y <= ay - c):
-            raise WorldError(
-                f"{r.file}: {field}: expected the robot ({c:g} m around its centre) inside the "
-                f"arena [0, {ax:g}] x [0, {ay:g}], got [{pose.x:g}, {pose.y:g}]"
-            )
-        for i, o in enumerate(world.obstacles):
-            d = o.distance(pose.x, pose.y)
-            if d < c:
-                where = "inside" if d == 0.0 else f"{d:.2f} m from"
-                raise WorldError(
-                    f"{r.file}: {field}: expected the robot ({c:g} m around its centre) clear of "
-                    f"obstacles, got [{pose.x:g}, {pose.y:g}] {where} obstacles[{i}]"
-                )
+        problem = world.start_problem(pose)
+        if problem is not None:
+            raise WorldError(f"{r.file}: {field}: {problem}")

@@ -407,7 +407,9 @@ def test_garbage_burst_is_ignored_and_counted() -> None:
         junk = can.Bus(interface="virtual", channel=robot.channel_name)
         try:
             for _ in range(200):
-                ident = int(rng.choice([0x100, 0x110, 0x200, 0x220, 0x7FF, 0x123]))
+                # unknown IDs, the controller's IDs, a host's heartbeat: none a request of another
+                # host (a DRIVE_CMD or RESET_REQ that decodes is one: SecondHost, tested below)
+                ident = int(rng.choice([0x101, 0x200, 0x220, 0x7FF, 0x123]))
                 junk.send(
                     can.Message(
                         arbitration_id=ident, data=rng.bytes(int(rng.integers(0, 9))), is_extended_id=False

@@ -116,7 +116,7 @@ def test_lockstep_training_across_processes_equals_the_simulator(
     # closing stop, then the greedy run and the bias's from home (trc train's evaluation, the
     # simulator's own steps) and that robot's stop. The controller answered a request twice
     # only when the host asked twice (a retry, after 0.2 s without the whole answer).
-    (home,) = evaluate(PAPER, sim.learner, sim_factory(), 0, home_only=True)
+    (home,) = evaluate(PAPER, sim.learner, sim_factory(), TrainConfig(trials=3, seed=0), home_only=True)
     requests = sum(r.steps + 1 for r in can_rows) + 1 + (home.greedy.steps + 1) + (home.bias.steps + 1) + 1
     received = served["DRIVE_CMD"] + served["RESET_REQ"]
     assert received >= requests and served.get("repeats", 0) <= received - requests

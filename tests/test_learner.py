@@ -283,13 +283,13 @@ def test_config_is_checked() -> None:
         LearnerConfig(anneal="never")
     with pytest.raises(ValueError, match=r"rho: expected in \[0, 1\), got 1.0"):
         LearnerConfig(rho=1.0)
-    with pytest.raises(ValueError, match="depth_scale_m: expected > 0, got 0.0"):
+    with pytest.raises(ValueError, match="depth_scale_m: expected 0.01 to 1000 m, got 0.0"):
         LearnerConfig(depth_scale_m=0.0)
     with pytest.raises(ValueError, match="failure_utility: expected <= 0, got 5.0"):
         LearnerConfig(failure_utility=5.0)
     with pytest.raises(ValueError, match="consolidate: expected in \\[0, 1\\], got 1.5"):
         LearnerConfig(consolidate=1.5)
-    with pytest.raises(ValueError, match="hold_max_periods: expected an integer >= 1, got 0"):
+    with pytest.raises(ValueError, match="hold_max_periods: expected an integer from 1 to 10000, got 0"):
         LearnerConfig(hold_max_periods=0)
     with pytest.raises(ValueError, match="count_gain: expected >= 0, got -1.0"):
         LearnerConfig(count_gain=-1.0)

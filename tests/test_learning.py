@@ -57,10 +57,10 @@ def test_without_the_bias_the_actor_learns_a_route_to_the_goal(open_world: World
     for seed in range(4):
         cfg = TrainConfig(trials=20, seed=seed, no_bias=True)
         untrained = make_learner(open_world, cfg)
-        before = evaluate(open_world, untrained, sim_factory(), home_only=True)[0].greedy
+        before = evaluate(open_world, untrained, sim_factory(), cfg, home_only=True)[0].greedy
         assert before.outcome.value == "collision"
         result = train(open_world, tmp_path / f"run{seed}", cfg, sim_factory())
         assert any(r.outcome == "goal" for r in result.rows)
-        after = evaluate(open_world, result.learner, sim_factory(), home_only=True)[0].greedy
+        after = evaluate(open_world, result.learner, sim_factory(), cfg, home_only=True)[0].greedy
         learned += after.outcome.value == "goal" and after.total_reinforcement > before.total_reinforcement
     assert learned >= 3

@@ -95,7 +95,11 @@ def drive(
 
 def run(args: argparse.Namespace) -> int:
     world = load_world(args.world)
-    pose = world.pose(*args.pose) if args.pose else world.home
+    if args.pose:
+        x, y, heading = args.pose
+        pose = world.pose(x, y, heading, start=True)
+    else:
+        pose = world.home
     factory = robot_factory(args) if args.backend != "sim" else None
     out = drive(
         world,

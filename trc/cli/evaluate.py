@@ -3,12 +3,13 @@
 from __future__ import annotations
 
 import argparse
+import dataclasses
 from pathlib import Path
 from typing import Any
 
 from hal import load_world
 from trc.cli import add_json_argument, fmt_efficiency, fmt_length, metres, print_json
-from trc.cli.backends import add_backend_arguments, add_noise_arguments, robot_factory, sim_of
+from trc.cli.backends import add_backend_arguments, add_noise_arguments, noise_of, robot_factory, sim_of
 
 
 def register(sub: Any) -> None:
@@ -25,6 +26,7 @@ def run(args: argparse.Namespace) -> int:
     from trc.experiment import checkpoint
     from trc.experiment.training import RunInfo, evaluate, make_learner, record
 
+    noise_of(args)  # --noise-seed checked before anything is read
     meta = checkpoint.read_meta(args.dir)
     where = Path(args.dir) / checkpoint.META
     info = RunInfo.from_meta(meta, where)
@@ -43,10 +45,9 @@ def run(args: argparse.Namespace) -> int:
         args.noise_seed = info.noise_seed
     sim = sim_of(args, info.sim)  # the run's physics, where not told otherwise
     args.physics_hz, args.solver_iterations = sim.physics_hz, sim.solver_iterations
+    run = dataclasses.replace(cfg, noise=args.noise, noise_seed=args.noise_seed, sim=sim)
     records = []
-    for ev in evaluate(
-        world, learner, robot_factory(args), args.noise_seed, trainer=cfg.trainer, bias=cfg.bias
-    ):
+    for ev in evaluate(world, learner, robot_factory(args), run):
         rec = record(ev.start, ev.pose, ev.greedy, world)
         bias = record(ev.start, ev.pose, ev.bias, world)
         rec["bias_outcome"] = bias["outcome"]

@@ -21,9 +21,13 @@ def run(args: argparse.Namespace) -> int:
     from trc.experiment.replay import read_log, replay
 
     log = read_log(args.file)
+    log.check()
     if log.skipped:
         print(f"note: {args.file}: {log.skipped} damaged lines skipped", file=sys.stderr)
-    path = replay(log.messages)
+    notes: list[str] = []
+    path = replay(log.messages, notes=notes)
+    for note in notes:
+        print(f"note: {args.file}: {note}", file=sys.stderr)
     if args.json:
         print_json(path)
         return 0

@@ -102,15 +102,7 @@ def run(args: argparse.Namespace) -> int:
         result = train(
             world, out, cfg, factory, resume=bool(args.resume), progress=None if args.json else sys.stderr
         )
-        runs = evaluate(
-            world,
-            result.learner,
-            factory,
-            cfg.sensor_seed,
-            home_only=args.no_figures,
-            trainer=cfg.trainer,
-            bias=cfg.bias,
-        )
+        runs = evaluate(world, result.learner, factory, cfg, home_only=args.no_figures)
         figs = {} if args.no_figures else figures(world, result, runs)
     rows = result.rows
     ok = [r for r in rows if r.outcome == "goal"]

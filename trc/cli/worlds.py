@@ -62,6 +62,9 @@ def _record(name: str, kind: str, diff: Any) -> dict[str, Any]:
     }
 
 
+INDEX_TITLE = "# Generated worlds: `trc worlds generate"  # how an index trc wrote begins
+
+
 def index_markdown(records: list[dict[str, Any]], title: str) -> str:
     """A table of worlds and their difficulty."""
     lines = [
@@ -103,14 +106,22 @@ def run_generate(args: argparse.Namespace) -> int:
             f"{args.out}: holds world files of another suite ({others[0].name}{more}) that index.md "
             "would not list; pass --force to remove them, or choose another --out"
         )
+    records = [_record(g.world.name, g.kind, g.difficulty) for g in suite]
+    title = f"Generated worlds: `trc worlds generate --count {args.count} --seed {args.seed}`"
+    index = index_markdown(records, title)
+    index_path = args.out / "index.md"
+    if index_path.exists() and not args.force:
+        old = index_path.read_text(encoding="utf-8", errors="replace")
+        if old != index and not old.startswith(INDEX_TITLE):
+            raise ValueError(
+                f"{index_path}: exists and is not the index of a generated suite; pass --force to "
+                "replace it, or choose another --out"
+            )
     for p in others:
         p.unlink()
-    records = []
     for g in suite:
         write_text(args.out / f"{g.world.name}.toml", g.toml)
-        records.append(_record(g.world.name, g.kind, g.difficulty))
-    title = f"Generated worlds: `trc worlds generate --count {args.count} --seed {args.seed}`"
-    write_text(args.out / "index.md", index_markdown(records, title))
+    write_text(index_path, index)
     if args.json:
         print_json(records)
     else:

@@ -128,7 +128,7 @@ class GoalReachingEnv(gym.Env[npt.NDArray[np.float32], npt.NDArray[np.float32]])
         super().reset(seed=seed)
         options = dict(options or {})
         start = _start_of(options.pop("start", None), self.world)
-        robot_seed = options.pop("robot_seed", None)
+        robot_seed = _robot_seed(options.pop("robot_seed", None))
         if options:
             raise ValueError(f"reset: options: expected 'start' or 'robot_seed', got {sorted(options)[0]!r}")
         if robot_seed is None:
@@ -207,14 +207,30 @@ class GoalReachingEnv(gym.Env[npt.NDArray[np.float32], npt.NDArray[np.float32]])
         }
 
 
-def _start_of(value: Pose | Sequence[float] | None, world: World) -> Pose:
-    """The episode's start from ``reset``'s option ``start``: home, a ``Pose`` or [x, y, heading_deg]."""
+def _start_of(value: Sequence[float] | None, world: World) -> Pose:
+    """The episode's start from ``reset``'s option ``start``: home, or [x, y, heading_deg] in the
+    units of a world file's starts, checked as they are (``World.start_problem``)."""
     if value is None:
         return world.home
     if isinstance(value, Pose):
-        return value
+        raise ValueError(
+            "reset: options: start: expected [x, y, heading_deg] as a world file's starts give them, "
+            f"got a Pose (heading in radians): pass [{value.x:g}, {value.y:g}, {value.heading_deg:g}]"
+        )
+    if isinstance(value, str | bytes) or not isinstance(value, Sequence | np.ndarray) or len(value) != 3:
+        raise ValueError(f"reset: options: start: expected [x, y, heading_deg], got {value!r}")
     try:
         x, y, heading = (float(v) for v in value)
     except (TypeError, ValueError):
         raise ValueError(f"reset: options: start: expected [x, y, heading_deg], got {value!r}") from None
-    return world.pose(x, y, heading, field="reset: options: start")
+    return world.pose(x, y, heading, field="reset: options: start", start=True)
+
+
+def _robot_seed(value: object) -> int | None:
+    """``reset``'s option ``robot_seed``: ``None`` or an integer >= 0 (numpy's and Python's
+    integers; a float, a bool or a string is refused, not rounded)."""
+    if value is None:
+        return None
+    if isinstance(value, bool) or not isinstance(value, int | np.integer) or value < 0:
+        raise ValueError(f"reset: options: robot_seed: expected an integer >= 0, got {value!r}")
+    return int(value)

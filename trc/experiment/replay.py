@@ -23,23 +23,43 @@ OPEN_PERIODS = 8  # incomplete periods kept waiting for their missing frames
 _TEXT_READERS: dict[str, Any] = {".asc": can.ASCReader, ".log": can.CanutilsLogReader}
 
 
-def replay(messages: Iterable[can.Message], spec: RobotSpec | None = None) -> list[dict[str, Any]]:
+def replay(
+    messages: Iterable[can.Message], spec: RobotSpec | None = None, notes: list[str] | None = None
+) -> list[dict[str, Any]]:
     """The estimated path of a recorded run: one record per control period.
 
     Relocations (``RESET_REQ``) restart the estimate at their pose; periods answered twice (a
     recovered loss) count once; frames that do not decode are skipped. Sequence numbers wrap
     at 256: a number counts as answered for the next ``RECENT`` periods only, so every period
     of a long log is replayed once.
+
+    A relocation whose frames are damaged is not joined onto the trial before it: where its first
+    period never completes, the trial starts at the relocation's pose with its next period; where
+    the request itself is lost but its ``RESET_ACK`` is there, the trial's pose is unknown and its
+    periods are left out. Each such case adds a line to ``notes``.
     """
     spec = spec or RobotSpec.from_urdf()
     codec = Codec(spec)
     estimator = PoseEstimator(spec)
-    resets: dict[int, Pose] = {}
+    resets: OrderedDict[int, Pose] = OrderedDict()  # relocations whose first period is to come
     assemblers: OrderedDict[int, PeriodAssembler] = OrderedDict()
     done: OrderedDict[int, None] = OrderedDict()  # the last RECENT answered, oldest first
+    acks: set[int] = set()  # relocations answered whose request was not seen
     ticks = None
     trial = 0
+    unknown = 0  # periods of a trial whose start is unknown, left out
     out: list[dict[str, Any]] = []
+    notes = notes if notes is not None else []
+
+    def note_unknown() -> None:
+        nonlocal unknown
+        if unknown:
+            notes.append(
+                f"trial {trial}: its relocation request is damaged, so its start is unknown: its "
+                f"{unknown} periods are left out"
+            )
+            unknown = 0
+
     for msg in messages:
         try:
             decoded = codec.decode(msg)
@@ -48,15 +68,23 @@ def replay(messages: Iterable[can.Message], spec: RobotSpec | None = None) -> li
         if decoded is None:
             continue
         name, sig = decoded
+        seq = int(sig.get("seq", -1))
         if name == "RESET_REQ":
-            seq = int(sig["seq"])
             resets[seq] = Pose(float(sig["x"]), float(sig["y"]), float(sig["heading"]))
+            while len(resets) > OPEN_PERIODS:
+                resets.popitem(last=False)
             done.pop(seq, None)
             assemblers.pop(seq, None)
+            acks.discard(seq)
+            continue
+        if name == "RESET_ACK":
+            if seq not in resets and seq not in done:
+                acks.add(seq)
+                done.pop(seq, None)
+                assemblers.pop(seq, None)
             continue
         if name not in codec.period_frames:
             continue
-        seq = int(sig["seq"])
         if seq in done:
             continue
         if seq not in assemblers:
@@ -73,9 +101,26 @@ def replay(messages: Iterable[can.Message], spec: RobotSpec | None = None) -> li
         done[seq] = None
         while len(done) > RECENT:
             done.popitem(last=False)
-        if seq in resets:
+        late = next((r for r in resets if r != seq and _before(r, seq)), None)
+        if seq in resets or late is not None:
+            note_unknown()
             trial += 1
-            estimator.reset(resets.pop(seq), reading)
+            if seq not in resets:
+                assert late is not None
+                notes.append(
+                    f"trial {trial}: the first period of its relocation (request {late}) is damaged: "
+                    "it starts a period late, at the relocation's pose"
+                )
+            estimator.reset(resets.pop(seq if seq in resets else late), reading)  # type: ignore[arg-type]
+            for r in [r for r in resets if _before(r, seq)]:
+                del resets[r]
+        elif seq in acks or unknown:
+            if seq in acks:
+                note_unknown()
+                trial += 1
+                acks.discard(seq)
+            unknown += 1
+            continue
         elif trial == 0:
             continue  # no known start yet
         else:
@@ -83,7 +128,13 @@ def replay(messages: Iterable[can.Message], spec: RobotSpec | None = None) -> li
         out.append(
             {"trial": trial, "stamp": reading.stamp, **estimator.pose.as_dict(), "bumped": reading.bumped}
         )
+    note_unknown()
     return out
+
+
+def _before(a: int, b: int) -> bool:
+    """Whether sequence number ``a`` came shortly before ``b`` (within ``RECENT``, modulo 256)."""
+    return 0 < (b - a) % 256 <= RECENT
 
 
 @dataclass
@@ -93,6 +144,22 @@ class LogFile:
     path: Path
     messages: list[can.Message] = field(default_factory=list)
     skipped: int = 0
+    lines: int = 0  # lines of a text log
+
+    def check(self, spec: RobotSpec | None = None) -> None:
+        """A one-line ``ValueError`` where the log holds no frame of the TRC's protocol: random
+        bytes under a log's name, or another bus's recording."""
+        if not self.messages:
+            what = f"in its {self.lines} lines" if self.lines else "in it"
+            raise ValueError(f"{self.path}: no CAN frame could be read {what}: not a CAN log")
+        codec = Codec(spec or RobotSpec.from_urdf())
+        if not any(
+            codec.by_id.get(m.arbitration_id) is not None and not m.is_extended_id for m in self.messages
+        ):
+            raise ValueError(
+                f"{self.path}: none of its {len(self.messages)} frames is of the TRC controller's protocol "
+                "(hal/trc.dbc): not a log of a trc run"
+            )
 
 
 def _parses(reader: Any, header: str, line: str) -> bool:
@@ -120,6 +187,7 @@ def read_log(path: str | Path) -> LogFile:
     reader = _TEXT_READERS.get(path.suffix.lower())
     if reader is not None:
         lines = path.read_bytes().decode("utf-8", errors="replace").splitlines(keepends=True)
+        log.lines = len(lines)
         base = next((ln.split()[1] for ln in lines[:20] if ln.lower().startswith("base ")), "hex")
         header = (
             f"base {base} timestamps absolute\nno internal events logged\n" if reader is can.ASCReader else ""
@@ -150,6 +218,11 @@ def read_log(path: str | Path) -> LogFile:
     return log
 
 
-def replay_file(path: str | Path, spec: RobotSpec | None = None) -> list[dict[str, Any]]:
-    """``replay`` of a python-can log file (.asc, .blf, candump .log); damaged lines skipped."""
-    return replay(read_log(path).messages, spec)
+def replay_file(
+    path: str | Path, spec: RobotSpec | None = None, notes: list[str] | None = None
+) -> list[dict[str, Any]]:
+    """``replay`` of a python-can log file (.asc, .blf, candump .log); damaged lines skipped; a
+    ``ValueError`` for a file that holds no frame of the protocol."""
+    log = read_log(path)
+    log.check(spec)
+    return replay(log.messages, spec, notes)

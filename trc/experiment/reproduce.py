@@ -167,9 +167,12 @@ def run_seed(world: World | str | Path, out: str | Path, cfg: TrainConfig) -> Se
     world = world if isinstance(world, World) else load_world(world)
     factory = sim_factory(cfg.sim, cfg.noise, cfg.sensor_seed)
     result = train(world, out, cfg, factory, resume=Path(out, "learner.json").exists())
-    home = evaluate(
-        world, result.learner, factory, cfg.sensor_seed, home_only=True, trainer=cfg.trainer, bias=cfg.bias
-    )[0]
+    if len(result.rows) != cfg.trials:  # a run directory of a longer run: its figures are not these
+        raise ValueError(
+            f"{out}: holds a run of {len(result.rows)} trials, this one is of {cfg.trials}; choose "
+            "another --out"
+        )
+    home = evaluate(world, result.learner, factory, cfg, home_only=True)[0]
     shortest = shortest_path(world, home.pose).length_m
     return SeedResult(
         cfg.seed,

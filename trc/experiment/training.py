@@ -634,16 +634,19 @@ def evaluate(
     world: World,
     learner: Learner,
     robot_factory: Callable[[World], Robot],
-    noise_seed: int = 0,
+    run: TrainConfig,
+    *,
     home_only: bool = False,
-    trainer: TrainerConfig = DEFAULT_TRAINER,
-    bias: BiasConfig = DEFAULT_BIAS,
 ) -> list[Evaluation]:
     """Greedy runs of ``learner`` and runs of the bias alone, from home (and every start), with
-    the run's ``trainer`` (rewards, trial ends) and ``bias`` settings.
+    the settings of the run that trained it (``run``: its trainer, for the rewards and the trial
+    ends, and its bias; ``RunInfo.train_config`` gives them for a run on disk).
 
-    Both runs from one start meet the same sensor errors, seeded from (``noise_seed``, start).
+    Both runs from one start meet the same sensor errors, seeded from (the run's noise seed,
+    start); ``robot_factory`` makes the robot (the run's physics and noise are the caller's to
+    give it, ``trc.experiment.robots.sim_factory``).
     """
+    noise_seed, trainer, bias = run.sensor_seed, run.trainer, run.bias
     starts = starts_of(world)[:1] if home_only else starts_of(world)
     with robot_factory(world) as robot:
         agent = Agent(robot, world, trainer=trainer)

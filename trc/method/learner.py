@@ -126,6 +126,20 @@ N_INPUTS = 9  # eq. 3: five depths, the heading as cos and sin, x, y
 
 
 ANNEALS = ("trial", "goal", "success", "after_goal")  # LearnerConfig.anneal
+MAX_HOLD_PERIODS = 10_000  # a hold longer than any trial is no hold [control periods]
+# lengths whose scale a learner can use at all: a depth scale of 1e-300 m makes every distance of
+# eq. 7 overflow, a field or a cell of a micrometre a lattice or a grid of more points than memory
+_BOUNDS: dict[str, tuple[float, float, str]] = {
+    "depth_scale_m": (0.01, 1000.0, " m"),
+    "field_length_m": (0.1, 100.0, " m"),
+    "count_cell_m": (0.05, 100.0, " m"),
+    "sigma_width": (1e-9, 1e3, " (normalized^2)"),
+    "sigma_inherit": (0.0, 1e3, " (normalized^2)"),
+    "t0": (0.0, 100.0, " rad/s"),
+    "f_slope": (0.0, 1e3, ""),
+    "failure_utility": (-1e6, 0.0, ""),
+    "delta_split": (-1e6, 0.0, ""),
+}
 
 
 @dataclass(frozen=True)
@@ -211,14 +225,15 @@ class LearnerConfig:
                 f"LearnerConfig.exploration: expected one of {', '.join(map(repr, SEARCHES))}, "
                 f"got {self.exploration!r}"
             )
-        if not (isinstance(self.hold_max_periods, int) and self.hold_max_periods >= 1):
+        if not (isinstance(self.hold_max_periods, int) and 1 <= self.hold_max_periods <= MAX_HOLD_PERIODS):
             raise ValueError(
-                f"LearnerConfig.hold_max_periods: expected an integer >= 1, got {self.hold_max_periods!r}"
+                f"LearnerConfig.hold_max_periods: expected an integer from 1 to {MAX_HOLD_PERIODS}, got "
+                f"{self.hold_max_periods!r}"
             )
-        if not self.depth_scale_m > 0:
-            raise ValueError(f"LearnerConfig.depth_scale_m: expected > 0, got {self.depth_scale_m!r}")
-        if not self.field_length_m > 0:
-            raise ValueError(f"LearnerConfig.field_length_m: expected > 0, got {self.field_length_m!r}")
+        for name, (low, high, unit) in _BOUNDS.items():
+            value = getattr(self, name)
+            if not low <= value <= high:
+                raise ValueError(f"LearnerConfig.{name}: expected {low:g} to {high:g}{unit}, got {value!r}")
         if not 0 <= self.rho < 1:
             raise ValueError(f"LearnerConfig.rho: expected in [0, 1), got {self.rho!r}")
         if not (self.t0 >= 0 and 0 < self.t_decay <= 1):
@@ -455,15 +470,26 @@ def count_grid(arena: tuple[float, float], cell_m: float) -> tuple[int, int]:
     return max(1, math.ceil(arena[0] / cell_m)), max(1, math.ceil(arena[1] / cell_m))
 
 
+#: The searches of eq. 6 by ``LearnerConfig.exploration``: each made from the config and the arena.
+SEARCH_MAKERS: dict[str, Callable[[LearnerConfig, tuple[float, float]], Search]] = {
+    "field": lambda cfg, arena: FieldSearch(arena, cfg.field_length_m),
+    "step": lambda cfg, arena: StepSearch(),
+    "correlated": lambda cfg, arena: CorrelatedSearch(cfg.rho),
+    "held": lambda cfg, arena: HeldSearch(cfg.hold_max_periods),
+}
+
+
 def make_search(cfg: LearnerConfig, arena: tuple[float, float]) -> Search:
-    """The search ``cfg.exploration`` names, for a world of extent ``arena`` [m]."""
-    if cfg.exploration == "step":
-        return StepSearch()
-    if cfg.exploration == "correlated":
-        return CorrelatedSearch(cfg.rho)
-    if cfg.exploration == "held":
-        return HeldSearch(cfg.hold_max_periods)
-    return FieldSearch(arena, cfg.field_length_m)
+    """The search ``cfg.exploration`` names, for a world of extent ``arena`` [m]; a
+    ``ValueError`` for a name no search has."""
+    try:
+        maker = SEARCH_MAKERS[cfg.exploration]
+    except KeyError:
+        raise ValueError(
+            f"make_search: exploration: expected one of {', '.join(map(repr, SEARCH_MAKERS))}, got "
+            f"{cfg.exploration!r}"
+        ) from None
+    return maker(cfg, arena)
 
 
 # -- the learner ------------------------------------------------------------------------------------
