@@ -345,6 +345,7 @@ def main() -> None:
     parser.add_argument("--learner-worlds", nargs="*", default=[], help="worlds of the learner runs")
     parser.add_argument("--learner-seeds", type=int, default=3)
     parser.add_argument("--learner-rates", nargs="*", type=float, help="default: --rates")
+    parser.add_argument("--learner-iterations", nargs="*", type=int, help="default: --iterations")
     parser.add_argument("--workers", type=int, default=2)
     parser.add_argument("--title", default="Physics rate and solver iterations")
     parser.add_argument("--out", type=Path, default=Path("runs/physics"))
@@ -361,9 +362,10 @@ def main() -> None:
             )
             jobs += [BiasJob(path, k, hz, it, cone=cone) for hz, it, cone in sorted(settings, reverse=True)]
             jobs += [BiasJob(path, k, *REFERENCE, noise_seed=s) for s in args.noise_seeds]
+    learner_iterations = args.iterations if args.learner_iterations is None else args.learner_iterations
     learner_settings = (
         {(hz, REFERENCE[1], True) for hz in args.learner_rates or args.rates}
-        | {(args.iterations_rate, it, True) for it in args.iterations}
+        | {(args.iterations_rate, it, True) for it in learner_iterations}
         | {(args.iterations_rate, it, False) for it in args.pyramid_iterations}
     )
     for path in world_files(args.learner_worlds):
