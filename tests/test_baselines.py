@@ -41,7 +41,8 @@ def test_ppo_steps_two_environments_in_processes_of_their_own() -> None:
     result = run_baseline(OPEN, cfg)
     assert len(result.episodes) == 4
     assert result.env_steps % 2 == 0  # both environments step together
-    assert result.greedy["outcome"] in ("goal", "collision", "virtual_collision", "step_limit")
+    greedy = result.greedy  # the step limit of 30 ends it as such, and only it
+    assert (greedy["outcome"] == "step_limit") == (greedy["steps"] == 30) and 1 <= greedy["steps"] <= 30
 
 
 def test_ppo_updates_within_a_budget_of_short_episodes() -> None:

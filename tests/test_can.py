@@ -695,3 +695,96 @@ def test_hosts_start_their_numbers_at_random_unless_told() -> None:
     for bad in (256, -1, True, 1.0):
         with pytest.raises(ValueError, match=r"CanRobot.first_seq: expected an integer in 0..255, got "):
             CanRobot(bus=InjectBus(), first_seq=bad)  # type: ignore[arg-type]
+
+
+def test_two_hosts_on_one_controller_end_their_runs_with_one_line(tmp_path: Path) -> None:
+    """Two hosts training on one bus against one controller: each sees the other's requests (on
+    any bus every node gets every frame) and stops with ``SecondHost``, a one-line bus error that
+    keeps what was written; neither exits with trials the other's commands shaped."""
+    from hal import SecondHost
+    from trc.experiment.training import TrainConfig, train
+
+    channel = virtual_channel()
+    mock_bus = can.Bus(interface="virtual", channel=channel)
+    results: dict[str, BaseException | None] = {}
+
+    def host(name: str) -> None:
+        try:
+            train(
+                OPEN,
+                tmp_path / name,
+                TrainConfig(trials=3, seed=0),
+                lambda w: CanRobot(interface="virtual", channel=channel),
+            )
+            results[name] = None
+        except BaseException as exc:  # noqa: BLE001  (what each host ends with is the test's subject)
+            results[name] = exc
+
+    try:
+        with MockController(OPEN, mock_bus):
+            threads = [threading.Thread(target=host, args=(n,)) for n in ("a", "b")]
+            for t in threads:
+                t.start()
+            for t in threads:
+                t.join(timeout=60)
+    finally:
+        mock_bus.shutdown()
+    assert set(results) == {"a", "b"}
+    assert all(isinstance(e, SecondHost) for e in results.values()), results
+    assert all("another host on" in str(e) or "second host" in str(e) for e in results.values())
+
+
+def test_a_controller_tells_its_host_of_a_second_host() -> None:
+    """Where a host does not see the other's frames (a bus that does not hand them to it), the
+    controller does: requests numbered not on from the one before, three of eight, set
+    ``STATUS.errors`` bit 3 until the next relocation, and the host stops with ``SecondHost``."""
+    from hal import SecondHost
+
+    channel = virtual_channel()
+    mock_bus = can.Bus(interface="virtual", channel=channel)
+    try:
+        with MockController(OPEN, mock_bus) as mock:
+            with CanRobot(interface="virtual", channel=channel, first_seq=10, timeout_s=1.0) as robot:
+                robot.reset(OPEN.home)  # request 10
+                robot.step(Command(0.3, 0.0))  # 11
+                assert not mock.errors & Errors.SECOND_HOST
+                for seq in (100, 120, 150):  # another host's requests, as the controller gets them
+                    mock.handle(CODEC.drive(seq, Command(0.3, 0.0)))
+                assert mock.errors & Errors.SECOND_HOST and mock.counters["second_host"] == 1
+                robot._seq = 150  # the next request follows the last the controller saw: no repeat
+                with pytest.raises(SecondHost, match="reports the requests of a second host"):
+                    robot.step(Command(0.3, 0.0))
+                robot.reset(OPEN.home)  # a relocation starts the numbering anew
+                assert not mock.errors & Errors.SECOND_HOST
+                robot.step(Command(0.3, 0.0))
+    finally:
+        mock_bus.shutdown()
+
+
+def test_frames_of_a_host_gone_before_this_one_spoke_are_not_a_second_host() -> None:
+    """A host's requests on the bus from before this host's first request (a host that has just
+    closed) are counted, not taken for a second host; a heartbeat or a frame that does not decode
+    neither."""
+    channel = virtual_channel()
+    mock_bus = can.Bus(interface="virtual", channel=channel)
+    try:
+        with MockController(OPEN, mock_bus):
+            late = CanRobot(interface="virtual", channel=channel, timeout_s=1.0)
+            with CanRobot(interface="virtual", channel=channel, timeout_s=1.0) as early:
+                early.reset(OPEN.home)
+            with late:
+                late.reset(OPEN.home)
+                other = can.Bus(interface="virtual", channel=channel)
+                try:
+                    other.send(CODEC.heartbeat(3))
+                    other.send(
+                        can.Message(
+                            arbitration_id=CODEC.id_of("DRIVE_CMD"), data=b"\x01", is_extended_id=False
+                        )
+                    )
+                finally:
+                    other.shutdown()
+                late.step(Command(0.3, 0.0))
+                assert late.counters["other_host_frames"] >= 4  # early's, the heartbeat, the short frame
+    finally:
+        mock_bus.shutdown()

@@ -43,8 +43,15 @@ def test_drive_into_a_wall_reports_collision(capsys: pytest.CaptureFixture[str])
 
 
 def test_default_world_is_paper(capsys: pytest.CaptureFixture[str]) -> None:
-    out = run_json(capsys, "sense")
-    assert out["collision"] is False
+    """Without --world, the readings are paper.toml's: 1.4 m before its box, with its lower
+    cylinder ahead on the left, the robot sees both; in open.toml's empty arena, nothing."""
+    pose = ("--pose", "3.6", "4.0", "30")
+    default = run_json(capsys, "sense", *pose)
+    paper = run_json(capsys, "sense", *pose, "--world", str(WORLDS_DIR / "paper.toml"))
+    other = run_json(capsys, "sense", *pose, "--world", OPEN)
+    assert default == paper and default != other
+    assert min(default["regions"].values()) < 2.0 == min(other["regions"].values())
+    assert default["collision"] is False
 
 
 def test_show_writes_a_png(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:

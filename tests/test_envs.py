@@ -11,7 +11,7 @@ import pytest
 from gymnasium.utils.env_checker import check_env
 
 import trc.envs
-from hal import WORLDS_DIR, NoiseLevel, World
+from hal import Pose, WORLDS_DIR, NoiseLevel, World
 from hal.sim import SimRobot
 from trc.envs import GoalReachingEnv, ResidualBias
 from trc.method.agent import Agent, BiasController, Observation, Trial
@@ -142,6 +142,22 @@ def test_reset_options_and_bad_input() -> None:
         env.reset(options={"goal": 1})
     with pytest.raises(ValueError, match="reset: options: start"):
         env.reset(options={"start": [50.0, 2.0, 0.0]})
+    # inside the box: refused as a world file's start is, before the robot is put there
+    with pytest.raises(
+        ValueError, match=r"start: expected the robot \(0.44 m around its centre\) clear of obstacles"
+    ):
+        env.reset(options={"start": [5.0, 4.4, 0.0]})
+    with pytest.raises(ValueError, match="start: expected a start outside the goal"):
+        env.reset(options={"start": [9.0, 4.1, 0.0]})
+    # one unit, a world file's: a Pose (radians) is named, not read as degrees or let through
+    with pytest.raises(ValueError, match=r"got a Pose \(heading in radians\): pass \[100, 100, 0\]"):
+        env.reset(options={"start": Pose(100.0, 100.0, 0.0)})
+    with pytest.raises(ValueError, match="start: expected \\[x, y, heading_deg\\], got 'home'"):
+        env.reset(options={"start": "home"})
+    for bad in (1.7, True, -1, "3"):
+        with pytest.raises(ValueError, match="robot_seed: expected an integer >= 0"):
+            env.reset(options={"robot_seed": bad})
+    env.reset(options={"robot_seed": np.int64(3)})  # numpy's integers are integers
     env.reset(seed=0)
     with pytest.raises(ValueError, match="step: action: expected one finite number"):
         env.step(np.array([math.nan]))

@@ -132,3 +132,53 @@ def test_local_and_ray_give_the_same_tables(tmp_path: Path) -> None:
     assert (tmp_path / "ray" / "runs" / "open" / "seed_1" / "trials.csv").read_bytes() == (
         tmp_path / "local" / "runs" / "open" / "seed_1" / "trials.csv"
     ).read_bytes()
+
+
+def fails_on_two(job: int) -> int:
+    if job == 2:
+        raise ValueError(f"job {job}: expected a job that works")
+    return job
+
+
+def test_a_ray_job_s_failure_is_its_own_error_and_a_bad_address_one_line_at_once(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """A job that fails on Ray raises its own error in the driver (not Ray's report of it, with
+    colour codes and a remote traceback), after the other jobs ran; through ``trc`` that is one
+    line. An address where no cluster listens is one line within seconds (Ray itself retries it
+    for minutes)."""
+    pytest.importorskip("ray")
+    from trc.cli import main
+    from trc.experiment.executor import RayExecutor
+
+    executor = RayExecutor(num_cpus=2)
+    try:
+        done: list[int] = []
+        with pytest.raises(ValueError) as failed:
+            executor.map(fails_on_two, [1, 2, 3], done=lambda k, r: done.append(k))
+        assert str(failed.value) == "job 2: expected a job that works" and sorted(done) == [0, 2]
+        # a benchmark into runs of other learner settings: the job's refusal, one line
+        cfg = ["--worlds", str(WORLDS_DIR / "open.toml"), "--seeds", "1", "--trials", "1"]
+        assert main(["benchmark", *cfg, "--out", str(tmp_path / "b")]) == 0
+        for record in (tmp_path / "b" / "records").rglob("*.json"):
+            record.unlink()  # only the run directory is left to refuse the other settings
+        capsys.readouterr()
+        argv = ["benchmark", *cfg, "--learner", "paper", "--executor", "ray", "--out", str(tmp_path / "b")]
+        assert main(argv) == 2
+        err = capsys.readouterr().err
+        errors = [line for line in err.splitlines() if line.startswith("error:")]
+        assert len(errors) == 1 and "learner:" in errors[0] and "\x1b[" not in err, err
+    finally:
+        executor.shutdown()
+    started = time.monotonic()
+    assert (
+        main(
+            ["benchmark", *cfg, "--executor", "ray", "--address", "127.0.0.1:1", "--out", str(tmp_path / "c")]
+        )
+        == 2
+    )
+    err = capsys.readouterr().err
+    assert time.monotonic() - started < 30
+    assert err.count("\n") == 1 and err.startswith("error: --address 127.0.0.1:1: no Ray cluster answers"), (
+        err
+    )

@@ -60,9 +60,22 @@ def test_the_heading_is_continuous_across_west() -> None:
 
 
 def test_winner_eq7() -> None:
-    c = np.array([[0.0] * 8, [1.0] * 8, [0.5] * 8])
-    j, d = winner(c, np.full(8, 0.6))
-    assert j == 2 and d == pytest.approx(8 * 0.01)
+    """Eq. 7 over the nine inputs of a situation, by hand; and the network's winner search, what
+    the learner calls, agrees with the plain formula on a network of 1000 neurons, the same
+    neuron and the same squared distance to rounding."""
+    c = np.array([[0.0] * N_INPUTS, [1.0] * N_INPUTS, [0.5] * N_INPUTS])
+    j, d = winner(c, np.full(N_INPUTS, 0.6))
+    assert j == 2 and d == pytest.approx(9 * 0.01)
+    rng = np.random.default_rng(7)
+    net = Network()
+    centres = rng.uniform(-1.0, 1.0, size=(1000, N_INPUTS))
+    for centre in centres:
+        net.add(centre, 0.0, 0.0)
+    for x in rng.uniform(-1.0, 1.0, size=(50, N_INPUTS)):
+        j_plain, d_plain = winner(centres, x)
+        j_net, d_net = net.winner(x)
+        assert j_net == j_plain and d_net == pytest.approx(d_plain, rel=1e-9, abs=1e-12)
+    assert Network().winner(np.zeros(N_INPUTS)) == (-1, math.inf)
 
 
 def test_td_error_eq8() -> None:
@@ -200,13 +213,17 @@ def test_td_step_updates_the_previous_winner() -> None:
     x = situation(np.full(5, 2.0), 0.0, 1.0, 4.0, (10.0, 8.0), CFG.depth_scale_m)
     c = x + np.array([0, 0, 0, 0, 0, 0, 0, 0, 0.04])  # the winner's centre off the situation (within Σ)
     learner.net.move(0, c)
-    learner.act(obs())
-    s, mu, sigma = learner._s, learner._mu, learner._sigma
+    a = learner.act(obs())
+    # eq. 6 by hand: mu = w = 0, sigma = T(0) f(u) = 0.3 / (1 + e^(3 (-0.2 + 1))), z the generator's
+    # first standard normal (the paper's search draws it afresh every move), a = p + sigma z
+    z = float(np.random.default_rng(0).standard_normal())
+    sigma = 0.3 / (1.0 + math.exp(2.4))
+    assert a == pytest.approx(0.1 + sigma * z, rel=1e-12)
     learner.feedback(-0.5, obs(x=1.05), Outcome.RUNNING)
-    delta = -0.5 + 0.3 * -0.2 - -0.2  # r + γ u_i - u_j, i = j
+    delta = -0.5 + 0.3 * -0.2 - -0.2  # r + γ u_i - u_j, i = j: -0.36 < 0, so the rates eta_p, beta_p
     assert learner.net.size == 1  # neuron 0 won both situations
-    assert learner.net.utilities[0] == pytest.approx(-0.2 + CFG.eta_p * delta)
-    assert learner.net.weights[0] == pytest.approx(0.01 * delta * (s - mu) / sigma)
+    assert learner.net.utilities[0] == pytest.approx(-0.2 + 0.25 * delta)  # eta_p 0.25
+    assert learner.net.weights[0] == pytest.approx(0.01 * delta * z)  # beta_p 0.01, eligibility z
     assert learner.net.centres[0] == pytest.approx(c + 0.05 * (x - c))  # eq. 13, toward the situation
     assert learner.net.centres[0][8] == pytest.approx(x[8] + 0.95 * 0.04)
 
@@ -618,3 +635,12 @@ def test_failed_trials_widen_the_search_in_their_cells() -> None:
     assert learner._steps[-2].cell == (1, 4) and learner._steps[-1].cell == (7, 4)  # as the moves counted
     with pytest.raises(ValueError, match="count_cell_m: expected > 0"):
         LearnerConfig(count_cell_m=0.0)
+
+
+def test_an_unknown_search_is_refused_not_taken_for_the_field() -> None:
+    from trc.method.learner import make_search
+
+    cfg = dataclasses.replace(LearnerConfig(), exploration="field")
+    object.__setattr__(cfg, "exploration", "ornstein-uhlenbeck")  # past the config's own check
+    with pytest.raises(ValueError, match="make_search: exploration: expected one of 'field', .*'ornstein"):
+        make_search(cfg, (10.0, 8.0))

@@ -49,10 +49,11 @@ def test_the_critic_learns_the_return_to_go(open_world: World) -> None:
 
 def test_without_the_bias_the_actor_learns_a_route_to_the_goal(open_world: World, tmp_path) -> None:  # type: ignore[no-untyped-def]
     """With zero prototypes the greedy robot drives straight on and hits the arena's wall (the
-    goal lies 25 deg to its left); 20 trials of search, TD learning and the prototype
-    replacement of a trial that reached the goal teach it a route there, on 3 of 4 seeds at
-    least (on 120 Hz physics: seeds 1-3; seed 0 reaches the goal in 4 of its trials, but its
-    greedy run ends in a virtual collision)."""
+    goal lies 25 deg to its left); 20 trials of search and the prototype replacement of a trial
+    that reached the goal teach it a route there, on 3 of 4 seeds at least (on 120 Hz physics:
+    seeds 1-3; seed 0 reaches the goal in 4 of its trials, but its greedy run ends in a virtual
+    collision). The replacement does it: with eqs. 9-12 off the route is found too, so the
+    updates themselves are tested apart (``test_the_actor_and_the_critic_learn...``)."""
     learned = 0
     for seed in range(4):
         cfg = TrainConfig(trials=20, seed=seed, no_bias=True)
@@ -64,3 +65,50 @@ def test_without_the_bias_the_actor_learns_a_route_to_the_goal(open_world: World
         after = evaluate(open_world, result.learner, sim_factory(), cfg, home_only=True)[0].greedy
         learned += after.outcome.value == "goal" and after.total_reinforcement > before.total_reinforcement
     assert learned >= 3
+
+
+def _one_situation_run(trials: int, monkeypatch=None, off: bool = False):  # type: ignore[no-untyped-def]
+    """A learner in one situation for ``trials`` one-move trials; the move earns r = -|a - 0.25|
+    and ends the trial (a crash, so no prototype is replaced): only eqs. 8-12 can teach it."""
+    from types import SimpleNamespace
+
+    from hal import Pose
+    from trc.method import learner as learner_module
+    from trc.method.learner import Learner, LearnerConfig
+    from trc.method.trainer import Outcome
+
+    if off:  # learning off: eqs. 9-12 leave u and w as they are (as eta = beta = 0 would)
+        monkeypatch.setattr(learner_module, "utility_update", lambda u, delta, cfg: u)
+        monkeypatch.setattr(learner_module, "weight_update", lambda w, delta, e, cfg: w)
+    cfg = LearnerConfig(exploration="step", t_decay=1.0, f_slope=0.0, beta_r=0.05, beta_p=0.01)
+    learner = Learner(
+        cfg, (10.0, 8.0), bias=lambda o: 0.0, trainer_terms=lambda o: -1.0, rng=np.random.default_rng(3)
+    )
+    here = SimpleNamespace(depths=np.full(5, 2.0), pose=Pose(5.0, 4.0, 0.0), theta=0.0, bumped=False)
+    rewards = []
+    for _ in range(trials):
+        learner.begin(here)
+        a = learner.act(here)
+        rewards.append(-abs(a - 0.25))
+        learner.feedback(rewards[-1], here, Outcome.COLLISION)
+        learner.end(
+            SimpleNamespace(
+                outcome=Outcome.COLLISION, bias_calls=0, neurons=0, total_reinforcement=rewards[-1]
+            )
+        )
+    return learner, rewards
+
+
+def test_the_actor_and_the_critic_learn_from_the_reinforcement_alone(monkeypatch) -> None:  # type: ignore[no-untyped-def]
+    """In one situation whose best turn rate is 0.25 rad/s above the prototype (0), REINFORCE
+    (eqs. 11-12) moves the mean of the search, w, toward it, and TD (eqs. 8-10) the utility
+    toward the reinforcement earned: the last 100 of 400 moves earn more than the first 100 (by 0.047 rad/s on this seed).
+    With learning off (u and w never updated) none of this happens, and this test fails."""
+    learner, rewards = _one_situation_run(400)
+    assert learner.net.size == 1
+    assert 0.12 < learner.net.weights[0] < 0.4  # toward 0.25 from 0
+    assert abs(learner.net.utilities[0] - np.mean(rewards[-50:])) < 0.15  # from -1 toward what it earns
+    assert np.mean(rewards[-100:]) > np.mean(rewards[:100]) + 0.03
+    frozen, frozen_rewards = _one_situation_run(400, monkeypatch, off=True)
+    assert frozen.net.weights[0] == 0.0 and frozen.net.utilities[0] == -1.0
+    assert not np.mean(frozen_rewards[-100:]) > np.mean(frozen_rewards[:100]) + 0.03

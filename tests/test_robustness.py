@@ -493,6 +493,88 @@ def test_replay_skips_a_damaged_line_of_an_asc_log(
     assert captured.err == f"note: {log}: 1 damaged lines skipped\n"
 
 
+def two_trials(damage: str) -> tuple[list[can.Message], list[str]]:
+    """A log of two trials of 5 periods each, the second's relocation damaged as ``damage`` says:
+    ``"none"``, ``"period"`` (a frame of its first period lost) or ``"request"`` (its request
+    lost, its RESET_ACK there); and the notes the replay gives."""
+    from trc.experiment.replay import replay
+
+    messages: list[can.Message] = []
+    seq = 0
+    for trial, start in enumerate((Pose(1.0, 2.0, 0.0), Pose(3.0, 5.0, 1.0))):
+        seq += 1
+        request = CODEC.reset(seq, start)
+        at_rest = CODEC.period(
+            seq,
+            Reading(
+                0.0,
+                np.full(SPEC.n_sonars, 2.0),
+                np.zeros(len(SPEC.bumpers), dtype=bool),
+                np.array([0, 0]),
+                0.0,
+            ),
+            State.IDLE,
+            Errors.NONE,
+            0,
+        )
+        if trial == 1 and damage == "period":
+            at_rest = at_rest[1:]
+        messages += (
+            ([] if trial == 1 and damage == "request" else [request]) + [CODEC.reset_ack(seq)] + at_rest
+        )
+        for k in range(1, 6):
+            seq += 1
+            ticks = np.array([600 * k, 640 * k])
+            reading = Reading(
+                0.5 * k, np.full(SPEC.n_sonars, 2.0), np.zeros(len(SPEC.bumpers), dtype=bool), ticks, 0.02
+            )
+            messages += [
+                CODEC.drive(seq, Command(0.3, 0.0)),
+                *CODEC.period(seq, reading, State.DRIVING, Errors.NONE, 0),
+            ]
+    notes: list[str] = []
+    path = replay(messages, SPEC, notes)
+    return path, notes  # type: ignore[return-value]
+
+
+def test_a_damaged_relocation_is_not_joined_onto_the_trial_before() -> None:
+    """The second trial starts where its relocation put the robot, not where the first ended:
+    with its first period damaged it starts a period late at the relocation's pose; with its
+    request lost its start is unknown, and its periods are left out; a note says which."""
+    whole, notes = two_trials("none")
+    assert notes == [] and [p["trial"] for p in whole] == [1] * 6 + [2] * 6
+    late, notes = two_trials("period")
+    assert [p["trial"] for p in late] == [1] * 6 + [2] * 5
+    second = [p for p in late if p["trial"] == 2]
+    assert second[0]["x"] == pytest.approx(3.0) and second[0]["y"] == pytest.approx(
+        5.0
+    )  # the relocation's pose
+    assert notes == [
+        "trial 2: the first period of its relocation (request 7) is damaged: it starts a period late, at the relocation's pose"
+    ]
+    unknown, notes = two_trials("request")
+    assert [p["trial"] for p in unknown] == [1] * 6  # trial 2 is not joined onto trial 1
+    assert notes == [
+        "trial 2: its relocation request is damaged, so its start is unknown: its 6 periods are left out"
+    ]
+    assert max(p["x"] for p in unknown) < 3.0  # nothing of the second trial's driving added to the first
+
+
+def test_random_bytes_named_as_a_log_are_one_line(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    rng = np.random.default_rng(1)
+    log = tmp_path / "run.asc"
+    log.write_bytes(rng.bytes(4000))
+    one_line_error(capsys, ["replay", str(log)], f"{log}: no CAN frame could be read", "not a CAN log")
+    other = tmp_path / "other.asc"  # a real log of another bus: frames, none of the protocol
+    writer = can.ASCWriter(str(other))
+    for k in range(5):
+        writer.on_message_received(
+            can.Message(timestamp=k, arbitration_id=0x7E0, data=b"\x02\x01\x00", is_extended_id=False)
+        )
+    writer.stop()
+    one_line_error(capsys, ["replay", str(other)], "none of its 5 frames is of the TRC controller's protocol")
+
+
 @pytest.mark.parametrize("content", [b"", b"\x00garbage" * 40], ids=["empty", "garbage"])
 def test_an_unreadable_blf_is_one_line(
     tmp_path: Path, capsys: pytest.CaptureFixture[str], content: bytes
@@ -587,3 +669,152 @@ def test_contacts_are_empty_in_trials_csv_where_the_backend_has_no_truth(tmp_pat
     )
     line = (tmp_path / "can" / CSV).read_text().splitlines()[1]
     assert line.endswith(",") and read_rows(tmp_path / "can" / CSV)[0].contacts is None
+
+
+# -- the findings of the sweeps' probes: each a one-line refusal, nothing run on a wrong question --------
+def test_a_start_inside_an_obstacle_is_refused_by_drive(capsys: pytest.CaptureFixture[str]) -> None:
+    paper = str(WORLDS_DIR / "paper.toml")
+    one_line_error(
+        capsys,
+        ["drive", "--world", paper, "--pose", "5", "4.4", "0"],
+        "--pose: expected the robot",
+        "obstacles[0]",
+    )
+
+
+@pytest.mark.parametrize(
+    ("text", "field"),
+    [
+        ('{"depth_scale_m": 1e-300}', "depth_scale_m: expected 0.01 to 1000 m"),
+        ('{"field_length_m": 1e-300}', "field_length_m: expected 0.1 to 100 m"),
+        (
+            '{"hold_max_periods": 100000000000000000000000}',
+            "hold_max_periods: expected an integer from 1 to 10000",
+        ),
+        ('{"count_cell_m": 1e-9}', "count_cell_m: expected 0.05 to 100 m"),
+    ],
+)
+def test_a_learner_value_no_learner_can_use_is_one_line_naming_its_field(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], text: str, field: str
+) -> None:
+    argv = [
+        "train",
+        "--world",
+        str(OPEN_PATH),
+        "--trials",
+        "1",
+        "--out",
+        str(tmp_path / "r"),
+        "--learner",
+        text,
+    ]
+    one_line_error(capsys, argv, field)
+    assert not (tmp_path / "r" / "trials.csv").exists()
+
+
+def test_a_benchmark_of_other_trials_into_an_out_is_refused(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """A benchmark of 2 trials into an OUT whose runs have 3: its records refuse it; where only the
+    run directories are left, they do; the table is never titled with one count and made of another."""
+    base = [
+        "benchmark",
+        "--worlds",
+        str(OPEN_PATH),
+        "--seeds",
+        "1",
+        "--workers",
+        "1",
+        "--out",
+        str(tmp_path / "b"),
+    ]
+    assert main([*base, "--trials", "3", "--json"]) == 0
+    capsys.readouterr()
+    one_line_error(capsys, [*base, "--trials", "2"], "trials: the record has 3, this benchmark 2")
+    for record in (tmp_path / "b" / "records").rglob("*.json"):
+        record.unlink()
+    one_line_error(capsys, [*base, "--trials", "2"], "holds a run of 3 trials, this one is of 2")
+
+
+@pytest.mark.parametrize("content", ["[]", "null", '{"format": 1}', '"a record"'])
+def test_a_compare_record_that_is_no_record_is_one_line(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], content: str
+) -> None:
+    record = tmp_path / "c" / "records" / "bias" / "open" / "seed_0.json"
+    record.parent.mkdir(parents=True)
+    record.write_text(content)
+    argv = [
+        "compare",
+        "--world",
+        str(OPEN_PATH),
+        "--methods",
+        "bias",
+        "--seeds",
+        "1",
+        "--trials",
+        "1",
+        "--out",
+        str(tmp_path / "c"),
+    ]
+    err = one_line_error(capsys, argv, str(record))
+    assert "remove" in err or "format" in err
+
+
+@pytest.mark.parametrize("command", ["benchmark", "compare", "reproduce"])
+def test_an_out_that_is_a_symbolic_link_loop_is_one_line(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], command: str
+) -> None:
+    loop = tmp_path / "loop"
+    loop.symlink_to(loop)
+    worlds = {"benchmark": "--worlds", "compare": "--world", "reproduce": "--world"}[command]
+    one_line_error(capsys, [command, worlds, str(OPEN_PATH), "--out", str(loop)], "--out: cannot be followed")
+
+
+def test_generate_does_not_replace_a_users_index(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    notes = tmp_path / "notes"
+    notes.mkdir()
+    (notes / "index.md").write_text("# my notes\n")
+    one_line_error(
+        capsys,
+        ["worlds", "generate", "--count", "2", "--out", str(notes)],
+        "index.md: exists and is not the index",
+    )
+    assert (notes / "index.md").read_text() == "# my notes\n" and not list(notes.glob("suite_*.toml"))
+    assert main(["worlds", "generate", "--count", "2", "--out", str(notes), "--force"]) == 0
+    assert (notes / "index.md").read_text().startswith("# Generated worlds")
+    assert main(["worlds", "generate", "--count", "2", "--out", str(notes)]) == 0  # its own index: replaced
+
+
+def test_the_library_evaluates_a_run_as_trc_evaluate_does(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """``evaluate`` takes the run's settings (noise seed, trainer, bias): a library user gets the
+    evaluation ``trc evaluate`` gives, here of a noisy run with its own noise seed."""
+    from trc.experiment.training import RunInfo, evaluate, record
+
+    out = tmp_path / "run"
+    argv = [
+        "train",
+        "--world",
+        str(OPEN_PATH),
+        "--trials",
+        "2",
+        "--seed",
+        "4",
+        "--noise",
+        "realistic",
+        "--noise-seed",
+        "9",
+    ]
+    assert main([*argv, "--out", str(out), "--no-figures", "--json"]) == 0
+    capsys.readouterr()
+    assert main(["evaluate", str(out), "--json"]) == 0
+    cli = json.loads(capsys.readouterr().out)
+    info = RunInfo.from_meta(checkpoint.read_meta(out), out)
+    cfg = info.train_config()
+    learner = make_learner(OPEN, cfg)
+    checkpoint.restore(out, learner)
+    runs = evaluate(OPEN, learner, sim_factory(cfg.sim, cfg.noise, cfg.sensor_seed), cfg)
+    assert [record(ev.start, ev.pose, ev.greedy, OPEN)["total_reinforcement"] for ev in runs] == [
+        r["total_reinforcement"] for r in cli
+    ]

@@ -39,7 +39,9 @@ def test_writes_the_csv_and_the_checkpoint(tmp_path: Path) -> None:
     assert lines[0] == CSV_HEADER and len(lines) == 5
     rows = read_rows(tmp_path / "a" / CSV)
     assert [r.trial for r in rows] == [1, 2, 3, 4]
-    assert {r.outcome for r in rows} <= {"goal", "collision", "virtual_collision", "step_limit"}
+    # 40 steps at 0.3 m/s are 6 m, less than the 7.6 m from home to the goal's edge: no goal; a
+    # trial cut off at the step limit is one of 40 steps, and only that one
+    assert all(r.outcome != "goal" and (r.outcome == "step_limit") == (r.steps == 40) for r in rows)
     assert rows[0].bias_calls == rows[0].neurons > 0  # every first-trial neuron asked the bias
     meta = json.loads((tmp_path / "a" / checkpoint.META).read_text())
     assert meta["format_version"] == checkpoint.FORMAT_VERSION and meta["seed"] == 5

@@ -40,6 +40,12 @@ def run(args: argparse.Namespace) -> int:
     import signal
     import threading
 
+    seconds = args.seconds
+    if seconds is not None and not (math.isfinite(seconds) and seconds > 0):
+        raise ValueError(
+            f"mock-controller: --seconds: expected a finite number of seconds > 0 (or none: until "
+            f"interrupted), got {seconds}"
+        )
     from hal import load_world
     from hal.canbus import describe_bus, open_bus
     from hal.mock import MockController
@@ -48,12 +54,6 @@ def run(args: argparse.Namespace) -> int:
     # without job control starts a background command (signals reach only the main thread)
     if threading.current_thread() is threading.main_thread():
         signal.signal(signal.SIGINT, signal.default_int_handler)
-    seconds = args.seconds
-    if seconds is not None and not (math.isfinite(seconds) and seconds > 0):
-        raise ValueError(
-            f"mock-controller: --seconds: expected a finite number of seconds > 0 (or none: until "
-            f"interrupted), got {seconds}"
-        )
     noise, noise_seed = noise_of(args)
     sim = sim_of(args)
     world = load_world(args.world)

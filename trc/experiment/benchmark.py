@@ -316,9 +316,7 @@ def benchmark(
     jobs, paths = [], []
     for w, d in zip(loaded, dirs, strict=True):
         for seed in range(first_seed, first_seed + seeds):
-            place = RunPlace(
-                str((out / "runs" / d / f"seed_{seed}").resolve()), executor.shares_files, keep_runs
-            )
+            place = RunPlace.at(out / "runs" / d / f"seed_{seed}", executor.shares_files, keep_runs)
             jobs.append(Job(w, seed, place, cfg))
             paths.append(out / RECORDS / d / f"seed_{seed}.json")
     found: dict[int, dict[str, Any]] = {}

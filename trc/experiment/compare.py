@@ -600,7 +600,7 @@ def compare(
                 if (m.name, w.name, seed) in done:
                     continue
                 run_dir = out / "runs" / m.name / d / f"seed_{seed}"
-                place = RunPlace(str(run_dir.resolve()), executor.shares_files, keep_runs)
+                place = RunPlace.at(run_dir, executor.shares_files, keep_runs)
                 jobs.append(CompareJob(m, w, seed, trials, place, options))
                 paths.append(record_path(out, m.name, d, seed))
 

@@ -173,7 +173,8 @@ class RayExecutor:
             ) from None
         self._ray = ray
         self.address = address
-        if not ray.is_initialized():
+        self.started = not ray.is_initialized()  # this executor joined (or started) the cluster
+        if self.started:
             if address not in (None, "auto", "local"):
                 probe_address(address)
             path = os.pathsep.join(p for p in (str(ROOT), os.environ.get("PYTHONPATH", "")) if p)
@@ -235,8 +236,10 @@ class RayExecutor:
         return out
 
     def shutdown(self) -> None:
-        """Leave the cluster (a local instance stops)."""
-        self._ray.shutdown()
+        """Leave the cluster this executor joined (a local instance it started stops); one that
+        was joined before it is left as it was."""
+        if self.started:
+            self._ray.shutdown()
 
 
 def _plain_error(exc: BaseException) -> RuntimeError:

@@ -322,7 +322,7 @@ def reproduce(
     jobs = [
         SeedJob(
             world,
-            RunPlace(str((out / f"seed_{seed}").resolve()), executor.shares_files, keep_runs),
+            RunPlace.at(out / f"seed_{seed}", executor.shares_files, keep_runs),
             dataclasses.replace(base, seed=seed),
         )
         for seed in range(first_seed, first_seed + seeds)

@@ -35,6 +35,18 @@ class RunPlace:
     path: str  # the run directory as the driver names it (absolute)
     shared: bool = True  # the worker sees the driver's files: it writes at ``path`` itself
     keep: bool = True  # not shared: send the run directory back with the result
+    start: bytes | None = None  # not shared: the run directory the driver has there, to go on from
+
+    @classmethod
+    def at(cls, path: Path, shared: bool, keep: bool) -> RunPlace:
+        """The place of the run directory ``path``; where the worker does not share the driver's
+        files and the driver has a run there already, it goes with the job (``start``), so the
+        job resumes it, or refuses it, as it would here."""
+        path = path.resolve()
+        start = None
+        if not shared and (path / "learner.json").exists():
+            start = _pack(path)
+        return cls(str(path), shared, keep, start)
 
     def node_path(self) -> Path:
         """The run directory on a node that does not share the driver's files."""
@@ -43,8 +55,15 @@ class RunPlace:
 
     @contextlib.contextmanager
     def directory(self) -> Iterator[Path]:
-        """The directory the job trains in, for the length of the job."""
-        yield Path(self.path) if self.shared else self.node_path()
+        """The directory the job trains in, for the length of the job (on a node, with the
+        driver's run there where it sent one)."""
+        if self.shared:
+            yield Path(self.path)
+            return
+        node = self.node_path()
+        if self.start is not None:
+            unpack(self.start, node)
+        yield node
 
     def where(self, directory: Path) -> dict[str, Any]:
         """The record's ``run_dir``: the host and the path the run directory is on."""
@@ -57,13 +76,19 @@ class RunPlace:
         node's copy is removed once packed."""
         if self.shared or not self.keep:
             return None
-        buf = io.BytesIO()
-        with tarfile.open(fileobj=buf, mode="w:gz") as tar:
-            for path in sorted(directory.rglob("*")):
-                if path.is_file() and not path.name.startswith("."):
-                    tar.add(path, arcname=str(path.relative_to(directory)), recursive=False)
+        archive = _pack(directory)
         shutil.rmtree(directory, ignore_errors=True)
-        return buf.getvalue()
+        return archive
+
+
+def _pack(directory: Path) -> bytes:
+    """The files of ``directory`` as a ``.tar.gz`` (temporary and lock files left out)."""
+    buf = io.BytesIO()
+    with tarfile.open(fileobj=buf, mode="w:gz") as tar:
+        for path in sorted(directory.rglob("*")):
+            if path.is_file() and not path.name.startswith("."):
+                tar.add(path, arcname=str(path.relative_to(directory)), recursive=False)
+    return buf.getvalue()
 
 
 def unpack(archive: bytes, path: str | Path) -> Path:
