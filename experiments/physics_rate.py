@@ -38,10 +38,13 @@ import pybullet as p
 
 from hal import NoiseLevel, World, load_world
 from hal.sim import SimConfig, SimRobot
+from trc.experiment.evaluation import evaluate, starts_of
 from trc.experiment.executor import LocalExecutor
 from trc.experiment.progress import Progress
 from trc.experiment.reproduce import first_success
-from trc.experiment.training import TrainConfig, evaluate, starts_of, success, train, trial_seed
+from trc.experiment.runconfig import TrainConfig, trial_seed
+from trc.experiment.runfiles import success
+from trc.experiment.training import train
 from trc.method.agent import Agent, BiasController
 from trc.worlds.planning import path_efficiency, shortest_path
 

@@ -256,7 +256,8 @@ class SweepProbes:
         if first.returncode or second.returncode:
             return "silent", (first.stderr + second.stderr).strip()[-120:]
         a, b = json.loads(first.stdout), json.loads(second.stdout)
-        return ok_if(a == b, "the records answer the rerun, the same table", "tables differ")
+        ran = (a.pop("jobs_run"), b.pop("jobs_run"))
+        return ok_if(a == b and ran == (2, 0), "the records answer the rerun, the same table", f"ran {ran}")
 
     def reproduce_other(self, flag: str, value: object, part: str) -> Probe:
         def probe() -> tuple[str, str]:
@@ -286,7 +287,8 @@ import threading, can
 from hal import SecondHost, load_world
 from hal.canbus import CanRobot
 from hal.mock import MockController
-from trc.experiment.training import TrainConfig, train
+from trc.experiment.runconfig import TrainConfig
+from trc.experiment.training import train
 world = load_world({str(OPEN)!r})
 bus = can.Bus(interface="virtual", channel="two-hosts")
 out = {{}}
@@ -470,7 +472,7 @@ print("accepted")
         code = f"""
 import numpy as np
 from pathlib import Path
-from trc.experiment.training import load_trajectories
+from trc.experiment.runfiles import load_trajectories
 out = Path({str(out)!r})
 np.savez_compressed(out / "trajectories.npz", **load_trajectories(out, 2))
 for p in (out / "trajectories").iterdir(): p.unlink()

@@ -19,17 +19,17 @@ from pathlib import Path
 from hal import load_world
 from trc.experiment.atomic import write_text
 from trc.experiment.reproduce import reproduce
-from trc.experiment.training import TrainConfig
-from trc.method.learner import learner_config
+from trc.experiment.runconfig import TrainConfig
+from trc.method.learner_config import learner_config
 
 COLUMNS = (
     "first_success",
     "never_succeeded",
     "bias_quiet_after",
     "neurons",
-    "success_31_50",
-    "r_spread_31_50",
-    "bias_calls_from_20",
+    "success_late",
+    "r_spread_late",
+    "bias_calls_late",
     "greedy_reached",
     "greedy_path_m",
     "bias_path_m",

@@ -17,6 +17,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 from enum import IntEnum, IntFlag
+from importlib import resources
 from pathlib import Path
 from typing import Any
 
@@ -28,7 +29,7 @@ from hal.errors import ProtocolError
 from hal.spec import RobotSpec
 from hal.types import Command, Pose, Reading
 
-DBC_PATH = Path(__file__).resolve().with_name("trc.dbc")
+DBC_PATH = Path(str(resources.files("hal") / "trc.dbc"))  # inside the package (importlib.resources)
 SONARS_PER_FRAME = 3
 ENCODER_BITS = 24
 SONAR_FRAMES = ("SONAR_A", "SONAR_B", "SONAR_C", "SONAR_D", "SONAR_E")

@@ -10,6 +10,7 @@ from __future__ import annotations
 import math
 import xml.etree.ElementTree as ET
 from dataclasses import dataclass, field, replace
+from importlib import resources
 from pathlib import Path
 from typing import Any
 
@@ -19,8 +20,9 @@ import numpy.typing as npt
 from hal.errors import SpecError
 from hal.types import REGIONS, Command, Region
 
-URDF_DIR = Path(__file__).resolve().parent.parent / "urdf"
-DEFAULT_URDF = URDF_DIR / "trc.urdf"
+#: The robot's URDF, which ships inside the package (``importlib.resources``: found wherever
+#: trc is installed; ``urdf/trc.urdf`` of a checkout links to it).
+DEFAULT_URDF = Path(str(resources.files("hal") / "trc.urdf"))
 
 
 @dataclass(frozen=True, slots=True)

@@ -14,13 +14,16 @@ import json
 import math
 import tomllib
 from dataclasses import dataclass
+from importlib import resources
 from pathlib import Path
 from typing import Any
 
 from hal.errors import WorldError
 from hal.types import Pose
 
-WORLDS_DIR = Path(__file__).resolve().parent.parent / "experiments" / "worlds"
+#: The shipped worlds and the generated suite (``suite/``), inside the package
+#: (``importlib.resources``; ``experiments/worlds`` of a checkout links here).
+WORLDS_DIR = Path(str(resources.files("hal") / "worlds"))
 DEFAULT_WORLD = WORLDS_DIR / "paper.toml"
 ROBOT_HALF_SIDE_M = 0.30  # half the side of the robot's square body: inside this, it overlaps [m]
 ROBOT_CLEARANCE_M = 0.44  # half the diagonal of the TRC's footprint with bumpers [m]
@@ -211,9 +214,24 @@ class _Reader:
         return value
 
 
+def shipped_world(name: str | Path) -> Path | None:
+    """The shipped world a bare ``name`` means (``paper``, ``bias_trap.toml``, ``suite/suite_04_u_trap``:
+    relative to ``WORLDS_DIR``, ``.toml`` optional), or ``None``."""
+    name = Path(name)
+    if name.is_absolute() or ".." in name.parts:
+        return None
+    for candidate in (WORLDS_DIR / name, WORLDS_DIR / f"{name}.toml"):
+        if candidate.is_file():
+            return candidate
+    return None
+
+
 def load_world(path: str | Path) -> World:
-    """Read and validate the world file at ``path``."""
+    """Read and validate the world file at ``path``; a path that names no file but a shipped
+    world (``shipped_world``: ``paper``, ``suite/suite_04_u_trap``) is that world's file."""
     path = Path(path)
+    if not path.exists():
+        path = shipped_world(path) or path
     r = _Reader(path)
     try:
         with path.open("rb") as fh:

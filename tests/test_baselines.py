@@ -14,7 +14,7 @@ from trc.baselines.sb3 import BaselineConfig, run_baseline  # noqa: E402
 OPEN = str(WORLDS_DIR / "open.toml")
 
 
-@pytest.mark.parametrize("algo", ["ppo", "sac"])
+@pytest.mark.parametrize("algo", ["ppo", "sac", "td3"])
 def test_a_seeded_run_stops_at_its_budget_and_repeats(algo: str) -> None:
     cfg = BaselineConfig(algo, 3, seed=5, trainer=TrainerConfig(max_steps=40))
     first, again = run_baseline(OPEN, cfg), run_baseline(OPEN, cfg)
@@ -28,7 +28,7 @@ def test_a_seeded_run_stops_at_its_budget_and_repeats(algo: str) -> None:
 
 
 def test_bad_configs_are_refused() -> None:
-    with pytest.raises(ValueError, match="BaselineConfig.algo: expected one of ppo, sac, got 'dqn'"):
+    with pytest.raises(ValueError, match="BaselineConfig.algo: expected one of ppo, sac, td3, got 'dqn'"):
         BaselineConfig("dqn", 3)
     with pytest.raises(ValueError, match="BaselineConfig.n_envs: expected 1 for sac"):
         BaselineConfig("sac", 3, n_envs=2)
@@ -50,3 +50,51 @@ def test_ppo_updates_within_a_budget_of_short_episodes() -> None:
     the run before the first update; PPO's rollout here is 256 steps."""
     result = run_baseline(OPEN, BaselineConfig("ppo", 12, seed=2, trainer=TrainerConfig(max_steps=40)))
     assert result.env_steps >= 256 and result.updates >= 10  # n_epochs 10 per rollout
+
+
+def test_each_setting_is_what_it_says() -> None:
+    from trc.baselines.hyperparams import ZOO, params
+
+    assert params("ppo", "zoo")["normalize"] is True and params("ppo", "zoo")["n_steps"] == 8
+    assert params("sac", "zoo")["gamma"] == ZOO["sac"]["gamma"] == 0.9999
+    assert params("td3", "zoo")["noise_type"] == "ornstein-uhlenbeck"
+    assert params("ppo", "sb3") == {"n_steps": 256}
+    tuned = params("sac", "tuned")
+    tuned["gamma"] = 0.5  # a copy: the table is not changed
+    assert params("sac", "tuned")["gamma"] != 0.5
+    with pytest.raises(ValueError, match="hyperparameters: expected one of tuned, zoo, sb3, got 'best'"):
+        params("sac", "best")
+    with pytest.raises(ValueError, match="BaselineConfig.settings: expected one of tuned, zoo, sb3"):
+        BaselineConfig("sac", 3, settings="best")
+    with pytest.raises(ValueError, match="BaselineConfig.reward: expected one of paper, navigation"):
+        BaselineConfig("sac", 3, reward="sparse")
+
+
+def test_ppo_normalizes_its_observations_and_drives_the_greedy_run_with_them() -> None:
+    from trc.baselines import sb3
+
+    seen = []
+    real = sb3.greedy_episode
+
+    def spy(model, world, cfg, normalizer=None):
+        seen.append(normalizer)
+        return real(model, world, cfg, normalizer)
+
+    sb3.greedy_episode = spy
+    try:
+        run_baseline(OPEN, BaselineConfig("ppo", 2, seed=1, trainer=TrainerConfig(max_steps=30), settings="zoo"))
+        run_baseline(OPEN, BaselineConfig("sac", 2, seed=1, trainer=TrainerConfig(max_steps=30), settings="zoo"))
+    finally:
+        sb3.greedy_episode = real
+    assert seen[0] is not None and hasattr(seen[0], "obs_rms") and seen[1] is None
+
+
+def test_until_steady_stops_at_the_first_steady_success() -> None:
+    """On open.toml a residual SAC whose correction starts near zero drives the bias's path: 20
+    goals in a row, a steady success at episode 20, long before the cap of 60."""
+    cfg = BaselineConfig(
+        "sac", 60, seed=0, residual=True, residual_scale=0.05, until_steady=True, settings="zoo"
+    )
+    result = run_baseline(OPEN, cfg)
+    assert result.steady_at == len(result.episodes) == 20
+    assert all(e["outcome"] == "goal" for e in result.episodes)

@@ -10,8 +10,8 @@ import pytest
 from hal import WORLDS_DIR, Obstacle, Pose, World, load_world
 from trc.cli.backends import sim_factory
 from trc.cli.bias import bias_runs
+from trc.experiment.evaluation import bias_trial
 from trc.experiment.routes import Pursuit, parse_route
-from trc.experiment.training import bias_trial
 from trc.method.agent import Agent
 from trc.method.bias import BiasConfig
 from trc.method.trainer import Outcome
@@ -19,7 +19,7 @@ from trc.method.trainer import Outcome
 
 def home_run(name: str):
     world = load_world(WORLDS_DIR / f"{name}.toml")
-    _, runs = bias_runs(world)
+    _, runs, _ = bias_runs(world)
     ((_, trial),) = runs
     straight = math.dist((world.home.x, world.home.y), world.goal) - world.goal_radius
     return trial, straight
@@ -44,7 +44,7 @@ def test_bias_trap_is_not_reached() -> None:
 
 def test_shortcut_world_has_a_shorter_route_that_the_reward_prefers() -> None:
     world = load_world(WORLDS_DIR / "shortcut.toml")
-    _, runs = bias_runs(world)
+    _, runs, _ = bias_runs(world)
     ((_, bias),) = runs
     with sim_factory()(world) as robot:
         route = Agent(robot, world).run_trial(Pursuit(parse_route("3.8,2.4 5.9,2.4"), world))

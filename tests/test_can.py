@@ -131,7 +131,9 @@ def test_readings_over_can_equal_the_simulators() -> None:
 
 def test_ten_training_trials_over_can_match_the_simulator(tmp_path: Path) -> None:
     from trc.cli.backends import sim_factory
-    from trc.experiment.training import TrainConfig, read_rows, train
+    from trc.experiment.runconfig import TrainConfig
+    from trc.experiment.runfiles import read_rows
+    from trc.experiment.training import train
 
     cfg = TrainConfig(trials=10, seed=2)
     train(PAPER, tmp_path / "sim", cfg, sim_factory())
@@ -183,7 +185,9 @@ def test_silent_controller_raises_hardware_timeout_within_the_timeout() -> None:
 
 
 def test_training_goes_on_when_ten_percent_of_frames_are_lost(tmp_path: Path) -> None:
-    from trc.experiment.training import TrainConfig, read_rows, train
+    from trc.experiment.runconfig import TrainConfig
+    from trc.experiment.runfiles import read_rows
+    from trc.experiment.training import train
 
     robots: list[CanRobot] = []
 
@@ -200,7 +204,9 @@ def test_training_goes_on_when_ten_percent_of_frames_are_lost(tmp_path: Path) ->
 
 
 def test_aborted_trial_is_recorded_and_teaches_nothing(tmp_path: Path) -> None:
-    from trc.experiment.training import TrainConfig, read_rows, train
+    from trc.experiment.runconfig import TrainConfig
+    from trc.experiment.runfiles import read_rows
+    from trc.experiment.training import train
 
     def dead(world):
         return CanRobot(interface="virtual", channel=virtual_channel(), timeout_s=0.3)
@@ -254,7 +260,9 @@ def test_the_stop_after_a_timeout_is_held_by_the_next_read() -> None:
 
 def test_training_goes_on_after_a_lost_period_with_a_normal_trial(tmp_path: Path) -> None:
     from trc.cli.backends import sim_factory
-    from trc.experiment.training import TrainConfig, read_rows, train
+    from trc.experiment.runconfig import TrainConfig
+    from trc.experiment.runfiles import read_rows
+    from trc.experiment.training import train
 
     def lossy(world):  # request 6 is the fifth move of trial 1 (request 1 is its reset)
         return can_robot(world, controller=DroppingController, drop={6}, robot_kwargs=FROM_1)
@@ -292,7 +300,9 @@ def test_no_controller_stops_the_run_with_one_line_keeping_what_was_written(
 ) -> None:
     from trc.cli import main
     from trc.experiment import checkpoint
-    from trc.experiment.training import TrainConfig, make_learner, read_rows
+    from trc.experiment.runconfig import TrainConfig
+    from trc.experiment.runfiles import read_rows
+    from trc.experiment.training import make_learner
 
     out = tmp_path / "run"
     base = ["train", "--world", str(PAPER.path), "--seed", "2", "--out", str(out), "--no-figures", "--json"]
@@ -324,7 +334,9 @@ def test_no_controller_stops_the_run_with_one_line_keeping_what_was_written(
 
 
 def test_truth_columns_are_empty_over_can(tmp_path: Path) -> None:
-    from trc.experiment.training import TrainConfig, read_rows, train
+    from trc.experiment.runconfig import TrainConfig
+    from trc.experiment.runfiles import read_rows
+    from trc.experiment.training import train
 
     out = tmp_path / "can"
     train(PAPER, out, TrainConfig(trials=1, seed=2), lambda w: can_robot(w))
@@ -342,7 +354,9 @@ def test_a_trial_aborted_part_way_is_recorded_and_teaches_nothing(tmp_path: Path
     generator as a run of trial 1 alone), though it had learned from those five periods."""
     from trc.cli.backends import sim_factory
     from trc.experiment import checkpoint
-    from trc.experiment.training import TrainConfig, read_rows, train
+    from trc.experiment.runconfig import TrainConfig
+    from trc.experiment.runfiles import read_rows
+    from trc.experiment.training import train
     from trc.method.trainer import TrainerConfig
 
     trainer = TrainerConfig(max_steps=20)
@@ -424,7 +438,9 @@ def test_garbage_burst_is_ignored_and_counted() -> None:
 
 
 def test_can_errors_surface_as_one_error(tmp_path: Path) -> None:
-    from trc.experiment.training import TrainConfig, read_rows, train
+    from trc.experiment.runconfig import TrainConfig
+    from trc.experiment.runfiles import read_rows
+    from trc.experiment.training import train
 
     class BrokenBus(can.BusABC):
         def __init__(self, fail_after: int) -> None:
@@ -550,7 +566,9 @@ def teardown_module() -> None:
 
 def test_sim_trained_network_goes_on_training_over_can(tmp_path: Path) -> None:
     from trc.cli.backends import sim_factory
-    from trc.experiment.training import TrainConfig, read_rows, train
+    from trc.experiment.runconfig import TrainConfig
+    from trc.experiment.runfiles import read_rows
+    from trc.experiment.training import train
 
     out = tmp_path / "run"
     first = train(PAPER, out, TrainConfig(trials=2, seed=3), sim_factory())
@@ -622,7 +640,9 @@ def test_mock_controller_command_serves_a_host(capsys: pytest.CaptureFixture[str
 def test_noisy_training_over_can_matches_the_noisy_simulator(tmp_path: Path) -> None:
     from hal import NoiseLevel
     from trc.cli.backends import sim_factory
-    from trc.experiment.training import TrainConfig, read_rows, train
+    from trc.experiment.runconfig import TrainConfig
+    from trc.experiment.runfiles import read_rows
+    from trc.experiment.training import train
 
     cfg = TrainConfig(trials=2, seed=2, noise=NoiseLevel.REALISTIC)
     train(PAPER, tmp_path / "sim", cfg, sim_factory(noise=cfg.noise))
@@ -702,7 +722,8 @@ def test_two_hosts_on_one_controller_end_their_runs_with_one_line(tmp_path: Path
     any bus every node gets every frame) and stops with ``SecondHost``, a one-line bus error that
     keeps what was written; neither exits with trials the other's commands shaped."""
     from hal import SecondHost
-    from trc.experiment.training import TrainConfig, train
+    from trc.experiment.runconfig import TrainConfig
+    from trc.experiment.training import train
 
     channel = virtual_channel()
     mock_bus = can.Bus(interface="virtual", channel=channel)

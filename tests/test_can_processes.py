@@ -84,7 +84,10 @@ def test_lockstep_training_across_processes_equals_the_simulator(
     udp: dict[str, Any], tmp_path: Path, controllers: list[MockProcess]
 ) -> None:
     from trc.cli.backends import sim_factory
-    from trc.experiment.training import TrainConfig, evaluate, read_rows, train
+    from trc.experiment.evaluation import evaluate
+    from trc.experiment.runconfig import TrainConfig
+    from trc.experiment.runfiles import read_rows
+    from trc.experiment.training import train
 
     controllers.append(controller(udp, tmp_path / "controller.log", "--lockstep"))
     host = subprocess.run(
@@ -140,7 +143,9 @@ def test_real_time_across_processes_watchdog_timeout_and_resume(
     udp: dict[str, Any], tmp_path: Path, controllers: list[MockProcess]
 ) -> None:
     from trc.experiment import checkpoint
-    from trc.experiment.training import ControllerLost, TrainConfig, make_learner, read_rows, train
+    from trc.experiment.runconfig import TrainConfig
+    from trc.experiment.runfiles import read_rows
+    from trc.experiment.training import ControllerLost, make_learner, train
     from trc.method.trainer import TrainerConfig
 
     controllers.append(controller(udp, tmp_path / "controller1.log"))

@@ -66,14 +66,14 @@ def test_show_shortest_draws_every_grown_obstacle(
     """Walls from the arena's edge merge with the outside of the free space; their grown outlines
     are drawn all the same. A pose with no path says so, on stdout and in the legend."""
     from hal import load_world
-    from trc.experiment import plotting
+    from trc.experiment import figures as plotting
 
-    figures = []
-    monkeypatch.setattr(plotting, "save_figure", lambda fig, out: figures.append(fig) or Path(out))
+    drawn = []
+    monkeypatch.setattr(plotting, "save_figure", lambda fig, out: drawn.append(fig) or Path(out))
     world = str(WORLDS_DIR / "suite" / "suite_02_wall_gap.toml")  # two walls, each from an edge
     assert main(["show", "--world", world, "--shortest", "--out", str(tmp_path / "a.png")]) == 0
     assert "no collision-free path" not in capsys.readouterr().out
-    ax = figures[0].axes[0]
+    ax = drawn[0].axes[0]
     dotted = [p for p in ax.patches if p.get_linestyle() == ":"]
     assert len(dotted) == 1 + len(load_world(world).obstacles)  # the shrunk arena and each grown wall
     assert ax.get_title() == "suite_02_wall_gap: robot at home, sonar cones as cast"
@@ -92,7 +92,7 @@ def test_show_shortest_draws_every_grown_obstacle(
     assert main(argv) == 0
     out = capsys.readouterr().out.splitlines()
     assert out[1:] == ["no collision-free path from (0.3, 4) to the goal: none drawn"]
-    ax = figures[1].axes[0]
+    ax = drawn[1].axes[0]
     assert "robot at home" not in ax.get_title() and "(0.3 m, 4 m, 90 deg)" in ax.get_title()
     assert "no collision-free path to the goal from here" in [
         t.get_text() for t in ax.get_legend().get_texts()

@@ -11,17 +11,11 @@ import pytest
 
 from hal import WORLDS_DIR
 from trc.cli import main
-from trc.experiment.compare import (
-    bootstrap_iqm,
-    compare,
-    iqm,
-    markdown,
-    methods,
-    rliable_iqm,
-    success_curve,
-    summarize,
-)
+from trc.experiment.compare import compare
+from trc.experiment.compare_report import markdown, ratios, success_curve, summarize
 from trc.experiment.executor import LocalExecutor
+from trc.experiment.methods import methods
+from trc.experiment.stats import bootstrap_iqm, iqm, ratio_interval, rliable_iqm
 
 
 def rec(method: str, world: str, seed: int, first: int | None, late: float, eff: float | None) -> dict:
@@ -90,9 +84,24 @@ def test_summary_per_world_and_aggregate() -> None:
     assert agg["success_last"]["iqm"] == pytest.approx(iqm([1.0, 0.9, 0.7, 0.5, 0.6, 0.0]))
     assert agg["greedy_score"]["iqm"] == pytest.approx(iqm([0.9, 0.8, 0.0, 0.6, 0.7, 0.0]))
     assert s["ppo"]["ever_reached"] == 0 and s["ppo"]["success_last"]["iqm"] == 0.0
-    text = markdown(s, ["biasing", "ppo"], "t")
-    assert "| a | biasing | 50 | 4.0 [3.0, 6.5] (0/3) | 0.87 | 2/3 | 0.85 | 1001 | 10 |" in text
-    assert "| a | ppo | 50 | - (1/1) | 0.00 | 0/1 | - |" in text
+    text = markdown(s, ["biasing", "ppo"], "t", found_ratios=ratios(RECORDS))
+    assert "| a | biasing | paper | 50 | 4.0 [3.0, 6.5] (0/3) | - (3/3) | 0.87 | 2/3 | 0.85 | 1001 | 10 |" in text
+    assert "| a | ppo | paper | 50 | - (1/1) | - (1/1) | 0.00 | 0/1 | - |" in text
+    # ppo never reached the goal in its 50 trials: at least 50 / 4 = 12.5 times ours
+    assert "| ppo | a | >= 12.5 [" in text
+
+
+def test_ratios_of_trials_to_success_with_their_interval() -> None:
+    mk = rec
+    records = [mk("biasing", "w", k, f, 1.0, 0.9) for k, f in enumerate([2, 3, 4])]
+    records += [mk("sac", "w", k, f, 1.0, 0.9) for k, f in enumerate([100, 200, 300])]
+    found = ratios(records)["sac"]["w"]["first_success"]
+    assert found["ratio"] == pytest.approx(200 / 3) and found["theirs_cut"] == 0
+    assert found["low"] <= found["ratio"] <= found["high"] and found["method"] in ("rliable", "numpy")
+    assert ratio_interval([100.0, 200.0, 300.0], [2.0, 3.0, 4.0]) == ratio_interval([100.0, 200.0, 300.0], [2.0, 3.0, 4.0])
+    assert ratio_interval([], [1.0])["ratio"] is None
+    steady = [{**r, "successes": [1] * 30} for r in records]  # steady from trial 20 on, all of them
+    assert ratios(steady)["sac"]["w"]["steady_at"]["ratio"] == pytest.approx(1.0)
 
 
 def test_success_curve_is_a_running_window() -> None:
@@ -125,7 +134,7 @@ def test_a_tiny_comparison_writes_its_files_and_resumes(tmp_path: Path) -> None:
     bias = next(r for r in doc["records"] if r["method"] == "bias")
     assert bias["first_success"] == 1 and bias["greedy_outcome"] == "goal"
     text = (tmp_path / "compare.md").read_text()
-    assert "| open | biasing | 2 |" in text
+    assert "| open | biasing | paper | 2 |" in text
     assert json.loads((tmp_path / "compare.json").read_text())["records"] == doc["records"]
     assert (tmp_path / "compare.png").read_bytes()[:4] == b"\x89PNG"
     again = compare([world], tmp_path, seeds=1, trials=2, chosen=chosen, executor=LocalExecutor(1))
@@ -170,7 +179,7 @@ def test_cli_bad_input_is_one_line(capsys: pytest.CaptureFixture[str], tmp_path:
 
 
 def test_the_figure_draws_every_method(tmp_path: Path) -> None:
-    from trc.experiment.compare import figure
+    from trc.experiment.compare_report import figure
 
     figure(RECORDS, ["biasing", "ppo"], tmp_path / "f.png", "t")
     assert (tmp_path / "f.png").stat().st_size > 1000

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import math
 import warnings
+from types import SimpleNamespace
 
 import gymnasium
 import numpy as np
@@ -11,11 +12,14 @@ import pytest
 from gymnasium.utils.env_checker import check_env
 
 import trc.envs
-from hal import Pose, WORLDS_DIR, NoiseLevel, World
+from hal import WORLDS_DIR, NoiseLevel, Pose, World
 from hal.sim import SimRobot
 from trc.envs import GoalReachingEnv, ResidualBias
+from trc.envs.tasks import NavigationObservation, NavigationReward, PaperReward
 from trc.method.agent import Agent, BiasController, Observation, Trial
-from trc.method.learner import LearnerConfig, situation
+from trc.method.bias import bias_turn_rate
+from trc.method.learner_config import LearnerConfig
+from trc.method.rules import situation
 from trc.method.trainer import Outcome
 
 PAPER = WORLDS_DIR / "paper.toml"
@@ -66,14 +70,94 @@ class Replay:
         pass
 
 
-def test_both_checkers_pass() -> None:
-    env = gymnasium.make(trc.envs.ENV_ID, world=str(PAPER), render_mode="rgb_array")
+@pytest.mark.parametrize("reward", ["paper", "navigation"])
+@pytest.mark.parametrize("observation", ["situation", "navigation"])
+def test_both_checkers_pass_on_every_option(reward: str, observation: str) -> None:
+    env = gymnasium.make(
+        trc.envs.ENV_ID, world=str(PAPER), render_mode="rgb_array", reward=reward, observation=observation
+    )
     check_env(env.unwrapped)
     sb3 = pytest.importorskip("stable_baselines3.common.env_checker")
     with warnings.catch_warnings():
         warnings.simplefilter("error")  # SB3's checker warns of what it finds wrong
         sb3.check_env(env.unwrapped, warn=True)
+    assert env.spec is not None and env.spec.max_episode_steps == 300  # the trainer's step limit
+    assert env.metadata["render_fps"] == 2.0  # one frame per 0.5 s control period
     env.close()
+
+
+def nav_obs(distance: float, theta: float = 0.0, depths: float = 2.0) -> SimpleNamespace:
+    return SimpleNamespace(goal_distance=distance, theta=theta, depths=np.full(5, depths))
+
+
+def test_the_navigation_rewards_terms_against_hand_computed_values() -> None:
+    reward = NavigationReward()
+    assert reward(nav_obs(5.0), nav_obs(4.85), Outcome.RUNNING, -0.3) == pytest.approx(2.0 * 0.15 - 0.01)
+    assert reward(nav_obs(5.0), nav_obs(5.1), Outcome.RUNNING, -0.3) == pytest.approx(-0.2 - 0.01)
+    assert reward(nav_obs(0.5), nav_obs(0.38), Outcome.GOAL, -0.1) == 10.0
+    assert reward(nav_obs(3.0), nav_obs(2.9), Outcome.COLLISION, -3.0) == -10.0
+    assert reward(nav_obs(3.0), nav_obs(2.9), Outcome.VIRTUAL_COLLISION, -1.0) == -10.0
+    assert reward(nav_obs(3.0), nav_obs(2.85), Outcome.STEP_LIMIT, -1.0) == pytest.approx(0.29)
+    assert PaperReward()(nav_obs(3.0), nav_obs(2.9), Outcome.COLLISION, -3.0) == -3.0
+    custom = NavigationReward(arrival_bonus=5.0, collision_penalty=-2.0, progress_gain=1.0, step_cost=0.0)
+    assert custom(nav_obs(3.0), nav_obs(2.9), Outcome.RUNNING, 0.0) == pytest.approx(0.1)
+    with pytest.raises(ValueError, match="NavigationReward.collision_penalty: expected a finite number <= 0"):
+        NavigationReward(collision_penalty=1.0)
+
+
+def test_the_navigation_observation_is_scaled_to_one() -> None:
+    observe = NavigationObservation(2.0, (10.0, 8.0), 6.0)
+    diagonal = math.hypot(10.0, 8.0)
+    x = observe(nav_obs(diagonal / 4, theta=math.pi / 2, depths=0.5), previous_action=-0.25)
+    assert x.dtype == np.float32 and x.shape == (8,)
+    assert x.tolist() == pytest.approx([-0.5] * 5 + [-0.5, 0.5, -0.25])
+    assert observe.space.contains(x)
+
+
+def drive_return(env: GoalReachingEnv, controller: str) -> tuple[str, float, float]:
+    """An episode from home driven straight on (``"straight"``) or by the bias: its outcome, its
+    return and the paper's R."""
+    env.reset(seed=0)
+    total, done, info = 0.0, False, {}
+    while not done:
+        if controller == "straight":
+            a = 0.0
+        else:
+            o = env.observation
+            a = float(bias_turn_rate(o.depths, o.theta)) / env.turn_rate_limit
+        _, r, terminated, truncated, info = env.step(np.array([a], dtype=np.float32))
+        total += float(r)
+        done = terminated or truncated
+    return info["outcome"], total, info["total_reinforcement"]
+
+
+def test_a_crash_scores_below_any_arrival_with_the_navigation_reward() -> None:
+    """On paper.toml the straight run into the box beats the bias's path to the goal under the
+    paper's reward, and scores below it under the navigation reward."""
+    paper = GoalReachingEnv(PAPER)
+    crash_outcome, crash_paper, _ = drive_return(paper, "straight")
+    goal_outcome, goal_paper, _ = drive_return(paper, "bias")
+    paper.close()
+    assert (crash_outcome, goal_outcome) == ("collision", "goal") and crash_paper > goal_paper
+    nav = GoalReachingEnv(PAPER, reward="navigation", observation="navigation")
+    _, crash_nav, r_crash = drive_return(nav, "straight")
+    _, goal_nav, r_goal = drive_return(nav, "bias")
+    nav.close()
+    assert crash_nav < goal_nav and (r_crash, r_goal) == pytest.approx(
+        (crash_paper, goal_paper)
+    )  # info keeps R
+    d0 = math.hypot(9.0 - 1.0, 4.0 - 4.0)
+    assert NavigationReward().crash_below_arrival(d0, 0.4, 300)
+    assert not NavigationReward(arrival_bonus=0.0, collision_penalty=0.0).crash_below_arrival(d0, 0.4, 300)
+
+
+def test_the_options_are_refused_by_name() -> None:
+    with pytest.raises(ValueError, match="reward: expected one of paper, navigation, got 'sparse'"):
+        GoalReachingEnv(PAPER, reward="sparse")
+    with pytest.raises(ValueError, match="observation: expected one of situation, navigation, got 'rgb'"):
+        GoalReachingEnv(PAPER, observation="rgb")
+    with pytest.raises(ValueError, match="navigation: the navigation reward's constants"):
+        GoalReachingEnv(PAPER, navigation=NavigationReward())
 
 
 def test_made_by_id_with_a_module_prefix_and_rendered() -> None:

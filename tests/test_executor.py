@@ -12,7 +12,7 @@ import pytest
 from hal import WORLDS_DIR
 from trc.experiment.benchmark import benchmark, markdown
 from trc.experiment.executor import ROOT, LocalExecutor, make_executor
-from trc.experiment.training import TrainConfig
+from trc.experiment.runconfig import TrainConfig
 from trc.method.trainer import TrainerConfig
 
 

@@ -10,16 +10,13 @@ import numpy as np
 import pytest
 
 from hal import Pose
-from trc.method.learner import (
+from trc.method.learner import Learner, Step
+from trc.method.learner_config import PRESETS, LearnerConfig, learner_config
+from trc.method.network import Network
+from trc.method.rules import (
     N_INPUTS,
-    PRESETS,
-    Learner,
-    LearnerConfig,
-    Network,
-    Step,
     centre_shift,
     eligibility,
-    learner_config,
     search_width,
     situation,
     td_error,
@@ -564,13 +561,46 @@ def test_a_crash_far_below_the_split_threshold_is_charged_not_split(outcome: Out
     assert plain.net.size == 2 and plain.net.utilities[0] == pytest.approx(-0.2)
 
 
-def test_the_step_limit_is_no_failure() -> None:
-    learner = make_learner(failure_utility=-30.0)
-    learner.begin(obs())
-    learner.act(obs())
-    learner.feedback(-0.5, obs(), Outcome.STEP_LIMIT)  # bootstraps from its own neuron, u = -0.2
+def test_the_step_limit_is_a_failure_where_failures_are_charged() -> None:
+    charged = make_learner(failure_utility=-30.0)  # as the count cells count it: a failed trial
+    charged.begin(obs())
+    charged.act(obs())
+    charged.feedback(-0.5, obs(), Outcome.STEP_LIMIT)
+    delta = -0.5 + CFG.gamma * -30.0 - -0.2
+    assert charged.net.size == 1 and charged.net.utilities[0] == pytest.approx(-0.2 + CFG.eta_p * delta)
+    plain = make_learner()  # no failure utility: the cut-off trial bootstraps from its own neuron
+    plain.begin(obs())
+    plain.act(obs())
+    plain.feedback(-0.5, obs(), Outcome.STEP_LIMIT)
     delta = -0.5 + CFG.gamma * -0.2 - -0.2
-    assert learner.net.utilities[0] == pytest.approx(-0.2 + CFG.eta_p * delta)
+    assert plain.net.utilities[0] == pytest.approx(-0.2 + CFG.eta_p * delta)
+
+
+def test_a_split_move_is_the_new_neurons() -> None:
+    """After an error-driven split the step names the neuron split off, so the goal's prototype
+    replacement writes the move's action there and leaves the old neuron's prototype alone."""
+    learner = make_learner()
+    learner.begin(obs())
+    learner.net.move(0, learner.net.centres[0] + 0.01)  # the winner's centre off the situation
+    a = learner.act(obs())
+    learner.feedback(-3.0, obs(x=1.05), Outcome.GOAL)  # delta = -2.8, below the split threshold
+    assert learner.net.size == 2 and learner._steps[0].neuron == 1
+    p0 = float(learner.net.prototypes[0])
+    learner.end(SimpleNamespace(outcome=Outcome.GOAL, bias_calls=0, neurons=2, total_reinforcement=-3.0))
+    assert learner.net.prototypes[1] == pytest.approx(a) and learner.net.prototypes[0] == p0
+    assert learner.net.cooled[0] == 0 and learner.net.cooled[1] == 1
+
+
+def test_a_neuron_won_several_moves_takes_their_mean_action() -> None:
+    learner = make_learner()
+    learner.net.add(np.zeros(N_INPUTS), 0.0, -1.0)
+    learner._steps = [
+        Step(0, np.zeros(N_INPUTS), 0.3),
+        Step(0, np.zeros(N_INPUTS), 0.1),
+        Step(0, np.zeros(N_INPUTS), -0.1),
+    ]
+    learner.replace_prototypes(learner._steps)
+    assert learner.net.prototypes[0] == pytest.approx(0.1) and learner.net.weights[0] == 0.0
 
 
 def test_consolidation_pulls_prototypes_toward_a_goal_trial_short_of_the_best() -> None:

@@ -8,7 +8,9 @@ import numpy as np
 from hal import World
 from hal.sim import SimRobot
 from trc.cli.backends import sim_factory
-from trc.experiment.training import TrainConfig, evaluate, make_learner, train, trial_seed
+from trc.experiment.evaluation import evaluate
+from trc.experiment.runconfig import TrainConfig, trial_seed
+from trc.experiment.training import make_learner, train
 from trc.method.agent import Agent
 
 
@@ -74,7 +76,8 @@ def _one_situation_run(trials: int, monkeypatch=None, off: bool = False):  # typ
 
     from hal import Pose
     from trc.method import learner as learner_module
-    from trc.method.learner import Learner, LearnerConfig
+    from trc.method.learner import Learner
+    from trc.method.learner_config import LearnerConfig
     from trc.method.trainer import Outcome
 
     if off:  # learning off: eqs. 9-12 leave u and w as they are (as eta = beta = 0 would)
@@ -102,8 +105,9 @@ def _one_situation_run(trials: int, monkeypatch=None, off: bool = False):  # typ
 def test_the_actor_and_the_critic_learn_from_the_reinforcement_alone(monkeypatch) -> None:  # type: ignore[no-untyped-def]
     """In one situation whose best turn rate is 0.25 rad/s above the prototype (0), REINFORCE
     (eqs. 11-12) moves the mean of the search, w, toward it, and TD (eqs. 8-10) the utility
-    toward the reinforcement earned: the last 100 of 400 moves earn more than the first 100 (by 0.047 rad/s on this seed).
-    With learning off (u and w never updated) none of this happens, and this test fails."""
+    toward the reinforcement earned: the last 100 of 400 moves earn more than the first 100 (by
+    0.047 rad/s on this seed). With learning off (u and w never updated) none of this happens, and
+    this test fails."""
     learner, rewards = _one_situation_run(400)
     assert learner.net.size == 1
     assert 0.12 < learner.net.weights[0] < 0.4  # toward 0.25 from 0

@@ -9,8 +9,10 @@ import pytest
 
 from hal import WORLDS_DIR, load_world
 from trc.cli.backends import sim_factory
-from trc.experiment.training import CSV, TrainConfig, train
-from trc.method.learner import PRESETS, LearnerConfig
+from trc.experiment.runconfig import TrainConfig
+from trc.experiment.runfiles import CSV
+from trc.experiment.training import train
+from trc.method.learner_config import PRESETS, LearnerConfig
 
 DATA = Path(__file__).parent / "data"
 WORLD = load_world(WORLDS_DIR / "paper.toml")

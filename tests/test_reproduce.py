@@ -5,6 +5,7 @@ from __future__ import annotations
 import pytest
 
 from hal import WORLDS_DIR, load_world
+from trc.experiment.stats import late
 from trc.experiment.reproduce import (
     SeedResult,
     bias_quiet_after,
@@ -15,8 +16,8 @@ from trc.experiment.reproduce import (
     success_rate,
     summarize,
 )
-from trc.experiment.training import TrialRow
-from trc.method.learner import LearnerConfig, learner_config
+from trc.experiment.runfiles import TrialRow
+from trc.method.learner_config import LearnerConfig, learner_config
 
 
 def rows(outcomes: list[str], calls: list[int], rs: list[float] | None = None) -> list[TrialRow]:
@@ -39,8 +40,8 @@ def test_window_figures() -> None:
     outcomes = ["goal"] * 30 + ["goal", "collision"] * 10
     rs = [-5.0] * 30 + [v for k in range(10) for v in (-1.0 - k * 0.1, -9.0)]
     rr = rows(outcomes, [0] * 50, rs)
-    assert success_rate(rr) == pytest.approx(0.5)
-    assert r_spread(rr) == pytest.approx(0.9)
+    assert success_rate(late(rr)) == pytest.approx(0.5) and success_rate(rr) == pytest.approx(0.8)
+    assert r_spread(late(rr)) == pytest.approx(0.9) and r_spread(rr) == pytest.approx(4.0)
     assert r_spread(rows(["goal"], [0])) is None
 
 
@@ -99,7 +100,8 @@ def test_the_table_names_held_out_seeds() -> None:
 
 def test_reproduce_runs_the_seeds_it_is_given(tmp_path) -> None:  # type: ignore[no-untyped-def]
     from trc.experiment.reproduce import reproduce
-    from trc.experiment.training import TrainConfig, read_rows
+    from trc.experiment.runconfig import TrainConfig
+    from trc.experiment.runfiles import read_rows
 
     world = load_world(WORLDS_DIR / "open.toml")
     s = reproduce(world, tmp_path, seeds=1, cfg=TrainConfig(trials=1), workers=1, first_seed=7)
@@ -112,7 +114,7 @@ def test_the_evaluation_uses_the_runs_trainer(tmp_path) -> None:  # type: ignore
     """The greedy run and the bias's from home end where the run's trials end: after 20 steps
     (3 m of the 7.6 m to the goal), not the default 300."""
     from trc.experiment.reproduce import run_seed
-    from trc.experiment.training import TrainConfig
+    from trc.experiment.runconfig import TrainConfig
     from trc.method.trainer import TrainerConfig
 
     cfg = TrainConfig(trials=1, trainer=TrainerConfig(max_steps=20))

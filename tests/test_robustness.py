@@ -24,10 +24,12 @@ from hal import WORLDS_DIR, Command, Pose, RobotSpec, load_world
 from hal.protocol import Codec, Errors, State
 from hal.types import Reading
 from trc.cli import main
-from trc.experiment.robots import sim_factory
 from trc.experiment import checkpoint
 from trc.experiment.atomic import write_text
-from trc.experiment.training import CSV, TRAJECTORIES, TrainConfig, make_learner, read_rows, train
+from trc.experiment.robots import sim_factory
+from trc.experiment.runconfig import TrainConfig
+from trc.experiment.runfiles import CSV, TRAJECTORIES, read_rows
+from trc.experiment.training import make_learner, train
 from trc.method.estimator import PoseEstimator
 from trc.method.trainer import TrainerConfig
 
@@ -550,7 +552,8 @@ def test_a_damaged_relocation_is_not_joined_onto_the_trial_before() -> None:
         5.0
     )  # the relocation's pose
     assert notes == [
-        "trial 2: the first period of its relocation (request 7) is damaged: it starts a period late, at the relocation's pose"
+        "trial 2: the first period of its relocation (request 7) is damaged: it starts a period late, "
+        "at the relocation's pose"
     ]
     unknown, notes = two_trials("request")
     assert [p["trial"] for p in unknown] == [1] * 6  # trial 2 is not joined onto trial 1
@@ -596,7 +599,9 @@ def test_reproduce_writes_strict_json(tmp_path: Path) -> None:
         raise AssertionError(f"reproduce.json holds {name}, which is not JSON")
 
     summary = json.loads((tmp_path / "reproduce.json").read_text(), parse_constant=no_constants)
-    assert summary["success_31_50"] is None and summary["per_seed"][0]["success_31_50"] is None
+    # one trial of 10 steps: its late window is that trial, no goal, no spread of R (not NaN)
+    assert summary["late_window"] == [1, 1] and summary["success_late"] == 0.0
+    assert summary["r_spread_late"] is None and summary["per_seed"][0]["r_spread_late"] is None
     with pytest.raises(ValueError, match=r"expected a directory for the runs and the table, got a file"):
         reproduce(OPEN, tmp_path / "reproduce.json", seeds=1, cfg=TrainConfig(trials=1), workers=1)
 
@@ -790,7 +795,8 @@ def test_the_library_evaluates_a_run_as_trc_evaluate_does(
 ) -> None:
     """``evaluate`` takes the run's settings (noise seed, trainer, bias): a library user gets the
     evaluation ``trc evaluate`` gives, here of a noisy run with its own noise seed."""
-    from trc.experiment.training import RunInfo, evaluate, record
+    from trc.experiment.evaluation import evaluate, record
+    from trc.experiment.runinfo import RunInfo
 
     out = tmp_path / "run"
     argv = [

@@ -73,3 +73,29 @@ def test_config_is_checked() -> None:
         TrainerConfig(theta_max_rad=4.0)
     with pytest.raises(ValueError, match="d_n: expected > 0"):
         TrainerConfig(d_n=0.0)
+
+
+def test_the_method_s_limits_are_checked_against_the_robot_s() -> None:
+    """The trainer's sonar time-out and the bias's and the learner's turn-rate limits are the
+    robot's figures: other values are refused where the robot is known."""
+    import dataclasses
+    import math
+
+    from hal import RobotSpec
+    from trc.method.agent import check_limits
+    from trc.method.bias import BiasConfig
+    from trc.method.learner_config import LearnerConfig
+
+    spec = RobotSpec.from_urdf()
+    check_limits(spec, TrainerConfig(), BiasConfig(), LearnerConfig())  # the defaults are the robot's
+    with pytest.raises(
+        ValueError, match="TrainerConfig.max_range_m: expected the robot's sonar time-out, 2 m"
+    ):
+        check_limits(spec, TrainerConfig(max_range_m=3.0))
+    with pytest.raises(ValueError, match="BiasConfig.max_turn_rate_rps: expected at most the robot's"):
+        check_limits(spec, bias=BiasConfig(max_turn_rate_rps=math.pi / 4))
+    with pytest.raises(ValueError, match="LearnerConfig.max_turn_rate_rps: expected at most the robot's"):
+        check_limits(spec, learner=LearnerConfig(max_turn_rate_rps=1.0))
+    slower = dataclasses.replace(spec, max_turn_rate_rps=0.2)
+    with pytest.raises(ValueError, match="LearnerConfig.max_turn_rate_rps"):
+        check_limits(slower, learner=LearnerConfig())

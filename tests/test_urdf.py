@@ -11,7 +11,7 @@ import pytest
 
 from hal import DEFAULT_URDF, REGIONS, Command, RobotSpec, SpecError
 
-GENERATOR = DEFAULT_URDF.parent / "make_trc_urdf.py"
+GENERATOR = Path(__file__).resolve().parent.parent / "urdf" / "make_trc_urdf.py"
 
 
 def load_generator():

@@ -1,4 +1,4 @@
-"""Write ``urdf/trc.urdf``, the TRC mobile robot of the paper's Figure 1.
+"""Write ``hal/trc.urdf`` (``urdf/trc.urdf`` links to it), the TRC mobile robot of the paper's Figure 1.
 
 The URDF is the one source of the robot's geometry and sensor placement: ``hal`` reads the
 wheel radius, the wheel separation and every sonar and bumper pose from it. This script only
@@ -186,7 +186,9 @@ def make_urdf(per_region: int = 3) -> str:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--per-region", type=int, default=3, help="sonars per region")
-    parser.add_argument("--out", type=Path, default=Path(__file__).with_name("trc.urdf"))
+    parser.add_argument(
+        "--out", type=Path, default=Path(__file__).resolve().parent.parent / "hal" / "trc.urdf"
+    )
     args = parser.parse_args()
     if args.per_region < 1:
         parser.error("--per-region: expected a positive integer")

@@ -1,18 +1,26 @@
-"""Deep-RL baselines from stable-baselines3 on ``trc/GoalReaching-v0``: PPO, SAC and residual SAC.
+"""Deep-RL baselines from stable-baselines3 on ``trc/GoalReaching-v0``: PPO, SAC, TD3 and residual SAC.
+
+Each is given what its own users would give it: the navigation reward and observation of
+mapless navigation (``trc.envs.tasks``: an arrival bonus, a collision penalty, the progress
+towards the goal; the goal's distance and angle beside the depths, all in [-1, 1]) and tuned
+hyperparameters (``trc.baselines.hyperparams``: rl-zoo3's for the nearest continuous-control
+task, then a small search on development worlds), PPO with ``VecNormalize`` as rl-zoo3 runs
+it. ``BaselineConfig`` names each choice, so a run with the paper's reward or SB3's defaults is
+one field away.
 
 Each trains for a budget of episodes, an episode being one trial from home as in the trial loop,
-counted exactly (``EpisodeBudget`` stops the training at the last one), with SB3's default
-hyperparameters for the algorithm but PPO's rollout: 256 steps per update instead of 2048 per
-environment, which would be more than a budget of 50 episodes holds (they end in some 25 steps
-while the policy is poor), so that PPO would never update; then drives one greedy episode from home
-(``predict(deterministic=True)``). Residual SAC learns a correction to the bias component's turn
-rate (``trc.envs.residual.ResidualBias``).
+counted exactly (``EpisodeBudget`` stops the training at the last one); with ``until_steady``
+the budget is a cap, and the run stops at its first steady success (``trc.envs.tasks.steady_at``:
+90 % of the last 20 episodes at the goal). Then it drives one greedy episode from home
+(``predict(deterministic=True)``, with the training's observation normalization). Residual SAC
+learns a correction to the bias component's turn rate (``trc.envs.residual.ResidualBias``).
 
 Determinism: ``seed`` seeds SB3 (Python's, numpy's and torch's generators, the action spaces and
-the environments' resets, which seed the robot), and torch runs ``torch_threads`` threads. On
-one CPU thread a run repeats exactly here; PyTorch does not promise bit-identical results across
-thread counts, builds or machines (its CPU kernels may sum in another order), so a run on another
-machine may differ in the last bits and, through the trials, in its outcomes.
+the environments' resets, which seed the robot; TD3's action noise draws from numpy's global
+generator SB3 seeds), and torch runs ``torch_threads`` threads. On one CPU thread a run repeats
+exactly here; PyTorch does not promise bit-identical results across thread counts, builds or
+machines (its CPU kernels may sum in another order), so a run on another machine may differ in
+the last bits and, through the trials, in its outcomes.
 
 Needs the extra ``baselines`` (``pip install -e ".[baselines]"``).
 """
@@ -26,26 +34,32 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from hal import SimConfig, World
+from trc.baselines.hyperparams import SETTINGS, params
+from trc.envs.tasks import OBSERVATIONS, REWARDS, steady_at
 from trc.method.trainer import DEFAULT_TRAINER, TrainerConfig
 
-ALGORITHMS = ("ppo", "sac")
-PPO_ROLLOUT_STEPS = 256  # PPO's steps per update, over all its environments (batch 64, 10 epochs)
+ALGORITHMS = ("ppo", "sac", "td3")
+OFF_POLICY = ("sac", "td3")
 
 
 @dataclass(frozen=True)
 class BaselineConfig:
-    """One baseline run: the algorithm, its budget and its seed."""
+    """One baseline run: the algorithm, its budget, its seed and what it is given."""
 
-    algo: str  # "ppo" or "sac"
-    episodes: int  # training episodes (trials from home) [1]
+    algo: str  # "ppo", "sac" or "td3"
+    episodes: int  # training episodes (trials from home); with ``until_steady``, the cap [1]
     seed: int = 0
     residual: bool = False  # learn a correction to the bias component's turn rate (ResidualBias)
     residual_scale: float = 1.0  # the largest correction, as a fraction of the turn-rate limit [1]
     n_envs: int = 1  # PPO: environments stepped together; above 1 each in a process of its own
     torch_threads: int = 1  # torch's CPU threads (1: a run repeats exactly on this machine)
     trainer: TrainerConfig = DEFAULT_TRAINER
-    hyperparameters: dict[str, Any] = field(default_factory=dict)  # changes to SB3's defaults
+    settings: str = "tuned"  # the hyperparameters (``trc.baselines.hyperparams``): tuned, zoo, sb3
+    hyperparameters: dict[str, Any] = field(default_factory=dict)  # changes to those settings
     sim: SimConfig = field(default_factory=SimConfig)  # the simulation's physics
+    reward: str = "navigation"  # the environment's reward (``trc.envs.tasks.REWARDS``)
+    observation: str = "navigation"  # its observation (``trc.envs.tasks.OBSERVATIONS``)
+    until_steady: bool = False  # stop at the first steady success, ``episodes`` the cap
 
     def __post_init__(self) -> None:
         if self.algo not in ALGORITHMS:
@@ -62,17 +76,29 @@ class BaselineConfig:
             )
         if not self.residual_scale > 0:
             raise ValueError(f"BaselineConfig.residual_scale: expected > 0, got {self.residual_scale!r}")
+        for name, table in (("settings", SETTINGS), ("reward", REWARDS), ("observation", OBSERVATIONS)):
+            if getattr(self, name) not in table:
+                raise ValueError(
+                    f"BaselineConfig.{name}: expected one of {', '.join(table)}, got {getattr(self, name)!r}"
+                )
+
+    def algorithm_params(self) -> dict[str, Any]:
+        """The keyword arguments of the settings with this run's changes (and rl-zoo3's keys
+        ``normalize``, ``noise_type``, ``noise_std`` still in them)."""
+        return {**params(self.algo, self.settings), **self.hyperparameters}
 
 
 @dataclass
 class BaselineResult:
     """What a baseline run did: its training episodes in order, and the greedy episode after."""
 
-    episodes: list[dict[str, Any]]  # outcome, steps, total_reinforcement, path_length_m
+    episodes: list[dict[str, Any]]  # outcome, steps, total_reinforcement, path_length_m, return
     env_steps: int  # environment steps taken in training (all environments) [1]
     wall_s: float  # training and the greedy episode [s]
     greedy: dict[str, Any]  # outcome, steps, total_reinforcement, path_length_m, path_efficiency
     updates: int = 0  # gradient steps the algorithm took [1]
+    steady_at: int | None = None  # episodes to the first steady success, None: not within the run
+    train_s: float = 0.0  # the training alone [s]
 
 
 def make_env(
@@ -81,12 +107,20 @@ def make_env(
     residual_scale: float,
     trainer: TrainerConfig,
     sim: SimConfig | None = None,
+    reward: str = "navigation",
+    observation: str = "navigation",
 ) -> Any:
     """The goal-reaching environment of ``world`` (a ``World`` or a file; wrapped in
-    ``ResidualBias`` if asked), in the simulation ``sim``."""
+    ``ResidualBias`` if asked), in the simulation ``sim``, with the reward and observation named."""
     from trc.envs import GoalReachingEnv, ResidualBias
 
-    env = GoalReachingEnv(world, trainer=trainer, robot_options={"config": sim or SimConfig()})
+    env = GoalReachingEnv(
+        world,
+        trainer=trainer,
+        robot_options={"config": sim or SimConfig()},
+        reward=reward,
+        observation=observation,
+    )
     return ResidualBias(env, scale=residual_scale) if residual else env
 
 
@@ -99,66 +133,101 @@ def _episode(info: dict[str, Any]) -> dict[str, Any]:
     }
 
 
-def _budget_callback(episodes: int) -> Any:
+def _budget_callback(episodes: int, until_steady: bool) -> Any:
     from stable_baselines3.common.callbacks import BaseCallback
 
     class EpisodeBudget(BaseCallback):
-        """Records every finished episode from the environments' final info; stops at the budget."""
+        """Records every finished episode from the environments' final info; stops at the budget
+        (or, ``until_steady``, at the first steady success)."""
 
         def __init__(self) -> None:
             super().__init__()
             self.records: list[dict[str, Any]] = []
+            self.successes: list[int] = []
+            self.steady: int | None = None
 
         def _on_step(self) -> bool:
             for finished, info in zip(self.locals["dones"], self.locals["infos"], strict=True):
-                if finished and len(self.records) < episodes:
+                if finished and len(self.records) < episodes and self.steady is None:
                     self.records.append(_episode(info))
-            return len(self.records) < episodes
+                    self.successes.append(int(info["outcome"] == "goal"))
+                    if steady_at(self.successes[-20:]) is not None:
+                        self.steady = len(self.records)
+            return len(self.records) < episodes and not (until_steady and self.steady is not None)
 
     return EpisodeBudget()
 
 
+def _build(cfg: BaselineConfig, env: Any) -> tuple[Any, Any]:
+    """The SB3 model ``cfg`` asks for on ``env`` (wrapped in ``VecNormalize`` where its settings
+    normalize), and the environment it trains on."""
+    import numpy as np
+    from stable_baselines3 import PPO, SAC, TD3
+    from stable_baselines3.common.noise import NormalActionNoise, OrnsteinUhlenbeckActionNoise
+    from stable_baselines3.common.vec_env import VecNormalize
+
+    p = cfg.algorithm_params()
+    normalize = bool(p.pop("normalize", False))
+    noise_type, noise_std = p.pop("noise_type", None), float(p.pop("noise_std", 0.1))
+    if normalize:
+        env = VecNormalize(env, gamma=float(p.get("gamma", 0.99)))
+    if cfg.algo == "ppo":
+        p["n_steps"] = max(1, int(p.get("n_steps", 2048)) // cfg.n_envs)
+        return PPO("MlpPolicy", env, seed=cfg.seed, device="cpu", **p), env
+    # the buffer never holds more than the run's steps
+    p["buffer_size"] = min(int(p.get("buffer_size", 1_000_000)), cfg.episodes * cfg.trainer.max_steps)
+    if noise_type is not None:
+        n = env.action_space.shape[0]
+        noise_cls = {"normal": NormalActionNoise, "ornstein-uhlenbeck": OrnsteinUhlenbeckActionNoise}[
+            noise_type
+        ]
+        p["action_noise"] = noise_cls(mean=np.zeros(n), sigma=noise_std * np.ones(n))
+    cls = SAC if cfg.algo == "sac" else TD3
+    return cls("MlpPolicy", env, seed=cfg.seed, device="cpu", **p), env
+
+
 def run_baseline(world: World | str, cfg: BaselineConfig) -> BaselineResult:
-    """Train ``cfg.algo`` for ``cfg.episodes`` episodes in the world, then one greedy episode."""
+    """Train ``cfg.algo`` for ``cfg.episodes`` episodes in the world (or to its first steady
+    success, ``cfg.until_steady``), then one greedy episode."""
     import torch
-    from stable_baselines3 import PPO, SAC
     from stable_baselines3.common.env_util import make_vec_env
     from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv
 
     torch.set_num_threads(cfg.torch_threads)
     start = time.perf_counter()
-    factory = functools.partial(make_env, world, cfg.residual, cfg.residual_scale, cfg.trainer, cfg.sim)
+    factory = functools.partial(
+        make_env, world, cfg.residual, cfg.residual_scale, cfg.trainer, cfg.sim, cfg.reward, cfg.observation
+    )
     vec_cls = SubprocVecEnv if cfg.n_envs > 1 else DummyVecEnv
     env = make_vec_env(factory, n_envs=cfg.n_envs, seed=cfg.seed, vec_env_cls=vec_cls)
     try:
-        if cfg.algo == "ppo":
-            # a rollout of PPO_ROLLOUT_STEPS over the environments, not SB3's 2048 per environment:
-            # a budget of 50 episodes of about 25 steps would end before PPO's first update
-            ppo = {"n_steps": max(1, PPO_ROLLOUT_STEPS // cfg.n_envs), **cfg.hyperparameters}
-            model: Any = PPO("MlpPolicy", env, seed=cfg.seed, device="cpu", **ppo)
-        else:
-            # the buffer never holds more than the run's steps: SB3's default 1e6, where that is fewer
-            bound = min(1_000_000, cfg.episodes * cfg.trainer.max_steps)
-            params = {"buffer_size": bound, **cfg.hyperparameters}
-            model = SAC("MlpPolicy", env, seed=cfg.seed, device="cpu", **params)
-        budget = _budget_callback(cfg.episodes)
+        model, env = _build(cfg, env)
+        budget = _budget_callback(cfg.episodes, cfg.until_steady)
         model.learn(total_timesteps=cfg.episodes * cfg.trainer.max_steps + 1, callback=budget)
         steps = int(model.num_timesteps)
         updates = int(getattr(model, "_n_updates", 0))
+        normalizer = env if hasattr(env, "normalize_obs") else None
     finally:
         env.close()
-    greedy = greedy_episode(model, world, cfg)
-    return BaselineResult(budget.records, steps, time.perf_counter() - start, greedy, updates)
+    trained = time.perf_counter() - start
+    greedy = greedy_episode(model, world, cfg, normalizer)
+    return BaselineResult(
+        budget.records, steps, time.perf_counter() - start, greedy, updates, budget.steady, trained
+    )
 
 
-def greedy_episode(model: Any, world: World | str, cfg: BaselineConfig) -> dict[str, Any]:
-    """One episode from home with the policy's deterministic action."""
-    env = make_env(world, cfg.residual, cfg.residual_scale, cfg.trainer, cfg.sim)
+def greedy_episode(
+    model: Any, world: World | str, cfg: BaselineConfig, normalizer: Any = None
+) -> dict[str, Any]:
+    """One episode from home with the policy's deterministic action (its observations
+    normalized as in training, where ``normalizer`` is the training's ``VecNormalize``)."""
+    env = make_env(world, cfg.residual, cfg.residual_scale, cfg.trainer, cfg.sim, cfg.reward, cfg.observation)
     try:
         obs, info = env.reset(seed=cfg.seed)
         done = False
         while not done:
-            action, _ = model.predict(obs, deterministic=True)
+            seen = normalizer.normalize_obs(obs) if normalizer is not None else obs
+            action, _ = model.predict(seen, deterministic=True)
             obs, _, terminated, truncated, info = env.step(action)
             done = terminated or truncated
         out = _episode(info)
@@ -177,25 +246,26 @@ def steps_per_second(
     n_envs: int = 1,
     seed: int = 0,
     sim: SimConfig | None = None,
+    settings: str = "tuned",
 ) -> float:
-    """Training speed of ``algo`` [environment steps / s] over ``steps`` steps (episodes not counted)."""
+    """Training speed of ``algo`` with the settings named [environment steps / s] over ``steps``
+    steps (episodes not counted)."""
     import torch
-    from stable_baselines3 import PPO, SAC
     from stable_baselines3.common.env_util import make_vec_env
     from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv
 
     torch.set_num_threads(1)
-    factory = functools.partial(make_env, world, False, 1.0, DEFAULT_TRAINER, sim)
+    cfg = BaselineConfig(
+        algo, max(1, steps), seed=seed, n_envs=n_envs, sim=sim or SimConfig(), settings=settings
+    )
+    factory = functools.partial(
+        make_env, world, False, 1.0, DEFAULT_TRAINER, sim, cfg.reward, cfg.observation
+    )
     env = make_vec_env(
         factory, n_envs=n_envs, seed=seed, vec_env_cls=SubprocVecEnv if n_envs > 1 else DummyVecEnv
     )
     try:
-        if algo == "ppo":
-            model: Any = PPO(
-                "MlpPolicy", env, seed=seed, device="cpu", n_steps=max(64, steps // (2 * n_envs))
-            )
-        else:
-            model = SAC("MlpPolicy", env, seed=seed, device="cpu", buffer_size=steps + 1)
+        model, env = _build(cfg, env)
         t0 = time.perf_counter()
         model.learn(total_timesteps=steps)
         return float(model.num_timesteps) / (time.perf_counter() - t0)
@@ -213,4 +283,4 @@ def available() -> str | None:
     return None
 
 
-__all__ = ["ALGORITHMS", "BaselineConfig", "BaselineResult", "available", "run_baseline"]
+__all__ = ["ALGORITHMS", "BaselineConfig", "BaselineResult", "available", "run_baseline", "steps_per_second"]

@@ -42,8 +42,33 @@ SUBCOMMANDS = (
 
 def add_world_argument(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
-        "--world", default=str(DEFAULT_WORLD), help="world file (TOML); default experiments/worlds/paper.toml"
+        "--world",
+        default=str(DEFAULT_WORLD),
+        help="world file (TOML), or a shipped world's name: paper (default), open, shortcut, bias_trap, "
+        "suite/suite_04_u_trap, ...",
     )
+
+
+def add_seed_arguments(parser: argparse.ArgumentParser, seeds: int, per: str) -> None:
+    """``--seeds K`` (default ``seeds``), ``--first-seed N`` and ``--trials N`` of a sweep."""
+    parser.add_argument("--seeds", type=int, default=seeds, help=f"seeds {per} (default {seeds})")
+    parser.add_argument(
+        "--first-seed", type=int, default=0, help="seeds FIRST..FIRST+K-1, e.g. held-out ones (default 0)"
+    )
+    parser.add_argument("--trials", type=int, default=50, help="trials (episodes) per run (default 50)")
+
+
+def check_seed_arguments(args: argparse.Namespace, command: str) -> None:
+    """``--seeds`` at least 1 and ``--first-seed`` at least 0; a one-line ``ValueError`` otherwise."""
+    if args.seeds < 1:
+        raise ValueError(f"{command}: --seeds: expected >= 1, got {args.seeds}")
+    if args.first_seed < 0:
+        raise ValueError(f"{command}: --first-seed: expected >= 0, got {args.first_seed}")
+
+
+def add_pose_argument(parser: argparse.ArgumentParser, help: str) -> None:
+    """``--pose X Y HEADING_DEG``."""
+    parser.add_argument("--pose", nargs=3, type=float, metavar=("X", "Y", "HEADING_DEG"), help=help)
 
 
 def add_learner_argument(parser: argparse.ArgumentParser) -> None:
@@ -54,6 +79,16 @@ def add_learner_argument(parser: argparse.ArgumentParser) -> None:
         help="a preset ('paper': the paper's search; 'detour': for worlds the bias cannot pass) "
         "or LearnerConfig fields changed from the defaults, "
         'e.g. \'{"exploration": "correlated"}\' or \'{"preset": "paper", "anneal": "success"}\'',
+    )
+
+
+def add_bias_argument(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument(
+        "--bias",
+        choices=("fuzzy", "map"),
+        default="fuzzy",
+        help="the bias component: fuzzy (the paper's, default) or map (its goal input from a path "
+        "planned on the robot's own sonar map)",
     )
 
 

@@ -11,6 +11,7 @@ import argparse
 import dataclasses
 import sys
 from pathlib import Path
+from typing import Any
 
 from hal import Backend, NoiseLevel, Robot, RobotSpec, SimConfig, World
 from trc.experiment.robots import RobotFactory, sim_factory
@@ -156,3 +157,40 @@ def robot_factory(args: argparse.Namespace, gui: bool = False) -> RobotFactory:
         return robot
 
     return make_can
+
+
+def add_run_arguments(
+    parser: argparse.ArgumentParser, noise_seed_default: str = "the run's --seed", *, sim: bool = True
+) -> None:
+    """What a training run takes besides its length and seed: ``--no-bias``, ``--learner``, the
+    sensor noise and (with ``sim``) the physics."""
+    from trc.cli import add_bias_argument, add_learner_argument
+
+    parser.add_argument(
+        "--no-bias", action="store_true", help="zero prototypes instead of the bias component"
+    )
+    add_bias_argument(parser)
+    add_learner_argument(parser)
+    add_noise_arguments(parser, seed_default=noise_seed_default)
+    if sim:
+        add_sim_arguments(parser)
+
+
+def train_config_of(args: argparse.Namespace, **fields: Any) -> Any:
+    """The ``TrainConfig`` the arguments of ``add_run_arguments`` and ``--trials`` ask for, with
+    ``fields`` besides (``seed``, ``max_aborted``)."""
+    from trc.experiment.runconfig import TrainConfig
+    from trc.method.learner_config import learner_config
+    from trc.method.map_bias import bias_config
+
+    noise, noise_seed = noise_of(args)
+    return TrainConfig(
+        trials=args.trials,
+        no_bias=args.no_bias,
+        bias=bias_config(args.bias),
+        learner=learner_config(args.learner),
+        noise=noise,
+        noise_seed=noise_seed,
+        sim=sim_of(args),
+        **fields,
+    )

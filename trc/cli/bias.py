@@ -7,8 +7,17 @@ from pathlib import Path
 from typing import Any
 
 from hal import Pose, SimConfig, World, load_world
-from trc.cli import add_json_argument, add_world_argument, fmt_efficiency, fmt_length, metres, print_json
+from trc.cli import (
+    add_bias_argument,
+    add_json_argument,
+    add_world_argument,
+    fmt_efficiency,
+    fmt_length,
+    metres,
+    print_json,
+)
 from trc.cli.backends import add_sim_arguments, sim_of
+from trc.method.bias import BiasConfig
 
 
 def register(sub: Any) -> None:
@@ -16,39 +25,48 @@ def register(sub: Any) -> None:
     add_world_argument(parser)
     parser.add_argument("--trials", type=int, default=1, help="runs from each start (default 1)")
     parser.add_argument("--starts", action="store_true", help="also from every start of the world")
-    parser.add_argument("--out", type=Path, help="directory for bias.png")
+    parser.add_argument("--out", type=Path, help="directory for bias.png (and map.png with --bias map)")
+    add_bias_argument(parser)
     add_sim_arguments(parser)
     add_json_argument(parser)
     parser.set_defaults(func=run)
 
 
 def bias_runs(
-    world: World, trials: int = 1, starts: bool = False, sim: SimConfig | None = None
-) -> tuple[list[dict[str, Any]], list[Any]]:
-    """Bias-only trials from home (and the starts) in the simulation ``sim``: records and the
-    trials themselves."""
+    world: World,
+    trials: int = 1,
+    starts: bool = False,
+    sim: SimConfig | None = None,
+    bias: BiasConfig | None = None,
+) -> tuple[list[dict[str, Any]], list[Any], Any]:
+    """Bias-only trials from home (and the starts) in the simulation ``sim``: records, the trials
+    themselves, and the bias that drove them (a bias on the map keeps its map from trial to
+    trial, in the order they ran: from home first, then from each start)."""
     from hal.sim import SimRobot
-    from trc.experiment.training import bias_trial, record
-    from trc.method.agent import Agent
+    from trc.experiment.evaluation import record
+    from trc.method.agent import Agent, BiasController
 
     if trials < 1:
         raise ValueError(f"bias: --trials: expected >= 1, got {trials}")
+    cfg = bias or BiasConfig()
     poses: list[tuple[str, Pose]] = [("home", world.home)]
     if starts:
         poses += [(f"start{i}", s) for i, s in enumerate(world.starts)]
     records, runs = [], []
     with SimRobot(world, config=sim) as robot:
         agent = Agent(robot, world)
+        controller = BiasController(cfg, agent.make_bias(cfg))
         for name, pose in poses:
             for k in range(trials):
-                trial = bias_trial(agent, pose, seed=k)
+                trial = agent.run_trial(controller, pose, seed=k)
                 runs.append((name, trial))
                 records.append({"trial": k + 1, **record(name, pose, trial, world)})
-    return records, runs
+    return records, runs, controller.bias
 
 
 def plot_bias(world: World, runs: list[Any], out: Path) -> Path:
-    from trc.experiment.plotting import draw_path, draw_robot, draw_shortest, save_figure, world_axes
+    from trc.experiment.figures import save_figure
+    from trc.worlds.drawing import draw_path, draw_robot, draw_shortest, world_axes
 
     fig, ax = world_axes(world, f"{world.name}: the bias component alone")
     for name, trial in runs:
@@ -60,12 +78,19 @@ def plot_bias(world: World, runs: list[Any], out: Path) -> Path:
 
 
 def run(args: argparse.Namespace) -> int:
+    from trc.method.map_bias import MapBias, bias_config
+
     world = load_world(args.world)
-    records, runs = bias_runs(world, args.trials, args.starts, sim_of(args))
+    records, runs, bias = bias_runs(world, args.trials, args.starts, sim_of(args), bias_config(args.bias))
     if args.out:
-        path = plot_bias(world, runs, args.out)
+        paths = [plot_bias(world, runs, args.out)]
+        if isinstance(bias, MapBias):
+            from trc.experiment.figures import map_figure
+
+            paths.append(map_figure(world, bias, [t for _, t in runs], args.out / "map.png"))
         if not args.json:
-            print(f"wrote {path}")
+            for path in paths:
+                print(f"wrote {path}")
     if args.json:
         print_json(records)
         return 0

@@ -7,12 +7,21 @@ import sys
 from pathlib import Path
 from typing import Any
 
-from trc.cli import add_executor_arguments, add_json_argument, executor_of, output_directory, print_json
+from trc.cli import (
+    add_bias_argument,
+    add_executor_arguments,
+    add_json_argument,
+    add_seed_arguments,
+    check_seed_arguments,
+    executor_of,
+    output_directory,
+    print_json,
+)
 from trc.cli.backends import add_sim_arguments, sim_of
 
 
 def register(sub: Any) -> None:
-    from trc.experiment.compare import METHOD_NAMES
+    from trc.experiment.methods import METHOD_NAMES
 
     parser = sub.add_parser(
         "compare",
@@ -27,9 +36,7 @@ def register(sub: Any) -> None:
         metavar="DIR|FILE",
         help="world files, or directories of them",
     )
-    parser.add_argument("--seeds", type=int, default=3, help="seeds per world and method (default 3)")
-    parser.add_argument("--first-seed", type=int, default=0, help="seeds FIRST..FIRST+K-1 (default 0)")
-    parser.add_argument("--trials", type=int, default=50, help="trials (episodes) per run (default 50)")
+    add_seed_arguments(parser, 3, "per world")
     parser.add_argument(
         "--methods",
         nargs="+",
@@ -47,12 +54,31 @@ def register(sub: Any) -> None:
         "and 20 times as many, reported as ppo, ppo-x20, ...)",
     )
     parser.add_argument(
+        "--until-success",
+        action="store_true",
+        help="train each run until its first steady success (90 %% of 20 trials at the goal), "
+        "--cap trials at most, instead of a fixed budget",
+    )
+    parser.add_argument(
+        "--cap",
+        type=int,
+        help="the trials (episodes) of a run with --until-success at most (default 100 x --trials)",
+    )
+    parser.add_argument(
+        "--settings",
+        choices=("tuned", "zoo", "sb3"),
+        default="tuned",
+        help="the RL baselines' hyperparameters: tuned (default; rl-zoo3's, then a search on "
+        "development worlds), zoo (rl-zoo3's for MountainCarContinuous) or sb3 (SB3's defaults)",
+    )
+    parser.add_argument(
         "--ppo-envs", type=int, default=1, help="PPO's environments, each in a process of its own above 1"
     )
     parser.add_argument(
         "--torch-threads", type=int, default=1, help="torch's CPU threads per run (default 1)"
     )
     parser.add_argument("--out", type=Path, default=Path("runs/compare"), help="output directory")
+    add_bias_argument(parser)
     add_sim_arguments(parser)
     add_executor_arguments(parser)
     add_json_argument(parser)
@@ -61,13 +87,21 @@ def register(sub: Any) -> None:
 
 def run(args: argparse.Namespace) -> int:
     from trc.cli.worlds import world_files
-    from trc.experiment.compare import RunOptions, compare, markdown, methods
+    from trc.experiment.compare import compare
+    from trc.experiment.compare_report import markdown
+    from trc.experiment.methods import RunOptions, methods
+    from trc.method.map_bias import bias_config
 
-    if args.first_seed < 0:
-        raise ValueError(f"compare: --first-seed: expected >= 0, got {args.first_seed}")
+    check_seed_arguments(args, "compare")
     if args.ppo_envs < 1 or args.torch_threads < 1:
         raise ValueError("compare: --ppo-envs and --torch-threads: expected integers >= 1")
-    chosen = methods(args.methods, args.budget_factor)
+    if args.cap is not None and not args.until_success:
+        raise ValueError("compare: --cap: the cap of --until-success, given without it")
+    cap = args.cap if args.cap is not None else 100 * args.trials
+    if cap < args.trials:
+        raise ValueError(f"compare: --cap: expected at least --trials ({args.trials}), got {cap}")
+    # until the first steady success every method gets the same cap: one budget, no factors
+    chosen = methods(args.methods, [1] if args.until_success else args.budget_factor)
     files = world_files(args.world)
     output_directory(args.out)
     with executor_of(args) as executor:
@@ -79,7 +113,15 @@ def run(args: argparse.Namespace) -> int:
             chosen,
             args.first_seed,
             executor,
-            RunOptions(ppo_envs=args.ppo_envs, torch_threads=args.torch_threads, sim=sim_of(args)),
+            RunOptions(
+                ppo_envs=args.ppo_envs,
+                torch_threads=args.torch_threads,
+                sim=sim_of(args),
+                bias=bias_config(args.bias),
+                settings=args.settings,
+                until_steady=args.until_success,
+                cap=cap,
+            ),
             progress=None if args.json else sys.stderr,
             keep_runs=args.keep_runs,
         )
@@ -89,6 +131,6 @@ def run(args: argparse.Namespace) -> int:
     if args.json:
         print_json(doc)
     else:
-        print(markdown(doc["summary"], [m.name for m in chosen], doc["title"], doc["notes"]))
+        print(markdown(doc["summary"], [m.name for m in chosen], doc["title"], doc["notes"], doc["ratios"]))
         print(f"wall time {doc['wall_s']:.0f} s; wrote {args.out / 'compare.md'}, compare.json, compare.png")
     return 0

@@ -7,7 +7,7 @@ import math
 from typing import Any
 
 from hal import Command, NoiseLevel, Pose, Robot, SensorNoise, SimConfig, World, load_world
-from trc.cli import add_json_argument, add_world_argument, print_json
+from trc.cli import add_json_argument, add_pose_argument, add_world_argument, print_json
 from trc.cli.backends import RobotFactory, add_backend_arguments, robot_factory, sim_of
 from trc.method.estimator import PoseEstimator
 from trc.method.odometry import Odometry
@@ -16,13 +16,7 @@ from trc.method.odometry import Odometry
 def register(sub: Any) -> None:
     parser = sub.add_parser("drive", help="drive open loop; print truth and odometry")
     add_world_argument(parser)
-    parser.add_argument(
-        "--pose",
-        nargs=3,
-        type=float,
-        metavar=("X", "Y", "HEADING_DEG"),
-        help="start pose [m, m, deg]; default the world's home",
-    )
+    add_pose_argument(parser, "start pose [m, m, deg]; default the world's home")
     parser.add_argument(
         "--turn-rate",
         type=float,

@@ -24,7 +24,9 @@ def register(sub: Any) -> None:
 
 def run(args: argparse.Namespace) -> int:
     from trc.experiment import checkpoint
-    from trc.experiment.training import RunInfo, evaluate, make_learner, record
+    from trc.experiment.evaluation import evaluate, record
+    from trc.experiment.runinfo import RunInfo
+    from trc.experiment.training import make_learner
 
     noise_of(args)  # --noise-seed checked before anything is read
     meta = checkpoint.read_meta(args.dir)

@@ -6,7 +6,7 @@ import argparse
 from typing import Any
 
 from hal import Pose, World, load_world
-from trc.cli import add_json_argument, add_world_argument, print_json
+from trc.cli import add_json_argument, add_pose_argument, add_world_argument, print_json
 from trc.cli.backends import RobotFactory, add_backend_arguments, robot_factory, sim_factory
 from trc.method.regions import region_depths, region_dict, region_masks
 
@@ -14,13 +14,7 @@ from trc.method.regions import region_depths, region_dict, region_masks
 def register(sub: Any) -> None:
     parser = sub.add_parser("sense", help="sonars, region depths and bumpers at a pose")
     add_world_argument(parser)
-    parser.add_argument(
-        "--pose",
-        nargs=3,
-        type=float,
-        metavar=("X", "Y", "HEADING_DEG"),
-        help="robot pose [m, m, deg]; default the world's home",
-    )
+    add_pose_argument(parser, "robot pose [m, m, deg]; default the world's home")
     add_backend_arguments(parser)
     add_json_argument(parser)
     parser.set_defaults(func=run)

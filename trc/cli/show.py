@@ -11,7 +11,7 @@ from typing import Any
 import numpy as np
 
 from hal import REGIONS, Pose, SimConfig, World, load_world
-from trc.cli import add_world_argument
+from trc.cli import add_pose_argument, add_world_argument
 from trc.cli.backends import add_sim_arguments, sim_of
 
 REGION_COLORS = ("tab:red", "tab:orange", "tab:olive", "tab:cyan", "tab:blue")
@@ -20,13 +20,7 @@ REGION_COLORS = ("tab:red", "tab:orange", "tab:olive", "tab:cyan", "tab:blue")
 def register(sub: Any) -> None:
     parser = sub.add_parser("show", help="draw a world with the robot and its sonar cones")
     add_world_argument(parser)
-    parser.add_argument(
-        "--pose",
-        nargs=3,
-        type=float,
-        metavar=("X", "Y", "HEADING_DEG"),
-        help="robot pose [m, m, deg]; default the world's home",
-    )
+    add_pose_argument(parser, "robot pose [m, m, deg]; default the world's home")
     parser.add_argument("--out", required=True, type=Path, help="output picture (.png)")
     parser.add_argument(
         "--shortest",
@@ -44,7 +38,8 @@ def show(
     """Draw ``world`` with the robot at ``pose`` (home) and every sonar ray as cast; with
     ``shortest``, the shortest path from there to the goal over the grown obstacles."""
     from hal.sim import RAY_START_OFFSET_M, SimRobot
-    from trc.experiment.plotting import draw_robot, draw_shortest, save_figure, world_axes
+    from trc.experiment.figures import save_figure
+    from trc.worlds.drawing import draw_robot, draw_shortest, world_axes
 
     at_home = pose is None or pose == world.home
     pose = pose or world.home

@@ -10,14 +10,13 @@ from typing import Any
 from hal import World, load_world
 from trc.cli import (
     add_json_argument,
-    add_learner_argument,
     add_world_argument,
     fmt_efficiency,
     fmt_length,
     metres,
     print_json,
 )
-from trc.cli.backends import add_backend_arguments, add_noise_arguments, noise_of, robot_factory, sim_of
+from trc.cli.backends import add_backend_arguments, add_run_arguments, robot_factory, train_config_of
 
 
 def register(sub: Any) -> None:
@@ -27,9 +26,6 @@ def register(sub: Any) -> None:
     parser.add_argument("--seed", type=int, default=0, help="seed of the run (default 0)")
     parser.add_argument("--out", type=Path, help="run directory (default runs/train)")
     parser.add_argument(
-        "--no-bias", action="store_true", help="zero prototypes instead of the bias component"
-    )
-    parser.add_argument(
         "--resume",
         nargs="?",
         const=True,
@@ -37,7 +33,6 @@ def register(sub: Any) -> None:
         metavar="DIR",
         help="continue the run in --out (or in DIR, then without --out) from its checkpoint",
     )
-    add_learner_argument(parser)
     parser.add_argument(
         "--max-aborted",
         type=int,
@@ -48,14 +43,15 @@ def register(sub: Any) -> None:
     parser.add_argument("--gui", action="store_true", help="watch in PyBullet's GUI, in real time")
     parser.add_argument("--no-figures", action="store_true", help="skip the figures")
     add_backend_arguments(parser)
-    add_noise_arguments(parser)
+    add_run_arguments(parser, sim=False)
     add_json_argument(parser)
     parser.set_defaults(func=run)
 
 
 def figures(world: World, result: Any, runs: list[Any]) -> dict[str, str]:
     """Figures 5-7 of a finished run into ``DIR/figures``, from its greedy evaluation ``runs``."""
-    from trc.experiment.figures import learning_figure, starts_figure, trajectory_figure
+    from trc.experiment.figures import learning_figure, map_figure, starts_figure, trajectory_figure
+    from trc.method.map_bias import MapBias
 
     out = result.out / "figures"
     home = runs[0]
@@ -64,6 +60,9 @@ def figures(world: World, result: Any, runs: list[Any]) -> dict[str, str]:
         "learning": learning_figure(result.rows, out / "learning.png", f"{world.name}: network size and R"),
         "starts": starts_figure(world, [(ev.start, ev.greedy) for ev in runs], out / "starts.png"),
     }
+    if isinstance(result.learner.bias, MapBias):  # the robot's own map, with the greedy runs on it
+        trials = [ev.greedy for ev in runs]
+        paths["map"] = map_figure(world, result.learner.bias, trials, out / "map.png")
     return {k: str(v) for k, v in paths.items()}
 
 
@@ -81,21 +80,13 @@ def run_dir(args: argparse.Namespace) -> Path:
 
 
 def run(args: argparse.Namespace) -> int:
+    from trc.experiment.evaluation import evaluate, record
+    from trc.experiment.runfiles import prepare_run_dir
     from trc.experiment.runlock import run_lock
-    from trc.experiment.training import TrainConfig, evaluate, prepare_run_dir, record, train
-    from trc.method.learner import learner_config
+    from trc.experiment.training import train
 
     world = load_world(args.world)
-    cfg = TrainConfig(
-        trials=args.trials,
-        seed=args.seed,
-        no_bias=args.no_bias,
-        learner=learner_config(args.learner),
-        max_aborted=args.max_aborted,
-        noise=noise_of(args)[0],
-        noise_seed=noise_of(args)[1],
-        sim=sim_of(args),
-    )
+    cfg = train_config_of(args, seed=args.seed, max_aborted=args.max_aborted)
     out = prepare_run_dir(run_dir(args))
     factory = robot_factory(args, gui=args.gui)
     with run_lock(out):  # held over the trials, the evaluation and the figures

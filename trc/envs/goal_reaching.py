@@ -4,27 +4,29 @@ One episode is one trial of ``trc.method.agent.Agent``: the same relocation, sen
 estimate, trainer and outcome, taken in steps (``Agent.begin`` / ``advance`` / ``finish``), so an
 episode with the same seed and turn rates is the trial ``Agent.run_trial`` drives with them.
 
-- observation: the situation of eq. 3 (``trc.method.learner.situation``), nine float32 numbers:
-  the five region depths / ``depth_scale_m`` in [0, sonar time-out / depth_scale_m], the
-  estimated heading as (cos, sin) / pi in [-1/pi, 1/pi], the estimated position / arena size.
-  The position is the EKF's estimate, not the truth, so it is bounded by [-0.5, 1.5] (half an
-  arena beyond each wall, where the true centre never goes) and clipped there: only an estimate
-  lost by metres would be clipped.
+- observation: ``observation="situation"`` (default), eq. 3's situation as the paper's learner
+  sees it, or ``"navigation"``, the goal's distance and angle, the depths and the previous action
+  scaled to [-1, 1] (``trc.envs.tasks``). Both from the EKF's estimate, not the truth.
 - action: the turn rate as a fraction of the robot's limit, in [-1, 1] (clipped), at the task's
   constant speed. The robot quantizes the command (1e-4 rad/s), as over CAN.
-- reward: the trainer's r = f1 + f2 (eqs. 4-5), never positive.
+- reward: ``reward="paper"`` (default), the trainer's r = f1 + f2 (eqs. 4-5), never positive,
+  whose best return is often a crash; or ``"navigation"``, an arrival bonus, a collision penalty
+  and the progress towards the goal (``trc.envs.tasks.NavigationReward``, its constants
+  ``navigation``). ``info["paper_r"]`` carries the trainer's r either way.
 - terminated at the goal, a collision or a virtual collision; truncated at the trainer's step
-  limit, or where the hardware stops answering (outcome ``aborted``).
-- info, every step: ``outcome``, ``steps``; at the end also ``total_reinforcement`` (R, eq. 14),
-  ``path_length_m`` (along the true path; ``None`` without the truth), ``shortest_path_m`` (the
-  planner's, from the episode's start; ``None`` where none exists) and ``path_efficiency``
-  (shortest / driven, where the goal was reached, else ``None``).
+  limit (also the registration's ``max_episode_steps``), or where the hardware stops answering
+  (outcome ``aborted``).
+- info, every step: ``outcome``, ``steps``, ``paper_r``; at the end also ``total_reinforcement``
+  (R, eq. 14, the paper's), ``path_length_m`` (along the true path; ``None`` without the truth),
+  ``shortest_path_m`` (the planner's, from the episode's start; ``None`` where none exists) and
+  ``path_efficiency`` (shortest / driven, where the goal was reached, else ``None``).
+- ``render_fps``: one frame per control period (2 for the TRC's 0.5 s).
 
 ``reset(seed=S)`` seeds the environment's generator and relocates the robot with the reset seed
 S (the simulator's sensor noise); a later ``reset()`` without a seed draws the robot's seed from
-that generator. ``options``: ``start`` (a ``Pose`` or [x, y, heading_deg]; default home),
-``robot_seed`` (the robot's reset seed, e.g. ``trc.experiment.training.trial_seed`` to replay a
-training trial's noise).
+that generator. ``options``: ``start`` ([x, y, heading_deg], a world file's units, checked as its
+starts are; default home), ``robot_seed`` (the robot's reset seed, e.g.
+``trc.experiment.runconfig.trial_seed`` to replay a training trial's noise).
 """
 
 from __future__ import annotations
@@ -41,11 +43,11 @@ from gymnasium import spaces
 
 import hal
 from hal import DEFAULT_WORLD, NoiseLevel, Pose, Robot, World, load_world
+from trc.envs.tasks import OBSERVATIONS, REWARDS, NavigationReward, Reward
 from trc.method.agent import Agent, AgentConfig, Episode, Observation, Trial
-from trc.method.learner import LearnerConfig, situation
+from trc.method.learner_config import LearnerConfig
 from trc.method.trainer import DEFAULT_TRAINER, Outcome, TrainerConfig
 
-POSITION_MARGIN = 0.5  # the estimated position's bound beyond the arena, in arena sizes [1]
 TERMINATED = (Outcome.GOAL, Outcome.COLLISION, Outcome.VIRTUAL_COLLISION)
 
 
@@ -62,9 +64,12 @@ class GoalReachingEnv(gym.Env[npt.NDArray[np.float32], npt.NDArray[np.float32]])
         trainer: the trainer's settings (rewards, step limit).
         speed_mps: the constant forward speed [m/s].
         depth_scale_m: D' = D / this in the situation [m]; default the learner's.
+        reward: ``"paper"`` or ``"navigation"`` (``trc.envs.tasks.REWARDS``).
+        navigation: the navigation reward's constants, where ``reward="navigation"``.
+        observation: ``"situation"`` or ``"navigation"`` (``trc.envs.tasks.OBSERVATIONS``).
     """
 
-    metadata = {"render_modes": ["rgb_array"], "render_fps": 2}  # one frame per 0.5 s period
+    metadata = {"render_modes": ["rgb_array"], "render_fps": 2}  # set per robot: 1 / control period
 
     def __init__(
         self,
@@ -76,6 +81,9 @@ class GoalReachingEnv(gym.Env[npt.NDArray[np.float32], npt.NDArray[np.float32]])
         trainer: TrainerConfig = DEFAULT_TRAINER,
         speed_mps: float = AgentConfig().speed_mps,
         depth_scale_m: float = LearnerConfig().depth_scale_m,
+        reward: str = "paper",
+        navigation: NavigationReward | None = None,
+        observation: str = "situation",
     ) -> None:
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(f"render_mode: expected None or 'rgb_array', got {render_mode!r}")
@@ -85,6 +93,13 @@ class GoalReachingEnv(gym.Env[npt.NDArray[np.float32], npt.NDArray[np.float32]])
             noise = NoiseLevel(noise)
         except ValueError:
             raise ValueError(f"noise: expected one of {', '.join(NoiseLevel)}, got {noise!r}") from None
+        if reward not in REWARDS:
+            raise ValueError(f"reward: expected one of {', '.join(REWARDS)}, got {reward!r}")
+        if observation not in OBSERVATIONS:
+            raise ValueError(f"observation: expected one of {', '.join(OBSERVATIONS)}, got {observation!r}")
+        if navigation is not None and reward != "navigation":
+            raise ValueError(f"navigation: the navigation reward's constants, given with reward={reward!r}")
+        self.reward: Reward = navigation if navigation is not None else REWARDS[reward]
         self.world = world if isinstance(world, World) else load_world(world)
         self.render_mode = render_mode
         self.depth_scale_m = float(depth_scale_m)
@@ -95,13 +110,13 @@ class GoalReachingEnv(gym.Env[npt.NDArray[np.float32], npt.NDArray[np.float32]])
         self.robot: Robot = hal.make_robot(backend, **options)
         self.agent = Agent(self.robot, self.world, trainer=trainer, config=AgentConfig(speed_mps=speed_mps))
         spec = self.robot.spec
+        self.metadata = {**self.metadata, "render_fps": 1.0 / spec.control_period_s}
         self.turn_rate_limit = spec.max_turn_rate_rps  # [rad/s]
-        depth_hi = spec.sonar_max_range_m / self.depth_scale_m
-        low = np.array([0.0] * 5 + [-1 / math.pi] * 2 + [-POSITION_MARGIN] * 2)
-        high = np.array([depth_hi] * 5 + [1 / math.pi] * 2 + [1 + POSITION_MARGIN] * 2)
-        self._box = spaces.Box(low.astype(np.float32), high.astype(np.float32), dtype=np.float32)
-        self.observation_space = self._box
+        make_observer = OBSERVATIONS[observation]
+        self.observer = make_observer(spec.sonar_max_range_m, self.world.arena, self.depth_scale_m)
+        self.observation_space = self.observer.space
         self.action_space = spaces.Box(-1.0, 1.0, shape=(1,), dtype=np.float32)
+        self._previous_action = 0.0  # the last step's action, a fraction of the limit
         self.episode: Episode | None = None
         self.trial: Trial | None = None  # the last finished episode, as the trial loop records it
         self._shortest: dict[Pose, float] = {}
@@ -115,11 +130,9 @@ class GoalReachingEnv(gym.Env[npt.NDArray[np.float32], npt.NDArray[np.float32]])
             raise RuntimeError("GoalReachingEnv: no observation yet: call reset first")
         return self.episode.obs
 
-    def situation(self, obs: Observation) -> npt.NDArray[np.float32]:
-        """Eq. 3's situation of ``obs`` as the environment's observation (float32, in the box)."""
-        p = obs.pose
-        x = situation(obs.depths, p.theta, p.x, p.y, self.world.arena, self.depth_scale_m).astype(np.float32)
-        return np.clip(x, self._box.low, self._box.high)
+    def observe(self, obs: Observation) -> npt.NDArray[np.float32]:
+        """The agent's observation of ``obs`` (float32, in the observation space)."""
+        return self.observer(obs, self._previous_action)
 
     # -- Gymnasium API -----------------------------------------------------------------------------
     def reset(
@@ -134,10 +147,11 @@ class GoalReachingEnv(gym.Env[npt.NDArray[np.float32], npt.NDArray[np.float32]])
         if robot_seed is None:
             robot_seed = seed if seed is not None else int(self.np_random.integers(2**63))
         self.trial = None
+        self._previous_action = 0.0
         self.episode = self.agent.begin(start, seed=int(robot_seed))
         if self.episode.obs is None:
             raise hal.HardwareTimeout(f"reset: the robot did not answer: {self.episode.aborted_by}")
-        return self.situation(self.episode.obs), {"outcome": Outcome.RUNNING.value, "steps": 0}
+        return self.observe(self.episode.obs), {"outcome": Outcome.RUNNING.value, "steps": 0}
 
     def step(
         self, action: npt.ArrayLike
@@ -148,14 +162,23 @@ class GoalReachingEnv(gym.Env[npt.NDArray[np.float32], npt.NDArray[np.float32]])
         a = np.asarray(action, dtype=np.float64).reshape(-1)
         if a.shape != (1,) or not math.isfinite(a[0]):
             raise ValueError(f"step: action: expected one finite number in [-1, 1], got {action!r}")
-        r = self.agent.advance(episode, min(max(float(a[0]), -1.0), 1.0) * self.turn_rate_limit)
-        assert episode.obs is not None
-        info: dict[str, Any] = {"outcome": episode.outcome.value, "steps": episode.steps}
+        fraction = min(max(float(a[0]), -1.0), 1.0)
+        before = episode.obs
+        assert before is not None
+        paper_r = self.agent.advance(episode, fraction * self.turn_rate_limit)
+        if episode.outcome is Outcome.ABORTED:  # nothing was sensed: the reward of a step not taken
+            reward = 0.0
+        else:
+            assert episode.obs is not None
+            reward = self.reward(before, episode.obs, episode.outcome, paper_r)
+        self._previous_action = fraction
+        info: dict[str, Any] = {"outcome": episode.outcome.value, "steps": episode.steps, "paper_r": paper_r}
         if episode.outcome.terminal:
             info.update(self._final_info(episode))
+        assert episode.obs is not None
         return (
-            self.situation(episode.obs),
-            r,
+            self.observe(episode.obs),
+            reward,
             episode.outcome in TERMINATED,
             episode.outcome in (Outcome.STEP_LIMIT, Outcome.ABORTED),
             info,
@@ -164,7 +187,7 @@ class GoalReachingEnv(gym.Env[npt.NDArray[np.float32], npt.NDArray[np.float32]])
     def render(self) -> npt.NDArray[np.uint8] | None:
         if self.render_mode != "rgb_array":
             return None
-        from trc.experiment.plotting import draw_path, draw_robot, plt, world_axes
+        from trc.worlds.drawing import draw_path, draw_robot, plt, world_axes
 
         fig, ax = world_axes(self.world, size=5.0)
         try:

@@ -157,7 +157,9 @@ def bench_learner(
     import numpy as np
 
     from hal import Pose
-    from trc.method.learner import Learner, LearnerConfig, Network
+    from trc.method.learner import Learner
+    from trc.method.learner_config import LearnerConfig
+    from trc.method.network import Network
     from trc.method.trainer import Outcome
 
     out: dict[str, Any] = {}
@@ -200,7 +202,8 @@ def bench_run(world: World, trials: int = 50, seed: int = 0, sim: SimConfig | No
     import tempfile
 
     from hal.sim import SimRobot
-    from trc.experiment.training import TrainConfig, train
+    from trc.experiment.runconfig import TrainConfig
+    from trc.experiment.training import train
 
     robots: list[SimRobot] = []
 
@@ -251,7 +254,9 @@ def bench_trials(
 
     from trc.experiment import checkpoint
     from trc.experiment.robots import sim_factory
-    from trc.experiment.training import TrainConfig, TrialRow, train
+    from trc.experiment.runconfig import TrainConfig
+    from trc.experiment.runfiles import TrialRow
+    from trc.experiment.training import train
 
     if trials < 2 * window:
         raise ValueError(f"bench trials: expected at least 2 windows ({2 * window}) of trials, got {trials}")
@@ -403,7 +408,8 @@ def bench_can(
     from hal.protocol import Codec, bus_load, frames_per_period
     from hal.sim import SimRobot
     from trc.experiment.mock_process import MockProcess, local_group, reserved_udp_port
-    from trc.experiment.training import TrainConfig, train
+    from trc.experiment.runconfig import TrainConfig
+    from trc.experiment.training import train
 
     config = sim or SimConfig()
     cfg = TrainConfig(trials=trials, seed=seed, sim=config)

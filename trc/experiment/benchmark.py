@@ -27,10 +27,11 @@ from trc.experiment.atomic import write_text
 from trc.experiment.executor import Executor, LocalExecutor
 from trc.experiment.naming import run_names
 from trc.experiment.progress import Progress
-from trc.experiment.records import RECORDS, check_record, read_record, write_record
+from trc.experiment.records import RECORDS, run_recorded
 from trc.experiment.reproduce import first_success, learner_changes, run_seed
-from trc.experiment.runplace import RunPlace, unpack
-from trc.experiment.training import TrainConfig, TrialRow, success
+from trc.experiment.runconfig import TrainConfig
+from trc.experiment.runfiles import TrialRow, success
+from trc.experiment.runplace import RunPlace
 from trc.worlds.difficulty import difficulty
 from trc.worlds.generate import kind_of
 
@@ -238,7 +239,8 @@ def markdown(summary: dict[str, Any], records: Sequence[dict[str, Any]], title: 
 def figure(records: Sequence[dict[str, Any]], out: Path, title: str) -> Path:
     """Per world: the bias's path efficiencies beside the learner's greedy ones (one mark per
     seed each), failures at 0; the worlds the bias reaches (``bias_reaches``) shaded."""
-    from trc.experiment.plotting import plt, save_figure
+    from trc.experiment.figures import save_figure
+    from trc.worlds.drawing import plt
 
     names = list(dict.fromkeys(r["world"] for r in records))
     reached = bias_reaches(records)
@@ -319,40 +321,23 @@ def benchmark(
             place = RunPlace.at(out / "runs" / d / f"seed_{seed}", executor.shares_files, keep_runs)
             jobs.append(Job(w, seed, place, cfg))
             paths.append(out / RECORDS / d / f"seed_{seed}.json")
-    found: dict[int, dict[str, Any]] = {}
-    for k, (job, path) in enumerate(zip(jobs, paths, strict=True)):
-        if path.exists():
-            record = read_record(path, RECORD_FORMAT)
-            expected = {
-                "trials": cfg.trials,
-                "world_sha256": job.world.digest(),
-                "settings": dataclasses.replace(cfg, seed=job.seed).settings(),
-            }
-            check_record(path, record, expected, "this benchmark")
-            found[k] = record
-    todo = [k for k in range(len(jobs)) if k not in found]
-    if progress is not None:
-        for k in found:
-            progress.update(f"{jobs[k].world.name} seed {jobs[k].seed} (recorded)")
-
-    def keep(i: int, result: tuple[dict[str, Any], bytes | None]) -> None:
-        record, archive = result
-        job = jobs[todo[i]]
-        if archive is not None:
-            unpack(archive, job.place.path)
-        write_record(paths[todo[i]], record)
-        found[todo[i]] = record
-
     start = time.perf_counter()
-    executor.map(
+    records, ran = run_recorded(
+        executor,
         run_job,
-        [jobs[k] for k in todo],
+        jobs,
+        paths,
+        lambda job: {
+            "trials": cfg.trials,
+            "world_sha256": job.world.digest(),
+            "settings": dataclasses.replace(cfg, seed=job.seed).settings(),
+        },
+        RECORD_FORMAT,
+        "this benchmark",
         progress,
         label=lambda j: f"{j.world.name} seed {j.seed}",
-        done=keep,
     )
     wall = time.perf_counter() - start
-    records = [found[k] for k in range(len(jobs))]
     summary = summarize(records)
     changes = learner_changes(cfg.learner)
     setting = (
@@ -374,7 +359,7 @@ def benchmark(
         "noise": cfg.noise.value,
         "sim": cfg.sim.physics(),
         "wall_s": wall,
-        "jobs_run": len(todo),
+        "jobs_run": ran,
         "summary": summary,
         "records": records,
     }

@@ -26,7 +26,10 @@ from typing import Any
 import numpy as np
 
 from trc.experiment.atomic import write_bytes, write_text
-from trc.method.learner import N_INPUTS, Learner, LearnerConfig, Network, count_grid, make_search
+from trc.method.learner import Learner, make_search
+from trc.method.learner_config import LearnerConfig
+from trc.method.network import Network, count_grid
+from trc.method.rules import N_INPUTS
 
 FORMAT_VERSION = 3  # 3: the network under a content name that learner.json names; world's SHA-256
 META = "learner.json"
@@ -80,15 +83,17 @@ def save(directory: str | Path, learner: Learner, meta: dict[str, Any]) -> Path:
     directory = Path(directory)
     net = learner.net
     buf = io.BytesIO()
-    np.savez(
-        buf,
-        centres=net.centres[: net.size],
-        prototypes=net.prototypes[: net.size],
-        utilities=net.utilities[: net.size],
-        weights=net.weights[: net.size],
-        cooled=net.cooled[: net.size],
-        fail_counts=learner.fail_counts,
-    )
+    arrays: dict[str, Any] = {
+        "centres": net.centres[: net.size],
+        "prototypes": net.prototypes[: net.size],
+        "utilities": net.utilities[: net.size],
+        "weights": net.weights[: net.size],
+        "cooled": net.cooled[: net.size],
+        "fail_counts": learner.fail_counts,
+    }
+    if learner.memory is not None:  # the map of a bias on the map
+        arrays["map"] = learner.memory
+    np.savez(buf, **arrays)
     data = buf.getvalue()
     sha = hashlib.sha256(data).hexdigest()
     name = npz_name(sha)
@@ -175,6 +180,7 @@ def restore(directory: str | Path, learner: Learner) -> dict[str, Any]:
     try:
         with np.load(io.BytesIO(data)) as arrays:
             fields = {k: np.array(arrays[k]) for k in (*NET_FIELDS, "fail_counts")}
+            saved_map = np.array(arrays["map"], dtype=float) if "map" in arrays.files else None
     except Exception as exc:  # numpy raises many kinds on a damaged archive
         raise CheckpointError(f"{npz}: damaged: {exc}") from None
     if fields["centres"].shape[0] != n:
@@ -190,6 +196,10 @@ def restore(directory: str | Path, learner: Learner) -> dict[str, Any]:
             f"{npz}: fail_counts: expected the arena's {cells} cells of {cfg.count_cell_m:g} m, "
             f"got shape {fields['fail_counts'].shape}"
         )
+    if saved_map is not None and learner.memory is not None and saved_map.shape != learner.memory.shape:
+        raise CheckpointError(
+            f"{npz}: map: expected a grid of shape {learner.memory.shape}, got {saved_map.shape}"
+        )
     saved = learner.rng.bit_generator.state
     try:
         learner.rng.bit_generator.state = rng_state
@@ -204,4 +214,8 @@ def restore(directory: str | Path, learner: Learner) -> dict[str, Any]:
     learner.r_max = -math.inf if r_max_value is None else float(r_max_value)
     learner.goals, learner.first_goal = goals, first_goal
     learner.fail_counts = fields["fail_counts"]
+    if (
+        saved_map is not None and learner.memory is not None
+    ):  # else the run's bias differs: refused by its check
+        learner.memory = saved_map
     return meta

@@ -62,7 +62,44 @@ def _note(label: Callable[[Any], str] | None, job: Any) -> str:
     return label(job) if label is not None else ""
 
 
-class LocalExecutor:
+class ExecutorBase:
+    """What every executor does around running the jobs (python-can's ``BusABC`` manner): the
+    results in the jobs' order, ``done`` and the progress bar as each job ends, the first job's
+    failure raised once the others have ended. Subclasses run the jobs (``_run``)."""
+
+    shares_files: bool
+
+    def map(
+        self,
+        fn: Callable[[J], R],
+        jobs: Sequence[J],
+        progress: Progress | None = None,
+        label: Callable[[J], str] | None = None,
+        done: Callable[[int, R], None] | None = None,
+    ) -> list[R]:
+        out: list[Any] = [None] * len(jobs)
+
+        def finished(k: int, result: R) -> None:
+            out[k] = result
+            if done is not None:
+                done(k, result)
+            if progress is not None:
+                progress.update(_note(label, jobs[k]))
+
+        failed = self._run(fn, jobs, finished)
+        if failed is not None:
+            raise failed
+        return out
+
+    def _run(
+        self, fn: Callable[[J], R], jobs: Sequence[J], finished: Callable[[int, R], None]
+    ) -> Exception | None:
+        """Run ``fn`` on every job, calling ``finished(k, result)`` in this process as job ``k``
+        ends; the first job's failure (or ``None``), once every job has ended."""
+        raise NotImplementedError
+
+
+class LocalExecutor(ExecutorBase):
     """Processes on this machine (``workers``: default the cores); one worker runs in-process."""
 
     shares_files = True
@@ -79,25 +116,14 @@ class LocalExecutor:
         self.workers = workers
         self.initializer, self.initargs = initializer, initargs  # run in each worker process first
 
-    def map(
-        self,
-        fn: Callable[[J], R],
-        jobs: Sequence[J],
-        progress: Progress | None = None,
-        label: Callable[[J], str] | None = None,
-        done: Callable[[int, R], None] | None = None,
-    ) -> list[R]:
+    def _run(
+        self, fn: Callable[[J], R], jobs: Sequence[J], finished: Callable[[int, R], None]
+    ) -> Exception | None:
         if self.workers == 1 or len(jobs) <= 1:
-            results = []
             for k, job in enumerate(jobs):
-                results.append(fn(job))
-                if done is not None:
-                    done(k, results[-1])
-                if progress is not None:
-                    progress.update(_note(label, job))
-            return results
-        out: list[Any] = [None] * len(jobs)
-        failed: BaseException | None = None  # the first job that failed: raised once the others end
+                finished(k, fn(job))
+            return None
+        failed: Exception | None = None  # the first job that failed: raised once the others end
         pool_size = min(self.workers, len(jobs))
         pool = ProcessPoolExecutor(
             pool_size, initializer=_start_worker, initargs=(self.initializer, self.initargs)
@@ -105,23 +131,17 @@ class LocalExecutor:
         try:
             futures = {pool.submit(fn, job): k for k, job in enumerate(jobs)}
             for future in as_completed(futures):
-                k = futures[future]
                 try:
-                    out[k] = future.result()
+                    result = future.result()
                 except Exception as exc:  # the other jobs run on; what they give is kept
                     failed = failed or exc
                     continue
-                if done is not None:
-                    done(k, out[k])
-                if progress is not None:
-                    progress.update(_note(label, jobs[k]))
+                finished(futures[future], result)
         except BaseException:  # Ctrl-C or SIGTERM (trc.cli): the queued jobs are not run, the running stopped
             _stop(pool)
             raise
         pool.shutdown(wait=True)
-        if failed is not None:
-            raise failed
-        return out
+        return failed
 
 
 def _start_worker(initializer: Callable[..., object] | None, initargs: tuple[Any, ...]) -> None:
@@ -149,7 +169,7 @@ def _stop(pool: ProcessPoolExecutor, grace_s: float = 2.0) -> None:
                 proc.join(1.0)
 
 
-class RayExecutor:
+class RayExecutor(ExecutorBase):
     """Jobs as Ray tasks, one CPU each (``pip install -e ".[cluster]"``).
 
     Args:
@@ -193,28 +213,21 @@ class RayExecutor:
                 first = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
                 raise ValueError(f"--address {address}: cannot join the Ray cluster: {first}") from None
 
-    def map(
-        self,
-        fn: Callable[[J], R],
-        jobs: Sequence[J],
-        progress: Progress | None = None,
-        label: Callable[[J], str] | None = None,
-        done: Callable[[int, R], None] | None = None,
-    ) -> list[R]:
+    def _run(
+        self, fn: Callable[[J], R], jobs: Sequence[J], finished: Callable[[int, R], None]
+    ) -> Exception | None:
         ray = self._ray
         task = ray.remote(num_cpus=1, max_retries=0)(fn)
         refs = [task.remote(job) for job in jobs]
         index = {ref: k for k, ref in enumerate(refs)}
-        out: list[Any] = [None] * len(jobs)
-        failed: BaseException | None = None  # the first job that failed: raised once the others end
+        failed: Exception | None = None  # the first job that failed: raised once the others end
         pending = list(refs)
         try:
             while pending:
                 ready, pending = ray.wait(pending, num_returns=1)
                 for ref in ready:
-                    k = index[ref]
                     try:
-                        out[k] = ray.get(ref)
+                        result = ray.get(ref)
                     except ray.exceptions.RayTaskError as exc:  # the job's own error, not Ray's report of it
                         cause = getattr(exc, "cause", None)
                         failed = failed or (cause if isinstance(cause, Exception) else _plain_error(exc))
@@ -222,18 +235,13 @@ class RayExecutor:
                     except ray.exceptions.RayError as exc:  # a worker died, a node was lost, ...
                         failed = failed or _plain_error(exc)
                         continue
-                    if done is not None:
-                        done(k, out[k])
-                    if progress is not None:
-                        progress.update(_note(label, jobs[k]))
+                    finished(index[ref], result)
         except BaseException:  # Ctrl-C or SIGTERM (trc.cli): the jobs not yet finished are cancelled
             for ref in pending:
                 with contextlib.suppress(Exception):
                     ray.cancel(ref, force=True)
             raise
-        if failed is not None:
-            raise failed
-        return out
+        return failed
 
     def shutdown(self) -> None:
         """Leave the cluster this executor joined (a local instance it started stops); one that

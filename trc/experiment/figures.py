@@ -1,4 +1,4 @@
-"""The paper's Figures 5-7 from a training run."""
+"""The paper's Figures 5-7 from a training run, and pictures written to files (``save_figure``)."""
 
 from __future__ import annotations
 
@@ -7,11 +7,24 @@ from pathlib import Path
 import numpy as np
 
 from hal import World
-from trc.experiment.plotting import draw_path, draw_robot, draw_shortest, plt, save_figure, world_axes
-from trc.experiment.training import TrialRow, success
+from trc.experiment.atomic import atomic_path
+from trc.experiment.runfiles import TrialRow, success
 from trc.method.agent import Trial
+from trc.method.map_bias import MapBias
 from trc.method.trainer import Outcome
+from trc.worlds.drawing import Figure, draw_path, draw_robot, draw_shortest, plt, world_axes
 from trc.worlds.planning import path_efficiency
+
+
+def save_figure(fig: Figure, path: str | Path) -> Path:
+    """Write ``fig`` to ``path`` atomically (a temporary file, then a rename)."""
+    try:
+        with atomic_path(path) as tmp:
+            fig.savefig(tmp, dpi=110, bbox_inches="tight")
+    finally:
+        plt.close(fig)
+    return Path(path)
+
 
 OUTCOME_STYLE = {
     "collision": ("x", "tab:red"),
@@ -104,5 +117,28 @@ def starts_figure(world: World, runs: list[tuple[str, Trial]], out: Path) -> Pat
     fig, ax = world_axes(world, f"{world.name}: greedy trajectories from other starts (Figure 7)")
     for name, trial in runs:
         draw_path(ax, trial.path, lw=1.5, label=f"{name}: {trial.outcome.value}, {_length(trial)}")
+    ax.legend(loc="lower right", fontsize=7)
+    return save_figure(fig, out)
+
+
+def map_figure(world: World, bias: MapBias, trials: list[Trial], out: Path, title: str = "") -> Path:
+    """The robot's own map after a run (occupancy probability, black where surely occupied),
+    the path planned on it from home and the trials' estimated trajectories (what the map was
+    built on); the world's obstacles drawn over it in outline for comparison."""
+    fig, ax = world_axes(
+        world, title or f"{world.name}: the robot's own map, its plan and the trials", filled=False
+    )
+    p = 1.0 - 1.0 / (1.0 + np.exp(bias.grid.logodds))
+    ax.imshow(
+        p, origin="lower", extent=bias.grid.geometry.extent(), cmap="Greys", vmin=0.0, vmax=1.0, zorder=0
+    )
+    for k, trial in enumerate(trials):
+        path = trial.estimated_path
+        ax.plot(path[:, 0], path[:, 1], lw=0.8, alpha=0.6, color=plt.cm.viridis(k / max(len(trials) - 1, 1)))
+    plan = bias.plan().path((world.home.x, world.home.y))
+    ax.plot(
+        plan[:, 0], plan[:, 1], color="tab:red", lw=2.0, label=f"planned from home ({bias.replans} plans)"
+    )
+    draw_robot(ax, world.home)
     ax.legend(loc="lower right", fontsize=7)
     return save_figure(fig, out)

@@ -9,11 +9,13 @@ and the field, since its figures would answer another question than the table's 
 from __future__ import annotations
 
 import json
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
-from typing import Any
+from typing import Any, Protocol, TypeVar
 
 from trc.experiment.atomic import write_text
+from trc.experiment.progress import Progress
+from trc.experiment.runplace import RunPlace, unpack
 
 RECORDS = "records"  # the directory of a sweep's records, under its output directory
 
@@ -63,3 +65,52 @@ def _plain(value: Any) -> Any:
 def _short(value: Any, limit: int = 160) -> str:
     text = repr(value)
     return text if len(text) <= limit else text[: limit - 3] + "..."
+
+
+class PlacedJob(Protocol):
+    """A sweep's job: it knows where its run directory goes."""
+
+    @property
+    def place(self) -> RunPlace: ...
+
+
+J = TypeVar("J", bound=PlacedJob)
+Result = tuple[dict[str, Any], bytes | None]  # a job's record, and its run directory where it comes back
+
+
+def run_recorded(
+    executor: Any,
+    fn: Callable[[J], Result],
+    jobs: Sequence[J],
+    paths: Sequence[Path],
+    expected: Callable[[J], Mapping[str, Any]],
+    fmt: int,
+    what: str,
+    progress: Progress | None = None,
+    label: Callable[[J], str] | None = None,
+) -> tuple[list[dict[str, Any]], int]:
+    """Run the jobs of a sweep whose records are missing: each job's record at ``paths[k]``; a
+    record there already is checked (``check_record`` with ``expected(job)``) and kept. Each
+    record is written as its job ends, its run directory unpacked where it came back
+    (``RunPlace.pack``). The records in the jobs' order, and how many jobs ran."""
+    found: dict[int, dict[str, Any]] = {}
+    for k, (job, path) in enumerate(zip(jobs, paths, strict=True)):
+        if path.exists():
+            record = read_record(path, fmt)
+            check_record(path, record, expected(job), what)
+            found[k] = record
+    todo = [k for k in range(len(jobs)) if k not in found]
+    if progress is not None:
+        for k in found:
+            progress.update(f"{label(jobs[k]) if label else ''} (recorded)")
+
+    def keep(i: int, result: Result) -> None:
+        record, archive = result
+        k = todo[i]
+        if archive is not None:
+            unpack(archive, jobs[k].place.path)
+        write_record(paths[k], record)
+        found[k] = record
+
+    executor.map(fn, [jobs[k] for k in todo], progress, label=label, done=keep)
+    return [found[k] for k in range(len(jobs))], len(todo)

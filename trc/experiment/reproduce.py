@@ -5,19 +5,24 @@ from __future__ import annotations
 import dataclasses
 import json
 import math
-import statistics
+from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 from hal import SimConfig, World, load_world
+from trc.envs.tasks import STEADY_WINDOW, steady_at
 from trc.experiment.atomic import write_text
+from trc.experiment.evaluation import evaluate
 from trc.experiment.executor import Executor, LocalExecutor
-from trc.experiment.records import RECORDS, check_record, read_record, write_record
+from trc.experiment.records import RECORDS, run_recorded
 from trc.experiment.robots import sim_factory
-from trc.experiment.runplace import RunPlace, unpack
-from trc.experiment.training import TrainConfig, TrialRow, evaluate, success, train
-from trc.method.learner import PRESETS, LearnerConfig
+from trc.experiment.runconfig import TrainConfig
+from trc.experiment.runfiles import TrialRow, success
+from trc.experiment.runplace import RunPlace
+from trc.experiment.stats import fmt, late, late_window, median
+from trc.experiment.training import train
+from trc.method.learner_config import PRESETS, LearnerConfig
 from trc.worlds.planning import path_efficiency, shortest_path
 
 SHORTER = 0.99  # a greedy path counts as shorter than the bias's below this fraction of it
@@ -26,9 +31,9 @@ PAPER = {
     "first_success": "9",
     "bias_quiet_after": "12",
     "neurons": "saturates (about 130 in Fig. 6)",
-    "success_31_50": "consistent after trial 30 (one dip, at 41)",
-    "r_spread_31_50": "within +-3 (spread <= 6)",
-    "bias_calls_from_20": "practically none",
+    "success_late": "consistent after trial 30 (one dip, at 41)",
+    "r_spread_late": "within +-3 (spread <= 6)",
+    "bias_calls_late": "practically none (from trial 12)",
     "greedy_vs_bias_path": "shorter, smooth, 'planned-like'",
 }
 
@@ -49,23 +54,17 @@ def bias_quiet_after(rows: list[TrialRow], at_most: int = 1) -> int:
 
 def final_error(rows: list[TrialRow]) -> float | None:
     """Median over the trials of the final estimation error [m]; ``None`` without the truth."""
-    errors = [r.final_error_m for r in rows if r.final_error_m is not None and r.outcome != "aborted"]
-    return statistics.median(errors) if errors else None
+    return median([r.final_error_m for r in rows if r.final_error_m is not None and r.outcome != "aborted"])
 
 
-def window(rows: list[TrialRow], first: int, last: int) -> list[TrialRow]:
-    return [r for r in rows if first <= r.trial <= last]
+def success_rate(rows: Sequence[TrialRow]) -> float | None:
+    """The share of ``rows`` that reached the goal, ``None`` for none."""
+    return sum(success(r.outcome) for r in rows) / len(rows) if rows else None
 
 
-def success_rate(rows: list[TrialRow], first: int = 31, last: int = 50) -> float | None:
-    """The share of trials in the window that reached the goal, ``None`` when the run is shorter."""
-    w = window(rows, first, last)
-    return sum(success(r.outcome) for r in w) / len(w) if w else None
-
-
-def r_spread(rows: list[TrialRow], first: int = 31, last: int = 50) -> float | None:
-    """max - min of R over the successful trials in the window, ``None`` with fewer than two."""
-    rs = [r.total_reinforcement for r in window(rows, first, last) if success(r.outcome)]
+def r_spread(rows: Sequence[TrialRow]) -> float | None:
+    """max - min of R over the successful ones of ``rows``, ``None`` with fewer than two."""
+    rs = [r.total_reinforcement for r in rows if success(r.outcome)]
     return max(rs) - min(rs) if len(rs) >= 2 else None
 
 
@@ -93,15 +92,16 @@ class SeedResult:
         return path_efficiency(self.shortest_m, self.bias_path_m, reached=success(self.bias_outcome))
 
     def metrics(self) -> dict[str, Any]:
-        late = [r.bias_calls for r in self.rows if r.trial >= 20]
+        window = late(self.rows)
         return {
             "seed": self.seed,
             "first_success": first_success(self.rows),
             "bias_quiet_after": bias_quiet_after(self.rows),
             "neurons": self.rows[-1].neurons,
-            "success_31_50": success_rate(self.rows),
-            "r_spread_31_50": r_spread(self.rows),
-            "bias_calls_from_20": statistics.median(late) if late else None,
+            "late_window": list(late_window(len(self.rows))),
+            "success_late": success_rate(window),
+            "r_spread_late": r_spread(window),
+            "bias_calls_late": median([r.bias_calls for r in window]),
             "final_error_m": final_error(self.rows),
             "greedy_outcome": self.greedy_outcome,
             "greedy_path_m": self.greedy_path_m,
@@ -157,17 +157,31 @@ def run_seed_job(job: SeedJob) -> tuple[dict[str, Any], bytes | None]:
     return record, archive
 
 
-def run_seed(world: World | str | Path, out: str | Path, cfg: TrainConfig) -> SeedResult:
+def run_seed(
+    world: World | str | Path, out: str | Path, cfg: TrainConfig, until_steady: bool = False
+) -> SeedResult:
     """Train, then evaluate from home: one seed's training run in the simulator (resumed where
     ``out`` holds one), then the learner greedily and the bias alone from home, both with the
     run's trainer and bias settings (``cfg.trainer``, ``cfg.bias``), against the shortest path.
+    ``until_steady``: the run stops at its first steady success (``trc.envs.tasks.steady_at``),
+    ``cfg.trials`` its cap.
 
     The one run of ``reproduce``, ``trc benchmark`` and ``trc compare``'s learners.
     """
     world = world if isinstance(world, World) else load_world(world)
     factory = sim_factory(cfg.sim, cfg.noise, cfg.sensor_seed)
-    result = train(world, out, cfg, factory, resume=Path(out, "learner.json").exists())
-    if len(result.rows) != cfg.trials:  # a run directory of a longer run: its figures are not these
+
+    def steady(rows: list[Any]) -> bool:
+        return steady_at([int(success(r.outcome)) for r in rows[-STEADY_WINDOW:]]) is not None
+
+    resumed = Path(out, "learner.json").exists()
+    result = train(world, out, cfg, factory, resume=resumed, until=steady if until_steady else None)
+    if until_steady and len(result.rows) > cfg.trials:
+        raise ValueError(
+            f"{out}: holds a run of {len(result.rows)} trials, more than this one's cap of {cfg.trials}; "
+            "choose another --out"
+        )
+    if not until_steady and len(result.rows) != cfg.trials:  # a longer run's directory: not these figures
         raise ValueError(
             f"{out}: holds a run of {len(result.rows)} trials, this one is of {cfg.trials}; choose "
             "another --out"
@@ -188,11 +202,6 @@ def run_seed(world: World | str | Path, out: str | Path, cfg: TrainConfig) -> Se
     )
 
 
-def _median(values: list[Any]) -> float | None:
-    vs = [v for v in values if v is not None]
-    return statistics.median(vs) if vs else None
-
-
 def summarize(results: list[SeedResult]) -> dict[str, Any]:
     per_seed = [r.metrics() for r in results]
     fails = sum(m["first_success"] is None for m in per_seed)
@@ -206,32 +215,25 @@ def summarize(results: list[SeedResult]) -> dict[str, Any]:
     )
     return {
         "seeds": len(per_seed),
-        "first_success": _median([m["first_success"] for m in per_seed]),
+        "first_success": median([m["first_success"] for m in per_seed]),
         "never_succeeded": fails,
-        "bias_quiet_after": _median([m["bias_quiet_after"] for m in per_seed]),
-        "neurons": _median([m["neurons"] for m in per_seed]),
-        "success_31_50": _median([m["success_31_50"] for m in per_seed]),
-        "r_spread_31_50": _median([m["r_spread_31_50"] for m in per_seed]),
-        "bias_calls_from_20": _median([m["bias_calls_from_20"] for m in per_seed]),
-        "final_error_m": _median([m["final_error_m"] for m in per_seed]),
-        "greedy_path_m": _median([m["greedy_path_m"] for m in per_seed if m["greedy_outcome"] == "goal"]),
-        "greedy_efficiency": _median([m["greedy_efficiency"] for m in per_seed]),
+        "bias_quiet_after": median([m["bias_quiet_after"] for m in per_seed]),
+        "neurons": median([m["neurons"] for m in per_seed]),
+        "late_window": per_seed[0]["late_window"] if per_seed else None,
+        "success_late": median([m["success_late"] for m in per_seed]),
+        "r_spread_late": median([m["r_spread_late"] for m in per_seed]),
+        "bias_calls_late": median([m["bias_calls_late"] for m in per_seed]),
+        "final_error_m": median([m["final_error_m"] for m in per_seed]),
+        "greedy_path_m": median([m["greedy_path_m"] for m in per_seed if m["greedy_outcome"] == "goal"]),
+        "greedy_efficiency": median([m["greedy_efficiency"] for m in per_seed]),
         "greedy_reached": sum(m["greedy_outcome"] == "goal" for m in per_seed),
-        "bias_path_m": _median([m["bias_path_m"] for m in per_seed if m["bias_outcome"] == "goal"]),
-        "bias_efficiency": _median([m["bias_efficiency"] for m in per_seed]),
+        "bias_path_m": median([m["bias_path_m"] for m in per_seed if m["bias_outcome"] == "goal"]),
+        "bias_efficiency": median([m["bias_efficiency"] for m in per_seed]),
         "bias_reached": sum(m["bias_outcome"] == "goal" for m in per_seed),
-        "shortest_path_m": _median([m["shortest_path_m"] for m in per_seed]),
+        "shortest_path_m": median([m["shortest_path_m"] for m in per_seed]),
         "greedy_shorter_than_bias": shorter,
         "per_seed": per_seed,
     }
-
-
-def _fmt(v: Any, digits: int = 2) -> str:
-    if v is None:
-        return "-"
-    if isinstance(v, float):
-        return f"{v:.{digits}f}"
-    return str(v)
 
 
 def learner_changes(cfg: LearnerConfig) -> dict[str, Any]:
@@ -242,6 +244,8 @@ def learner_changes(cfg: LearnerConfig) -> dict[str, Any]:
 
 def markdown(world: World, summary: dict[str, Any]) -> str:
     s, k = summary, summary["seeds"]
+    window = s.get("late_window") or late_window(50)
+    trials = f"{window[0]}-{window[1]}"
     numbers = [m["seed"] for m in s["per_seed"]]
     seeds = f"{k} seeds" if numbers == list(range(k)) else f"{k} seeds, {min(numbers)}-{max(numbers)}"
     setting = " with `--no-bias`" if s.get("no_bias") else ""
@@ -261,39 +265,39 @@ def markdown(world: World, summary: dict[str, Any]) -> str:
         "",
         "| figure | trc | paper |",
         "| --- | --- | --- |",
-        f"| trial of first success | {_fmt(s['first_success'])} ({s['never_succeeded']} seeds never) "
+        f"| trial of first success | {fmt(s['first_success'], 1)} ({s['never_succeeded']} seeds never) "
         f"| {PAPER['first_success']} |",
-        f"| trial after which the bias is called at most once per trial | {_fmt(s['bias_quiet_after'])} "
+        f"| trial after which the bias is called at most once per trial | {fmt(s['bias_quiet_after'], 1)} "
         f"| {PAPER['bias_quiet_after']} |",
-        f"| network size after the run | {_fmt(s['neurons'])} | {PAPER['neurons']} |",
-        f"| success rate, trials 31-50 | {_fmt(s['success_31_50'])} | {PAPER['success_31_50']} |",
-        f"| spread (max - min) of R, successful trials 31-50 | {_fmt(s['r_spread_31_50'])} "
-        f"| {PAPER['r_spread_31_50']} |",
-        f"| bias calls per trial, trials 20-50 | {_fmt(s['bias_calls_from_20'])} "
-        f"| {PAPER['bias_calls_from_20']} |",
+        f"| network size after the run | {fmt(s['neurons'], 0)} | {PAPER['neurons']} |",
+        f"| success rate, trials {trials} | {fmt(s['success_late'])} | {PAPER['success_late']} |",
+        f"| spread (max - min) of R, successful trials {trials} | {fmt(s['r_spread_late'])} "
+        f"| {PAPER['r_spread_late']} |",
+        f"| bias calls per trial, trials {trials} | {fmt(s['bias_calls_late'])} "
+        f"| {PAPER['bias_calls_late']} |",
         f"| greedy path from home [m] (reached on {s['greedy_reached']}/{k} seeds), efficiency "
-        f"| {_fmt(s['greedy_path_m'])}, {_fmt(s['greedy_efficiency'])} | {PAPER['greedy_vs_bias_path']} |",
+        f"| {fmt(s['greedy_path_m'])}, {fmt(s['greedy_efficiency'])} | {PAPER['greedy_vs_bias_path']} |",
         f"| bias component's path from home [m] (reached on {s.get('bias_reached', k)}/{k} seeds), "
-        f"efficiency | {_fmt(s['bias_path_m'])}, {_fmt(s['bias_efficiency'])} "
+        f"efficiency | {fmt(s['bias_path_m'])}, {fmt(s['bias_efficiency'])} "
         "| longer, non-optimal (Fig. 3) |",
-        f"| shortest collision-free path from home [m] | {_fmt(s['shortest_path_m'])} | - |",
-        f"| final estimation error [m] (median of each seed's trials) | {_fmt(s.get('final_error_m'), 3)} "
+        f"| shortest collision-free path from home [m] | {fmt(s['shortest_path_m'])} | - |",
+        f"| final estimation error [m] (median of each seed's trials) | {fmt(s.get('final_error_m'), 3)} "
         "| - |",
         f"| seeds whose greedy path is at least 1 % shorter than the bias's "
         f"| {s['greedy_shorter_than_bias']}/{k} | - |",
         "",
         "Per seed:",
         "",
-        "| seed | first success | bias quiet after | neurons | success 31-50 | R spread 31-50 | greedy "
-        "| path [m] | efficiency | final error [m] |",
+        f"| seed | first success | bias quiet after | neurons | success {trials} | R spread {trials} "
+        "| greedy | path [m] | efficiency | final error [m] |",
         "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |",
     ]
     for m in s["per_seed"]:
         lines.append(
-            f"| {m['seed']} | {_fmt(m['first_success'])} | {m['bias_quiet_after']} | {m['neurons']} "
-            f"| {_fmt(m['success_31_50'])} | {_fmt(m['r_spread_31_50'])} | {m['greedy_outcome']} "
-            f"| {_fmt(m['greedy_path_m'])} | {_fmt(m['greedy_efficiency'])} "
-            f"| {_fmt(m.get('final_error_m'), 3)} |"
+            f"| {m['seed']} | {fmt(m['first_success'], 0)} | {m['bias_quiet_after']} | {m['neurons']} "
+            f"| {fmt(m['success_late'])} | {fmt(m['r_spread_late'])} | {m['greedy_outcome']} "
+            f"| {fmt(m['greedy_path_m'])} | {fmt(m['greedy_efficiency'])} "
+            f"| {fmt(m.get('final_error_m'), 3)} |"
         )
     return "\n".join(lines) + "\n"
 
@@ -328,34 +332,26 @@ def reproduce(
         for seed in range(first_seed, first_seed + seeds)
     ]
     paths = [out / RECORDS / f"seed_{job.cfg.seed}.json" for job in jobs]
-    found: dict[int, dict[str, Any]] = {}
-    for k, (job, path) in enumerate(zip(jobs, paths, strict=True)):
-        if path.exists():
-            record = read_record(path, RECORD_FORMAT)
-            expected = {
-                "trials": job.cfg.trials,
-                "world_sha256": world.digest(),
-                "settings": job.cfg.settings(),
-            }
-            check_record(path, record, expected, "this reproduction")
-            found[k] = record
-    todo = [k for k in range(len(jobs)) if k not in found]
-
-    def keep(i: int, result: tuple[dict[str, Any], bytes | None]) -> None:
-        record, archive = result
-        job = jobs[todo[i]]
-        if archive is not None:
-            unpack(archive, job.place.path)
-        write_record(paths[todo[i]], record)
-        found[todo[i]] = record
-
-    executor.map(run_seed_job, [jobs[k] for k in todo], done=keep)
-    results = [SeedResult.from_record(found[k]["result"]) for k in range(len(jobs))]
+    records, ran = run_recorded(
+        executor,
+        run_seed_job,
+        jobs,
+        paths,
+        lambda job: {
+            "trials": job.cfg.trials,
+            "world_sha256": world.digest(),
+            "settings": job.cfg.settings(),
+        },
+        RECORD_FORMAT,
+        "this reproduction",
+    )
+    results = [SeedResult.from_record(record["result"]) for record in records]
     summary = summarize(results)
     summary["learner_changes"] = learner_changes(base.learner)
     summary["no_bias"] = base.no_bias
     summary["noise"] = base.noise.value
     summary["sim"] = base.sim.physics()
+    summary["jobs_run"] = ran
     write_text(
         out / "reproduce.json", json.dumps({"world": world.name, **summary}, indent=2, allow_nan=False) + "\n"
     )

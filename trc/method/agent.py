@@ -23,10 +23,12 @@ from typing import Protocol
 import numpy as np
 import numpy.typing as npt
 
-from hal import Command, HardwareTimeout, Pose, Reading, Robot, World
-from trc.method.bias import DEFAULT_BIAS, BiasConfig, bias_turn_rate
+from hal import Command, HardwareTimeout, Pose, Reading, Robot, RobotSpec, World
+from trc.method.bias import DEFAULT_BIAS, BiasConfig
 from trc.method.estimator import EstimatorConfig, PoseEstimator
 from trc.method.geometry import goal_angle, goal_distance
+from trc.method.learner_config import LearnerConfig
+from trc.method.map_bias import Bias, FuzzyBias, MapBias, make_bias
 from trc.method.regions import region_depths, region_masks
 from trc.method.trainer import (
     DEFAULT_TRAINER,
@@ -49,6 +51,7 @@ class Observation:
     theta: float  # angle from the heading to the goal [rad], positive to the left
     goal_distance: float  # from the estimated position [m]
     bumped: bool  # a bumper is pressed
+    reading: Reading | None = None  # what the robot sensed (the map's input), None where not kept
 
 
 class Controller(Protocol):
@@ -64,21 +67,29 @@ class Controller(Protocol):
 
 
 class BiasController:
-    """The bias component alone (the paper's Figure 3)."""
+    """The bias component alone (the paper's Figure 3): the fuzzy bias of ``cfg``, or ``bias``
+    (a ``trc.method.map_bias.Bias``, e.g. ``Agent.make_bias``'s, which keeps its map across the
+    trials it drives)."""
 
-    def __init__(self, cfg: BiasConfig = DEFAULT_BIAS) -> None:
+    def __init__(self, cfg: BiasConfig = DEFAULT_BIAS, bias: Bias | None = None) -> None:
+        if bias is None and cfg.map is not None:
+            raise ValueError(
+                "BiasController: a bias on the map needs its robot and task: pass Agent.make_bias(cfg)"
+            )
         self.cfg = cfg
+        self.bias: Bias = FuzzyBias(cfg) if bias is None else bias
         self.calls = 0
 
     def begin(self, obs: Observation) -> None:
         self.calls = 0
+        self.bias.begin(obs)
 
     def act(self, obs: Observation) -> float:
         self.calls += 1
-        return float(bias_turn_rate(obs.depths, obs.theta, self.cfg))
+        return float(self.bias(obs))
 
     def feedback(self, r: float, obs: Observation, outcome: Outcome) -> None:
-        pass
+        self.bias.observe(obs)
 
     def end(self, trial: Trial) -> None:
         trial.bias_calls = self.calls
@@ -141,8 +152,33 @@ class AgentConfig:
             raise ValueError(f"AgentConfig.speed_mps: expected > 0, got {self.speed_mps!r}")
 
 
+def check_limits(
+    spec: RobotSpec,
+    trainer: TrainerConfig | None = None,
+    bias: BiasConfig | None = None,
+    learner: LearnerConfig | None = None,
+) -> None:
+    """The method's figures that are the robot's, checked against its spec: the trainer's sonar
+    time-out (its D' = D / time-out), the bias's output singletons and the learner's clip within
+    the robot's turn-rate limit. A ``ValueError`` naming the field otherwise: a turn rate the
+    robot cannot drive would be clamped without a word, a time-out other than the sonars' would
+    scale the close penalty wrongly."""
+    if trainer is not None and trainer.max_range_m != spec.sonar_max_range_m:
+        raise ValueError(
+            f"TrainerConfig.max_range_m: expected the robot's sonar time-out, {spec.sonar_max_range_m:g} m, "
+            f"got {trainer.max_range_m:g}"
+        )
+    for name, cfg in (("BiasConfig", bias), ("LearnerConfig", learner)):
+        if cfg is not None and cfg.max_turn_rate_rps > spec.max_turn_rate_rps + 1e-12:
+            raise ValueError(
+                f"{name}.max_turn_rate_rps: expected at most the robot's turn-rate limit, "
+                f"{spec.max_turn_rate_rps:.4f} rad/s, got {cfg.max_turn_rate_rps:.4f}"
+            )
+
+
 class Agent:
-    """Runs trials of a controller on a robot in a world."""
+    """Runs trials of a controller on a robot in a world (the trainer's figures checked against
+    the robot's, ``check_limits``)."""
 
     def __init__(
         self,
@@ -152,12 +188,17 @@ class Agent:
         estimator: EstimatorConfig | None = None,
         config: AgentConfig | None = None,
     ) -> None:
+        check_limits(robot.spec, trainer)
         self.robot = robot
         self.world = world
         self.trainer = trainer
         self.config = config or AgentConfig()
         self.estimator = PoseEstimator(robot.spec, estimator)
         self._masks = region_masks(robot.spec)
+
+    def make_bias(self, cfg: BiasConfig = DEFAULT_BIAS) -> FuzzyBias | MapBias:
+        """The bias ``cfg`` asks for, for this robot and this task (``trc.method.map_bias``)."""
+        return make_bias(cfg, self.robot.spec, self.world.arena, self.world.goal)
 
     def observe(self, reading: Reading, pose: Pose) -> Observation:
         return Observation(
@@ -166,6 +207,7 @@ class Agent:
             theta=goal_angle(pose, self.world.goal),
             goal_distance=goal_distance(pose, self.world.goal),
             bumped=reading.bumped,
+            reading=reading,
         )
 
     def begin(self, start: Pose | None = None, seed: int | None = None) -> Episode:

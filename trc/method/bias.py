@@ -74,6 +74,8 @@ from typing import Protocol
 import numpy as np
 import numpy.typing as npt
 
+from trc.method.mapping import MapConfig
+
 Array = npt.NDArray[np.float64]
 
 OUTPUTS = ("L", "F", "R")  # output fuzzy sets, turn left / go straight / turn right
@@ -162,8 +164,18 @@ class BiasConfig:
     d_g: float = 0.1  # desirability of goal following d_g (eq. 2)
     max_turn_rate_rps: float = math.pi / 9  # the singletons L and R sit at +- this [rad/s]
     tie_break: str = "open"  # L and R both active with the front near: "open" or "centroid" (``decide``)
+    # the goal input θ towards a waypoint on the robot's own map (``trc.method.map_bias``);
+    # None: towards the goal itself, the paper's bias
+    map: MapConfig | None = None
 
     def __post_init__(self) -> None:
+        if isinstance(self.map, dict):  # as a run's metadata holds it
+            try:
+                object.__setattr__(self, "map", MapConfig(**self.map))
+            except TypeError as exc:
+                raise ValueError(f"BiasConfig.map: {exc}") from None
+        elif self.map is not None and not isinstance(self.map, MapConfig):
+            raise ValueError(f"BiasConfig.map: expected the map's settings or none, got {self.map!r}")
         if self.tie_break not in TIE_BREAKS:
             raise ValueError(
                 f"BiasConfig.tie_break: expected one of {', '.join(TIE_BREAKS)}, got {self.tie_break!r}"

@@ -21,100 +21,55 @@ Open points, decided (see the parameters' comments for values):
 - After a collision or at the goal the next state's utility is 0. A trial cut off at the step
   limit bootstraps from the utility of the state it stopped in (the winner's, or where that state
   is novel the trainer's terms a new neuron would start with), adding no neuron and asking no
-  bias for a state no action follows.
+  bias for a state no action follows. With a failure utility (``failure_utility`` < 0) the step
+  limit is a failure as a crash is: u_fail charged to the last neuron, as the count cells count
+  it a failed trial.
 - An error-driven split adds a neuron at the previous situation with the bias component's
-  action there; every call of the bias component counts as an intervention. A situation that is
-  the winner's own centre (a neuron made in this very step) is not split off it, which would
-  only copy the neuron: its utility is updated instead.
+  action there, and the move is the new neuron's from then on (prototype replacement, the cooled
+  counts and the count cells see it, not the neuron split from); every call of the bias
+  component counts as an intervention. A situation that is the winner's own centre (a neuron
+  made in this very step) is not split off it, which would only copy the neuron: its utility is
+  updated instead.
 - The eligibility of eqs. 11-12 is taken for the draw the robot drove, s = a - p_j with a
   clipped to the turn-rate limit, so REINFORCE credits the action that earned the
   reinforcement.
 - The back-up along a successful trajectory is a backward sweep of the same TD rule, off by
   default: with it the bias went quiet later (trial 35 against 24, median of 4 seeds).
-- Prototypes replaced by the actual actions along a trajectory whose R beats R_max get w = 0.
+- Prototypes replaced by the actual actions along a trajectory whose R beats R_max get w = 0;
+  a neuron that won several moves of the trajectory takes the mean of their actions.
 - The search (``exploration = "field"``): every draw of eq. 6 is s ~ N(w_j, sigma), but the
   standard normal behind it is read from one smooth random field z(x, y) over the arena, drawn
   once per trial (``search_field``), so a trial bends its whole path one way and tries one
   alternative route (state-dependent exploration, Rückstieß et al. 2008). The paper draws s
   afresh every move (``exploration = "step"``, the preset ``PRESETS["paper"]``).
 
-The defaults, measured with ``trc reproduce`` on paper.toml (medians of 10 seeds; the setting
-was chosen with seeds 0-49 and judged on seeds 50-69, used for nothing else):
-
-- With the paper's white search (preset "paper": depth / 2 m, T(n) = 0.3 * 0.93^n, f_center -1,
-  beta 0.05 / 0.01) the learner keeps the bias's route: greedy 10.95 m = the bias's 10.95 m
-  (3 of 10 seeds 1 % shorter). Its s, median 0.01-0.04 rad/s after trial 10 and white over
-  0.5 s periods, cannot move a path by a metre.
-- The field search with t_decay 0.9 and f_center 0 shortens it (10.80 m, 6 of 10 seeds on
-  seeds 10-29) but moves the path through situations the network has not seen: 1.5-2 bias
-  calls per trial after trial 20, 550-600 neurons. Most of that novelty is in the depths
-  (80-90 % of the squared distance of late novel situations): over 2 m a 0.14 m change of one
-  sonar is novel by itself. Over 6 m the calls fall to 0 and the network to about 230 neurons.
-- REINFORCE's weights then make the greedy path worse: with the field, the eligibility z is the
-  same sign over a stretch of the path and the per-step TD errors are noisy, so w_j gathers a
-  coherent drift; zeroing w after training raised the greedy R on 7 of 8 seeds. With beta_r
-  0.01, beta_p 0.002 the prototype replacement does the optimization: on seeds 50-59 greedy
-  10.72 m against the bias's 10.95 (7 of 10 seeds 1 % shorter), first success 4, success over
-  trials 31-50 1.00, no bias calls after trial 20; seeds 60-69: 10.80 m, 7 of 10, 9.5, 1.00, 0.
-- Around them (seeds 20-27): depth / 4 m or / 8 m, 4 and 3 of 8 seeds shorter against 6.
-  t_decay 0.85 is better on paper.toml (seeds 70-79: 10.65 m, 10 of 10 shorter, bias quiet
-  after trial 19, 167 neurons; 0.9 on them: 10.72 m, 7 of 10, 27, 210) but reaches the goal
-  on bias_trap.toml on 1 of 10 seeds against 3.
-- Measured again with today's code (the bias's decided turn, the heading on the circle;
-  docs/reproduce/): seeds 0-9 greedy 10.72 m, 8 of 10 seeds shorter than the bias's 10.95 m;
-  held-out seeds 200-209 11.10 m, 3 shorter and 5 longer, one seed repeating a crash.
-- Σ = 0.005, η_p = 0.25 (with the paper's search): with Σ = 0.01 a neuron spans about 0.7 m of
-  the arena, its stale prototype steers the robot into the box; with η_p = 0.02 the cost of a
-  crash barely reached the neurons before it, and the robot crashed at the same place 46
-  trials running.
-
-Other variants of the search, off by default:
-
-- ``exploration = "correlated"``: the standard normal behind s follows an AR(1) process
-  (correlation rho per period), so a deviation lasts long enough to move the path.
-- ``anneal = "success"``: n of T(n) counts, per neuron, the trials that reached the goal with
-  that neuron on the path. Neurons on a route that works cool down; the ones before a crash
-  that keeps repeating keep their search width, where the global T(n) had made it too small
-  to escape. With the paper's search, "correlated", t_decay 0.7, rho 0.8: on shortcut.toml 9
-  of 10 seeds succeed in every trial 31-50 against 5 with the paper's settings. With the field
-  search (depth / 2 m) it failed: new neurons search at T(0) for ever (success 0.05, 4 seeds).
-- ``anneal = "goal"``: n of T(n) counts the run's trials that reached the goal, so the search
-  stays at T(0) until the first success. On bias_trap.toml (seeds 10-17) 7 of 8 seeds reached
-  the goal within 50 trials against 3 of 8, but late (median first success trial 37), and
-  success over trials 31-50 stayed at 0.08-0.12 (t_decay 0.7-0.9).
-
-For worlds the bias cannot pass (docs/learner.md, "Learning where the bias fails"), off by
-default: ``failure_utility`` (u_i(t+1) after a crash, charged to the neuron that drove into it
-instead of splitting it off), ``anneal = "after_goal"`` (T stays at T(0) until the first goal),
-``exploration = "held"``, ``count_gain`` (a count of failed trials over cells of the estimated
-position widens the search there), ``consolidate`` and ``sigma_inherit``. None alone helps on
-bias_trap.toml; together, the preset ``PRESETS["detour"]`` (after_goal, gamma 0.8, t_decay
-0.85, Delta -5), chosen on seeds 100-109, keeps the way round the U on 7 of 10 held-out seeds
-(200-209) against 3 with the defaults and leaves paper.toml's figures as they were. On the
-committed suite it keeps the goal on more of the worlds the bias misses (steady runs 0.56
-against 0.40) but on fewer of those it reaches (0.92 against 0.97), so the defaults stay.
+How the defaults were measured, and what the options off by default did, is in
+``docs/learner.md``.
 """
 
 from __future__ import annotations
 
-import dataclasses
-import json
 import math
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
 import numpy.typing as npt
 
-from trc.method.search import (
-    SEARCHES,
-    CorrelatedSearch,
-    FieldSearch,
-    HeldSearch,
-    Search,
-    StepSearch,
+from trc.method.anneal import ANNEAL_SCHEDULES, Anneal
+from trc.method.learner_config import LearnerConfig
+from trc.method.network import Network, count_grid
+from trc.method.rules import (
+    N_INPUTS,
+    eligibility,
+    search_width,
+    situation,
+    td_error,
+    utility_update,
+    weight_update,
 )
+from trc.method.search import CorrelatedSearch, FieldSearch, HeldSearch, Search, StepSearch
 from trc.method.trainer import Outcome
 
 if TYPE_CHECKING:
@@ -122,334 +77,11 @@ if TYPE_CHECKING:
 
 Array = npt.NDArray[np.float64]
 
-N_INPUTS = 9  # eq. 3: five depths, the heading as cos and sin, x, y
-
-
-ANNEALS = ("trial", "goal", "success", "after_goal")  # LearnerConfig.anneal
-MAX_HOLD_PERIODS = 10_000  # a hold longer than any trial is no hold [control periods]
-# lengths whose scale a learner can use at all: a depth scale of 1e-300 m makes every distance of
-# eq. 7 overflow, a field or a cell of a micrometre a lattice or a grid of more points than memory
-_BOUNDS: dict[str, tuple[float, float, str]] = {
-    "depth_scale_m": (0.01, 1000.0, " m"),
-    "field_length_m": (0.1, 100.0, " m"),
-    "count_cell_m": (0.05, 100.0, " m"),
-    "sigma_width": (1e-9, 1e3, " (normalized^2)"),
-    "sigma_inherit": (0.0, 1e3, " (normalized^2)"),
-    "t0": (0.0, 100.0, " rad/s"),
-    "f_slope": (0.0, 1e3, ""),
-    "failure_utility": (-1e6, 0.0, ""),
-    "delta_split": (-1e6, 0.0, ""),
-}
-
-
-@dataclass(frozen=True)
-class LearnerConfig:
-    """Parameters of the learner, with the paper's symbols."""
-
-    sigma_width: float = 0.005  # Σ, receptive field (squared distance, eq. 7) [normalized^2]
-    delta_split: float = -1.5  # Δ, TD error below which a neuron is split off (eq. 8) [1]
-    gamma: float = 0.3  # γ, discount of the TD utility (eq. 8) [1]
-    eta_r: float = 0.5  # η_r, utility rate for positive TD errors (eq. 10) [1]
-    eta_p: float = 0.25  # η_p, utility rate for negative TD errors, < η_r (eq. 10) [1]
-    beta_r: float = 0.01  # β_r, weight rate for positive TD errors (eq. 12) [rad/s]
-    beta_p: float = 0.002  # β_p, weight rate for negative TD errors, < β_r (eq. 12) [rad/s]
-    epsilon: float = 0.05  # ε, centre shift rate (eq. 13) [1]
-    t0: float = 0.3  # T(0), initial search temperature (eq. 6) [rad/s]
-    t_decay: float = 0.9  # T(n) = t0 * t_decay^n, per trial [1]
-    f_slope: float = 3.0  # k of f(u) = 1 / (1 + exp(k (u - u0))) [1]
-    f_center: float = 0.0  # u0 of f(u) [1]
-    backup: bool = False  # back up utilities along a trajectory that reached the goal
-    anneal: str = "trial"  # n of T(n): "trial", "goal", "success" or "after_goal" (Learner._age)
-    exploration: str = "field"  # the search of eq. 6: "field", "step", "correlated", "held" (method.search)
-    rho: float = 0.9  # correlation of successive search draws with exploration "correlated" [1 per period]
-    field_length_m: float = 1.0  # length scale of the search field with exploration "field" [m]
-    hold_max_periods: int = 20  # longest hold of a draw with exploration "held" [control periods]
-    failure_utility: float = 0.0  # u_fail: u_i(t+1) of eq. 8 after a crash, charged to u_j, no split [1]
-    consolidate: float = 0.0  # κ: a goal trial short of R_max pulls p_j toward its actions by κ per move [1]
-    sigma_inherit: float = 0.0  # Σ_i: a novel situation this near a centre takes its prototype [normalized^2]
-    count_gain: float = 0.0  # ν: sigma times 1 + ν sqrt(N), N the failed trials through the cell [1]
-    count_cell_m: float = 1.0  # side of the cells of the estimated position N counts over [m]
-    max_turn_rate_rps: float = math.pi / 9  # actions are clipped to +- this [rad/s]
-    depth_scale_m: float = 6.0  # D' = D / this in the situation of eq. 3 [m]
-
-    def __post_init__(self) -> None:
-        for f in dataclasses.fields(self):
-            value = getattr(self, f.name)
-            if f.name == "backup":
-                if not isinstance(value, bool):
-                    raise ValueError(f"LearnerConfig.backup: expected true or false, got {value!r}")
-            elif f.name in ("anneal", "exploration"):
-                if not isinstance(value, str):
-                    raise ValueError(f"LearnerConfig.{f.name}: expected a string, got {value!r}")
-            elif isinstance(value, bool) or not isinstance(value, int | float) or not math.isfinite(value):
-                raise ValueError(f"LearnerConfig.{f.name}: expected a finite number, got {value!r}")
-        if not self.f_slope >= 0:
-            raise ValueError(
-                f"LearnerConfig.f_slope: expected >= 0 (f falls as the utility rises), got {self.f_slope!r}"
-            )
-        if not self.max_turn_rate_rps > 0:
-            raise ValueError(f"LearnerConfig.max_turn_rate_rps: expected > 0, got {self.max_turn_rate_rps!r}")
-        if not self.sigma_width > 0:
-            raise ValueError(f"LearnerConfig.sigma_width: expected > 0, got {self.sigma_width!r}")
-        if not self.delta_split < 0:
-            raise ValueError(f"LearnerConfig.delta_split: expected < 0, got {self.delta_split!r}")
-        if not 0 <= self.gamma <= 1:
-            raise ValueError(f"LearnerConfig.gamma: expected in [0, 1], got {self.gamma!r}")
-        if not self.eta_r > self.eta_p >= 0:
-            raise ValueError(f"LearnerConfig: expected eta_r > eta_p >= 0, got {self.eta_r}, {self.eta_p}")
-        if not self.beta_r > self.beta_p >= 0:
-            raise ValueError(
-                f"LearnerConfig: expected beta_r > beta_p >= 0, got {self.beta_r}, {self.beta_p}"
-            )
-        if not 0 <= self.epsilon <= 1:
-            raise ValueError(f"LearnerConfig.epsilon: expected in [0, 1], got {self.epsilon!r}")
-        if self.anneal not in ANNEALS:
-            raise ValueError(
-                f"LearnerConfig.anneal: expected one of {', '.join(map(repr, ANNEALS))}, got {self.anneal!r}"
-            )
-        if not self.failure_utility <= 0:
-            raise ValueError(f"LearnerConfig.failure_utility: expected <= 0, got {self.failure_utility!r}")
-        if not (self.sigma_inherit == 0 or self.sigma_inherit > self.sigma_width):
-            raise ValueError(
-                f"LearnerConfig.sigma_inherit: expected 0 (off) or > sigma_width ({self.sigma_width}), "
-                f"got {self.sigma_inherit!r}"
-            )
-        if not self.count_gain >= 0:
-            raise ValueError(f"LearnerConfig.count_gain: expected >= 0, got {self.count_gain!r}")
-        if not self.count_cell_m > 0:
-            raise ValueError(f"LearnerConfig.count_cell_m: expected > 0 [m], got {self.count_cell_m!r}")
-        if not 0 <= self.consolidate <= 1:
-            raise ValueError(f"LearnerConfig.consolidate: expected in [0, 1], got {self.consolidate!r}")
-        if self.exploration not in SEARCHES:
-            raise ValueError(
-                f"LearnerConfig.exploration: expected one of {', '.join(map(repr, SEARCHES))}, "
-                f"got {self.exploration!r}"
-            )
-        if not (isinstance(self.hold_max_periods, int) and 1 <= self.hold_max_periods <= MAX_HOLD_PERIODS):
-            raise ValueError(
-                f"LearnerConfig.hold_max_periods: expected an integer from 1 to {MAX_HOLD_PERIODS}, got "
-                f"{self.hold_max_periods!r}"
-            )
-        for name, (low, high, unit) in _BOUNDS.items():
-            value = getattr(self, name)
-            if not low <= value <= high:
-                raise ValueError(f"LearnerConfig.{name}: expected {low:g} to {high:g}{unit}, got {value!r}")
-        if not 0 <= self.rho < 1:
-            raise ValueError(f"LearnerConfig.rho: expected in [0, 1), got {self.rho!r}")
-        if not (self.t0 >= 0 and 0 < self.t_decay <= 1):
-            raise ValueError(
-                f"LearnerConfig: expected t0 >= 0, 0 < t_decay <= 1, got {self.t0}, {self.t_decay}"
-            )
-
-
-PRESETS: dict[str, dict[str, Any]] = {
-    # the paper's search: a fresh draw of s every move, and the settings measured with it
-    "paper": {
-        "exploration": "step",
-        "t_decay": 0.93,
-        "f_center": -1.0,
-        "depth_scale_m": 2.0,
-        "beta_r": 0.05,
-        "beta_p": 0.01,
-    },
-    # for worlds the bias cannot pass: search wide until the first goal, then cool faster; a
-    # longer horizon, and a crash's TD error charged to the neuron before it rather than split
-    # off (measured in docs/learner.md)
-    "detour": {
-        "anneal": "after_goal",
-        "gamma": 0.8,
-        "t_decay": 0.85,
-        "delta_split": -5.0,
-    },
-}
-
-
-def learner_config(text: str, where: str = "--learner") -> LearnerConfig:
-    """A ``LearnerConfig`` from a preset's name or a JSON object of fields changed from the
-    defaults; the object's ``"preset"`` names the preset its other fields change."""
-    if text in PRESETS:
-        return LearnerConfig(**PRESETS[text])
-    try:
-        changes = json.loads(text)
-    except json.JSONDecodeError:
-        changes = None
-    if not isinstance(changes, dict):
-        raise ValueError(
-            f"{where}: expected a preset ({', '.join(PRESETS)}) or a JSON object of LearnerConfig "
-            f"fields, got {text!r}"
-        )
-    preset = changes.pop("preset", None)
-    if preset is not None and (not isinstance(preset, str) or preset not in PRESETS):
-        raise ValueError(f"{where}: preset: expected one of {', '.join(PRESETS)}, got {preset!r}")
-    names = {f.name for f in dataclasses.fields(LearnerConfig)}
-    unknown = sorted(set(changes) - names)
-    if unknown:
-        raise ValueError(f"{where}: {unknown[0]}: expected one of {', '.join(sorted(names))}")
-    try:
-        return LearnerConfig(**{**(PRESETS[preset] if preset is not None else {}), **changes})
-    except (TypeError, ValueError) as exc:
-        raise ValueError(f"{where}: {exc}") from None
-
-
-# -- the rules, as pure functions -----------------------------------------------------------------
-def situation(
-    depths: Array, heading: float, x: float, y: float, arena: tuple[float, float], depth_scale_m: float
-) -> Array:
-    """Eq. 3: x = (D'_1..D'_5, theta', x'_r, y'_r): depths / depth_scale_m, the heading theta' as
-    (cos theta, sin theta) / pi (two numbers), position / arena size."""
-    d0, d1, d2, d3, d4 = depths.tolist()
-    s = depth_scale_m
-    return np.array(
-        (d0 / s, d1 / s, d2 / s, d3 / s, d4 / s, math.cos(heading) / math.pi, math.sin(heading) / math.pi)
-        + (x / arena[0], y / arena[1])
-    )
-
-
-def winner(centres: Array, x: Array) -> tuple[int, float]:
-    """Eq. 7: the neuron with the nearest centre and its squared distance d = (c - x)^T (c - x)."""
-    d = ((centres - x) ** 2).sum(axis=1)
-    j = int(np.argmin(d))
-    return j, float(d[j])
-
-
-def temperature(trial: int, cfg: LearnerConfig) -> float:
-    """T(n) = T(0) decay^n [rad/s], n the trial number from 0."""
-    return cfg.t0 * cfg.t_decay**trial
-
-
-def search_width(u: float, trial: int, cfg: LearnerConfig) -> float:
-    """Eq. 6: sigma = T(n) f(u_j), f falling from 1 to 0 as the utility rises."""
-    z = cfg.f_slope * (u - cfg.f_center)
-    f = 1.0 / (1.0 + math.exp(min(z, 700.0)))
-    return temperature(trial, cfg) * f
-
-
-def td_error(r: float, u_next: float, u_prev: float, gamma: float) -> float:
-    """Eq. 8: delta = r(t+1) + gamma u_i(t+1) - u_j(t)."""
-    return r + gamma * u_next - u_prev
-
-
-def utility_update(u: float, delta: float, cfg: LearnerConfig) -> float:
-    """Eqs. 9-10: u + eta_r delta if delta > 0, else u + eta_p delta."""
-    return u + (cfg.eta_r if delta > 0 else cfg.eta_p) * delta
-
-
-def eligibility(s: float, mu: float, sigma: float) -> float:
-    """Characteristic eligibility of w_j: (s - mu) / sigma, 0 where sigma is 0."""
-    return (s - mu) / sigma if sigma > 0 else 0.0
-
-
-def weight_update(w: float, delta: float, e: float, cfg: LearnerConfig) -> float:
-    """Eqs. 11-12: w + beta_r delta e if delta > 0, else w + beta_p delta e."""
-    return w + (cfg.beta_r if delta > 0 else cfg.beta_p) * delta * e
-
-
-def centre_shift(c: Array, x: Array, epsilon: float) -> Array:
-    """Eq. 13: c + epsilon (x - c)."""
-    return c + epsilon * (x - c)
-
-
-# -- the network ----------------------------------------------------------------------------------
-def _centres(capacity: int) -> Array:
-    """Room for ``capacity`` centres, column-major (``Network``)."""
-    return np.zeros((capacity, N_INPUTS), order="F")
-
-
-@dataclass
-class Network:
-    """Neuron parameters in growable arrays (capacity doubles).
-
-    The squared norms |c_j|^2 are kept beside the centres, so eq. 7's distances are one
-    matrix-vector product: d_j = |c_j|^2 - 2 c_j . x + |x|^2. The centres are stored column by
-    column (Fortran order), which halves that product's cost for nine inputs.
-    """
-
-    centres: Array = field(default_factory=lambda: _centres(64))
-    prototypes: Array = field(default_factory=lambda: np.zeros(64))
-    utilities: Array = field(default_factory=lambda: np.zeros(64))
-    weights: Array = field(default_factory=lambda: np.zeros(64))
-    sq_norms: Array = field(default_factory=lambda: np.zeros(64))
-    cooled: Array = field(default_factory=lambda: np.zeros(64))  # goal trials each neuron was on
-    size: int = 0
-
-    @classmethod
-    def from_arrays(
-        cls, centres: Array, prototypes: Array, utilities: Array, weights: Array, cooled: Array
-    ) -> Network:
-        """A network holding the given neurons (as saved in a checkpoint)."""
-        n = len(prototypes)
-        capacity = max(64, 1 << max(n - 1, 0).bit_length())
-        net = cls(
-            _centres(capacity),
-            np.zeros(capacity),
-            np.zeros(capacity),
-            np.zeros(capacity),
-            np.zeros(capacity),
-            np.zeros(capacity),
-            n,
-        )
-        net.centres[:n], net.prototypes[:n], net.utilities[:n], net.weights[:n], net.cooled[:n] = (
-            centres,
-            prototypes,
-            utilities,
-            weights,
-            cooled,
-        )
-        for j in range(n):  # as ``move`` computes them, so a restored network is the saved one
-            c = net.centres[j]
-            net.sq_norms[j] = float(c @ c)
-        return net
-
-    def add(self, c: Array, p: float, u: float) -> int:
-        """A new neuron (c, p, u, w = 0); its index."""
-        if self.size == len(self.prototypes):
-            grow = len(self.prototypes)
-            centres = _centres(2 * grow)
-            centres[:grow] = self.centres
-            self.centres = centres
-            for name in ("prototypes", "utilities", "weights", "sq_norms", "cooled"):
-                setattr(self, name, np.concatenate([getattr(self, name), np.zeros(grow)]))
-        j = self.size
-        self.prototypes[j] = p
-        self.utilities[j] = u
-        self.weights[j] = 0.0
-        self.cooled[j] = 0.0
-        self.size += 1
-        self.move(j, c)
-        return j
-
-    def copy(self) -> Network:
-        """An independent copy of the live neurons."""
-        n = self.size
-        return Network.from_arrays(
-            self.centres[:n], self.prototypes[:n], self.utilities[:n], self.weights[:n], self.cooled[:n]
-        )
-
-    def move(self, j: int, c: Array) -> None:
-        """Set neuron j's centre to ``c``."""
-        self.centres[j] = c
-        self.sq_norms[j] = float(c @ c)
-
-    def shift(self, j: int, x: Array, epsilon: float) -> None:
-        """Eq. 13 in place: c_j += epsilon (x - c_j) (the same arithmetic as ``centre_shift``)."""
-        c = self.centres[j]
-        t = x - c
-        t *= epsilon
-        c += t
-        self.sq_norms[j] = float(c @ c)
-
-    def winner(self, x: Array) -> tuple[int, float]:
-        """Eq. 7 over the live neurons; (-1, inf) when there are none.
-
-        d_j + |x|^2 with d_j = |c_j|^2 - 2 c_j . x, as one product C (-2 x) and one sum in place.
-        """
-        n = self.size
-        if n == 0:
-            return -1, math.inf
-        d = self.centres[:n] @ (-2.0 * x)
-        d += self.sq_norms[:n]
-        j = int(d.argmin())
-        return j, max(float(d[j]) + float(x @ x), 0.0)
+FAILURES = (
+    Outcome.COLLISION,
+    Outcome.VIRTUAL_COLLISION,
+    Outcome.STEP_LIMIT,
+)  # trials that did not reach the goal
 
 
 @dataclass(frozen=True)
@@ -463,11 +95,7 @@ class Snapshot:
     goals: int
     first_goal: int | None  # the trial (from 0) that first reached the goal
     fail_counts: Array  # failed trials through each cell of the estimated position
-
-
-def count_grid(arena: tuple[float, float], cell_m: float) -> tuple[int, int]:
-    """Cells along x and y of the arena [m] in squares of ``cell_m`` [m]."""
-    return max(1, math.ceil(arena[0] / cell_m)), max(1, math.ceil(arena[1] / cell_m))
+    bias_state: Array | None = None  # the bias's own memory (the map of a ``MapBias``), if it has one
 
 
 #: The searches of eq. 6 by ``LearnerConfig.exploration``: each made from the config and the arena.
@@ -510,7 +138,9 @@ class Learner:
     Args:
         arena: the world's extent, to normalize positions [m].
         bias: the bias component's action for an observation (``None``: zero prototype, for
-            comparison runs without bias).
+            comparison runs without bias); where it has ``begin`` and ``observe`` methods (a
+            ``trc.method.map_bias.Bias``, e.g. the one on the robot's own map), it is told of every
+            observation, asked or not.
         trainer_terms: the trainer's terms at an observation, to initialize utilities.
         rng: the only source of exploration noise.
     """
@@ -526,6 +156,8 @@ class Learner:
         self.cfg = cfg
         self.arena = arena
         self.bias = bias
+        self._observe: Callable[[Observation], None] | None = getattr(bias, "observe", None)
+        self._begin: Callable[[Observation], None] | None = getattr(bias, "begin", None)
         self.trainer_terms = trainer_terms
         self.rng = rng
         self.net = Network()
@@ -589,21 +221,38 @@ class Learner:
         size = self.cfg.count_cell_m
         return min(max(int(x // size), 0), nx - 1), min(max(int(y // size), 0), ny - 1)
 
+    @property
+    def anneal(self) -> Anneal:
+        """The schedule of T(n) the config names (``trc.method.anneal``)."""
+        return ANNEAL_SCHEDULES[self.cfg.anneal]
+
     def _age(self, j: int) -> int:
-        """n of T(n) for neuron j (``LearnerConfig.anneal``): the run's trials ("trial"), its goal
-        trials ("goal"), the goal trials through neuron j ("success"), or the trials since the
-        first goal, 0 until then ("after_goal")."""
-        anneal = self.cfg.anneal
-        if anneal == "success":
-            return int(self.net.cooled[j])
-        if anneal == "goal":
-            return self.goals
-        if anneal == "after_goal":
-            return 0 if self.first_goal is None else self.trial - self.first_goal
-        return self.trial
+        """n of T(n) for neuron j, as ``LearnerConfig.anneal``'s schedule counts it
+        (``trc.method.anneal``)."""
+        return self.anneal.age(self, j)
+
+    @property
+    def memory(self) -> Array | None:
+        """The bias's own memory, the log-odds map of a bias on the map (``MapBias``), or
+        ``None`` for a bias without one (the checkpoint keeps it, a snapshot copies it)."""
+        grid = getattr(self.bias, "grid", None)
+        return None if grid is None else grid.logodds
+
+    @memory.setter
+    def memory(self, value: Array) -> None:
+        grid = getattr(self.bias, "grid", None)
+        if grid is None:
+            raise ValueError("Learner.memory: this learner's bias keeps no memory")
+        grid.load(value)
+
+    def cooled(self, j: int) -> int:
+        """The trials that reached the goal with neuron ``j`` on their path."""
+        return int(self.net.cooled[j])
 
     # -- Controller protocol ---------------------------------------------------------------------
     def begin(self, obs: Observation) -> None:
+        if self._begin is not None:
+            self._begin(obs)
         self.bias_calls = 0
         self._steps = []
         if not self.greedy:
@@ -632,6 +281,8 @@ class Learner:
         return a
 
     def feedback(self, r: float, obs: Observation, outcome: Outcome) -> None:
+        if self._observe is not None:
+            self._observe(obs)
         self._steps[-1].r = r
         if self.greedy:
             if not outcome.terminal:
@@ -650,6 +301,10 @@ class Learner:
             i, u_next = -1, 0.0
         elif outcome in (Outcome.COLLISION, Outcome.VIRTUAL_COLLISION):
             i, u_next = -1, cfg.failure_utility
+        elif (
+            outcome is Outcome.STEP_LIMIT and cfg.failure_utility < 0
+        ):  # a failure, as the count cells have it
+            i, u_next = -1, cfg.failure_utility
         elif outcome is Outcome.STEP_LIMIT:  # cut off: bootstrap, but nothing acts from here
             i, d = net.winner(x_next)
             novel = i < 0 or d > cfg.sigma_width
@@ -659,10 +314,12 @@ class Learner:
             raise ValueError(f"Learner.feedback: expected an outcome of a trial, got {outcome!r}")
         u_j = float(net.utilities[j])
         delta = td_error(r, u_next, u_j, cfg.gamma)
-        charged = cfg.failure_utility < 0 and outcome in (Outcome.COLLISION, Outcome.VIRTUAL_COLLISION)
+        charged = cfg.failure_utility < 0 and outcome in FAILURES
         if delta < cfg.delta_split and not charged and not np.array_equal(net.centres[j], self._x):
             assert self._obs is not None
-            self._add(self._x, self._obs)  # error driven: split the situation off neuron j
+            # error driven: split the situation off neuron j; the move is the new neuron's from now
+            # on (its prototype replaced, its count cooled, as the path's other neurons')
+            self._steps[-1].neuron = self._add(self._x, self._obs)
         else:
             net.utilities[j] = utility_update(u_j, delta, cfg)
             e = eligibility(self._s, self._mu, self._sigma)
@@ -704,6 +361,7 @@ class Learner:
             self.goals,
             self.first_goal,
             self.fail_counts.copy(),
+            None if self.memory is None else self.memory.copy(),
         )
 
     def restore(self, snap: Snapshot) -> None:
@@ -713,6 +371,8 @@ class Learner:
         self.first_goal = snap.first_goal
         self.fail_counts = snap.fail_counts.copy()
         self.rng.bit_generator.state = snap.rng_state
+        if snap.bias_state is not None:
+            self.memory = snap.bias_state
 
     # -- along a successful trajectory ------------------------------------------------------------
     def back_up(self, steps: list[Step]) -> None:
@@ -726,15 +386,26 @@ class Learner:
             u_next = float(self.net.utilities[st.neuron])
 
     def consolidate(self, steps: list[Step]) -> None:
-        """p_j += κ (a - p_j) along a trajectory that reached the goal (``cfg.consolidate``)."""
-        k = self.cfg.consolidate
-        for st in steps:
-            if st.neuron >= 0:
-                p = float(self.net.prototypes[st.neuron])
-                self.net.prototypes[st.neuron] = p + k * (st.action - p)
+        """p_j += κ (a_j - p_j) along a trajectory that reached the goal (``cfg.consolidate``),
+        a_j the mean of the actions taken where j won."""
+        neurons, actions = visit_means(steps)
+        p = self.net.prototypes[neurons]
+        self.net.prototypes[neurons] = p + self.cfg.consolidate * (actions - p)
 
     def replace_prototypes(self, steps: list[Step]) -> None:
-        """p_j := the actual action taken, w_j := 0, for the neurons along the trajectory."""
-        for st in steps:
-            self.net.prototypes[st.neuron] = st.action
-            self.net.weights[st.neuron] = 0.0
+        """p_j := the mean of the actions taken where j won, w_j := 0, for the neurons along the
+        trajectory (a neuron won over several moves keeps all of them, not the last)."""
+        neurons, actions = visit_means(steps)
+        self.net.prototypes[neurons] = actions
+        self.net.weights[neurons] = 0.0
+
+
+def visit_means(steps: list[Step]) -> tuple[npt.NDArray[np.int64], Array]:
+    """The neurons that won along ``steps`` (greedy mode's novel situations, -1, left out) and the
+    mean of the actions taken at each."""
+    neuron = np.array([st.neuron for st in steps], dtype=np.int64)
+    action = np.array([st.action for st in steps])
+    keep = neuron >= 0
+    neurons, inverse = np.unique(neuron[keep], return_inverse=True)
+    sums = np.bincount(inverse, weights=action[keep], minlength=neurons.size)
+    return neurons, sums / np.bincount(inverse, minlength=neurons.size)

@@ -1,9 +1,10 @@
-"""Top-down pictures of worlds, robots and trajectories (matplotlib, no display needed)."""
+"""Top-down pictures of worlds, robots and trajectories (matplotlib, no display needed): the
+primitives the environment's ``render``, the figures and ``trc show`` draw with
+(``trc.experiment.figures.save_figure`` writes a picture to a file)."""
 
 from __future__ import annotations
 
 import math
-from pathlib import Path
 from typing import Any
 
 import matplotlib
@@ -17,25 +18,28 @@ from matplotlib.figure import Figure  # noqa: E402
 from matplotlib.patches import Circle, Polygon, Rectangle  # noqa: E402
 
 from hal import Pose, World  # noqa: E402
-from trc.experiment.atomic import atomic_path  # noqa: E402
 
 ROBOT_HALF_M = 0.30
 
 
-def world_axes(world: World, title: str | None = None, size: float = 7.0) -> tuple[Figure, Axes]:
-    """A figure with the arena, its obstacles, home and the goal drawn to scale."""
+def world_axes(
+    world: World, title: str | None = None, size: float = 7.0, filled: bool = True
+) -> tuple[Figure, Axes]:
+    """A figure with the arena, its obstacles (in outline where not ``filled``), home and the goal
+    drawn to scale."""
     ax_w, ax_h = world.arena
     fig, ax = plt.subplots(figsize=(size, size * ax_h / ax_w + 0.6))
-    draw_world(ax, world)
+    draw_world(ax, world, filled)
     ax.set_title(title or f"{world.name}")
     return fig, ax
 
 
-def draw_world(ax: Axes, world: World) -> None:
+def draw_world(ax: Axes, world: World, filled: bool = True) -> None:
     w, h = world.arena
     ax.add_patch(Rectangle((0, 0), w, h, fill=False, lw=3, ec="0.35"))
     for o in world.obstacles:
-        ax.add_patch(Polygon(o.footprint(), closed=True, fc="0.55", ec="0.25"))
+        style = {"fc": "0.55", "ec": "0.25"} if filled else {"fill": False, "ec": "tab:orange", "lw": 1.0}
+        ax.add_patch(Polygon(o.footprint(), closed=True, **style))
     gx, gy = world.goal
     ax.add_patch(Circle((gx, gy), world.goal_radius, fc="tab:green", alpha=0.35, ec="tab:green"))
     ax.plot([gx], [gy], marker="*", ms=12, color="tab:green")
@@ -99,13 +103,3 @@ def draw_shortest(ax: Axes, world: World, start: Pose, label: bool = True) -> fl
     elif label:
         ax.plot([], [], ls="", label="no collision-free path to the goal from here")
     return path.length_m
-
-
-def save_figure(fig: Figure, path: str | Path) -> Path:
-    """Write ``fig`` to ``path`` atomically (a temporary file, then a rename)."""
-    try:
-        with atomic_path(path) as tmp:
-            fig.savefig(tmp, dpi=110, bbox_inches="tight")
-    finally:
-        plt.close(fig)
-    return Path(path)

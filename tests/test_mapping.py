@@ -1,0 +1,311 @@
+"""The robot's own map: the inverse sensor model, the log-odds update and the planner against
+hand-computed grids; a 1 m gap kept open; the map in checkpoints and on the command line."""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+from types import SimpleNamespace
+
+import numpy as np
+import pytest
+
+from hal import WORLDS_DIR, Pose, RobotSpec, SonarSpec, load_world
+from hal.sim import SimRobot
+from hal.types import Region
+from trc.cli import main
+from trc.experiment import checkpoint
+from trc.experiment.robots import sim_factory
+from trc.experiment.runconfig import TrainConfig
+from trc.experiment.training import train
+from trc.method.agent import Agent, BiasController
+from trc.method.bias import BiasConfig, bias_turn_rate
+from trc.method.map_bias import FuzzyBias, MapBias, bias_config
+from trc.method.mapping import (
+    GridGeometry,
+    MapConfig,
+    OccupancyGrid,
+    distinct,
+    fan,
+    inverse_sonar,
+    log_odds_update,
+)
+from trc.method.planner import BLOCKED_COST, GridGraph, Plan, cell_costs, outdated, update_costs
+from trc.method.trainer import TrainerConfig
+
+CFG = MapConfig(margin_m=0.0)
+ONE_SONAR = RobotSpec(
+    sonars=(SonarSpec("sonar_front_0", Region.FRONT, 0.0, 0.0, 0.2, 0.0),),
+    bumpers=(),
+    wheel_radius_m=0.1,
+    wheel_base_m=0.5,
+    base_height_m=0.1,
+)
+
+
+def grid_at_row(spec: RobotSpec = ONE_SONAR) -> OccupancyGrid:
+    return OccupancyGrid(spec, (4.0, 4.0), CFG)  # 40 x 40 cells of 0.1 m from (0, 0)
+
+
+AXIS = Pose(0.0, 2.05, 0.0)  # the sonar's axis runs along the middle of row 20
+
+
+def test_the_grid_covers_the_arena_and_its_margin() -> None:
+    geo = GridGeometry.covering((10.0, 8.0), MapConfig(cell_m=0.1, margin_m=0.5))
+    assert geo.shape == (90, 110) and geo.origin == (-0.5, -0.5)
+    iy, ix, inside = geo.cells([0.0, 10.45, 11.0], [0.0, 7.45, 0.0])
+    assert (iy[:2].tolist(), ix[:2].tolist()) == ([5, 79], [5, 109]) and inside.tolist() == [
+        True,
+        True,
+        False,
+    ]
+    assert geo.centre(5, 5) == pytest.approx((0.05, 0.05))
+
+
+def test_a_reading_frees_its_cone_and_marks_its_arc_on_the_axis() -> None:
+    grid = grid_at_row()
+    grid.update(AXIS, [1.02], [])
+    row = grid.logodds[20]
+    # free up to z - alpha / 2 = 0.97 m: cells 0-9 (sample points 0.05 ... 0.95 m), once each
+    assert row[:10] == pytest.approx(np.full(10, CFG.l_free))
+    assert row[10] == pytest.approx(CFG.l_occupied)  # the arc, |r - z| <= 0.05 m: the point at 1.05 m
+    assert not row[11:].any()  # beyond the reading nothing is known
+    # the arc is marked only near the axis: cell (24, 10) lies 0.4 m off it, in no cone at all;
+    # (21, 10), 0.1 m off (5.7 deg at 1 m), is inside the cone but outside the arc's 3 deg
+    assert grid.logodds[24, 10] == 0.0 and grid.logodds[21, 10] <= 0.0
+    assert grid.logodds[21, 5] == pytest.approx(CFG.l_free)  # inside the 10 deg cone at 0.55 m
+    assert grid.logodds[23, 5] == 0.0  # 0.25 m off the axis at 0.55 m: 24 deg, outside the cone
+
+
+def test_a_time_out_frees_the_cone_to_the_maximum_range_and_marks_nothing() -> None:
+    grid = grid_at_row()
+    grid.update(AXIS, [ONE_SONAR.sonar_max_range_m], [])
+    row = grid.logodds[20]
+    assert row[:20] == pytest.approx(np.full(20, CFG.l_free)) and not row[20:].any()
+    assert (grid.logodds <= 0).all()
+
+
+def test_repeated_readings_add_their_log_odds_up_to_the_bound() -> None:
+    grid = grid_at_row()
+    for _ in range(20):
+        grid.update(AXIS, [1.02], [])
+    assert grid.logodds[20, 3] == -CFG.l_bound and grid.logodds[20, 10] == CFG.l_bound
+    for _ in range(3):  # readings that see through the cell at 1.05 m: inside the free cone now
+        grid.update(AXIS, [1.5], [])
+    assert grid.logodds[20, 10] == pytest.approx(CFG.l_bound + 3 * CFG.l_free)
+    assert log_odds_update([3.9, -3.9, 0.0], [0.85, -0.4, 0.85], 4.0) == pytest.approx([4.0, -4.0, 0.85])
+
+
+def test_the_version_counts_only_changes_of_what_the_planner_sees() -> None:
+    grid = grid_at_row()
+    grid.update(AXIS, [2.0], [])  # free cells only: no obstacle appears
+    assert grid.version == 0 and grid.take_changes().size == 0
+    grid.update(AXIS, [1.02], [])  # the arc's cell rises to 0.85 > 0.4: an obstacle
+    assert grid.version == 1 and grid.take_changes().tolist() == [20 * 40 + 10]
+
+
+def test_a_pressed_bumper_marks_the_cells_beyond_its_panel(paper_world) -> None:
+    spec = RobotSpec.from_urdf()
+    grid = OccupancyGrid(spec, paper_world.arena, MapConfig())
+    pressed = np.array([b.name == "bumper_front" for b in spec.bumpers])
+    grid.update(Pose(5.0, 4.0, 0.0), np.full(spec.n_sonars, spec.sonar_max_range_m), pressed)
+    iy, ix, _ = grid.geometry.cells(5.0 + 0.305 + 0.05, 4.0)
+    assert grid.logodds[iy, ix] == pytest.approx(MapConfig().l_bumper)
+
+
+def test_distinct_drops_repeats_without_sorting() -> None:
+    keys = np.array([5, 3, 5, 9, 3, 3])
+    assert sorted(distinct(keys, np.zeros(10, dtype=np.int64)).tolist()) == [3, 5, 9]
+
+
+def test_the_fan_covers_each_cone_at_most_a_cell_apart() -> None:
+    spec = RobotSpec.from_urdf()
+    points = fan(spec, MapConfig())
+    for k in range(spec.n_sonars):
+        mine = points.sonar == k
+        assert points.r[mine].max() >= spec.sonar_max_range_m - MapConfig().cell_m / 2
+        assert points.on_axis[mine].any()  # a ray on the axis
+    free, occupied = inverse_sonar(points, np.full(spec.n_sonars, 1.0), spec.sonar_max_range_m, MapConfig())
+    assert free.any() and occupied.any() and not (free & occupied).any()
+
+
+def test_cell_costs_grow_obstacles_by_the_clearance() -> None:
+    occupied = np.zeros((20, 20), dtype=bool)
+    occupied[10, 10] = True
+    cost = cell_costs(occupied, CFG)
+    assert cost[10, 10] == BLOCKED_COST
+    assert cost[10, 13] == CFG.grown_cost  # 0.30 m away, within 0.35 m
+    assert cost[10, 14] == 1.0 and cost[12, 12] == CFG.grown_cost  # 0.40 m; 0.28 m diagonally
+    assert cost[13, 13] == 1.0  # 0.42 m
+
+
+def test_the_cost_to_the_goal_on_an_empty_grid_is_the_octile_distance() -> None:
+    geo = GridGeometry((0.0, 0.0), 0.1, (10, 10))
+    plan = Plan(geo, (0.05, 0.05), np.ones(geo.shape), GridGraph(geo.shape))
+    assert plan.cost_to_goal[0, 0] == 0.0
+    assert plan.cost_to_goal[1, 3] == pytest.approx((2 + math.sqrt(2)) * 0.1)
+    assert plan.cost_to_goal[4, 4] == pytest.approx(4 * math.sqrt(2) * 0.1)
+
+
+def test_the_waypoint_lies_the_lookahead_along_the_path() -> None:
+    geo = GridGeometry((0.0, 0.0), 0.1, (40, 40))
+    plan = Plan(geo, (3.05, 2.05), np.ones(geo.shape), GridGraph(geo.shape))
+    assert plan.waypoint((0.55, 2.05), 1.0) == pytest.approx((1.55, 2.05))
+    assert plan.waypoint((2.55, 2.05), 1.0) == (3.05, 2.05)  # the goal nearer than the lookahead
+
+
+def test_the_path_goes_through_a_gap_in_a_wall() -> None:
+    occupied = np.zeros((40, 40), dtype=bool)
+    occupied[20, :] = True
+    occupied[20, 25:35] = False  # a 1 m gap at x 2.5 ... 3.5 m
+    geo = GridGeometry((0.0, 0.0), 0.1, (40, 40))
+    plan = Plan(geo, (1.05, 3.55), cell_costs(occupied, CFG), GridGraph(geo.shape))
+    path = plan.path((1.05, 0.55))
+    crossing = path[np.abs(path[:, 1] - 2.05) < 0.01]
+    assert len(crossing) == 1 and 2.8 < crossing[0, 0] < 3.2  # the middle of the gap
+    closed = occupied.copy()
+    closed[20, 25:35] = True
+    plan = Plan(geo, (1.05, 3.55), cell_costs(closed, CFG), GridGraph(geo.shape))
+    assert plan.cost_to_goal[5, 10] > BLOCKED_COST * 0.1  # only through an obstacle cell
+
+
+def test_costs_brought_up_to_date_in_a_window_equal_costs_computed_afresh() -> None:
+    rng = np.random.default_rng(3)
+    occupied = rng.random((50, 60)) < 0.03
+    cost = cell_costs(occupied, CFG)
+    for _ in range(30):
+        changed = rng.choice(occupied.size, size=rng.integers(1, 6), replace=False)
+        occupied.reshape(-1)[changed] ^= True
+        update_costs(cost, occupied, changed, CFG)
+        assert np.array_equal(cost, cell_costs(occupied, CFG))
+
+
+def test_a_plan_is_outdated_by_an_obstacle_on_its_path_not_by_one_beside_it() -> None:
+    geo = GridGeometry((0.0, 0.0), 0.1, (40, 40))
+    free = np.zeros(geo.shape, dtype=bool)
+    plan = Plan(geo, (3.55, 2.05), cell_costs(free, CFG), GridGraph(geo.shape))
+    beside = free.copy()
+    beside[35, 5] = True
+    assert not outdated(plan, cell_costs(beside, CFG), (0.55, 2.05), 0.5)
+    ahead = free.copy()
+    ahead[20, 20] = True
+    assert outdated(plan, cell_costs(ahead, CFG), (0.55, 2.05), 0.5)
+    # a wall whose gap opens: the plan around the wall is outdated by the cells that fell
+    wall = free.copy()
+    wall[:30, 20] = True
+    around = Plan(geo, (3.55, 2.05), cell_costs(wall, CFG), GridGraph(geo.shape))
+    opened = wall.copy()
+    opened[15:25, 20] = False
+    assert outdated(around, cell_costs(opened, CFG), (0.55, 2.05), 0.5)
+
+
+GAP_WORLD = """
+name = "gap"
+description = "A wall across the arena with a 1 m gap in it"
+
+[arena]
+size = [8.0, 6.0]
+
+[home]
+pose = [1.0, 1.8, 0.0]
+
+[goal]
+position = [4.0, 5.0]
+radius = 0.4
+
+[[obstacles]]
+shape = "box"
+center = [1.75, 3.0]
+size = [3.5, 0.2]
+
+[[obstacles]]
+shape = "box"
+center = [6.25, 3.0]
+size = [3.5, 0.2]
+"""
+
+
+def test_a_1m_gap_stays_open_after_the_robot_drove_past_it(tmp_path: Path) -> None:
+    """The robot drives along the wall 1.1 m from it, past the gap; its cones' edges touch the
+    gap's sides from many angles, yet the gap's cells end free and the plan from below the wall
+    to the goal above it runs through the gap's middle."""
+    path = tmp_path / "gap.toml"
+    path.write_text(GAP_WORLD)
+    world = load_world(path)
+    with SimRobot(world) as robot:
+        agent = Agent(robot, world)
+        bias = agent.make_bias(bias_config("map"))
+        assert isinstance(bias, MapBias)
+        episode = agent.begin()
+        bias.observe(episode.obs)
+        for _ in range(30):  # 4.5 m east at 0.3 m/s
+            agent.advance(episode, 0.0)
+            bias.observe(episode.obs)
+    grid = bias.grid
+    iy, ix, _ = grid.geometry.cells(np.arange(3.65, 4.4, 0.1), np.full(8, 3.0))
+    assert (grid.logodds[iy, ix] < 0).all()  # the gap, 0.15 m in from its sides: free
+    iy, ix, _ = grid.geometry.cells(np.arange(1.55, 3.3, 0.1), np.full(18, 2.95))
+    assert grid.occupied()[iy, ix].mean() > 0.8  # the wall's face seen as an obstacle
+    route = bias.plan().path((4.0, 1.5))
+    crossing = route[np.abs(route[:, 1] - 3.0) < 0.15]
+    assert len(crossing) and (np.abs(crossing[:, 0] - 4.0) < 0.3).all()
+
+
+def test_the_map_bias_steers_the_fuzzy_rules_to_the_waypoint(paper_world) -> None:
+    spec = RobotSpec.from_urdf()
+    bias = MapBias(bias_config("map"), spec, paper_world.arena, paper_world.goal)
+    obs = SimpleNamespace(depths=np.full(5, 2.0), pose=paper_world.home, theta=0.0, reading=None)
+    waypoint = bias.waypoint(paper_world.home)
+    theta = math.atan2(waypoint[1] - paper_world.home.y, waypoint[0] - paper_world.home.x)
+    assert bias(obs) == pytest.approx(float(bias_turn_rate(obs.depths, theta, bias.cfg)))
+    fuzzy = FuzzyBias(BiasConfig())
+    assert fuzzy(obs) == float(bias_turn_rate(obs.depths, 0.0, BiasConfig()))
+
+
+def test_the_paper_bias_is_the_default_and_needs_no_map() -> None:
+    assert bias_config("fuzzy") == BiasConfig() and BiasConfig().map is None
+    with pytest.raises(ValueError, match="--bias: expected one of fuzzy, map, got 'maps'"):
+        bias_config("maps")
+    with pytest.raises(ValueError, match="Agent.make_bias"):
+        BiasController(bias_config("map"))
+    assert BiasConfig(map={"cell_m": 0.2}).map == MapConfig(cell_m=0.2)  # as metadata holds it
+    with pytest.raises(ValueError, match="MapConfig.cell_m: expected 0.02 to 1 m"):
+        MapConfig(cell_m=5.0)
+
+
+MAP_RUN = TrainConfig(trials=3, seed=2, bias=bias_config("map"), trainer=TrainerConfig(max_steps=60))
+
+
+def test_resume_keeps_the_map_byte_for_byte(tmp_path: Path, paper_world) -> None:
+    whole = train(paper_world, tmp_path / "whole", MAP_RUN, sim_factory())
+    part = TrainConfig(trials=2, seed=2, bias=MAP_RUN.bias, trainer=MAP_RUN.trainer)
+    train(paper_world, tmp_path / "split", part, sim_factory())
+    resumed = train(paper_world, tmp_path / "split", MAP_RUN, sim_factory(), resume=True)
+    assert whole.learner.memory is not None and np.abs(whole.learner.memory).sum() > 0
+    assert whole.learner.memory.tobytes() == resumed.learner.memory.tobytes()
+    with np.load(checkpoint.npz_path(tmp_path / "split")) as saved:
+        assert saved["map"].tobytes() == resumed.learner.memory.tobytes()
+    meta = json.loads((tmp_path / "split" / checkpoint.META).read_text())
+    assert meta["bias"]["map"]["cell_m"] == 0.1
+    with pytest.raises(ValueError, match="bias: the run has"):
+        train(
+            paper_world,
+            tmp_path / "split",
+            TrainConfig(trials=4, seed=2, trainer=MAP_RUN.trainer),
+            sim_factory(),
+            resume=True,
+        )
+
+
+def test_trc_bias_and_train_draw_the_map(tmp_path: Path, capsys) -> None:
+    world = str(WORLDS_DIR / "suite" / "suite_04_u_trap.toml")
+    assert (
+        main(["bias", "--world", world, "--bias", "map", "--trials", "2", "--out", str(tmp_path / "b")]) == 0
+    )
+    assert (tmp_path / "b" / "map.png").stat().st_size > 10_000
+    capsys.readouterr()
+    assert main(["train", "--bias", "map", "--trials", "2", "--out", str(tmp_path / "t"), "--json"]) == 0
+    figures = json.loads(capsys.readouterr().out)["figures"]
+    assert Path(figures["map"]) == tmp_path / "t" / "figures" / "map.png"
+    assert Path(figures["map"]).stat().st_size > 10_000

@@ -1,0 +1,237 @@
+"""The methods a comparison sets side by side, each a small object behind one protocol
+(``Method``): the bias component alone, the learner with and without the bias, learning by
+biasing with the defaults and with the preset ``paper`` (all with the paper's trainer as their
+reward), PPO, SAC and TD3 from stable-baselines3 with the same number of trials (episodes) and
+with ``factor`` times as many, and residual SAC (a correction to the bias's turn rate), each RL
+method with the navigation reward and observation and tuned hyperparameters. A trial of an RL
+baseline is one episode from home, counted exactly. ``methods`` picks them by name
+(``METHOD_NAMES``)."""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Iterable, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Protocol
+
+from hal import SimConfig, World
+from trc.method.bias import BiasConfig
+
+
+class Method(Protocol):
+    """One way of learning (or not) to reach the goal."""
+
+    @property
+    def name(self) -> str: ...
+
+    @property
+    def factor(self) -> int:
+        """The trial budget as a multiple of the comparison's trials."""
+        ...
+
+    def missing(self) -> str | None:
+        """Why the method cannot run here (an extra not installed), or ``None``."""
+        ...
+
+    def run(self, world: World, seed: int, trials: int, run_dir: Path, options: RunOptions) -> dict[str, Any]:
+        """Train for ``trials`` trials and run greedily from home: the record's figures."""
+        ...
+
+
+@dataclass(frozen=True)
+class RunOptions:
+    """Settings shared by the methods of a comparison."""
+
+    ppo_envs: int = 1  # PPO's environments, each in a process of its own above 1
+    torch_threads: int = 1  # torch's CPU threads per job
+    sim: SimConfig = field(default_factory=SimConfig)  # the simulation's physics, for every method
+    # the bias of the bias alone and of the learner's runs (``--bias``; residual SAC keeps the paper's)
+    bias: BiasConfig = field(default_factory=BiasConfig)
+    settings: str = "tuned"  # the RL baselines' hyperparameters (``trc.baselines.hyperparams``)
+    until_steady: bool = False  # train to the first steady success, ``cap`` trials at most
+    cap: int = 5000  # the budget with ``until_steady`` [trials (episodes)]
+
+
+def _counts(outcomes: Iterable[str]) -> dict[str, int]:
+    """How many trials ended in each outcome."""
+    out: dict[str, int] = {}
+    for o in outcomes:
+        out[o] = out.get(o, 0) + 1
+    return dict(sorted(out.items()))
+
+
+@dataclass(frozen=True)
+class BiasAlone:
+    """The bias component alone: ``trials`` trials from home with the training runs' per-trial
+    seeds, and its run from home as the greedy one (it has nothing to learn)."""
+
+    name: str = "bias"
+    factor: int = 1
+
+    def missing(self) -> str | None:
+        return None
+
+    def run(self, world: World, seed: int, trials: int, run_dir: Path, options: RunOptions) -> dict[str, Any]:
+        from trc.experiment.evaluation import evaluation_seed
+        from trc.experiment.robots import sim_factory
+        from trc.experiment.runconfig import trial_seed
+        from trc.method.agent import Agent, BiasController
+        from trc.method.trainer import Outcome
+        from trc.worlds.planning import path_efficiency, shortest_path
+
+        with sim_factory(options.sim, seed=seed)(world) as robot:
+            agent = Agent(robot, world)
+            # one bias for the trials and the run from home after them: a map it keeps, it keeps
+            alone = BiasController(options.bias, agent.make_bias(options.bias))
+            runs = [
+                agent.run_trial(alone, world.home, seed=trial_seed(seed, n)) for n in range(1, trials + 1)
+            ]
+            home = agent.run_trial(alone, world.home, seed=evaluation_seed(seed, 0))
+        shortest = shortest_path(world).length_m
+        return {
+            "episodes": trials,
+            "successes": [int(t.outcome.value == "goal") for t in runs],
+            "outcomes": _counts(t.outcome.value for t in runs),
+            "steps": sum(t.steps for t in runs),
+            "greedy_outcome": home.outcome.value,
+            "greedy_path_m": home.path_length_m,
+            "greedy_efficiency": path_efficiency(
+                shortest, home.path_length_m, reached=home.outcome is Outcome.GOAL
+            ),
+            "greedy_r": home.total_reinforcement,
+            "shortest_m": shortest if math.isfinite(shortest) else None,
+        }
+
+
+@dataclass(frozen=True)
+class LearnerMethod:
+    """The paper's learner (``trc.experiment.training.train``), with or without the bias, trained
+    with the paper's trainer (its reward, r = f1 + f2)."""
+
+    name: str
+    preset: str = "{}"  # ``--learner``'s text: a preset's name or JSON changes
+    no_bias: bool = False
+    factor: int = 1
+    reward: str = "paper"
+
+    def missing(self) -> str | None:
+        return None
+
+    def run(self, world: World, seed: int, trials: int, run_dir: Path, options: RunOptions) -> dict[str, Any]:
+        from trc.experiment.reproduce import run_seed
+        from trc.experiment.runconfig import TrainConfig
+        from trc.experiment.runfiles import success
+        from trc.method.learner_config import learner_config
+
+        cfg = TrainConfig(
+            trials=trials,
+            seed=seed,
+            no_bias=self.no_bias,
+            learner=learner_config(self.preset),
+            bias=options.bias,
+            sim=options.sim,
+        )
+        run = run_seed(world, run_dir, cfg, until_steady=options.until_steady)
+        return {
+            "episodes": len(run.rows),
+            "successes": [int(success(r.outcome)) for r in run.rows],
+            "outcomes": _counts(r.outcome for r in run.rows),
+            "steps": sum(r.steps for r in run.rows),
+            "greedy_outcome": run.greedy_outcome,
+            "greedy_path_m": run.greedy_path_m,
+            "greedy_efficiency": run.greedy_efficiency,
+            "greedy_r": run.greedy_r,
+            "shortest_m": run.shortest_m,
+            "reward": self.reward,
+        }
+
+
+@dataclass(frozen=True)
+class SB3Method:
+    """PPO, SAC or TD3 from stable-baselines3 (``trc.baselines.sb3``), plain or residual on the
+    bias, with the navigation reward and observation and the settings ``RunOptions.settings``."""
+
+    algo: str  # "ppo", "sac" or "td3"
+    factor: int = 1
+    residual: bool = False
+    reward: str = "navigation"
+
+    @property
+    def name(self) -> str:
+        base = f"residual-{self.algo}" if self.residual else self.algo
+        return base if self.factor == 1 else f"{base}-x{self.factor}"
+
+    def missing(self) -> str | None:
+        from trc.baselines.sb3 import available
+
+        return available()
+
+    def run(self, world: World, seed: int, trials: int, run_dir: Path, options: RunOptions) -> dict[str, Any]:
+        from trc.baselines.sb3 import BaselineConfig, run_baseline
+
+        cfg = BaselineConfig(
+            self.algo,
+            trials,
+            seed=seed,
+            residual=self.residual,
+            n_envs=options.ppo_envs if self.algo == "ppo" else 1,
+            torch_threads=options.torch_threads,
+            sim=options.sim,
+            settings=options.settings,
+            reward=self.reward,
+            until_steady=options.until_steady,
+        )
+        result = run_baseline(world, cfg)
+        g = result.greedy
+        return {
+            "episodes": len(result.episodes),
+            "successes": [int(e["outcome"] == "goal") for e in result.episodes],
+            "outcomes": _counts(e["outcome"] for e in result.episodes),
+            "steps": result.env_steps,
+            "updates": result.updates,
+            "greedy_outcome": g["outcome"],
+            "greedy_path_m": g["path_length_m"],
+            "greedy_efficiency": g["path_efficiency"],
+            "greedy_r": g["total_reinforcement"],
+            "shortest_m": g["shortest_path_m"],
+            "reward": self.reward,
+            "settings": options.settings,
+            "steps_per_s": result.env_steps / result.train_s if result.train_s > 0 else None,
+        }
+
+
+LEARNERS: tuple[Method, ...] = (
+    BiasAlone(),
+    LearnerMethod("learner-no-bias", no_bias=True),
+    LearnerMethod("biasing"),
+    LearnerMethod("biasing-paper", preset="paper"),
+)
+METHOD_NAMES = (
+    "bias",
+    "learner-no-bias",
+    "biasing",
+    "biasing-paper",
+    "ppo",
+    "sac",
+    "td3",
+    "residual-sac",
+)
+RL_ALGORITHMS = ("ppo", "sac", "td3")
+
+
+def methods(names: Sequence[str] = METHOD_NAMES, factors: Sequence[int] = (1, 20)) -> list[Method]:
+    """The methods named, in the table's order; PPO, SAC and TD3 once per budget factor."""
+    unknown = [n for n in names if n not in METHOD_NAMES]
+    if unknown:
+        raise ValueError(f"--methods: {unknown[0]}: expected one of {', '.join(METHOD_NAMES)}")
+    bad = [f for f in factors if isinstance(f, bool) or not isinstance(f, int) or f < 1]
+    if bad or not factors:
+        raise ValueError(f"--budget-factor: expected integers >= 1, got {list(factors)}")
+    out: list[Method] = [m for m in LEARNERS if m.name in names]
+    for algo in RL_ALGORITHMS:
+        if algo in names:
+            out += [SB3Method(algo, f) for f in sorted(set(factors))]
+    if "residual-sac" in names:
+        out.append(SB3Method("sac", residual=True))
+    return out

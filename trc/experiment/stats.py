@@ -1,0 +1,188 @@
+"""The arithmetic every table of trc uses: medians and shares that skip what is not there, the
+interquartile mean with its bootstrap interval, one way to print a figure, and one definition of
+a run's late trials.
+
+**Late trials** are a run's last ``LATE_TRIALS`` (20), whatever its length: trials 31-50 of the
+paper's 50, where it reports the robot reaching the goal consistently; the last 20 of a 1,000-episode
+baseline. ``late_window`` names them by their numbers for the tables' headings.
+"""
+
+from __future__ import annotations
+
+import math
+import statistics
+import warnings
+from collections.abc import Sequence
+from typing import Any, TypeVar
+
+import numpy as np
+import numpy.typing as npt
+
+LATE_TRIALS = 20  # a run's late trials: its last 20
+BOOTSTRAP_REPS = 2000  # resamples of the confidence intervals
+BOOTSTRAP_SEED = 0  # seed of the bootstrap's generator
+
+T = TypeVar("T")
+
+
+def late(items: Sequence[T], last: int = LATE_TRIALS) -> Sequence[T]:
+    """The late part of a run's trials (rows, outcomes, successes): its last ``last``, all of a
+    shorter run's."""
+    return items[-last:]
+
+
+def late_window(trials: int, last: int = LATE_TRIALS) -> tuple[int, int]:
+    """The numbers (from 1) of the first and the last of a ``trials``-trial run's late trials."""
+    return max(1, trials - last + 1), trials
+
+
+def median(values: Sequence[float | None]) -> float | None:
+    """The median of the values that are there (``None`` left out); ``None`` where none is."""
+    vs = [v for v in values if v is not None]
+    return float(statistics.median(vs)) if vs else None
+
+
+def share(flags: Sequence[bool]) -> float | None:
+    """The share of true flags; ``None`` for none."""
+    return sum(flags) / len(flags) if flags else None
+
+
+def quartiles(values: Sequence[float | None]) -> tuple[float, float] | None:
+    """The first and third quartiles of the values that are there; ``None`` where none is."""
+    vs = [v for v in values if v is not None]
+    if not vs:
+        return None
+    q1, q3 = np.quantile(vs, [0.25, 0.75])
+    return float(q1), float(q3)
+
+
+def fmt(value: Any, digits: int = 2) -> str:
+    """A figure for a table: a number with ``digits`` decimals (0: an integer), ``-`` for none or
+    NaN, anything else as it prints."""
+    if value is None or (isinstance(value, float) and math.isnan(value)):
+        return "-"
+    if isinstance(value, bool):
+        return str(value)
+    if isinstance(value, int | float | np.integer | np.floating):
+        as_float = digits or isinstance(value, float | np.floating)
+        return f"{float(value):.{digits}f}" if as_float else str(value)
+    return str(value)
+
+
+def iqm(values: npt.ArrayLike) -> float:
+    """The interquartile mean: the mean of the middle half (25 % cut off each end, as
+    ``scipy.stats.trim_mean(x, 0.25)`` and rliable's ``aggregate_iqm``)."""
+    x = np.sort(np.asarray(values, dtype=float).ravel())
+    cut = int(0.25 * len(x))
+    return float(x[cut : len(x) - cut].mean())
+
+
+def bootstrap_iqm(
+    groups: Sequence[Sequence[float]],
+    reps: int = BOOTSTRAP_REPS,
+    seed: int = BOOTSTRAP_SEED,
+    size: float = 0.95,
+) -> tuple[float, float, float]:
+    """The IQM of all values and its percentile confidence interval under a stratified bootstrap:
+    each resample draws, within every group (world), as many runs as it has, with replacement."""
+    rng = np.random.default_rng(seed)
+    arrays = [np.asarray(g, dtype=float) for g in groups if len(g)]
+    if not arrays:
+        return math.nan, math.nan, math.nan
+    resampled = np.concatenate([a[rng.integers(0, len(a), size=(reps, len(a)))] for a in arrays], axis=1)
+    resampled.sort(axis=1)
+    n = resampled.shape[1]
+    cut = int(0.25 * n)
+    stats = resampled[:, cut : n - cut].mean(axis=1)
+    alpha = (1 - size) / 2
+    lo, hi = np.quantile(stats, [alpha, 1 - alpha])
+    return iqm(np.concatenate(arrays)), float(lo), float(hi)
+
+
+def rliable_iqm(
+    groups: Sequence[Sequence[float]],
+    reps: int = BOOTSTRAP_REPS,
+    seed: int = BOOTSTRAP_SEED,
+    size: float = 0.95,
+) -> tuple[float, float, float] | None:
+    """rliable's IQM and stratified-bootstrap interval over a runs x worlds matrix, or ``None``
+    where rliable is not installed or the worlds have unequal numbers of runs. rliable takes a
+    seeded ``numpy.random.RandomState`` (its API has no Generator)."""
+    sizes = {len(g) for g in groups}
+    if len(sizes) != 1 or 0 in sizes:
+        return None
+    try:
+        from rliable import library as rly
+        from rliable import metrics
+    except Exception:  # not installed, or its dependencies do not import
+        return None
+    scores = np.array([list(g) for g in groups], dtype=float).T  # (runs, worlds)
+    with warnings.catch_warnings():  # arch's note that rliable's random_state keyword is deprecated
+        warnings.simplefilter("ignore", FutureWarning)
+        point, interval = rly.get_interval_estimates(
+            {"m": scores},
+            lambda x: np.array([metrics.aggregate_iqm(x)]),
+            reps=reps,
+            confidence_interval_size=size,
+            random_state=np.random.RandomState(seed),
+        )
+    return float(point["m"][0]), float(interval["m"][0, 0]), float(interval["m"][1, 0])
+
+
+def interval(groups: Sequence[Sequence[float]]) -> dict[str, Any]:
+    """IQM with its 95 % interval: rliable's where it can, else the numpy bootstrap."""
+    est = rliable_iqm(groups)
+    how = "rliable"
+    if est is None:
+        est, how = bootstrap_iqm(groups), "numpy"
+    point, lo, hi = est
+    return {"iqm": point, "low": lo, "high": hi, "method": how}
+
+
+def fmt_interval(est: dict[str, Any]) -> str:
+    """``interval``'s estimate as ``IQM [low, high]``."""
+    return f"{fmt(est['iqm'])} [{fmt(est['low'])}, {fmt(est['high'])}]"
+
+
+def ratio_interval(
+    theirs: Sequence[float],
+    ours: Sequence[float],
+    reps: int = BOOTSTRAP_REPS,
+    seed: int = BOOTSTRAP_SEED,
+    size: float = 0.95,
+) -> dict[str, Any]:
+    """median(theirs) / median(ours) with its percentile interval under a bootstrap that
+    resamples each side's runs (seeds) within itself: rliable's ``get_interval_estimates`` on the
+    two as the strata of one runs x 2 matrix where the sides have as many runs, else the same
+    bootstrap in numpy with a seeded Generator. ``None`` figures where a side is empty."""
+    a, b = np.asarray(theirs, dtype=float), np.asarray(ours, dtype=float)
+    if a.size == 0 or b.size == 0:
+        return {"ratio": None, "low": None, "high": None, "method": "none"}
+    point = float(np.median(a) / np.median(b))
+    if a.size == b.size:
+        try:
+            from rliable import library as rly
+
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore", FutureWarning)
+                _, ci = rly.get_interval_estimates(
+                    {"pair": np.column_stack([a, b])},
+                    lambda x: np.array([np.median(x[:, 0]) / np.median(x[:, 1])]),
+                    reps=reps,
+                    confidence_interval_size=size,
+                    random_state=np.random.RandomState(seed),
+                )
+            return {
+                "ratio": point,
+                "low": float(ci["pair"][0, 0]),
+                "high": float(ci["pair"][1, 0]),
+                "method": "rliable",
+            }
+        except ImportError:
+            pass
+    rng = np.random.default_rng(seed)
+    ra = np.median(a[rng.integers(0, a.size, size=(reps, a.size))], axis=1)
+    rb = np.median(b[rng.integers(0, b.size, size=(reps, b.size))], axis=1)
+    alpha = (1 - size) / 2
+    lo, hi = np.quantile(ra / rb, [alpha, 1 - alpha])
+    return {"ratio": point, "low": float(lo), "high": float(hi), "method": "numpy"}

@@ -1,0 +1,290 @@
+"""The robot's own map: a log-odds occupancy grid of what its sonars and bumpers sensed.
+
+Moravec and Elfes (1985), in the form of Thrun, Burgard and Fox, *Probabilistic Robotics*,
+ch. 9: each cell holds the log odds l = log(p / (1 - p)) that it is occupied, 0 (p = 1/2) where
+nothing was sensed, and every reading adds its inverse sensor model's log odds to the cells it
+says something about (``inverse_sonar``), clamped to +- ``MapConfig.l_bound`` so that a cell can
+change its mind. The update is on the estimated pose, never the true one.
+
+The inverse model of one sonar reading z (table 9.2 of the book, on a fan of sample points):
+
+- cells inside the cone nearer than z - alpha / 2 are free (``l_free``); a time-out reading
+  (z at the sonar's maximum range) frees its cone out to that range and marks nothing occupied;
+- cells at the arc, |r - z| <= alpha / 2, are occupied (``l_occupied``), but only within
+  ``arc_half_angle_rad`` of the beam axis. A sonar answers with the nearest echo anywhere in its
+  20 deg cone; marking the whole arc would close every gap narrower than the arc (0.7 m at 2 m)
+  whenever the cone's edge touches a gap's side. Near the axis the mark falls where most echoes
+  come from, and the free cones of the sonars that look through a gap clear what one off-axis echo
+  marked wrongly: a 1 m gap in a wall stays open (``tests/test_mapping.py``);
+- a pressed bumper marks the cells just beyond its panel occupied.
+
+Grid cells are indexed ``[iy, ix]`` (rows along y, as an image), cell (0, 0) with its lower-left
+corner at ``origin``. Everything here is a pure function of arrays or a small class holding one
+array; nothing knows the world file.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+import numpy.typing as npt
+
+from hal import Pose, RobotSpec
+
+Array = npt.NDArray[np.float64]
+
+
+@dataclass(frozen=True)
+class MapConfig:
+    """The map's resolution, its sensor model's figures and the planner's (``trc.method.planner``)."""
+
+    cell_m: float = 0.1  # side of a cell [m]
+    margin_m: float = 0.5  # the map reaches this far beyond the arena (dead-reckoning drift) [m]
+    l_occupied: float = 0.85  # log odds a reading adds to a cell at its arc [1]
+    l_free: float = -0.4  # log odds a reading adds to a cell inside its cone nearer than the arc [1]
+    l_bumper: float = 2.0  # log odds a pressed bumper adds to the cells beyond its panel [1]
+    l_bound: float = 4.0  # log odds kept within +- this [1]
+    arc_depth_m: float = 0.1  # alpha: depth of the arc a reading marks occupied [m]
+    arc_half_angle_rad: float = math.radians(3.0)  # the arc is marked within this of the beam axis [rad]
+    occupied_above: float = 0.4  # a cell with log odds above this is an obstacle to the planner [1]
+    clearance_m: float = 0.35  # obstacles grown by this for planning (half the robot's width + 5 cm) [m]
+    grown_cost: float = 30.0  # cost per metre inside the grown margin, relative to free space's 1 [1]
+    lookahead_m: float = 1.0  # the waypoint lies this far along the planned path [m]
+
+    def __post_init__(self) -> None:
+        positive = ("cell_m", "l_occupied", "l_bumper", "l_bound", "arc_depth_m", "lookahead_m", "grown_cost")
+        for name in positive:
+            value = getattr(self, name)
+            if not (isinstance(value, int | float) and math.isfinite(value) and value > 0):
+                raise ValueError(f"MapConfig.{name}: expected a finite number > 0, got {value!r}")
+        if not 0.02 <= self.cell_m <= 1.0:
+            raise ValueError(f"MapConfig.cell_m: expected 0.02 to 1 m, got {self.cell_m!r}")
+        if not (math.isfinite(self.l_free) and self.l_free < 0):
+            raise ValueError(f"MapConfig.l_free: expected a finite number < 0, got {self.l_free!r}")
+        if not 0 <= self.margin_m <= 10:
+            raise ValueError(f"MapConfig.margin_m: expected 0 to 10 m, got {self.margin_m!r}")
+        if not 0 <= self.arc_half_angle_rad <= math.pi / 2:
+            raise ValueError(
+                f"MapConfig.arc_half_angle_rad: expected 0 to pi/2 rad, got {self.arc_half_angle_rad!r}"
+            )
+        if not 0 <= self.occupied_above < self.l_bound:
+            raise ValueError(
+                f"MapConfig.occupied_above: expected 0 <= it < l_bound ({self.l_bound:g}), "
+                f"got {self.occupied_above!r}"
+            )
+        if not 0 <= self.clearance_m <= 5:
+            raise ValueError(f"MapConfig.clearance_m: expected 0 to 5 m, got {self.clearance_m!r}")
+
+
+@dataclass(frozen=True)
+class GridGeometry:
+    """Where the grid lies: its lower-left corner [m], its cell [m] and its shape (rows, columns)."""
+
+    origin: tuple[float, float]
+    cell_m: float
+    shape: tuple[int, int]  # (ny, nx)
+
+    @classmethod
+    def covering(cls, arena: tuple[float, float], cfg: MapConfig) -> GridGeometry:
+        """The grid over the arena [0, W] x [0, H] and ``cfg.margin_m`` around it."""
+        nx = math.ceil((arena[0] + 2 * cfg.margin_m) / cfg.cell_m)
+        ny = math.ceil((arena[1] + 2 * cfg.margin_m) / cfg.cell_m)
+        return cls((-cfg.margin_m, -cfg.margin_m), cfg.cell_m, (ny, nx))
+
+    def cells(
+        self, x: npt.ArrayLike, y: npt.ArrayLike
+    ) -> tuple[npt.NDArray[np.int64], npt.NDArray[np.int64], npt.NDArray[np.bool_]]:
+        """Row and column of the cells holding the points (x, y) [m], and which lie in the grid."""
+        ix = np.floor((np.asarray(x, dtype=float) - self.origin[0]) / self.cell_m).astype(np.int64)
+        iy = np.floor((np.asarray(y, dtype=float) - self.origin[1]) / self.cell_m).astype(np.int64)
+        inside = (ix >= 0) & (iy >= 0) & (ix < self.shape[1]) & (iy < self.shape[0])
+        return iy, ix, inside
+
+    def centre(self, iy: int, ix: int) -> tuple[float, float]:
+        """The centre (x, y) [m] of cell (iy, ix)."""
+        return self.origin[0] + (ix + 0.5) * self.cell_m, self.origin[1] + (iy + 0.5) * self.cell_m
+
+    def extent(self) -> tuple[float, float, float, float]:
+        """(x_min, x_max, y_min, y_max) [m], for ``imshow``."""
+        x0, y0 = self.origin
+        return x0, x0 + self.shape[1] * self.cell_m, y0, y0 + self.shape[0] * self.cell_m
+
+
+@dataclass(frozen=True)
+class SonarFan:
+    """Sample points of every sonar's cone in the robot's frame, from ``fan``."""
+
+    sonar: npt.NDArray[np.int64]  # (n,) the sonar each point belongs to
+    x: Array  # (n,) [m], base frame
+    y: Array  # (n,) [m]
+    r: Array  # (n,) distance from the sonar [m]
+    on_axis: npt.NDArray[np.bool_]  # (n,) within the arc's half angle of the beam axis
+
+
+def fan(spec: RobotSpec, cfg: MapConfig) -> SonarFan:
+    """Points sampling each sonar's cone out to its maximum range, at most a cell apart across
+    and along the beam (in the base frame: they move with the robot)."""
+    half, z_max, step = spec.sonar_cone_half_angle, spec.sonar_max_range_m, cfg.cell_m
+    n_rays = max(3, math.ceil(2 * half * z_max / step) + 1) | 1  # odd: one ray on the axis
+    offsets = np.linspace(-half, half, n_rays)
+    ranges = np.arange(step / 2, z_max + cfg.arc_depth_m / 2, step)
+    sonar, xs, ys, rs, axis = [], [], [], [], []
+    for k, s in enumerate(spec.sonars):
+        ang = s.yaw + offsets[:, None] + 0 * ranges[None, :]
+        r = np.broadcast_to(ranges[None, :], ang.shape)
+        sonar.append(np.full(ang.size, k))
+        xs.append((s.x + r * np.cos(ang)).ravel())
+        ys.append((s.y + r * np.sin(ang)).ravel())
+        rs.append(r.ravel())
+        axis.append(
+            np.broadcast_to(np.abs(offsets)[:, None] <= cfg.arc_half_angle_rad + 1e-12, ang.shape).ravel()
+        )
+    return SonarFan(
+        np.concatenate(sonar),
+        np.concatenate(xs),
+        np.concatenate(ys),
+        np.concatenate(rs),
+        np.concatenate(axis),
+    )
+
+
+def inverse_sonar(
+    fan_points: SonarFan, ranges: npt.ArrayLike, z_max: float, cfg: MapConfig
+) -> tuple[npt.NDArray[np.bool_], npt.NDArray[np.bool_]]:
+    """Which of the fan's points the readings ``ranges`` (n_sonars,) [m] say are free and which
+    occupied (table 9.2 of *Probabilistic Robotics*, the arc only near the beam axis)."""
+    z = np.asarray(ranges, dtype=float)[fan_points.sonar]
+    timeout = z >= z_max - 1e-9
+    half = cfg.arc_depth_m / 2
+    free = fan_points.r < np.where(timeout, z_max, z - half)
+    occupied = ~timeout & (np.abs(fan_points.r - z) <= half) & fan_points.on_axis
+    return free, occupied
+
+
+def to_world(pose: Pose, x: Array, y: Array) -> tuple[Array, Array]:
+    """Points of the base frame (x, y) [m] in the world frame at ``pose``."""
+    c, s = math.cos(pose.theta), math.sin(pose.theta)
+    return pose.x + c * x - s * y, pose.y + s * x + c * y
+
+
+def distinct(keys: npt.NDArray[np.int64], scratch: npt.NDArray[np.int64]) -> npt.NDArray[np.int64]:
+    """``keys`` (each in [0, len(scratch))) with repeats dropped, in no sorted order, without a
+    sort: each key's slot of ``scratch`` takes the position of its last occurrence, and a key is
+    kept where it is that occurrence (``scratch`` is overwritten, never read before written)."""
+    position = np.arange(keys.size)
+    scratch[keys] = position
+    return keys[scratch[keys] == position]
+
+
+def log_odds_update(logodds: npt.ArrayLike, evidence: npt.ArrayLike, bound: float) -> Array:
+    """l + the evidence of a period's inverse models, clamped to +- ``bound`` (so that a cell
+    sensed a hundred times still changes its mind after a few readings)."""
+    return np.clip(np.asarray(logodds, dtype=float) + np.asarray(evidence, dtype=float), -bound, bound)
+
+
+def bumper_points(spec: RobotSpec, pressed: npt.ArrayLike, depth_m: float) -> tuple[Array, Array]:
+    """Points (base frame) just beyond the pressed bumper panels: three along each panel's face,
+    ``depth_m`` outside it."""
+    xs, ys = [], []
+    for b, on in zip(spec.bumpers, np.asarray(pressed, dtype=bool), strict=True):
+        if not on:
+            continue
+        cx, cy = b.center[0], b.center[1]
+        sx, sy = b.size[0], b.size[1]
+        if sx < sy:  # a panel facing forward: its face is at x = cx + sx / 2
+            for t in (-0.4, 0.0, 0.4):
+                xs.append(cx + sx / 2 + depth_m)
+                ys.append(cy + t * sy)
+        else:  # a panel facing sideways: outwards along y
+            side = math.copysign(1.0, cy)
+            for t in (-0.4, 0.0, 0.4):
+                xs.append(cx + t * sx)
+                ys.append(cy + side * (sy / 2 + depth_m))
+    return np.array(xs), np.array(ys)
+
+
+class OccupancyGrid:
+    """The log-odds grid and its update from one ``Reading`` on the estimated pose.
+
+    ``version`` counts the updates that changed which cells are obstacles to the planner
+    (log odds above ``MapConfig.occupied_above``): a plan made at one version holds until the
+    next.
+    """
+
+    def __init__(self, spec: RobotSpec, arena: tuple[float, float], cfg: MapConfig) -> None:
+        self.spec, self.cfg = spec, cfg
+        self.geometry = GridGeometry.covering(arena, cfg)
+        self.logodds = np.zeros(self.geometry.shape)
+        self.version = 0
+        self._fan = fan(spec, cfg)
+        self._scratch = np.zeros(self.logodds.size * spec.n_sonars, dtype=np.int64)
+        self._mark = np.zeros(self.logodds.size, dtype=bool)
+        self._changes: list[npt.NDArray[np.int64]] | None = []  # see ``take_changes``
+
+    def occupied(self) -> npt.NDArray[np.bool_]:
+        """(ny, nx) the cells that are obstacles to the planner."""
+        return self.logodds > self.cfg.occupied_above
+
+    def update(self, pose: Pose, sonar_ranges: npt.ArrayLike, bumpers: npt.ArrayLike) -> None:
+        """One control period's reading, sensed at the estimated ``pose``: the period's evidence
+        summed per cell (each sonar counted once per cell, a cell at any sonar's arc or beyond a
+        pressed bumper not freed by another's cone), then added and clamped."""
+        cfg, geo, n = self.cfg, self.geometry, self.spec.n_sonars
+        fp, scratch, mark = self._fan, self._scratch, self._mark
+        free, occ = inverse_sonar(fp, sonar_ranges, self.spec.sonar_max_range_m, cfg)
+        wx, wy = to_world(pose, fp.x, fp.y)
+        iy, ix, inside = geo.cells(wx, wy)
+        key = (iy * geo.shape[1] + ix) * n + fp.sonar
+        free_cells = distinct(key[free & inside], scratch) // n
+        occ_cells = distinct(key[occ & inside], scratch) // n
+        bump_cells = np.zeros(0, dtype=np.int64)
+        bx, by = bumper_points(self.spec, bumpers, cfg.cell_m / 2)
+        if bx.size:
+            bx, by = to_world(pose, bx, by)
+            biy, bix, binside = geo.cells(bx, by)
+            bump_cells = distinct((biy * geo.shape[1] + bix)[binside], scratch)
+        if occ_cells.size or bump_cells.size:  # what a period senses occupied, it does not free
+            mark[occ_cells] = True
+            mark[bump_cells] = True
+            free_cells = free_cells[~mark[free_cells]]
+            mark[occ_cells] = False
+            mark[bump_cells] = False
+        parts = [free_cells, occ_cells, bump_cells]
+        weights = [cfg.l_free, cfg.l_occupied, cfg.l_bumper]
+        cells = np.concatenate(parts)
+        if cells.size == 0:
+            return
+        values = np.concatenate([np.full(p.size, w) for p, w in zip(parts, weights, strict=True)])
+        touched = distinct(cells, scratch)
+        increments = np.bincount(cells, weights=values, minlength=self.logodds.size)[touched]
+        view = self.logodds.reshape(-1)
+        before = view[touched] > cfg.occupied_above
+        view[touched] = log_odds_update(view[touched], increments, cfg.l_bound)
+        changed = touched[before != (view[touched] > cfg.occupied_above)]
+        if changed.size:
+            self.version += 1
+            if self._changes is not None:  # None: everything changed since the last take
+                self._changes.append(changed)
+
+    def take_changes(self) -> npt.NDArray[np.int64] | None:
+        """The flat indices of the cells that became or stopped being obstacles since the last
+        call, or ``None`` where the whole grid may have changed (a ``load``)."""
+        if self._changes is None:
+            self._changes = []
+            return None
+        out = np.unique(np.concatenate(self._changes)) if self._changes else np.zeros(0, dtype=np.int64)
+        self._changes = []
+        return out
+
+    def load(self, logodds: Array) -> None:
+        """Replace the grid (a resumed run's map); a ``ValueError`` for another shape."""
+        logodds = np.asarray(logodds, dtype=float)
+        if logodds.shape != self.geometry.shape:
+            raise ValueError(
+                f"OccupancyGrid.load: expected a grid of shape {self.geometry.shape}, got {logodds.shape}"
+            )
+        self.logodds = logodds.copy()
+        self.version += 1
+        self._changes = None

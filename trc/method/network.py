@@ -1,0 +1,121 @@
+"""The learner's network: its neurons' parameters in growable arrays, and eq. 7's winner search
+over them; the cells of the arena the failure counts are kept over."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+import numpy.typing as npt
+
+from trc.method.rules import N_INPUTS
+
+Array = npt.NDArray[np.float64]
+
+
+def _centres(capacity: int) -> Array:
+    """Room for ``capacity`` centres, column-major (``Network``)."""
+    return np.zeros((capacity, N_INPUTS), order="F")
+
+
+@dataclass
+class Network:
+    """Neuron parameters in growable arrays (capacity doubles).
+
+    The squared norms |c_j|^2 are kept beside the centres, so eq. 7's distances are one
+    matrix-vector product: d_j = |c_j|^2 - 2 c_j . x + |x|^2. The centres are stored column by
+    column (Fortran order), which halves that product's cost for nine inputs.
+    """
+
+    centres: Array = field(default_factory=lambda: _centres(64))
+    prototypes: Array = field(default_factory=lambda: np.zeros(64))
+    utilities: Array = field(default_factory=lambda: np.zeros(64))
+    weights: Array = field(default_factory=lambda: np.zeros(64))
+    sq_norms: Array = field(default_factory=lambda: np.zeros(64))
+    cooled: Array = field(default_factory=lambda: np.zeros(64))  # goal trials each neuron was on
+    size: int = 0
+
+    @classmethod
+    def from_arrays(
+        cls, centres: Array, prototypes: Array, utilities: Array, weights: Array, cooled: Array
+    ) -> Network:
+        """A network holding the given neurons (as saved in a checkpoint)."""
+        n = len(prototypes)
+        capacity = max(64, 1 << max(n - 1, 0).bit_length())
+        net = cls(
+            _centres(capacity),
+            np.zeros(capacity),
+            np.zeros(capacity),
+            np.zeros(capacity),
+            np.zeros(capacity),
+            np.zeros(capacity),
+            n,
+        )
+        net.centres[:n], net.prototypes[:n], net.utilities[:n], net.weights[:n], net.cooled[:n] = (
+            centres,
+            prototypes,
+            utilities,
+            weights,
+            cooled,
+        )
+        for j in range(n):  # as ``move`` computes them, so a restored network is the saved one
+            c = net.centres[j]
+            net.sq_norms[j] = float(c @ c)
+        return net
+
+    def add(self, c: Array, p: float, u: float) -> int:
+        """A new neuron (c, p, u, w = 0); its index."""
+        if self.size == len(self.prototypes):
+            grow = len(self.prototypes)
+            centres = _centres(2 * grow)
+            centres[:grow] = self.centres
+            self.centres = centres
+            for name in ("prototypes", "utilities", "weights", "sq_norms", "cooled"):
+                setattr(self, name, np.concatenate([getattr(self, name), np.zeros(grow)]))
+        j = self.size
+        self.prototypes[j] = p
+        self.utilities[j] = u
+        self.weights[j] = 0.0
+        self.cooled[j] = 0.0
+        self.size += 1
+        self.move(j, c)
+        return j
+
+    def copy(self) -> Network:
+        """An independent copy of the live neurons."""
+        n = self.size
+        return Network.from_arrays(
+            self.centres[:n], self.prototypes[:n], self.utilities[:n], self.weights[:n], self.cooled[:n]
+        )
+
+    def move(self, j: int, c: Array) -> None:
+        """Set neuron j's centre to ``c``."""
+        self.centres[j] = c
+        self.sq_norms[j] = float(c @ c)
+
+    def shift(self, j: int, x: Array, epsilon: float) -> None:
+        """Eq. 13 in place: c_j += epsilon (x - c_j) (the same arithmetic as ``centre_shift``)."""
+        c = self.centres[j]
+        t = x - c
+        t *= epsilon
+        c += t
+        self.sq_norms[j] = float(c @ c)
+
+    def winner(self, x: Array) -> tuple[int, float]:
+        """Eq. 7 over the live neurons; (-1, inf) when there are none.
+
+        d_j + |x|^2 with d_j = |c_j|^2 - 2 c_j . x, as one product C (-2 x) and one sum in place.
+        """
+        n = self.size
+        if n == 0:
+            return -1, math.inf
+        d = self.centres[:n] @ (-2.0 * x)
+        d += self.sq_norms[:n]
+        j = int(d.argmin())
+        return j, max(float(d[j]) + float(x @ x), 0.0)
+
+
+def count_grid(arena: tuple[float, float], cell_m: float) -> tuple[int, int]:
+    """Cells along x and y of the arena [m] in squares of ``cell_m`` [m]."""
+    return max(1, math.ceil(arena[0] / cell_m)), max(1, math.ceil(arena[1] / cell_m))

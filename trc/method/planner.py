@@ -1,0 +1,182 @@
+"""Paths on the robot's own map (``trc.method.mapping``) and the waypoint the bias steers to.
+
+The cost of a cell is 1 per metre where the map shows nothing, ``MapConfig.grown_cost`` within
+``clearance_m`` of a cell it shows occupied (the obstacles grown by the robot's half width), and
+``BLOCKED_COST`` on the occupied cells themselves: finite everywhere, so a robot already inside a
+grown margin still has a way out, and a goal the map seems to close off still has a path, the
+cheapest through what was sensed least surely. Unknown cells are free (an optimistic planner:
+the robot finds out by driving there).
+
+The search is scipy's Dijkstra (``scipy.sparse.csgraph.dijkstra``) on the grid's 8-connected
+graph, run once from the goal at each change of the map's obstacles: its predecessors give
+every cell's next step towards the goal, so the waypoint at each control period is a walk of a
+few cells, not a search. Nothing here sees the world file or the true pose: the yardstick's
+planner of ``trc.worlds.planning`` stays the reports'.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import numpy.typing as npt
+from scipy import ndimage
+from scipy.sparse import csr_matrix
+from scipy.sparse.csgraph import dijkstra
+
+from trc.method.mapping import GridGeometry, MapConfig
+
+Array = npt.NDArray[np.float64]
+
+BLOCKED_COST = 1000.0  # cost per metre through a cell the map shows occupied [1]
+_STEPS = ((0, 1), (1, 0), (1, 1), (1, -1))  # (dy, dx): each undirected 8-neighbour edge once
+_NEIGHBOURS = tuple((dy, dx, math.hypot(dy, dx)) for dy in (-1, 0, 1) for dx in (-1, 0, 1) if dy or dx)
+
+
+def cell_costs(occupied: npt.NDArray[np.bool_], cfg: MapConfig) -> Array:
+    """(ny, nx) cost per metre of each cell (see the module's docstring)."""
+    cost = np.ones(occupied.shape)
+    if not occupied.any():
+        return cost
+    distance = ndimage.distance_transform_edt(~occupied) * cfg.cell_m  # to the nearest occupied cell
+    cost[distance <= cfg.clearance_m] = cfg.grown_cost
+    cost[occupied] = BLOCKED_COST
+    return cost
+
+
+def update_costs(
+    cost: Array, occupied: npt.NDArray[np.bool_], changed: npt.NDArray[np.int64], cfg: MapConfig
+) -> tuple[slice, slice]:
+    """``cost`` (``cell_costs``'s of an earlier map) brought up to ``occupied`` in place, where
+    the cells ``changed`` (flat indices) became or stopped being obstacles: only the window they
+    can affect is computed again; returns it (rows, columns)."""
+    ny, nx = occupied.shape
+    reach = math.ceil(cfg.clearance_m / cfg.cell_m) + 1
+    iy, ix = np.divmod(changed, nx)
+    y0, y1 = max(int(iy.min()) - reach, 0), min(int(iy.max()) + reach + 1, ny)
+    x0, x1 = max(int(ix.min()) - reach, 0), min(int(ix.max()) + reach + 1, nx)
+    # a cell's cost depends on the obstacles within reach of it: those of the window grown by reach
+    wy0, wy1, wx0, wx1 = max(y0 - reach, 0), min(y1 + reach, ny), max(x0 - reach, 0), min(x1 + reach, nx)
+    cost[y0:y1, x0:x1] = cell_costs(occupied[wy0:wy1, wx0:wx1], cfg)[y0 - wy0 : y1 - wy0, x0 - wx0 : x1 - wx0]
+    return slice(y0, y1), slice(x0, x1)
+
+
+class GridGraph:
+    """The 8-connected graph of a grid of a fixed shape: its edges once, weights per plan."""
+
+    def __init__(self, shape: tuple[int, int]) -> None:
+        ny, nx = shape
+        index = np.arange(ny * nx).reshape(ny, nx)
+        a_parts, b_parts, lengths = [], [], []
+        for dy, dx in _STEPS:
+            a = index[0 : ny - dy, max(0, -dx) : nx - max(0, dx)]
+            b = index[dy:ny, max(0, dx) : nx - max(0, -dx)]
+            a_parts.append(a.ravel())
+            b_parts.append(b.ravel())
+            lengths.append(np.full(a.size, math.hypot(dy, dx)))
+        a, b, length = np.concatenate(a_parts), np.concatenate(b_parts), np.concatenate(lengths)
+        rows, cols = np.concatenate([a, b]), np.concatenate([b, a])
+        order = np.lexsort((cols, rows))
+        self.shape = shape
+        self._a, self._b = np.concatenate([a, b])[order], np.concatenate([b, a])[order]
+        self._length = np.concatenate([length, length])[order]
+        self._indices = cols[order]
+        self._indptr = np.concatenate([[0], np.cumsum(np.bincount(rows, minlength=ny * nx))])
+
+    def matrix(self, cost: Array, cell_m: float) -> csr_matrix:
+        """The graph with edge weights length x the mean cost of its two cells [m x 1]."""
+        flat = cost.reshape(-1)
+        weights = self._length * cell_m * 0.5 * (flat[self._a] + flat[self._b])
+        n = self.shape[0] * self.shape[1]
+        return csr_matrix((weights, self._indices, self._indptr), shape=(n, n))
+
+
+class Plan:
+    """Cost to the goal of every cell and each cell's next step towards it, from one search."""
+
+    def __init__(
+        self, geometry: GridGeometry, goal: tuple[float, float], cost: Array, graph: GridGraph
+    ) -> None:
+        self.geometry = geometry
+        self.goal = goal
+        iy, ix, _ = geometry.cells(
+            np.clip(goal[0], *_span(geometry, 0)), np.clip(goal[1], *_span(geometry, 1))
+        )
+        self.goal_cell = int(iy) * geometry.shape[1] + int(ix)
+        dist, pred = dijkstra(
+            graph.matrix(cost, geometry.cell_m), indices=self.goal_cell, return_predecessors=True
+        )
+        self.cost = cost  # the cell costs the plan was made on
+        self.cost_to_goal = dist.reshape(geometry.shape)
+        self.padded_cost_to_goal = np.pad(self.cost_to_goal, 1, constant_values=np.inf)
+        self._next = pred  # towards the goal: the search ran from it
+
+    def cell_of(self, point: tuple[float, float]) -> int:
+        """The flat index of the cell holding ``point`` [m] (clipped into the grid)."""
+        geo = self.geometry
+        iy, ix, _ = geo.cells(np.clip(point[0], *_span(geo, 0)), np.clip(point[1], *_span(geo, 1)))
+        return int(iy) * geo.shape[1] + int(ix)
+
+    def path_cells(self, start: tuple[float, float], max_cells: int | None = None) -> list[int]:
+        """Flat indices of the cells from the cell of ``start`` to the goal's (at most ``max_cells``)."""
+        node = self.cell_of(start)
+        limit = self.cost_to_goal.size if max_cells is None else max_cells
+        out = [node]
+        nxt = self._next
+        while node != self.goal_cell and len(out) < limit:
+            node = int(nxt[node])
+            if node < 0:  # unreachable (cannot happen on a grid of finite costs)
+                break
+            out.append(node)
+        return out
+
+    def path(self, start: tuple[float, float], max_cells: int | None = None) -> Array:
+        """(n, 2) cell centres [m] from the cell of ``start`` towards the goal's cell."""
+        cells = np.array(self.path_cells(start, max_cells))
+        nx, size, (x0, y0) = self.geometry.shape[1], self.geometry.cell_m, self.geometry.origin
+        return np.column_stack([x0 + (cells % nx + 0.5) * size, y0 + (cells // nx + 0.5) * size])
+
+    def waypoint(self, start: tuple[float, float], lookahead_m: float) -> tuple[float, float]:
+        """The point ``lookahead_m`` along the path from ``start``, or the goal where the path is
+        shorter."""
+        cells = max(2, math.ceil(lookahead_m / self.geometry.cell_m) + 2)
+        path = self.path(start, max_cells=cells)
+        run = 0.0
+        for a, b in zip(path[:-1], path[1:], strict=True):
+            run += math.hypot(*(b - a))
+            if run >= lookahead_m:
+                return float(b[0]), float(b[1])
+        if len(path) < cells:  # the path reached the goal's cell
+            return self.goal
+        return float(path[-1][0]), float(path[-1][1])
+
+
+def outdated(plan: Plan, cost: Array, start: tuple[float, float], margin_m: float) -> bool:
+    """Whether ``cost`` (the map's cell costs now) calls for a new search from ``start``: a cell of
+    the path from there became dearer (an obstacle sensed on it), or a cell became cheaper where,
+    reached in a straight line and left by its best neighbour, it could shorten the path by more
+    than ``margin_m`` (a gap found open). Other changes leave the plan's path as it was."""
+    old, now = plan.cost.reshape(-1), cost.reshape(-1)
+    path = np.array(plan.path_cells(start))
+    if np.any(now[path] > old[path]):
+        return True
+    fell = np.flatnonzero(now < old)
+    if fell.size == 0:
+        return False
+    geo = plan.geometry
+    nx = geo.shape[1]
+    padded = plan.padded_cost_to_goal  # an inf border: every neighbour of a cell has an index
+    iy, ix = np.divmod(fell, nx)
+    best = np.full(fell.size, np.inf)
+    for dy, dx, step in _NEIGHBOURS:
+        np.minimum(best, padded[iy + 1 + dy, ix + 1 + dx] + step * geo.cell_m, out=best)
+    cx, cy = geo.origin[0] + (ix + 0.5) * geo.cell_m, geo.origin[1] + (iy + 0.5) * geo.cell_m
+    via = np.hypot(cx - start[0], cy - start[1]) + best
+    return bool(np.any(via < plan.cost_to_goal.reshape(-1)[path[0]] - margin_m))
+
+
+def _span(geometry: GridGeometry, axis: int) -> tuple[float, float]:
+    """The grid's extent along x (0) or y (1), less a hair, for clipping points into it [m]."""
+    lo = geometry.origin[axis]
+    hi = lo + geometry.shape[1 - axis] * geometry.cell_m
+    return lo + 1e-9, hi - 1e-9
