@@ -674,3 +674,43 @@ def test_an_unknown_search_is_refused_not_taken_for_the_field() -> None:
     object.__setattr__(cfg, "exploration", "ornstein-uhlenbeck")  # past the config's own check
     with pytest.raises(ValueError, match="make_search: exploration: expected one of 'field', .*'ornstein"):
         make_search(cfg, (10.0, 8.0))
+
+
+def test_a_long_run_whose_search_vanishes_stays_finite() -> None:
+    """Past trial 700 or so T(n) = 0.3 x 0.9^n is below 1e-30 rad/s: the draw is then no search
+    at all (``SEARCH_FLOOR_RPS``), and the weights stay finite instead of dividing the rounding of
+    s - mu by a vanishing sigma."""
+    learner = make_learner(t_decay=0.9, f_center=0.0)
+    learner.trial = 1000
+    learner.begin(obs())
+    learner.net.weights[0] = 0.0123  # a mean the rounding of p + mu - p misses
+    for k in range(30):
+        learner.act(obs(x=1.0 + 0.01 * k))
+        learner.feedback(0.5 if k % 2 else -0.5, obs(x=1.0 + 0.01 * (k + 1)), Outcome.RUNNING)
+    assert np.isfinite(learner.net.weights[: learner.net.size]).all()
+    assert learner._sigma == 0.0
+
+
+def test_the_actor_learns_only_from_positive_td_errors_where_asked() -> None:
+    for update, moves in (("always", True), ("positive", False)):
+        learner = make_learner(actor_update=update)
+        learner.begin(obs())
+        learner.act(obs())
+        learner.feedback(-1.0, obs(x=1.001), Outcome.RUNNING)  # delta = -1 + 0.3 u - u < 0, no split
+        assert bool(learner.net.weights[0] != 0.0) is moves
+    with pytest.raises(ValueError, match="LearnerConfig.actor_update: expected one of 'always', 'positive'"):
+        LearnerConfig(actor_update="sometimes")
+
+
+def test_self_imitation_drives_the_best_route_again_after_a_failure() -> None:
+    learner = make_learner(imitate=True)
+    for k in range(3):
+        learner.net.add(np.full(N_INPUTS, float(k)), 0.1 * k, -1.0)
+    learner._steps = [Step(0, np.zeros(N_INPUTS), 0.2, -0.5), Step(2, np.zeros(N_INPUTS), -0.1, -0.5)]
+    learner.end(SimpleNamespace(outcome=Outcome.GOAL, bias_calls=0, neurons=3, total_reinforcement=-1.0))
+    assert learner.best_path.tolist() == [0, 2]
+    learner.net.weights[:3] = 0.05  # the search's means drift after the route was found
+    learner._steps = [Step(1, np.zeros(N_INPUTS), 0.0, -3.0)]
+    learner.end(SimpleNamespace(outcome=Outcome.COLLISION, bias_calls=0, neurons=3, total_reinforcement=-3.0))
+    assert learner.net.weights[:3].tolist() == [0.0, 0.05, 0.0]  # the best route's neurons reset
+    assert learner.net.prototypes[[0, 2]].tolist() == pytest.approx([0.2, -0.1])

@@ -133,11 +133,17 @@ def test_the_fan_covers_each_cone_at_most_a_cell_apart() -> None:
 def test_cell_costs_grow_obstacles_by_the_clearance() -> None:
     occupied = np.zeros((20, 20), dtype=bool)
     occupied[10, 10] = True
-    cost = cell_costs(occupied, CFG)
+    bare = MapConfig(margin_m=0.0, inflation_m=0.0)
+    cost = cell_costs(occupied, bare)
     assert cost[10, 10] == BLOCKED_COST
-    assert cost[10, 13] == CFG.grown_cost  # 0.30 m away, within 0.35 m
-    assert cost[10, 14] == 1.0 and cost[12, 12] == CFG.grown_cost  # 0.40 m; 0.28 m diagonally
+    assert cost[10, 13] == bare.grown_cost  # 0.30 m away, within 0.35 m
+    assert cost[10, 14] == 1.0 and cost[12, 12] == bare.grown_cost  # 0.40 m; 0.28 m diagonally
     assert cost[13, 13] == 1.0  # 0.42 m
+    # with the inflation, beyond the clearance: 1 + (30 - 1) share ((inflation - d) / (inflation - 0.35))^2
+    inflated = MapConfig(margin_m=0.0, inflation_m=1.0, inflation_share=0.3)
+    cost = cell_costs(occupied, inflated)
+    assert cost[10, 14] == pytest.approx(1 + 29 * 0.3 * (0.6 / 0.65) ** 2)  # 0.40 m
+    assert cost[10, 13] == inflated.grown_cost and cost[10, 0] == 1.0  # 0.30 m; 1.0 m
 
 
 def test_the_cost_to_the_goal_on_an_empty_grid_is_the_octile_distance() -> None:

@@ -49,7 +49,8 @@ def _run(args: argparse.Namespace) -> dict[str, Any]:
 def _trials(args: argparse.Namespace) -> dict[str, Any]:
     from trc.experiment import bench
 
-    return bench.bench_trials(load_world(args.world), trials=args.trials, sim=sim_of(args))
+    trials = 1000 if args.trials is None else args.trials
+    return bench.bench_trials(load_world(args.world), trials=trials, sim=sim_of(args))
 
 
 def _can(args: argparse.Namespace) -> dict[str, Any]:
@@ -64,10 +65,17 @@ def _env(args: argparse.Namespace) -> dict[str, Any]:
     return bench.bench_env(load_world(args.world), sim=sim_of(args), **_rounds(args))
 
 
-def _ppo(args: argparse.Namespace) -> dict[str, Any]:
+def _rl(args: argparse.Namespace) -> dict[str, Any]:
     from trc.experiment import bench
 
-    return bench.bench_ppo(load_world(args.world), sim=sim_of(args))
+    return bench.bench_rl(load_world(args.world), sim=sim_of(args))
+
+
+def _map(args: argparse.Namespace) -> dict[str, Any]:
+    from trc.experiment import bench
+
+    trials = 50 if args.trials is None else args.trials
+    return bench.bench_map(load_world(args.world), trials=trials, sim=sim_of(args), **_rounds(args))
 
 
 #: What ``trc bench TARGET`` measures, each a function of the parsed arguments.
@@ -80,7 +88,8 @@ TARGETS: dict[str, Callable[[argparse.Namespace], dict[str, Any]]] = {
     "trials": _trials,
     "can": _can,
     "env": _env,
-    "ppo": _ppo,
+    "rl": _rl,
+    "map": _map,
 }
 
 
@@ -93,7 +102,9 @@ def register(sub: Any) -> None:
         "--rounds", type=int, help="alternating rounds, best kept (default: each benchmark's own)"
     )
     parser.add_argument(
-        "--trials", type=int, default=1000, help="trials of the run 'trials' measures (default 1000)"
+        "--trials",
+        type=int,
+        help="trials of the run 'trials' measures (default 1000), of the runs 'map' compares (default 50)",
     )
     add_sim_arguments(parser)
     add_json_argument(parser)

@@ -7,6 +7,8 @@ import math
 from pathlib import Path
 from typing import Any
 
+from hal import WORLDS_DIR
+from hal.world import shipped_world
 from trc.cli import add_json_argument, print_json
 
 
@@ -32,9 +34,17 @@ def register(sub: Any) -> None:
 
 
 def world_files(paths: list[Path]) -> list[Path]:
-    """The world files named, a directory standing for its ``*.toml`` files (sorted)."""
+    """The world files named, a directory standing for its ``*.toml`` files (sorted); a name
+    that is neither but a shipped world's (``paper``, ``suite``, ``suite/suite_04_u_trap``) is
+    the shipped file or directory."""
     files: list[Path] = []
     for path in paths:
+        if not path.exists() and not path.is_absolute() and ".." not in path.parts:
+            shipped = shipped_world(path)
+            if shipped is not None:
+                path = shipped
+            elif (WORLDS_DIR / path).is_dir():
+                path = WORLDS_DIR / path
         if path.is_dir():
             found = sorted(path.glob("*.toml"))
             if not found:

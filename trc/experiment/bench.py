@@ -17,6 +17,7 @@ import numpy as np
 import pybullet as p
 
 from hal import Command, Reading, SimConfig, World
+from trc.method.bias import BiasConfig
 
 
 def _rounds(rounds: int, *runs: Callable[[], float]) -> list[list[float]]:
@@ -197,8 +198,15 @@ def bench_learner(
     return out
 
 
-def bench_run(world: World, trials: int = 50, seed: int = 0, sim: SimConfig | None = None) -> dict[str, Any]:
-    """A whole training run (no files written): wall time and the physics' share of it."""
+def bench_run(
+    world: World,
+    trials: int = 50,
+    seed: int = 0,
+    sim: SimConfig | None = None,
+    bias: BiasConfig | None = None,
+) -> dict[str, Any]:
+    """A whole training run (its files in a temporary directory): wall time and the physics'
+    share of it; ``bias``: the bias's settings (default the paper's)."""
     import tempfile
 
     from hal.sim import SimRobot
@@ -213,7 +221,8 @@ def bench_run(world: World, trials: int = 50, seed: int = 0, sim: SimConfig | No
 
     with tempfile.TemporaryDirectory() as tmp:
         t0 = time.perf_counter()
-        result = train(world, tmp, TrainConfig(trials=trials, seed=seed, sim=sim or SimConfig()), factory)
+        cfg = TrainConfig(trials=trials, seed=seed, sim=sim or SimConfig(), bias=bias or BiasConfig())
+        result = train(world, tmp, cfg, factory)
         wall = time.perf_counter() - t0
     physics = sum(r.physics_seconds for r in robots)
     periods = sum(r.steps for r in result.rows)
@@ -364,20 +373,91 @@ def bench_env(
     }
 
 
-def bench_ppo(world: World, steps: int = 2048, sim: SimConfig | None = None) -> dict[str, Any]:
-    """PPO's training speed with one environment and with two, each in a process of its own
-    (``SubprocVecEnv``): the second uses both cores of a 2-core machine."""
+def bench_rl(
+    world: World, steps: int = 2048, sim: SimConfig | None = None, settings: str = "tuned"
+) -> dict[str, Any]:
+    """The RL baselines' training speed [environment steps / s] with the settings named: PPO with
+    one environment and with two, each in a process of its own (``SubprocVecEnv``: the second uses
+    both cores of a 2-core machine), SAC and TD3."""
     from trc.baselines.sb3 import steps_per_second
 
-    one = steps_per_second(world, "ppo", steps, n_envs=1, sim=sim)
-    two = steps_per_second(world, "ppo", steps, n_envs=2, sim=sim)
-    sac = steps_per_second(world, "sac", steps // 4, n_envs=1, sim=sim)
+    one = steps_per_second(world, "ppo", steps, n_envs=1, sim=sim, settings=settings)
+    two = steps_per_second(world, "ppo", steps, n_envs=2, sim=sim, settings=settings)
+    sac = steps_per_second(world, "sac", steps // 4, n_envs=1, sim=sim, settings=settings)
+    td3 = steps_per_second(world, "td3", steps // 4, n_envs=1, sim=sim, settings=settings)
     return {
         "world": world.name,
+        "settings": settings,
         "ppo_steps_per_s_1_env": one,
         "ppo_steps_per_s_2_envs": two,
         "speedup_2_envs": two / one,
         "sac_steps_per_s": sac,
+        "td3_steps_per_s": td3,
+    }
+
+
+def bench_map(
+    world: World, trials: int = 50, rounds: int = 3, sim: SimConfig | None = None
+) -> dict[str, Any]:
+    """The bias on the robot's own map: one map update from a reading, one search of the plan
+    (Dijkstra over the whole grid), the check of a plan against a changed map and one waypoint,
+    each timed on the map a bias-alone trial in ``world`` left; and a ``trials``-trial training
+    run with the map bias against one with the paper's bias, alternated ``rounds`` times."""
+    from hal.sim import SimRobot
+    from trc.method.agent import Agent, BiasController
+    from trc.method.map_bias import MapBias, bias_config
+    from trc.method.planner import Plan, cell_costs, outdated
+
+    cfg = bias_config("map")
+    with SimRobot(world, config=sim) as robot:
+        agent = Agent(robot, world)
+        bias = agent.make_bias(cfg)
+        assert isinstance(bias, MapBias)
+        readings: list[tuple[Any, Any]] = []
+        controller = BiasController(cfg, bias)
+        agent.run_trial(controller, seed=0)
+        episode = agent.begin(seed=1)
+        while episode.obs is not None and not episode.outcome.terminal and len(readings) < 40:
+            obs = episode.obs
+            assert obs.reading is not None
+            readings.append((obs.pose, obs.reading))
+            agent.advance(episode, controller.act(obs))
+    grid, plan = bias.grid, bias.plan()
+    saved = grid.logodds.copy()
+
+    def updates() -> None:
+        for pose, reading in readings:
+            grid.update(pose, reading.sonar_ranges, reading.bumpers)
+
+    update_us = _per_call_us(updates, 5, rounds) / len(readings)
+    grid.load(saved)
+    cost = cell_costs(grid.occupied(), cfg.map or bias.map_cfg)
+    search_ms = _per_call_us(lambda: Plan(grid.geometry, bias.goal, cost, bias._graph), 5, rounds) / 1000.0
+    start = (world.home.x, world.home.y)
+    check_us = _per_call_us(lambda: outdated(plan, cost, start, 0.5), 50, rounds)
+    waypoint_us = _per_call_us(lambda: plan.waypoint(start, bias.map_cfg.lookahead_m), 500, rounds)
+
+    def run(name: str) -> Callable[[], float]:
+        def timed() -> float:
+            t0 = time.perf_counter()
+            bench_run(world, trials=trials, sim=sim, bias=bias_config(name))
+            return time.perf_counter() - t0
+
+        return timed
+
+    per_round = _rounds(rounds, run("fuzzy"), run("map"))
+    fuzzy_s, map_s = (min(col) for col in zip(*per_round, strict=True))
+    return {
+        "world": world.name,
+        "cells": int(grid.logodds.size),
+        "map_update_us": update_us,
+        "plan_search_ms": search_ms,
+        "plan_check_us": check_us,
+        "waypoint_us": waypoint_us,
+        "run_s_fuzzy": fuzzy_s,
+        "run_s_map": map_s,
+        "map_over_fuzzy": _ratio(per_round, 1, 0),
+        "target_ratio": 1.25,
     }
 
 

@@ -90,6 +90,7 @@ def save(directory: str | Path, learner: Learner, meta: dict[str, Any]) -> Path:
         "weights": net.weights[: net.size],
         "cooled": net.cooled[: net.size],
         "fail_counts": learner.fail_counts,
+        "best_path": learner.best_path,
     }
     if learner.memory is not None:  # the map of a bias on the map
         arrays["map"] = learner.memory
@@ -181,6 +182,7 @@ def restore(directory: str | Path, learner: Learner) -> dict[str, Any]:
         with np.load(io.BytesIO(data)) as arrays:
             fields = {k: np.array(arrays[k]) for k in (*NET_FIELDS, "fail_counts")}
             saved_map = np.array(arrays["map"], dtype=float) if "map" in arrays.files else None
+            best_path = np.array(arrays["best_path"], dtype=np.int64) if "best_path" in arrays.files else None
     except Exception as exc:  # numpy raises many kinds on a damaged archive
         raise CheckpointError(f"{npz}: damaged: {exc}") from None
     if fields["centres"].shape[0] != n:
@@ -200,6 +202,10 @@ def restore(directory: str | Path, learner: Learner) -> dict[str, Any]:
         raise CheckpointError(
             f"{npz}: map: expected a grid of shape {learner.memory.shape}, got {saved_map.shape}"
         )
+    if best_path is not None and best_path.size and (best_path.min() < 0 or best_path.max() >= n):
+        raise CheckpointError(
+            f"{npz}: best_path: expected indices of the {n} neurons, got {best_path.tolist()[:5]}"
+        )
     saved = learner.rng.bit_generator.state
     try:
         learner.rng.bit_generator.state = rng_state
@@ -214,6 +220,8 @@ def restore(directory: str | Path, learner: Learner) -> dict[str, Any]:
     learner.r_max = -math.inf if r_max_value is None else float(r_max_value)
     learner.goals, learner.first_goal = goals, first_goal
     learner.fail_counts = fields["fail_counts"]
+    if best_path is not None:  # a checkpoint of an older format revision has none: no best path kept
+        learner.best_path = best_path
     if (
         saved_map is not None and learner.memory is not None
     ):  # else the run's bias differs: refused by its check

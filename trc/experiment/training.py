@@ -55,7 +55,7 @@ from trc.experiment.runinfo import RunInfo, check_same_run, run_meta
 from trc.experiment.runlock import run_lock
 from trc.method.agent import Agent, Observation, check_limits
 from trc.method.learner import Learner
-from trc.method.map_bias import MapBias, make_bias
+from trc.method.map_bias import Bias, MapBias, make_bias
 from trc.method.trainer import Outcome, f1_obstacles, f2_goal
 
 
@@ -63,19 +63,23 @@ class ControllerLost(HardwareTimeout):
     """Trial after trial aborted: the robot's controller does not answer any more."""
 
 
-def make_learner(world: World, cfg: TrainConfig, spec: RobotSpec | None = None) -> Learner:
-    """A fresh learner for ``world``, seeded from ``cfg.seed``, with the bias ``cfg.bias`` asks
-    for (``trc.method.map_bias.make_bias``: on the map, the sonars of ``spec``, by default the
+def make_learner(
+    world: World, cfg: TrainConfig, spec: RobotSpec | None = None, bias: Bias | None = None
+) -> Learner:
+    """A fresh learner for ``world``, seeded from ``cfg.seed``, with ``bias`` (a
+    ``trc.method.map_bias.Bias`` of one's own) or the bias ``cfg.bias`` asks for
+    (``trc.method.map_bias.make_bias``: on the map, the sonars of ``spec``, by default the
     robot's URDF's)."""
     trainer = cfg.trainer
 
     def terms(obs: Observation) -> float:
         return f1_obstacles(obs.depths, obs.bumped, trainer) + f2_goal(obs.theta, trainer)
 
-    bias = None
-    if not cfg.no_bias:
+    if bias is None and not cfg.no_bias:
         bias = make_bias(cfg.bias, spec or RobotSpec.from_urdf(), world.arena, world.goal)
-    return Learner(cfg.learner, world.arena, bias, terms, np.random.default_rng(cfg.seed))
+    return Learner(
+        cfg.learner, world.arena, None if cfg.no_bias else bias, terms, np.random.default_rng(cfg.seed)
+    )
 
 
 @dataclass

@@ -42,27 +42,8 @@ The open points, decided:
   straight line to the goal; and where two rules pull to opposite sides the turn is too weak
   to clear a wall.
 
-  Measured with the bias alone on 50 generated worlds (the development suite,
-  ``trc worlds generate --seed 1``; the committed suite, seed 0, only judged the choice), from
-  home and from each world's two other starts, 150 runs, and on 31 worlds of one post (radius
-  0.15-0.8 m) or one wall (0.6-4 m) centred on the straight line 2-6 m ahead:
-
-  | decision | suite runs reached | of them from home | line worlds reached |
-  | --- | --- | --- | --- |
-  | centroid (the paper's, literally) | 64 | 14 | 0 |
-  | "open": drop the less free side where the front is near | 85 | 24 | 29 (4 m walls: virtual collisions) |
-  | the same, the freer side by the depths alone (a far corner can outweigh a near side) | 85 | 24 | 29 |
-  | the same wherever L and R are both active | 85 | 25 | 27 |
-  | the same, dropping in proportion to the front's nearness | 78 | 22 | 18 |
-  | keep the larger of L and R (mean of maxima) | 82 | 23 | 24 (small posts: it flips with the goal side) |
-  | resolve only the rules naming L and R, to the open side | 79 | 22 | 21 |
-
-  On the committed suite (judging only): from home 22 of 50 worlds against the centroid's 18,
-  from home and the two other starts 78 of 150 runs against 63.
-
-  "open" leaves paper.toml's Figure 3 as it was (10.95 m). Walls with a gap, staggered walls and
-  U traps stay hard for any of them: the robot must guess the side of a gap it cannot see, and
-  turning away from a long wall takes it beyond Theta (a virtual collision).
+  The measurements behind the choice (against five other decisions, on a development suite)
+  are in ``docs/bias.md``.
 """
 
 from __future__ import annotations

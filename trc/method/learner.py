@@ -62,6 +62,7 @@ from trc.method.learner_config import LearnerConfig
 from trc.method.network import Network, count_grid
 from trc.method.rules import (
     N_INPUTS,
+    SEARCH_FLOOR_RPS,
     eligibility,
     search_width,
     situation,
@@ -96,6 +97,7 @@ class Snapshot:
     first_goal: int | None  # the trial (from 0) that first reached the goal
     fail_counts: Array  # failed trials through each cell of the estimated position
     bias_state: Array | None = None  # the bias's own memory (the map of a ``MapBias``), if it has one
+    best_path: npt.NDArray[np.int64] | None = None  # the neurons of the best trajectory
 
 
 #: The searches of eq. 6 by ``LearnerConfig.exploration``: each made from the config and the arena.
@@ -166,6 +168,7 @@ class Learner:
         self.first_goal: int | None = None  # n of the first trial that reached it
         self.fail_counts = np.zeros(count_grid(arena, cfg.count_cell_m))  # failed trials per cell
         self.r_max = -math.inf  # best R of a trajectory that reached the goal
+        self.best_path = np.zeros(0, dtype=np.int64)  # the neurons along that trajectory
         self.greedy = False  # deterministic mode: sigma = 0, no learning, no growth
         self.bias_calls = 0
         self._steps: list[Step] = []
@@ -273,6 +276,8 @@ class Learner:
         cell = self._cell(obs.pose.x, obs.pose.y) if cfg.count_gain > 0 else (0, 0)
         if cfg.count_gain > 0 and sigma > 0:
             sigma *= 1.0 + cfg.count_gain * math.sqrt(self.fail_counts[cell])
+        if sigma < SEARCH_FLOOR_RPS:
+            sigma = 0.0
         s = self._draw(mu, sigma, obs)
         p = float(net.prototypes[j])
         a = min(max(p + s, -limit), limit)
@@ -322,8 +327,9 @@ class Learner:
             self._steps[-1].neuron = self._add(self._x, self._obs)
         else:
             net.utilities[j] = utility_update(u_j, delta, cfg)
-            e = eligibility(self._s, self._mu, self._sigma)
-            net.weights[j] = weight_update(float(net.weights[j]), delta, e, cfg)
+            if delta > 0 or cfg.actor_update == "always":
+                e = eligibility(self._s, self._mu, self._sigma)
+                net.weights[j] = weight_update(float(net.weights[j]), delta, e, cfg)
             net.shift(j, self._x, cfg.epsilon)
         self._x, self._obs, self._current = x_next, obs, i
 
@@ -331,6 +337,8 @@ class Learner:
         trial.bias_calls = self.bias_calls
         trial.neurons = self.net.size
         if not self.greedy and trial.outcome is not Outcome.ABORTED:
+            if trial.outcome is not Outcome.GOAL and self.cfg.imitate and self.best_path.size:
+                self.net.weights[self.best_path] = 0.0  # the best route's actions, its prototypes
             if trial.outcome is not Outcome.GOAL and self.cfg.count_gain > 0:
                 cells = {st.cell for st in self._steps if st.neuron >= 0}
                 for c in cells:
@@ -346,6 +354,7 @@ class Learner:
                 if trial.total_reinforcement > self.r_max:
                     self.replace_prototypes(self._steps)
                     self.r_max = trial.total_reinforcement
+                    self.best_path = on_path
                 elif self.cfg.consolidate > 0:
                     self.consolidate(self._steps)
             self.trial += 1
@@ -362,6 +371,7 @@ class Learner:
             self.first_goal,
             self.fail_counts.copy(),
             None if self.memory is None else self.memory.copy(),
+            self.best_path.copy(),
         )
 
     def restore(self, snap: Snapshot) -> None:
@@ -373,6 +383,8 @@ class Learner:
         self.rng.bit_generator.state = snap.rng_state
         if snap.bias_state is not None:
             self.memory = snap.bias_state
+        if snap.best_path is not None:
+            self.best_path = snap.best_path.copy()
 
     # -- along a successful trajectory ------------------------------------------------------------
     def back_up(self, steps: list[Step]) -> None:

@@ -12,6 +12,7 @@ from typing import Any
 from trc.method.anneal import ANNEALS
 from trc.method.search import SEARCHES
 
+ACTOR_UPDATES = ("always", "positive")  # LearnerConfig.actor_update
 MAX_HOLD_PERIODS = 10_000  # a hold longer than any trial is no hold [control periods]
 # lengths whose scale a learner can use at all: a depth scale of 1e-300 m makes every distance of
 # eq. 7 overflow, a field or a cell of a micrometre a lattice or a grid of more points than memory
@@ -55,16 +56,22 @@ class LearnerConfig:
     sigma_inherit: float = 0.0  # Σ_i: a novel situation this near a centre takes its prototype [normalized^2]
     count_gain: float = 0.0  # ν: sigma times 1 + ν sqrt(N), N the failed trials through the cell [1]
     count_cell_m: float = 1.0  # side of the cells of the estimated position N counts over [m]
+    # the actor's update (eqs. 11-12): "always", or "positive": only on a positive TD error, the
+    # action beat the critic's expectation (van Hasselt and Wiering 2007, CACLA)
+    actor_update: str = "always"
+    # self-imitation (after Oh et al. 2018): after a trial that failed, the neurons of the best
+    # trajectory so far drive its actions again (w_j := 0 about their prototypes, which hold them)
+    imitate: bool = False
     max_turn_rate_rps: float = math.pi / 9  # actions are clipped to +- this [rad/s]
     depth_scale_m: float = 6.0  # D' = D / this in the situation of eq. 3 [m]
 
     def __post_init__(self) -> None:
         for f in dataclasses.fields(self):
             value = getattr(self, f.name)
-            if f.name == "backup":
+            if f.name in ("backup", "imitate"):
                 if not isinstance(value, bool):
-                    raise ValueError(f"LearnerConfig.backup: expected true or false, got {value!r}")
-            elif f.name in ("anneal", "exploration"):
+                    raise ValueError(f"LearnerConfig.{f.name}: expected true or false, got {value!r}")
+            elif f.name in ("anneal", "exploration", "actor_update"):
                 if not isinstance(value, str):
                     raise ValueError(f"LearnerConfig.{f.name}: expected a string, got {value!r}")
             elif isinstance(value, bool) or not isinstance(value, int | float) or not math.isfinite(value):
@@ -89,6 +96,11 @@ class LearnerConfig:
             )
         if not 0 <= self.epsilon <= 1:
             raise ValueError(f"LearnerConfig.epsilon: expected in [0, 1], got {self.epsilon!r}")
+        if self.actor_update not in ACTOR_UPDATES:
+            raise ValueError(
+                f"LearnerConfig.actor_update: expected one of {', '.join(map(repr, ACTOR_UPDATES))}, "
+                f"got {self.actor_update!r}"
+            )
         if self.anneal not in ANNEALS:
             raise ValueError(
                 f"LearnerConfig.anneal: expected one of {', '.join(map(repr, ANNEALS))}, got {self.anneal!r}"

@@ -15,15 +15,19 @@ observation it gives a turn rate; ``observe`` is told of every observation, aske
 
 from __future__ import annotations
 
+import dataclasses
+import math
 from typing import TYPE_CHECKING, Protocol
 
 import numpy as np
+import numpy.typing as npt
 
 from hal import Pose, RobotSpec
 from trc.method.bias import BiasConfig, bias_turn_rate
 from trc.method.geometry import goal_angle
 from trc.method.mapping import MapConfig, OccupancyGrid
 from trc.method.planner import GridGraph, Plan, cell_costs, outdated, update_costs
+from trc.method.regions import region_depths, region_masks
 
 REPLAN_GAIN_M = 0.5  # a passage found open is searched through where it may save this much [m]
 
@@ -73,6 +77,8 @@ class MapBias:
         self._checked = -1  # the map's version the plan was last checked against
         self._cost = np.zeros(0)  # the cell costs of the map at that version
         self.replans = 0  # searches made
+        self._masks = region_masks(spec)
+        self._clear_cfg = dataclasses.replace(cfg, d_a=cfg.map.clear_d_a)
 
     def begin(self, obs: Observation) -> None:
         """A trial starts: its first reading goes into the map, and the plan is made afresh when
@@ -115,7 +121,57 @@ class MapBias:
         return goal_angle(obs.pose, self.waypoint(obs.pose))
 
     def __call__(self, obs: Observation) -> float:
-        return float(bias_turn_rate(obs.depths, self.goal_input(obs), self.cfg))
+        pose = obs.pose
+        waypoint = self.waypoint(pose)
+        theta = goal_angle(pose, waypoint)
+        passage = self.map_cfg.passage
+        if passage == "corridor" and obs.reading is not None:
+            ranges = corridor_ranges(
+                self.grid.spec, pose, obs.reading.sonar_ranges, waypoint, self.map_cfg.corridor_m
+            )
+            return float(bias_turn_rate(region_depths(ranges, self._masks), theta, self.cfg))
+        if passage == "clear" and self.way_is_clear(pose, waypoint):
+            return float(bias_turn_rate(obs.depths, theta, self._clear_cfg))
+        return float(bias_turn_rate(obs.depths, theta, self.cfg))
+
+    def way_is_clear(self, pose: Pose, waypoint: tuple[float, float]) -> bool:
+        """Whether the straight way from ``pose`` to ``waypoint`` crosses only cells the map
+        shows clear of obstacles by the clearance (cost 1: no obstacle, no grown margin)."""
+        plan = self.plan(pose)
+        n = max(
+            2, int(math.hypot(waypoint[0] - pose.x, waypoint[1] - pose.y) / self.grid.geometry.cell_m) + 1
+        )
+        xs, ys = np.linspace(pose.x, waypoint[0], n), np.linspace(pose.y, waypoint[1], n)
+        iy, ix, inside = self.grid.geometry.cells(xs, ys)
+        return bool(np.all(plan.cost[iy[inside], ix[inside]] <= 1.0))
+
+
+def corridor_ranges(
+    spec: RobotSpec,
+    pose: Pose,
+    ranges: npt.ArrayLike,
+    waypoint: tuple[float, float],
+    half_width_m: float,
+) -> npt.NDArray[np.float64]:
+    """The sonar ranges with every echo farther than ``half_width_m`` from the straight way
+    between the robot's centre and ``waypoint`` read as the time-out (nothing there): what
+    presses the avoidance is what lies on the way, not the sides of a passage it runs through.
+    An echo near the robot is near the way's start, so it still presses."""
+    z = np.asarray(ranges, dtype=float).copy()
+    c, s = math.cos(pose.theta), math.sin(pose.theta)
+    sx = np.array([o.x for o in spec.sonars])
+    sy = np.array([o.y for o in spec.sonars])
+    yaw = np.array([o.yaw for o in spec.sonars])
+    bx, by = sx + z * np.cos(yaw), sy + z * np.sin(yaw)  # the echoes in the base frame
+    ex, ey = pose.x + c * bx - s * by, pose.y + s * bx + c * by
+    ax, ay = pose.x, pose.y
+    dx, dy = waypoint[0] - ax, waypoint[1] - ay
+    length2 = dx * dx + dy * dy
+    t = np.clip(((ex - ax) * dx + (ey - ay) * dy) / length2, 0.0, 1.0) if length2 > 0 else np.zeros_like(ex)
+    off = np.hypot(ex - (ax + t * dx), ey - (ay + t * dy))
+    echo = z < spec.sonar_max_range_m - 1e-9
+    z[echo & (off > half_width_m)] = spec.sonar_max_range_m
+    return z
 
 
 def make_bias(

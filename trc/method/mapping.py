@@ -36,6 +36,9 @@ from hal import Pose, RobotSpec
 Array = npt.NDArray[np.float64]
 
 
+PASSAGES = ("none", "corridor", "clear")  # MapConfig.passage
+
+
 @dataclass(frozen=True)
 class MapConfig:
     """The map's resolution, its sensor model's figures and the planner's (``trc.method.planner``)."""
@@ -51,7 +54,17 @@ class MapConfig:
     occupied_above: float = 0.4  # a cell with log odds above this is an obstacle to the planner [1]
     clearance_m: float = 0.35  # obstacles grown by this for planning (half the robot's width + 5 cm) [m]
     grown_cost: float = 30.0  # cost per metre inside the grown margin, relative to free space's 1 [1]
+    # beyond the clearance the cost falls from inflation_share x grown_cost to 1 at inflation_m
+    # (quadratically; a path keeps to the middle of a passage and meets it straight on); 0: none
+    inflation_m: float = 1.0  # [m]
+    inflation_share: float = 0.1  # [1]
     lookahead_m: float = 1.0  # the waypoint lies this far along the planned path [m]
+    # how the avoidance treats a passage the plan runs through (``trc.method.map_bias``):
+    # "none" (the fuzzy avoidance as it is), "corridor" (only echoes within ``corridor_m`` of the
+    # way to the waypoint press), "clear" (d_a lowered to ``clear_d_a`` while that way is clear)
+    passage: str = "corridor"
+    corridor_m: float = 0.45  # half width of the way to the waypoint whose echoes press [m]
+    clear_d_a: float = 0.5  # d_a while the way to the waypoint is clear on the map (eq. 2) [1]
 
     def __post_init__(self) -> None:
         positive = ("cell_m", "l_occupied", "l_bumper", "l_bound", "arc_depth_m", "lookahead_m", "grown_cost")
@@ -73,6 +86,19 @@ class MapConfig:
             raise ValueError(
                 f"MapConfig.occupied_above: expected 0 <= it < l_bound ({self.l_bound:g}), "
                 f"got {self.occupied_above!r}"
+            )
+        if self.passage not in PASSAGES:
+            raise ValueError(
+                f"MapConfig.passage: expected one of {', '.join(PASSAGES)}, got {self.passage!r}"
+            )
+        if not 0 < self.corridor_m <= 5:
+            raise ValueError(f"MapConfig.corridor_m: expected more than 0 to 5 m, got {self.corridor_m!r}")
+        if not 0 <= self.clear_d_a <= 1:
+            raise ValueError(f"MapConfig.clear_d_a: expected 0 to 1, got {self.clear_d_a!r}")
+        if not (0 <= self.inflation_m <= 5 and 0 <= self.inflation_share <= 1):
+            raise ValueError(
+                f"MapConfig: expected inflation_m 0 to 5 m and inflation_share 0 to 1, got "
+                f"{self.inflation_m!r}, {self.inflation_share!r}"
             )
         if not 0 <= self.clearance_m <= 5:
             raise ValueError(f"MapConfig.clearance_m: expected 0 to 5 m, got {self.clearance_m!r}")
@@ -105,6 +131,15 @@ class GridGeometry:
     def centre(self, iy: int, ix: int) -> tuple[float, float]:
         """The centre (x, y) [m] of cell (iy, ix)."""
         return self.origin[0] + (ix + 0.5) * self.cell_m, self.origin[1] + (iy + 0.5) * self.cell_m
+
+    def outside(self, arena: tuple[float, float]) -> npt.NDArray[np.bool_]:
+        """(ny, nx) the cells whose centre lies outside the arena [0, W] x [0, H]."""
+        ny, nx = self.shape
+        xs = self.origin[0] + (np.arange(nx) + 0.5) * self.cell_m
+        ys = self.origin[1] + (np.arange(ny) + 0.5) * self.cell_m
+        out_x = (xs < 0) | (xs > arena[0])
+        out_y = (ys < 0) | (ys > arena[1])
+        return out_y[:, None] | out_x[None, :]
 
     def extent(self) -> tuple[float, float, float, float]:
         """(x_min, x_max, y_min, y_max) [m], for ``imshow``."""
@@ -214,8 +249,9 @@ class OccupancyGrid:
     """
 
     def __init__(self, spec: RobotSpec, arena: tuple[float, float], cfg: MapConfig) -> None:
-        self.spec, self.cfg = spec, cfg
+        self.spec, self.cfg, self.arena = spec, cfg, arena
         self.geometry = GridGeometry.covering(arena, cfg)
+        self._outside = self.geometry.outside(arena)
         self.logodds = np.zeros(self.geometry.shape)
         self.version = 0
         self._fan = fan(spec, cfg)
@@ -224,8 +260,10 @@ class OccupancyGrid:
         self._changes: list[npt.NDArray[np.int64]] | None = []  # see ``take_changes``
 
     def occupied(self) -> npt.NDArray[np.bool_]:
-        """(ny, nx) the cells that are obstacles to the planner."""
-        return self.logodds > self.cfg.occupied_above
+        """(ny, nx) the cells that are obstacles to the planner: those the map shows occupied and
+        those outside the arena (the robot knows the arena it works in, as it knows its goal; the
+        map's margin beyond it only keeps what a drifting estimate senses there)."""
+        return (self.logodds > self.cfg.occupied_above) | self._outside
 
     def update(self, pose: Pose, sonar_ranges: npt.ArrayLike, bumpers: npt.ArrayLike) -> None:
         """One control period's reading, sensed at the estimated ``pose``: the period's evidence

@@ -39,6 +39,10 @@ def cell_costs(occupied: npt.NDArray[np.bool_], cfg: MapConfig) -> Array:
     if not occupied.any():
         return cost
     distance = ndimage.distance_transform_edt(~occupied) * cfg.cell_m  # to the nearest occupied cell
+    if cfg.inflation_m > cfg.clearance_m:  # beyond the clearance, a cost falling to 1 at inflation_m
+        band = (distance > cfg.clearance_m) & (distance < cfg.inflation_m)
+        fall = (cfg.inflation_m - distance[band]) / (cfg.inflation_m - cfg.clearance_m)
+        cost[band] = 1.0 + (cfg.grown_cost - 1.0) * cfg.inflation_share * fall**2
     cost[distance <= cfg.clearance_m] = cfg.grown_cost
     cost[occupied] = BLOCKED_COST
     return cost
@@ -51,7 +55,7 @@ def update_costs(
     the cells ``changed`` (flat indices) became or stopped being obstacles: only the window they
     can affect is computed again; returns it (rows, columns)."""
     ny, nx = occupied.shape
-    reach = math.ceil(cfg.clearance_m / cfg.cell_m) + 1
+    reach = math.ceil(max(cfg.clearance_m, cfg.inflation_m) / cfg.cell_m) + 1
     iy, ix = np.divmod(changed, nx)
     y0, y1 = max(int(iy.min()) - reach, 0), min(int(iy.max()) + reach + 1, ny)
     x0, x1 = max(int(ix.min()) - reach, 0), min(int(ix.max()) + reach + 1, nx)

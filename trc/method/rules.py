@@ -39,6 +39,12 @@ def temperature(trial: int, cfg: LearnerConfig) -> float:
     return cfg.t0 * cfg.t_decay**trial
 
 
+#: A search narrower than this is none [rad/s]: the robot's turn rate is quantized to 1e-4 rad/s,
+#: and the eligibility (s - mu) / sigma of so narrow a draw would be the rounding of s - mu over a
+#: vanishing sigma (at T(n) = 0.3 x 0.9^n past trial 700 or so, ever larger, then inf and nan).
+SEARCH_FLOOR_RPS = 1e-6
+
+
 def search_width(u: float, trial: int, cfg: LearnerConfig) -> float:
     """Eq. 6: sigma = T(n) f(u_j), f falling from 1 to 0 as the utility rises."""
     z = cfg.f_slope * (u - cfg.f_center)
