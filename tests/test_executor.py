@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 import os
 import shutil
 import time
@@ -10,6 +11,7 @@ from pathlib import Path
 import pytest
 
 from hal import WORLDS_DIR
+from trc.cli import main
 from trc.experiment.benchmark import benchmark, markdown
 from trc.experiment.executor import ROOT, LocalExecutor, make_executor
 from trc.experiment.runconfig import TrainConfig
@@ -182,3 +184,73 @@ def test_a_ray_job_s_failure_is_its_own_error_and_a_bad_address_one_line_at_once
     assert err.count("\n") == 1 and err.startswith("error: --address 127.0.0.1:1: no Ray cluster answers"), (
         err
     )
+
+
+def _free_port() -> int:
+    import socket
+
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return int(s.getsockname()[1])
+
+
+@pytest.mark.slow
+def test_a_sweep_through_the_ray_client(tmp_path: Path) -> None:
+    """``--address ray://HOST:PORT`` with what the extra ``cluster`` installs (``ray[client]``): a
+    Ray head started here with its client server, a benchmark run through it from a driver that
+    shares no files with it, its run directory sent back (``--keep-runs``)."""
+    pytest.importorskip("ray")
+    pytest.importorskip("grpc")  # Ray's client; the extra installs ray[client]
+    import signal
+    import subprocess
+    import tempfile
+    import time
+
+    gcs, client, workers = _free_port(), _free_port(), _free_port()
+    short = tempfile.mkdtemp(prefix="ray", dir="/tmp")  # Ray's socket paths must stay short
+    head = subprocess.Popen(
+        [
+            "ray",
+            "start",
+            "--head",
+            "--block",
+            f"--port={gcs}",
+            f"--ray-client-server-port={client}",
+            "--num-cpus=1",
+            "--include-dashboard=false",
+            f"--temp-dir={short}",
+            f"--min-worker-port={workers}",
+            f"--max-worker-port={workers + 50}",
+        ],
+        stdout=subprocess.DEVNULL,
+        stderr=(tmp_path / "head.log").open("w"),
+        start_new_session=True,
+    )
+    try:
+        out, argv = tmp_path / "b", ["benchmark", "--worlds", "open", "--seeds", "1", "--trials", "2"]
+        argv += [
+            "--executor",
+            "ray",
+            "--address",
+            f"ray://127.0.0.1:{client}",
+            "--keep-runs",
+            "--out",
+            str(out),
+        ]
+        deadline = time.monotonic() + 60
+        while True:  # the head takes some seconds to answer
+            status = main(argv)
+            if status == 0 or time.monotonic() > deadline:
+                break
+            time.sleep(2)
+        assert status == 0
+        assert (out / "runs" / "open" / "seed_0" / "trials.csv").exists()
+        assert json.loads((out / "benchmark.json").read_text())["records"][0]["world"] == "open"
+    finally:
+        os.killpg(head.pid, signal.SIGTERM)
+        try:
+            head.wait(30)
+        except subprocess.TimeoutExpired:  # a head that does not stop on its own
+            os.killpg(head.pid, signal.SIGKILL)
+            head.wait(30)
+        shutil.rmtree(short, ignore_errors=True)
