@@ -140,10 +140,10 @@ sys.exit(main(["train", "--world", {str(OPEN)!r}, "--trials", "3", "--out", {str
     def resume_without_checkpoint(self) -> tuple[str, str]:
         out = self.run_run("no_meta")
         (out / "learner.json").unlink()
-        kept = digest(out / "trials.csv", out / "trajectories.npz")
+        kept = digest(out / "trials.csv", *sorted((out / "trajectories").glob("*.npz")))
         verdict = refused(train(out, "--resume", trials=3), "learner.json: missing")
-        if digest(out / "trials.csv", out / "trajectories.npz") != kept:
-            return "loss", "trials.csv or trajectories.npz overwritten"
+        if digest(out / "trials.csv", *sorted((out / "trajectories").glob("*.npz"))) != kept:
+            return "loss", "trials.csv or a trajectory overwritten"
         return verdict
 
     def two_writers(self) -> tuple[str, str]:
@@ -403,8 +403,8 @@ train(load_world({str(OPEN)!r}), {str(out)!r}, TrainConfig(trials=1, trainer=Tra
     # -- tracebacks ------------------------------------------------------------------------------------
     def damaged_trajectories(self) -> tuple[str, str]:
         out = self.run_run("damaged_npz")
-        (out / "trajectories.npz").write_bytes(b"not a zip")
-        return refused(train(out, "--resume", trials=3), "trajectories.npz: damaged")
+        (out / "trajectories" / "trial_0002.npz").write_bytes(b"not a zip")  # a trial's own file
+        return refused(train(out, "--resume", trials=3), "trial_0002.npz: damaged")
 
     def meta_field(
         self, key: str, value: object = None, resume: bool = False
@@ -519,7 +519,7 @@ train(load_world({str(OPEN)!r}), {str(out)!r}, TrainConfig(trials=1, trainer=Tra
             ("wrong", "evaluate from another directory, relative --world", self.evaluate_elsewhere),
             ("wrong", "--out naming a file", self.out_is_file),
             ("wrong", "--resume DIR --out X", self.resume_and_out),
-            ("trace", "damaged trajectories.npz", self.damaged_trajectories),
+            ("trace", "a damaged trajectory of a trial", self.damaged_trajectories),
             *(
                 ("trace", f"evaluate: learner.json without {k}", self.meta_field(k))
                 for k in ("seed", "no_bias", "world", "trials_recorded")

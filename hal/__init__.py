@@ -2,7 +2,7 @@
 
 Backends are chosen by name and imported lazily, so the CAN side never imports PyBullet::
 
-    with hal.make_robot("sim", world="experiments/worlds/paper.toml") as robot:
+    with hal.make_robot("sim", world="paper") as robot:
         reading = robot.reset(robot.world.home)
         reading = robot.step(hal.Command(0.3, 0.0))
 """

@@ -226,6 +226,20 @@ def shipped_world(name: str | Path) -> Path | None:
     return None
 
 
+def recorded_path(path: str | Path, base: str | Path | None = None) -> str:
+    """A world file's path as a record keeps it, so that the record means the same file on another
+    machine: a shipped world by its name relative to ``WORLDS_DIR`` (``suite/suite_04_u_trap.toml``,
+    which ``load_world`` finds from any directory); another file relative to ``base`` where it lies
+    below it; else its absolute path."""
+    if not str(path):
+        return ""
+    resolved = Path(path).resolve()
+    for root in (WORLDS_DIR.resolve(), Path(base).resolve() if base is not None else None):
+        if root is not None and resolved.is_relative_to(root):
+            return resolved.relative_to(root).as_posix()
+    return str(resolved)
+
+
 def load_world(path: str | Path) -> World:
     """Read and validate the world file at ``path``; a path that names no file but a shipped
     world (``shipped_world``: ``paper``, ``suite/suite_04_u_trap``) is that world's file."""

@@ -237,8 +237,8 @@ def test_a_sweep_through_the_ray_client(tmp_path: Path) -> None:
             "--out",
             str(out),
         ]
-        deadline = time.monotonic() + 60
-        while True:  # the head takes some seconds to answer
+        deadline = time.monotonic() + 150
+        while True:  # the head and its client server take some seconds to answer, more on a busy machine
             status = main(argv)
             if status == 0 or time.monotonic() > deadline:
                 break

@@ -169,3 +169,19 @@ def test_a_digest_of_every_field_still_names_the_world(tmp_path: Path) -> None:
     every = hashlib.sha256(json.dumps(fields, sort_keys=True, separators=(",", ":")).encode()).hexdigest()
     assert every != world.digest() and world.matches_digest(every)
     assert not world.matches_digest("0" * 64)
+
+
+def test_a_record_names_a_shipped_world_so_that_any_machine_finds_it(tmp_path: Path, monkeypatch) -> None:
+    """``recorded_path``: a shipped world by its name (which ``load_world`` finds from any
+    directory), a file below the base relative to it, another file absolute."""
+    from hal.world import recorded_path
+
+    assert recorded_path(WORLDS_DIR / "suite" / "suite_04_u_trap.toml") == "suite/suite_04_u_trap.toml"
+    assert recorded_path(WORLDS_DIR / "paper.toml", tmp_path) == "paper.toml"
+    mine = tmp_path / "mine" / "w.toml"
+    mine.parent.mkdir()
+    mine.write_text((WORLDS_DIR / "open.toml").read_text())
+    assert recorded_path(mine, tmp_path) == "mine/w.toml"
+    assert recorded_path(mine) == str(mine.resolve())
+    monkeypatch.chdir(tmp_path / "mine")  # elsewhere: the shipped name still loads
+    assert load_world(recorded_path(WORLDS_DIR / "suite" / "suite_04_u_trap.toml")).name == "suite_04_u_trap"

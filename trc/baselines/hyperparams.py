@@ -65,7 +65,28 @@ _ZOO_TD3: dict[str, Any] = {
 ZOO: dict[str, dict[str, Any]] = {"ppo": _ZOO_PPO, "sac": _ZOO_SAC, "td3": _ZOO_TD3}
 
 #: The figures the development search changed in the zoo's sets (docs/compare/tuning.md).
-TUNED_CHANGES: dict[str, dict[str, Any]] = {"ppo": {}, "sac": {}, "td3": {}}
+TUNED_CHANGES: dict[str, dict[str, Any]] = {
+    # trial 4 of 8: mean success 0.21 on the development worlds (the zoo's: 0.007)
+    "ppo": {
+        "batch_size": 8,
+        "ent_coef": 0.018874961570292483,
+        "gamma": 0.95,
+        "learning_rate": 3.381514267820288e-05,
+        "n_steps": 8,
+        "policy_kwargs": {"log_std_init": -1.0499930129585047, "ortho_init": False},
+    },
+    # trial 2 of 3: mean success 0.33 (the zoo's: 0.23)
+    "sac": {
+        "learning_rate": 0.0006903521707993515,
+        "gamma": 0.95,
+        "ent_coef": 0.01,
+        "train_freq": 1,
+        "gradient_steps": 1,
+        "policy_kwargs": {"log_std_init": -1.2023066358833425, "net_arch": [64, 64], "use_sde": True},
+    },
+    # trial 1 of 3: mean success 0.16, greedy efficiency 0.49 (the zoo's: 0.17, greedy runs fail)
+    "td3": {"gamma": 0.95, "learning_rate": 0.0006466422717414558, "noise_std": 0.3625523267576155},
+}
 
 SB3_DEFAULTS: dict[str, dict[str, Any]] = {"ppo": {"n_steps": 256}, "sac": {}, "td3": {}}
 

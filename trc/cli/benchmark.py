@@ -29,7 +29,7 @@ def register(sub: Any) -> None:
         type=Path,
         required=True,
         metavar="DIR|FILE",
-        help="world files, or directories of them (e.g. experiments/worlds/suite)",
+        help="world files, or directories of them (e.g. suite, the shipped suite)",
     )
     add_seed_arguments(parser, 3, "per world")
     add_run_arguments(parser)

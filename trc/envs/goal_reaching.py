@@ -55,7 +55,7 @@ class GoalReachingEnv(gym.Env[npt.NDArray[np.float32], npt.NDArray[np.float32]])
     """The TRC robot reaching the goal of a world, as a Gymnasium environment.
 
     Args:
-        world: a world file or ``World`` (default ``experiments/worlds/paper.toml``).
+        world: a world file or ``World`` (default the shipped ``paper.toml``).
         render_mode: ``None`` or ``"rgb_array"`` (a top-down picture, (H, W, 3) uint8).
         backend: the robot interface's backend (``hal.make_robot``): ``"sim"`` or ``"can"``.
         robot_options: keyword arguments of the backend (for ``sim``, e.g. ``config``; the

@@ -23,6 +23,7 @@ from pathlib import Path
 from typing import Any
 
 from hal import SimConfig, World, load_world
+from hal.world import recorded_path
 from trc.experiment.atomic import write_text
 from trc.experiment.executor import Executor, LocalExecutor
 from trc.experiment.naming import run_names
@@ -75,7 +76,7 @@ def run_job(job: Job) -> tuple[dict[str, Any], bytes | None]:
     record = {
         "format": RECORD_FORMAT,
         "world": world.name,
-        "path": world.path,
+        "path": recorded_path(world.path, Path.cwd()),
         "world_sha256": world.digest(),
         "kind": kind_of(world),
         "seed": job.seed,

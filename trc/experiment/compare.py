@@ -33,6 +33,7 @@ from pathlib import Path
 from typing import Any, TextIO
 
 from hal import World, load_world
+from hal.world import recorded_path
 from trc.envs.tasks import steady_at
 from trc.experiment.atomic import write_text
 from trc.experiment.compare_report import figure, markdown, ratios, summarize
@@ -85,7 +86,7 @@ def run_job(job: CompareJob) -> tuple[dict[str, Any], bytes | None]:
         "format": RECORD_FORMAT,
         "method": job.method.name,
         "world": world.name,
-        "path": world.path,
+        "path": recorded_path(world.path, Path.cwd()),
         "world_sha256": world.digest(),
         "seed": job.seed,
         "trials": job.trials,

@@ -10,6 +10,7 @@ from pathlib import Path
 from typing import Any
 
 from hal import NoiseLevel, SimConfig, World
+from hal.world import recorded_path
 from trc.experiment import checkpoint
 from trc.experiment.runconfig import TrainConfig
 from trc.method.bias import BiasConfig
@@ -22,7 +23,7 @@ LEGACY_SIM = SimConfig(physics_hz=240.0, solver_iterations=50)
 
 def run_meta(world: World, cfg: TrainConfig, rows: int) -> dict[str, Any]:
     return {
-        "world": str(Path(world.path).resolve()) if world.path else "",
+        "world": recorded_path(world.path),
         "world_name": world.name,
         "world_sha256": world.digest(),
         "seed": cfg.seed,
