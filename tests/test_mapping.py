@@ -101,7 +101,10 @@ def test_the_version_counts_only_changes_of_what_the_planner_sees() -> None:
     grid = grid_at_row()
     grid.update(AXIS, [2.0], [])  # free cells only: no obstacle appears
     assert grid.version == 0 and grid.take_changes().size == 0
-    grid.update(AXIS, [1.02], [])  # the arc's cell rises to 0.85 > 0.4: an obstacle
+    grid.update(AXIS, [1.02], [])  # the arc's cell, seen free once, rises to l_free + l_occupied
+    assert CFG.l_free + CFG.l_occupied <= CFG.occupied_above and grid.version == 0
+    grid.update(AXIS, [1.02], [])  # a second echo: l_free + 2 l_occupied > occupied_above, an obstacle
+    assert CFG.l_free + 2 * CFG.l_occupied > CFG.occupied_above
     assert grid.version == 1 and grid.take_changes().tolist() == [20 * 40 + 10]
 
 

@@ -46,7 +46,7 @@ class MapConfig:
     cell_m: float = 0.1  # side of a cell [m]
     margin_m: float = 0.5  # the map reaches this far beyond the arena (dead-reckoning drift) [m]
     l_occupied: float = 0.85  # log odds a reading adds to a cell at its arc [1]
-    l_free: float = -0.4  # log odds a reading adds to a cell inside its cone nearer than the arc [1]
+    l_free: float = -0.8  # log odds a reading adds to a cell inside its cone nearer than the arc [1]
     l_bumper: float = 2.0  # log odds a pressed bumper adds to the cells beyond its panel [1]
     l_bound: float = 4.0  # log odds kept within +- this [1]
     arc_depth_m: float = 0.1  # alpha: depth of the arc a reading marks occupied [m]
