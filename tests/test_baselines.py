@@ -98,3 +98,21 @@ def test_until_steady_stops_at_the_first_steady_success() -> None:
     result = run_baseline(OPEN, cfg)
     assert result.steady_at == len(result.episodes) == 20
     assert all(e["outcome"] == "goal" for e in result.episodes)
+
+
+@pytest.mark.parametrize("until_steady", [False, True])
+def test_a_fixed_budget_records_every_episode_past_its_first_steady_success(until_steady: bool) -> None:
+    """The budget's callback: 30 episodes that all reach the goal are steady at the 20th; a fixed
+    budget records and counts all 30 and stops at the 30th, ``until_steady`` stops at the 20th."""
+    pytest.importorskip("stable_baselines3")
+    from trc.baselines.sb3 import _budget_callback
+
+    budget = _budget_callback(30, until_steady)
+    goal = {"outcome": "goal", "steps": 40, "total_reinforcement": -20.0, "path_length_m": 9.0}
+    going = []
+    for _ in range(40):
+        budget.locals = {"dones": [True], "infos": [goal]}
+        going.append(budget._on_step())
+    stop = 20 if until_steady else 30
+    assert budget.steady == 20 and len(budget.records) == stop == sum(budget.successes)
+    assert going.index(False) == stop - 1

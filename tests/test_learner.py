@@ -591,16 +591,23 @@ def test_a_split_move_is_the_new_neurons() -> None:
     assert learner.net.cooled[0] == 0 and learner.net.cooled[1] == 1
 
 
-def test_a_neuron_won_several_moves_takes_their_mean_action() -> None:
-    learner = make_learner()
+@pytest.mark.parametrize(("replacement", "expected"), [("last", [-0.1, 0.25]), ("mean", [0.1, 0.25])])
+def test_a_neuron_won_several_moves_takes_its_last_or_their_mean_action(
+    replacement: str, expected: list[float]
+) -> None:
+    learner = make_learner(replacement=replacement)
     learner.net.add(np.zeros(N_INPUTS), 0.0, -1.0)
+    learner.net.add(np.ones(N_INPUTS), 0.0, -1.0)
     learner._steps = [
         Step(0, np.zeros(N_INPUTS), 0.3),
+        Step(1, np.zeros(N_INPUTS), 0.25),
         Step(0, np.zeros(N_INPUTS), 0.1),
+        Step(-1, np.zeros(N_INPUTS), 0.2),  # greedy mode's novel situation: no neuron's
         Step(0, np.zeros(N_INPUTS), -0.1),
     ]
     learner.replace_prototypes(learner._steps)
-    assert learner.net.prototypes[0] == pytest.approx(0.1) and learner.net.weights[0] == 0.0
+    assert list(learner.net.prototypes[:2]) == pytest.approx(expected)
+    assert list(learner.net.weights[:2]) == [0.0, 0.0]
 
 
 def test_consolidation_pulls_prototypes_toward_a_goal_trial_short_of_the_best() -> None:

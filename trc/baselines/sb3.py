@@ -148,12 +148,15 @@ def _budget_callback(episodes: int, until_steady: bool) -> Any:
 
         def _on_step(self) -> bool:
             for finished, info in zip(self.locals["dones"], self.locals["infos"], strict=True):
-                if finished and len(self.records) < episodes and self.steady is None:
+                if finished and not self.done():
                     self.records.append(_episode(info))
                     self.successes.append(int(info["outcome"] == "goal"))
-                    if steady_at(self.successes[-20:]) is not None:
-                        self.steady = len(self.records)
-            return len(self.records) < episodes and not (until_steady and self.steady is not None)
+                    if self.steady is None and steady_at(self.successes[-20:]) is not None:
+                        self.steady = len(self.records)  # the first steady success; a fixed budget goes on
+            return not self.done()
+
+        def done(self) -> bool:
+            return len(self.records) >= episodes or (until_steady and self.steady is not None)
 
     return EpisodeBudget()
 

@@ -36,7 +36,8 @@ Open points, decided (see the parameters' comments for values):
 - The back-up along a successful trajectory is a backward sweep of the same TD rule, off by
   default: with it the bias went quiet later (trial 35 against 24, median of 4 seeds).
 - Prototypes replaced by the actual actions along a trajectory whose R beats R_max get w = 0;
-  a neuron that won several moves of the trajectory takes the mean of their actions.
+  a neuron that won several moves of the trajectory takes its last move's action (``replacement``:
+  or their mean, an option that lost steady runs on the suite; docs/learner.md).
 - The search (``exploration = "field"``): every draw of eq. 6 is s ~ N(w_j, sigma), but the
   standard normal behind it is read from one smooth random field z(x, y) over the arena, drawn
   once per trial (``search_field``), so a trial bends its whole path one way and tries one
@@ -399,25 +400,30 @@ class Learner:
 
     def consolidate(self, steps: list[Step]) -> None:
         """p_j += κ (a_j - p_j) along a trajectory that reached the goal (``cfg.consolidate``),
-        a_j the mean of the actions taken where j won."""
-        neurons, actions = visit_means(steps)
+        a_j the action taken where j won (``visit_actions``)."""
+        neurons, actions = visit_actions(steps, self.cfg.replacement)
         p = self.net.prototypes[neurons]
         self.net.prototypes[neurons] = p + self.cfg.consolidate * (actions - p)
 
     def replace_prototypes(self, steps: list[Step]) -> None:
-        """p_j := the mean of the actions taken where j won, w_j := 0, for the neurons along the
-        trajectory (a neuron won over several moves keeps all of them, not the last)."""
-        neurons, actions = visit_means(steps)
+        """p_j := the action taken where j won (its last move's, or the mean of its moves' with
+        ``replacement = "mean"``), w_j := 0, for the neurons along the trajectory."""
+        neurons, actions = visit_actions(steps, self.cfg.replacement)
         self.net.prototypes[neurons] = actions
         self.net.weights[neurons] = 0.0
 
 
-def visit_means(steps: list[Step]) -> tuple[npt.NDArray[np.int64], Array]:
+def visit_actions(steps: list[Step], how: str = "last") -> tuple[npt.NDArray[np.int64], Array]:
     """The neurons that won along ``steps`` (greedy mode's novel situations, -1, left out) and the
-    mean of the actions taken at each."""
+    action taken at each: the last of its moves (``how = "last"``) or their mean (``"mean"``)."""
     neuron = np.array([st.neuron for st in steps], dtype=np.int64)
-    action = np.array([st.action for st in steps])
+    action = np.array([st.action for st in steps], dtype=np.float64)
     keep = neuron >= 0
-    neurons, inverse = np.unique(neuron[keep], return_inverse=True)
-    sums = np.bincount(inverse, weights=action[keep], minlength=neurons.size)
+    neuron, action = neuron[keep], action[keep]
+    neurons, inverse = np.unique(neuron, return_inverse=True)
+    if how == "last":
+        last = np.zeros(neurons.size, dtype=np.int64)
+        np.maximum.at(last, inverse, np.arange(neuron.size))
+        return neurons, action[last]
+    sums = np.bincount(inverse, weights=action, minlength=neurons.size)
     return neurons, sums / np.bincount(inverse, minlength=neurons.size)

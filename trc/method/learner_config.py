@@ -13,6 +13,7 @@ from trc.method.anneal import ANNEALS
 from trc.method.search import SEARCHES
 
 ACTOR_UPDATES = ("always", "positive")  # LearnerConfig.actor_update
+REPLACEMENTS = ("last", "mean")  # LearnerConfig.replacement
 MAX_HOLD_PERIODS = 10_000  # a hold longer than any trial is no hold [control periods]
 # lengths whose scale a learner can use at all: a depth scale of 1e-300 m makes every distance of
 # eq. 7 overflow, a field or a cell of a micrometre a lattice or a grid of more points than memory
@@ -62,6 +63,10 @@ class LearnerConfig:
     # self-imitation (after Oh et al. 2018): after a trial that failed, the neurons of the best
     # trajectory so far drive its actions again (w_j := 0 about their prototypes, which hold them)
     imitate: bool = False
+    # prototype replacement (and ``consolidate``) for a neuron that won several moves of the
+    # trajectory: "last", the action of its last move (the paper's "the actual action"), or
+    # "mean", the mean of its moves' actions
+    replacement: str = "last"
     max_turn_rate_rps: float = math.pi / 9  # actions are clipped to +- this [rad/s]
     depth_scale_m: float = 6.0  # D' = D / this in the situation of eq. 3 [m]
 
@@ -71,7 +76,7 @@ class LearnerConfig:
             if f.name in ("backup", "imitate"):
                 if not isinstance(value, bool):
                     raise ValueError(f"LearnerConfig.{f.name}: expected true or false, got {value!r}")
-            elif f.name in ("anneal", "exploration", "actor_update"):
+            elif f.name in ("anneal", "exploration", "actor_update", "replacement"):
                 if not isinstance(value, str):
                     raise ValueError(f"LearnerConfig.{f.name}: expected a string, got {value!r}")
             elif isinstance(value, bool) or not isinstance(value, int | float) or not math.isfinite(value):
@@ -100,6 +105,11 @@ class LearnerConfig:
             raise ValueError(
                 f"LearnerConfig.actor_update: expected one of {', '.join(map(repr, ACTOR_UPDATES))}, "
                 f"got {self.actor_update!r}"
+            )
+        if self.replacement not in REPLACEMENTS:
+            raise ValueError(
+                f"LearnerConfig.replacement: expected one of {', '.join(map(repr, REPLACEMENTS))}, "
+                f"got {self.replacement!r}"
             )
         if self.anneal not in ANNEALS:
             raise ValueError(
