@@ -3,7 +3,8 @@ world's true map (an upper bound, for this measurement only).
 
 Usage::
 
-    python experiments/map_bias.py --worlds /tmp/devsuite experiments/worlds/paper.toml \\
+    trc worlds generate --count 50 --seed 1 --out runs/dev_suite
+    python experiments/map_bias.py --worlds runs/dev_suite hal/worlds/paper.toml \\
         --trials 10 --maps own true --out runs/map_bias
 
 For each world the map bias (``--bias map``, ``trc.method.map_bias``) drives alone from home

@@ -2,8 +2,9 @@
 
 Usage::
 
-    python experiments/tune_baselines.py --algo sac --trials 10 --episodes 200 \\
-        --worlds /tmp/devsuite/suite_01_boxes.toml /tmp/devsuite/suite_04_u_trap.toml \\
+    trc worlds generate --count 50 --seed 1 --out runs/dev_suite
+    python experiments/tune_baselines.py --algo sac --trials 3 --episodes 100 \\
+        --worlds runs/dev_suite/suite_00_posts.toml runs/dev_suite/suite_01_boxes.toml \\
         --seeds 100 --out runs/tune
 
 Starts from rl-zoo3's settings for ``MountainCarContinuous-v0`` (``trc.baselines.hyperparams.ZOO``)

@@ -147,8 +147,13 @@ def test_a_crash_scores_below_any_arrival_with_the_navigation_reward() -> None:
         (crash_paper, goal_paper)
     )  # info keeps R
     d0 = math.hypot(9.0 - 1.0, 4.0 - 4.0)
-    assert NavigationReward().crash_below_arrival(d0, 0.4, 300)
-    assert not NavigationReward(arrival_bonus=0.0, collision_penalty=0.0).crash_below_arrival(d0, 0.4, 300)
+    step = 0.3 * 0.5  # the robot's top speed over a control period [m]
+    assert NavigationReward().crash_below_arrival(d0, 0.4, 300, step)
+    assert not NavigationReward(arrival_bonus=0.0, collision_penalty=0.0).crash_below_arrival(d0, 0.4, 300, step)
+    # the bound by hand: crash <= 2 * 8 - 10 = 6; arrival >= 2 * (8 - 0.4 - 0.15) - c * 300 + 10,
+    # above 6 while the step cost c < 18.9 / 300 = 0.063
+    assert NavigationReward(step_cost=0.0629).crash_below_arrival(d0, 0.4, 300, step)
+    assert not NavigationReward(step_cost=0.0631).crash_below_arrival(d0, 0.4, 300, step)
 
 
 def test_the_options_are_refused_by_name() -> None:

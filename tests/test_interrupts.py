@@ -68,13 +68,19 @@ def wait_for(predicate, within_s: float, what: str) -> None:  # type: ignore[no-
     ("command", "records", "sig"),
     [
         (["benchmark", "--worlds", OPEN, "--seeds", "6", "--trials", "3"], "records/open", signal.SIGINT),
+        (["benchmark", "--worlds", OPEN, "--seeds", "6", "--trials", "3"], "records/open", signal.SIGTERM),
+        (
+            ["compare", "--world", OPEN, "--methods", "biasing", "--seeds", "6", "--trials", "4"],
+            "records/biasing/open",
+            signal.SIGINT,
+        ),
         (
             ["compare", "--world", OPEN, "--methods", "biasing", "--seeds", "6", "--trials", "4"],
             "records/biasing/open",
             signal.SIGTERM,
         ),
     ],
-    ids=["benchmark-ctrl-c", "compare-sigterm"],
+    ids=["benchmark-ctrl-c", "benchmark-sigterm", "compare-ctrl-c", "compare-sigterm"],
 )
 def test_a_signal_ends_a_sweep_and_its_workers_within_5_s(
     tmp_path: Path, command: list[str], records: str, sig: signal.Signals

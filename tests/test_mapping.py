@@ -318,3 +318,28 @@ def test_trc_bias_and_train_draw_the_map(tmp_path: Path, capsys) -> None:
     figures = json.loads(capsys.readouterr().out)["figures"]
     assert Path(figures["map"]) == tmp_path / "t" / "figures" / "map.png"
     assert Path(figures["map"]).stat().st_size > 10_000
+
+
+def test_the_map_bias_is_the_run_s_through_every_command(tmp_path: Path, capsys) -> None:
+    """``--bias map`` is recorded in the run and in a sweep's records, and what reads a run back
+    (``evaluate``, ``--resume``) drives with it; the paper's bias is the default."""
+    world = str(WORLDS_DIR / "open.toml")
+    run = tmp_path / "t"
+    assert main(["train", "--world", world, "--bias", "map", "--trials", "1", "--no-figures", "--out", str(run)]) == 0
+    assert json.loads((run / "learner.json").read_text())["bias"]["map"]["passage"] == "corridor"
+    assert main(["train", "--world", world, "--resume", str(run), "--trials", "2", "--no-figures"]) == 0
+    meta = json.loads((run / "learner.json").read_text())
+    assert meta["bias"]["map"] is not None and meta["trials_done"] == 2
+    assert np.load(next(run.glob("learner-*.npz")))["map"].size > 0  # the map went on with the run
+    capsys.readouterr()
+    assert main(["evaluate", str(run), "--json"]) == 0
+    assert json.loads(capsys.readouterr().out)[0]["outcome"] == "goal"
+    for command in (
+        ["benchmark", "--worlds", world, "--seeds", "1", "--trials", "1"],
+        ["reproduce", "--world", world, "--seeds", "1", "--trials", "1"],
+    ):
+        for bias, expected in (("map", True), ("fuzzy", False)):
+            out = tmp_path / f"{command[0]}_{bias}"
+            assert main([*command, "--bias", bias, "--workers", "1", "--out", str(out), "--json"]) == 0
+            (record,) = [p for p in (out / "records").rglob("*.json")]
+            assert (json.loads(record.read_text())["settings"]["bias"]["map"] is not None) == expected

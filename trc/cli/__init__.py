@@ -86,9 +86,9 @@ def add_bias_argument(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--bias",
         choices=("fuzzy", "map"),
-        default="fuzzy",
-        help="the bias component: fuzzy (the paper's, default) or map (its goal input from a path "
-        "planned on the robot's own sonar map)",
+        default=None,
+        help="the bias component: fuzzy (the paper's, default; a resumed run's own) or map (its goal "
+        "input from a path planned on the robot's own sonar map)",
     )
 
 

@@ -81,7 +81,9 @@ def run(args: argparse.Namespace) -> int:
     from trc.method.map_bias import MapBias, bias_config
 
     world = load_world(args.world)
-    records, runs, bias = bias_runs(world, args.trials, args.starts, sim_of(args), bias_config(args.bias))
+    records, runs, bias = bias_runs(
+        world, args.trials, args.starts, sim_of(args), bias_config(args.bias or "fuzzy")
+    )
     if args.out:
         paths = [plot_bias(world, runs, args.out)]
         if isinstance(bias, MapBias):

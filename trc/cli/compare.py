@@ -117,7 +117,7 @@ def run(args: argparse.Namespace) -> int:
                 ppo_envs=args.ppo_envs,
                 torch_threads=args.torch_threads,
                 sim=sim_of(args),
-                bias=bias_config(args.bias),
+                bias=bias_config(args.bias or "fuzzy"),
                 settings=args.settings,
                 until_steady=args.until_success,
                 cap=cap,

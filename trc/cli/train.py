@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import argparse
+import dataclasses
+import json
 import sys
 from pathlib import Path
 from typing import Any
@@ -17,6 +19,7 @@ from trc.cli import (
     print_json,
 )
 from trc.cli.backends import add_backend_arguments, add_run_arguments, robot_factory, train_config_of
+from trc.method.bias import BiasConfig
 
 
 def register(sub: Any) -> None:
@@ -79,6 +82,21 @@ def run_dir(args: argparse.Namespace) -> Path:
     return args.out if args.out is not None else Path("runs/train")
 
 
+def run_bias(out: Path, default: BiasConfig) -> BiasConfig:
+    """The bias of the run in ``out`` (its checkpoint's), or ``default`` where there is no run
+    to read it from (a damaged one is refused by the resume itself)."""
+    from trc.experiment import checkpoint
+    from trc.experiment.runinfo import RunInfo
+
+    meta_path = out / "learner.json"
+    if not meta_path.exists():
+        return default
+    try:
+        return RunInfo.from_meta(json.loads(meta_path.read_text()), meta_path).bias
+    except (ValueError, checkpoint.CheckpointError, KeyError, TypeError):
+        return default
+
+
 def run(args: argparse.Namespace) -> int:
     from trc.experiment.evaluation import evaluate, record
     from trc.experiment.runfiles import prepare_run_dir
@@ -88,6 +106,8 @@ def run(args: argparse.Namespace) -> int:
     world = load_world(args.world)
     cfg = train_config_of(args, seed=args.seed, max_aborted=args.max_aborted)
     out = prepare_run_dir(run_dir(args))
+    if args.resume and args.bias is None:  # a resumed run goes on with its own bias
+        cfg = dataclasses.replace(cfg, bias=run_bias(out, cfg.bias))
     factory = robot_factory(args, gui=args.gui)
     with run_lock(out):  # held over the trials, the evaluation and the figures
         result = train(

@@ -5,8 +5,8 @@ Rewards (``GoalReachingEnv(reward=...)``):
 
 - ``"paper"``: the paper's trainer, r = f1 + f2 (eqs. 4-5), never positive, nothing for
   arriving. A trial's costs stop when it ends, so the best return of this reward is often a
-  crash: on ``paper.toml`` driving straight into the box scores R = -6.8 in 22 steps, the bias's
-  path to the goal -27.2. It is what the paper's learner is trained with (which does not
+  crash: on ``paper.toml`` driving straight into the box scores R = -7.6 in 22 steps, the bias's
+  path to the goal -27.5. It is what the paper's learner is trained with (which does not
   maximise the return: it keeps the prototypes of trials that reached the goal), not a reward to
   give a return-maximising agent.
 - ``"navigation"``: the reward of mapless navigation from sparse range readings (Tai, Paolo and
@@ -100,14 +100,18 @@ class NavigationReward:
             return self.collision_penalty
         return self.progress_gain * (before.goal_distance - after.goal_distance) - self.step_cost
 
-    def crash_below_arrival(self, start_distance_m: float, goal_radius_m: float, max_steps: int) -> bool:
+    def crash_below_arrival(
+        self, start_distance_m: float, goal_radius_m: float, max_steps: int, step_m: float
+    ) -> bool:
         """Whether every crash returns less than every arrival, from a start ``start_distance_m``
-        from the goal with episodes of at most ``max_steps`` (undiscounted): a crash returns at
-        most gain (d0 - 0) + penalty, an arrival at least gain (d0 - goal radius) - the step costs
-        + bonus."""
+        from the goal with episodes of at most ``max_steps`` periods of at most ``step_m`` each
+        (undiscounted). The last step pays its penalty or bonus in place of its progress: a crash
+        returns at most gain d0 + penalty (the progress before it is at most d0), an arrival at
+        least gain (d0 - goal radius - step_m) - the step costs + bonus (the progress before its
+        last step, which starts at most ``step_m`` outside the goal's radius)."""
         crash = self.progress_gain * start_distance_m + self.collision_penalty
         arrival = (
-            self.progress_gain * (start_distance_m - goal_radius_m)
+            self.progress_gain * (start_distance_m - goal_radius_m - step_m)
             - self.step_cost * max_steps
             + self.arrival_bonus
         )

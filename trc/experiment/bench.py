@@ -194,7 +194,7 @@ def bench_learner(
         best = min(one_round() for _ in range(rounds))
         out[f"step_us_{n}_neurons"] = best / steps * 1e6
         out[f"neurons_added_{n}"] = learner.net.size - n
-    out["target_us_1000"] = 50.0
+    out["target_us_1000"] = 15.0
     return out
 
 
@@ -558,5 +558,5 @@ def bench_can(
         "frames_per_period": frames_per_period(codec),
         "bus_load_500k": bus_load(codec, 500_000, spec.control_period_s),
         "bus_load_1M": bus_load(codec, 1_000_000, spec.control_period_s),
-        "target_ratio": 0.7,
+        "target_ratio": 0.9,
     }

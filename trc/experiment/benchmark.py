@@ -24,6 +24,7 @@ from typing import Any
 
 from hal import SimConfig, World, load_world
 from hal.world import recorded_path
+from trc.envs.tasks import STEADY_SHARE
 from trc.experiment.atomic import write_text
 from trc.experiment.executor import Executor, LocalExecutor
 from trc.experiment.naming import run_names
@@ -31,13 +32,14 @@ from trc.experiment.progress import Progress
 from trc.experiment.records import RECORDS, run_recorded
 from trc.experiment.reproduce import first_success, learner_changes, run_seed
 from trc.experiment.runconfig import TrainConfig
-from trc.experiment.runfiles import TrialRow, success
+from trc.experiment.runfiles import success
 from trc.experiment.runplace import RunPlace
+from trc.experiment.stats import LATE_TRIALS, fmt, late, median, share
 from trc.worlds.difficulty import difficulty
 from trc.worlds.generate import kind_of
 
-STEADY = 0.9  # a run succeeds steadily with at least this share of goals over its last trials
-LAST = 20  # the trials at the end of a run that its late figures are taken over
+STEADY = STEADY_SHARE  # a run succeeds steadily with at least this share of goals over its late trials
+LAST = LATE_TRIALS  # a run's late trials, which its late figures are taken over
 
 
 RECORD_FORMAT = 1  # the records in OUT/records/<world>/seed_<k>.json
@@ -52,11 +54,6 @@ class Job:
     seed: int
     place: RunPlace
     cfg: TrainConfig = field(default_factory=TrainConfig)
-
-
-def late(rows: list[TrialRow], last: int = LAST) -> list[TrialRow]:
-    """The last ``last`` trials of a run."""
-    return rows[-last:]
 
 
 def run_job(job: Job) -> tuple[dict[str, Any], bytes | None]:
@@ -106,28 +103,19 @@ def run_job(job: Job) -> tuple[dict[str, Any], bytes | None]:
     return record, archive
 
 
-def _median(values: Sequence[float | None]) -> float | None:
-    vs = [v for v in values if v is not None]
-    return statistics.median(vs) if vs else None
-
-
-def _share(flags: Sequence[bool]) -> float | None:
-    return sum(flags) / len(flags) if flags else None
-
-
 def aggregate(records: Sequence[dict[str, Any]], steady: float = STEADY) -> dict[str, Any]:
     """Figures over a group of records (runs)."""
     return {
         "worlds": len({r["world"] for r in records}),
         "runs": len(records),
-        "steady": _share([r["success_last"] >= steady for r in records]),
-        "ever_reached": _share([r["first_success"] is not None for r in records]),
-        "first_success": _median([r["first_success"] for r in records]),
-        "success_last": _median([r["success_last"] for r in records]),
-        "bias_calls_last": _median([r["bias_calls_last"] for r in records]),
-        "greedy_reached": _share([success(r["greedy_outcome"]) for r in records]),
-        "greedy_efficiency": _median([r["greedy_efficiency"] for r in records]),
-        "bias_efficiency": _median([r["bias_efficiency"] for r in records]),
+        "steady": share([r["success_last"] >= steady for r in records]),
+        "ever_reached": share([r["first_success"] is not None for r in records]),
+        "first_success": median([r["first_success"] for r in records]),
+        "success_last": median([r["success_last"] for r in records]),
+        "bias_calls_last": median([r["bias_calls_last"] for r in records]),
+        "greedy_reached": share([success(r["greedy_outcome"]) for r in records]),
+        "greedy_efficiency": median([r["greedy_efficiency"] for r in records]),
+        "bias_efficiency": median([r["bias_efficiency"] for r in records]),
     }
 
 
@@ -167,13 +155,6 @@ def window_of(records: Sequence[dict[str, Any]]) -> int:
     return min([LAST, *(r["trials"] for r in records if "trials" in r)])
 
 
-def _fmt(v: Any, digits: int = 2) -> str:
-    """A figure with ``digits`` decimals (0: an integer), ``-`` for none."""
-    if v is None:
-        return "-"
-    return f"{v:.{digits}f}"
-
-
 def aggregate_rows(last: int = LAST) -> tuple[tuple[str, str, int], ...]:
     """The aggregate table's rows: key, name, decimals (0 for counts, 1 for medians of trial
     numbers, which may end in .5, 2 for shares, rates and efficiencies)."""
@@ -200,7 +181,7 @@ def markdown(summary: dict[str, Any], records: Sequence[dict[str, Any]], title: 
     lines = [
         f"# {title}",
         "",
-        f"The bias alone reaches the goal from home in {_fmt(s['bias_reaches_worlds'])} of the worlds "
+        f"The bias alone reaches the goal from home in {fmt(s['bias_reaches_worlds'])} of the worlds "
         f"({len(reached)} of {len(shares)}). A world counts as one the bias reaches when the bias "
         "alone reaches the goal from home on at least half of its seeds; all its runs are in that "
         "group.",
@@ -209,7 +190,7 @@ def markdown(summary: dict[str, Any], records: Sequence[dict[str, Any]], title: 
         "| --- | --- | --- | --- |",
     ]
     for key, name, digits in aggregate_rows(last):
-        cells = (_fmt(s[group][key], digits) for group in ("bias_reached", "bias_missed", "all"))
+        cells = (fmt(s[group][key], digits) for group in ("bias_reached", "bias_missed", "all"))
         lines.append(f"| {name} | " + " | ".join(cells) + " |")
     lines += [
         "",
@@ -228,11 +209,11 @@ def markdown(summary: dict[str, Any], records: Sequence[dict[str, Any]], title: 
         k = len(rs)
         hits, _ = shares[name]
         lines.append(
-            f"| {name} | {rs[0]['kind']} | {_fmt(rs[0]['shortest_m'])} | goal {hits}/{k} "
-            f"| {_fmt(a['bias_efficiency'])} | {_fmt(a['first_success'], 1)} "
-            f"| {sum(r['success_last'] >= STEADY for r in rs)}/{k} | {_fmt(a['success_last'])} "
-            f"| {_fmt(a['bias_calls_last'])} | {sum(success(r['greedy_outcome']) for r in rs)}/{k} "
-            f"| {_fmt(a['greedy_efficiency'])} |"
+            f"| {name} | {rs[0]['kind']} | {fmt(rs[0]['shortest_m'])} | goal {hits}/{k} "
+            f"| {fmt(a['bias_efficiency'])} | {fmt(a['first_success'], 1)} "
+            f"| {sum(r['success_last'] >= STEADY for r in rs)}/{k} | {fmt(a['success_last'])} "
+            f"| {fmt(a['bias_calls_last'])} | {sum(success(r['greedy_outcome']) for r in rs)}/{k} "
+            f"| {fmt(a['greedy_efficiency'])} |"
         )
     return "\n".join(lines) + "\n"
 
