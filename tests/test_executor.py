@@ -254,3 +254,22 @@ def test_a_sweep_through_the_ray_client(tmp_path: Path) -> None:
             os.killpg(head.pid, signal.SIGKILL)
             head.wait(30)
         shutil.rmtree(short, ignore_errors=True)
+
+
+def test_a_table_names_run_directories_below_the_checkout_relative_to_it(tmp_path: Path) -> None:
+    from trc.experiment.runplace import relative_run_dirs
+
+    records = [
+        {"run_dir": {"host": "driver", "path": str(tmp_path / "runs" / "open" / "seed_0")}},
+        {"run_dir": {"host": "node-7", "path": str(tmp_path / "x")}},  # another host's: as it is
+        {"run_dir": {"host": "driver", "path": "/elsewhere/seed_1"}},
+        {"world": "open"},
+    ]
+    out = relative_run_dirs(records, tmp_path)
+    assert [r.get("run_dir", {}).get("path") for r in out] == [
+        "runs/open/seed_0",
+        str(tmp_path / "x"),
+        "/elsewhere/seed_1",
+        None,
+    ]
+    assert records[0]["run_dir"]["path"] == str(tmp_path / "runs" / "open" / "seed_0")  # not changed in place

@@ -33,7 +33,7 @@ from trc.experiment.records import RECORDS, run_recorded
 from trc.experiment.reproduce import first_success, learner_changes, run_seed
 from trc.experiment.runconfig import TrainConfig
 from trc.experiment.runfiles import success
-from trc.experiment.runplace import RunPlace
+from trc.experiment.runplace import RunPlace, relative_run_dirs
 from trc.experiment.stats import LATE_TRIALS, fmt, late, median, share
 from trc.worlds.difficulty import difficulty
 from trc.worlds.generate import kind_of
@@ -343,7 +343,7 @@ def benchmark(
         "wall_s": wall,
         "jobs_run": ran,
         "summary": summary,
-        "records": records,
+        "records": relative_run_dirs(records, Path.cwd()),
     }
     write_text(out / "benchmark.json", json.dumps(document, indent=2, allow_nan=False) + "\n")
     write_text(out / "benchmark.md", markdown(summary, records, title) + f"\nWall time: {wall:.0f} s.\n")

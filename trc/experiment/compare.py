@@ -43,7 +43,7 @@ from trc.experiment.naming import run_names, safe
 from trc.experiment.progress import Progress
 from trc.experiment.records import RECORDS, check_record, read_record, write_record
 from trc.experiment.runinfo import LEGACY_SIM
-from trc.experiment.runplace import RunPlace, unpack
+from trc.experiment.runplace import RunPlace, relative_run_dirs, unpack
 from trc.experiment.stats import late
 from trc.method.map_bias import bias_name
 
@@ -231,7 +231,7 @@ def compare(
         "jobs_run": len(jobs),
         "summary": summary,
         "ratios": found,
-        "records": records,
+        "records": relative_run_dirs(records, Path.cwd()),
     }
     write_text(out / "compare.json", json.dumps(document, indent=1, allow_nan=False) + "\n")
     total = sum(r["wall_s"] for r in records)

@@ -111,3 +111,19 @@ def unpack(archive: bytes, path: str | Path) -> Path:
     finally:
         shutil.rmtree(tmp, ignore_errors=True)
     return path
+
+
+def relative_run_dirs(records: list[dict[str, Any]], base: Path) -> list[dict[str, Any]]:
+    """The records as a table's JSON keeps them: a run directory on the driver below ``base``
+    (the working directory, a checkout) named relative to it, so that the file means the same on
+    another machine; any other left as it is."""
+    root = base.resolve()
+    out = []
+    for r in records:
+        where = r.get("run_dir")
+        if isinstance(where, dict) and where.get("host") == "driver":
+            path = Path(str(where.get("path", "")))
+            if path.is_absolute() and path.is_relative_to(root):
+                r = {**r, "run_dir": {**where, "path": path.relative_to(root).as_posix()}}
+        out.append(r)
+    return out
