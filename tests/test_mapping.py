@@ -343,3 +343,20 @@ def test_the_map_bias_is_the_run_s_through_every_command(tmp_path: Path, capsys)
             assert main([*command, "--bias", bias, "--workers", "1", "--out", str(out), "--json"]) == 0
             (record,) = [p for p in (out / "records").rglob("*.json")]
             assert (json.loads(record.read_text())["settings"]["bias"]["map"] is not None) == expected
+
+
+def test_the_map_bias_runs_unchanged_over_can(tmp_path: Path) -> None:
+    """The map needs only the readings and the estimate: over the CAN bus (a mock controller on
+    python-can's virtual bus) the map bias trains and keeps its map in the checkpoint as in the
+    simulator, trial for trial the same."""
+    world = str(WORLDS_DIR / "suite" / "suite_04_u_trap.toml")
+    runs = {}
+    for backend in (["--backend", "can", "--mock"], []):
+        out = tmp_path / ("can" if backend else "sim")
+        argv = ["train", "--world", world, "--bias", "map", "--trials", "2", "--no-figures", "--out", str(out)]
+        assert main([*argv, *backend]) == 0
+        runs[out.name] = out
+    rows = {k: [line.split(",")[:6] for line in (v / "trials.csv").read_text().splitlines()] for k, v in runs.items()}
+    assert rows["can"] == rows["sim"]
+    maps = {k: np.load(next(v.glob("learner-*.npz")))["map"] for k, v in runs.items()}
+    assert maps["can"].any() and np.array_equal(maps["can"], maps["sim"])
