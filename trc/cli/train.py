@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
-import json
 import sys
 from pathlib import Path
 from typing import Any
@@ -88,12 +87,9 @@ def run_bias(out: Path, default: BiasConfig) -> BiasConfig:
     from trc.experiment import checkpoint
     from trc.experiment.runinfo import RunInfo
 
-    meta_path = out / "learner.json"
-    if not meta_path.exists():
-        return default
     try:
-        return RunInfo.from_meta(json.loads(meta_path.read_text()), meta_path).bias
-    except (ValueError, checkpoint.CheckpointError, KeyError, TypeError):
+        return RunInfo.from_meta(checkpoint.read_meta(out), out / checkpoint.META).bias
+    except checkpoint.CheckpointError:
         return default
 
 
