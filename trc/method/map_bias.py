@@ -25,7 +25,7 @@ import numpy.typing as npt
 from hal import Pose, RobotSpec
 from trc.method.bias import BiasConfig, bias_turn_rate
 from trc.method.geometry import goal_angle
-from trc.method.mapping import MapConfig, OccupancyGrid
+from trc.method.mapping import MapConfig, OccupancyGrid, to_world
 from trc.method.planner import GridGraph, Plan, cell_costs, outdated, update_costs
 from trc.method.regions import region_depths, region_masks
 
@@ -158,12 +158,10 @@ def corridor_ranges(
     presses the avoidance is what lies on the way, not the sides of a passage it runs through.
     An echo near the robot is near the way's start, so it still presses."""
     z = np.asarray(ranges, dtype=float).copy()
-    c, s = math.cos(pose.theta), math.sin(pose.theta)
     sx = np.array([o.x for o in spec.sonars])
     sy = np.array([o.y for o in spec.sonars])
     yaw = np.array([o.yaw for o in spec.sonars])
-    bx, by = sx + z * np.cos(yaw), sy + z * np.sin(yaw)  # the echoes in the base frame
-    ex, ey = pose.x + c * bx - s * by, pose.y + s * bx + c * by
+    ex, ey = to_world(pose, sx + z * np.cos(yaw), sy + z * np.sin(yaw))  # the echoes
     ax, ay = pose.x, pose.y
     dx, dy = waypoint[0] - ax, waypoint[1] - ay
     length2 = dx * dx + dy * dy
