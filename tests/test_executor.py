@@ -249,8 +249,8 @@ def test_a_sweep_through_the_ray_client(tmp_path: Path) -> None:
     finally:
         os.killpg(head.pid, signal.SIGTERM)
         try:
-            head.wait(30)
-        except subprocess.TimeoutExpired:  # a head that does not stop on its own
+            head.wait(5)
+        except subprocess.TimeoutExpired:  # `ray start --block` outlives its SIGTERM for many seconds
             os.killpg(head.pid, signal.SIGKILL)
             head.wait(30)
         shutil.rmtree(short, ignore_errors=True)
