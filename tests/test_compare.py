@@ -15,7 +15,7 @@ from trc.experiment.compare import compare
 from trc.experiment.compare_report import markdown, ratios, success_curve, summarize
 from trc.experiment.executor import LocalExecutor
 from trc.experiment.methods import methods
-from trc.experiment.stats import bootstrap_iqm, iqm, ratio_interval, rliable_iqm
+from trc.experiment.stats import bootstrap_iqm, iqm, median_is_bound, ratio_interval, rliable_iqm
 
 
 def rec(method: str, world: str, seed: int, first: int | None, late: float, eff: float | None) -> dict:
@@ -102,6 +102,36 @@ def test_ratios_of_trials_to_success_with_their_interval() -> None:
     assert ratio_interval([], [1.0])["ratio"] is None
     steady = [{**r, "successes": [1] * 30} for r in records]  # steady from trial 20 on, all of them
     assert ratios(steady)["sac"]["w"]["steady_at"]["ratio"] == pytest.approx(1.0)
+
+
+def test_a_median_beyond_the_reach_of_cut_runs_is_exact() -> None:
+    # a cut run (counted at its budget, its true figure at least that) moves the median only
+    # where it is a middle one
+    assert not median_is_bound([5.0, 7.0, 50.0], [False, False, True])
+    assert median_is_bound([5.0, 50.0, 50.0], [False, True, True])
+    assert median_is_bound([5.0, 7.0, 50.0, 50.0], [False, False, True, True])  # even: 7 and a cut
+    assert not median_is_bound([5.0, 7.0, 7.0, 50.0], [False, False, False, True])
+    assert median_is_bound([7.0, 7.0, 9.0], [True, False, False])  # a cut 7 sorts after a run's 7
+    assert not median_is_bound([], [])
+    with pytest.raises(ValueError, match="2 values but 1 flags"):
+        median_is_bound([1.0, 2.0], [True])
+
+
+def test_ratio_signs_follow_whose_median_is_a_bound() -> None:
+    ours = [rec("biasing", "w", k, f, 1.0, 0.9) for k, f in enumerate([1, 1, None])]  # median 1, exact
+    exact = [rec("sac", "w", k, f, 1.0, 0.9) for k, f in enumerate([20, None, 17])]  # median 20
+    bound = [rec("td3", "w", k, f, 1.0, 0.9) for k, f in enumerate([None, None, 17])]  # median >= 50
+    found = ratios(ours + exact + bound)
+    e, b = found["sac"]["w"]["first_success"], found["td3"]["w"]["first_success"]
+    assert e["ratio"] == pytest.approx(20.0) and e["theirs_cut"] == 1 and not e["theirs_bound"]
+    assert b["ratio"] == pytest.approx(50.0) and b["theirs_bound"] and not b["ours_bound"]
+    text = markdown(summarize(ours + exact + bound), ["biasing", "sac", "td3"], "t", found_ratios=found)
+    assert "| sac | w | 20.0 [" in text and "| td3 | w | >= 50.0 [" in text
+    # our median run cut: the ratio an upper bound; both: its sense unknown
+    cut_ours = [rec("biasing", "w", k, f, 1.0, 0.9) for k, f in enumerate([2, None, None])]
+    both = cut_ours + exact + bound
+    text = markdown(summarize(both), ["biasing"], "t", found_ratios=ratios(both))
+    assert "| sac | w | <= 0.4 [" in text and "| td3 | w | ?1.0 [" in text
 
 
 def test_success_curve_is_a_running_window() -> None:

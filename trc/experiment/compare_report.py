@@ -24,6 +24,7 @@ from trc.experiment.stats import (
     fmt_interval,
     interval,
     median,
+    median_is_bound,
     quartiles,
     ratio_interval,
 )
@@ -78,25 +79,25 @@ def _grouped(records: Sequence[dict[str, Any]]) -> dict[str, dict[str, list[dict
     return out
 
 
-def censored(records: Sequence[dict[str, Any]], key: str) -> tuple[list[float], int]:
+def censored(records: Sequence[dict[str, Any]], key: str) -> tuple[list[float], list[bool]]:
     """The trials to the first (``key`` "first_success") or steady ("steady_at") success of
-    each record, a run that never got there counted at its budget (a lower bound); and how many
+    each record, a run that never got there counted at its budget (a lower bound); and which
     were so counted."""
-    values, cut = [], 0
+    values, cut = [], []
     for r in records:
         v = r["first_success"] if key == "first_success" else steady_of(r)
-        if v is None:
-            values.append(float(r["budget"]))
-            cut += 1
-        else:
-            values.append(float(v))
+        cut.append(v is None)
+        values.append(float(r["budget"]) if v is None else float(v))
     return values, cut
 
 
 def ratios(records: Sequence[dict[str, Any]], ours: str = OURS) -> dict[str, dict[str, Any]]:
     """Per other method and world: its trials to the first and to the steady success over ours
     (median over median, ``trc.experiment.stats.ratio_interval``), a run of either that never got
-    there counted at its budget: where only theirs were cut, the ratio is a lower bound."""
+    there counted at its budget. Where a side's median is a lower bound
+    (``trc.experiment.stats.median_is_bound``: a cut run is a middle one), the ratio is a lower
+    bound (theirs) or an upper bound (ours) or, both, of unknown sense; else it is exact, however
+    many runs were cut."""
     grouped = _grouped(records)
     mine = grouped.get(ours, {})
     out: dict[str, dict[str, Any]] = {}
@@ -112,17 +113,26 @@ def ratios(records: Sequence[dict[str, Any]], ours: str = OURS) -> dict[str, dic
                 theirs, cut_theirs = censored(rs, key)
                 ours_v, cut_ours = censored(base, key)
                 est = ratio_interval(theirs, ours_v)
-                entry[key] = {**est, "theirs_cut": cut_theirs, "ours_cut": cut_ours, "seeds": len(rs)}
+                entry[key] = {
+                    **est,
+                    "theirs_cut": sum(cut_theirs),
+                    "ours_cut": sum(cut_ours),
+                    "theirs_bound": median_is_bound(theirs, cut_theirs),
+                    "ours_bound": median_is_bound(ours_v, cut_ours),
+                    "seeds": len(rs),
+                }
             out.setdefault(method, {})[world] = entry
     return out
 
 
 def fmt_ratio(est: dict[str, Any]) -> str:
-    """A ratio with its interval, ``>=`` where some of theirs were cut at their budget, ``?``
-    where ours were (the ratio's sense is then unknown)."""
+    """A ratio with its interval: ``>=`` where their median is a lower bound (cut runs at their
+    budget in its middle), ``<=`` where ours is, ``?`` where both are (the ratio's sense is then
+    unknown); the interval's resamples count cut runs at their budget either way."""
     if est["ratio"] is None:
         return "-"
-    sign = "?" if est["ours_cut"] else (">= " if est["theirs_cut"] else "")
+    theirs, ours = est["theirs_bound"], est["ours_bound"]
+    sign = "?" if theirs and ours else ">= " if theirs else "<= " if ours else ""
     return f"{sign}{est['ratio']:.1f} [{est['low']:.1f}, {est['high']:.1f}]"
 
 
@@ -207,9 +217,10 @@ def ratios_section(found: dict[str, dict[str, Any]], names: Sequence[str]) -> li
         "",
         f"Trials to the first success and to the steady success (90 % of {LATE_TRIALS} trials), "
         f"theirs / {OURS}'s: the ratio of the medians over the seeds with a 95 % bootstrap interval "
-        "(seeds resampled within each method); a run that never got there counted at its budget, "
-        "so `>=` marks a lower bound (some of theirs never did) and `?` a ratio whose sense is "
-        f"unknown ({OURS}'s were cut).",
+        "(seeds resampled within each method); a run that never got there counted at its budget. "
+        "A median that such runs could move is a bound: `>=` marks a lower bound (their median "
+        f"run never got there), `<=` an upper bound ({OURS}'s median run never did) and `?` both; "
+        "a ratio without a sign is exact, however many runs beyond the median were cut.",
         "",
         "| method | world | first success, theirs / ours | steady success, theirs / ours |",
         "| --- | --- | --- | --- |",

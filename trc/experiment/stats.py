@@ -144,6 +144,22 @@ def fmt_interval(est: dict[str, Any]) -> str:
     return f"{fmt(est['iqm'])} [{fmt(est['low'])}, {fmt(est['high'])}]"
 
 
+def median_is_bound(values: Sequence[float], cut: Sequence[bool]) -> bool:
+    """Whether the median of ``values`` is only a lower bound: some were cut (``cut``; counted
+    at their budget, the true figure at least that) and one of them is a middle element, so a
+    larger true figure would move the median. Censored values sort after uncensored equal ones;
+    where every middle element is uncensored, the median is exact whatever the cut runs' true
+    figures."""
+    if len(values) != len(cut):
+        raise ValueError(f"median_is_bound: {len(values)} values but {len(cut)} flags")
+    if not values:
+        return False
+    order = sorted(range(len(values)), key=lambda i: (values[i], cut[i]))
+    n = len(order)
+    middle = [order[n // 2]] if n % 2 else [order[n // 2 - 1], order[n // 2]]
+    return any(cut[i] for i in middle)
+
+
 def ratio_interval(
     theirs: Sequence[float],
     ours: Sequence[float],
