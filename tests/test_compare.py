@@ -71,6 +71,20 @@ def test_rliable_agrees_on_the_point_where_installed() -> None:
     assert rliable_iqm([[1.0, 0.5], [0.2]]) is None  # unequal runs per world: the numpy bootstrap
 
 
+def test_rliable_intervals_repeat_whatever_numpys_global_state() -> None:
+    # rliable resamples with np.random.choice; the call seeds numpy's global generator for itself
+    pytest.importorskip("rliable")
+    groups = [[0.85, 0.65, 0.75, 0.1, 0.3], [0.0, 0.65, 0.70, 0.95, 0.2]]
+    found = []
+    for outer in (1, 2):
+        np.random.seed(outer)
+        before = np.random.get_state()[1].copy()
+        ratio = ratio_interval([9.0, 30.0, 4.0], [1.0, 3.0, 2.0], reps=200)
+        found.append((rliable_iqm(groups, reps=200), ratio))
+        assert np.array_equal(np.random.get_state()[1], before)  # numpy's own state left as it was
+    assert found[0] == found[1]
+
+
 def test_summary_per_world_and_aggregate() -> None:
     s = summarize(RECORDS)
     a = s["biasing"]["worlds"]["a"]
@@ -112,6 +126,7 @@ def test_a_median_beyond_the_reach_of_cut_runs_is_exact() -> None:
     assert median_is_bound([5.0, 7.0, 50.0, 50.0], [False, False, True, True])  # even: 7 and a cut
     assert not median_is_bound([5.0, 7.0, 7.0, 50.0], [False, False, False, True])
     assert median_is_bound([7.0, 7.0, 9.0], [True, False, False])  # a cut 7 sorts after a run's 7
+    assert median_is_bound([50.0, 60.0, 70.0], [True, False, False])  # a smaller budget, cut: >= 50
     assert not median_is_bound([], [])
     with pytest.raises(ValueError, match="2 values but 1 flags"):
         median_is_bound([1.0, 2.0], [True])

@@ -9,10 +9,11 @@ baseline. ``late_window`` names them by their numbers for the tables' headings.
 
 from __future__ import annotations
 
+import contextlib
 import math
 import statistics
 import warnings
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
 from typing import Any, TypeVar
 
 import numpy as np
@@ -99,6 +100,20 @@ def bootstrap_iqm(
     return iqm(np.concatenate(arrays)), float(lo), float(hi)
 
 
+@contextlib.contextmanager
+def _global_numpy_seeded(seed: int) -> Iterator[None]:
+    """numpy's global legacy generator seeded with ``seed`` for the block, and restored after it.
+    rliable's stratified bootstrap draws its resamples with ``np.random.choice`` whatever
+    ``random_state`` it is given (``StratifiedBootstrap.update_indices``), so without this its
+    intervals would differ from one process to the next."""
+    saved = np.random.get_state()  # noqa: NPY002 (rliable draws from this generator)
+    np.random.seed(seed)  # noqa: NPY002
+    try:
+        yield
+    finally:
+        np.random.set_state(saved)  # noqa: NPY002
+
+
 def rliable_iqm(
     groups: Sequence[Sequence[float]],
     reps: int = BOOTSTRAP_REPS,
@@ -107,7 +122,8 @@ def rliable_iqm(
 ) -> tuple[float, float, float] | None:
     """rliable's IQM and stratified-bootstrap interval over a runs x worlds matrix, or ``None``
     where rliable is not installed or the worlds have unequal numbers of runs. rliable takes a
-    seeded ``numpy.random.RandomState`` (its API has no Generator)."""
+    seeded ``numpy.random.RandomState`` (its API has no Generator) and draws from numpy's global
+    generator besides, which is seeded for the call (``_global_numpy_seeded``)."""
     sizes = {len(g) for g in groups}
     if len(sizes) != 1 or 0 in sizes:
         return None
@@ -117,8 +133,8 @@ def rliable_iqm(
     except Exception:  # not installed, or its dependencies do not import
         return None
     scores = np.array([list(g) for g in groups], dtype=float).T  # (runs, worlds)
-    with warnings.catch_warnings():  # arch's note that rliable's random_state keyword is deprecated
-        warnings.simplefilter("ignore", FutureWarning)
+    with warnings.catch_warnings(), _global_numpy_seeded(seed):
+        warnings.simplefilter("ignore", FutureWarning)  # arch: rliable's random_state is deprecated
         point, interval = rly.get_interval_estimates(
             {"m": scores},
             lambda x: np.array([metrics.aggregate_iqm(x)]),
@@ -146,18 +162,18 @@ def fmt_interval(est: dict[str, Any]) -> str:
 
 def median_is_bound(values: Sequence[float], cut: Sequence[bool]) -> bool:
     """Whether the median of ``values`` is only a lower bound: some were cut (``cut``; counted
-    at their budget, the true figure at least that) and one of them is a middle element, so a
-    larger true figure would move the median. Censored values sort after uncensored equal ones;
-    where every middle element is uncensored, the median is exact whatever the cut runs' true
-    figures."""
+    at their budget, the true figure at least that) and one of them sorts at or below a middle
+    element, so a larger true figure could move the median (with one budget for all, only a cut
+    middle element can; with budgets that differ, a cut run below the middle can, too). Cut
+    values sort after uncensored equal ones; where every run up to the middle is uncensored, the
+    median is exact whatever the cut runs' true figures."""
     if len(values) != len(cut):
         raise ValueError(f"median_is_bound: {len(values)} values but {len(cut)} flags")
     if not values:
         return False
     order = sorted(range(len(values)), key=lambda i: (values[i], cut[i]))
-    n = len(order)
-    middle = [order[n // 2]] if n % 2 else [order[n // 2 - 1], order[n // 2]]
-    return any(cut[i] for i in middle)
+    # a cut run at or below the (upper) middle may truly lie above it and move the median
+    return any(cut[i] for i in order[: len(order) // 2 + 1])
 
 
 def ratio_interval(
@@ -179,7 +195,7 @@ def ratio_interval(
         try:
             from rliable import library as rly
 
-            with warnings.catch_warnings():
+            with warnings.catch_warnings(), _global_numpy_seeded(seed):
                 warnings.simplefilter("ignore", FutureWarning)
                 _, ci = rly.get_interval_estimates(
                     {"pair": np.column_stack([a, b])},
