@@ -241,38 +241,59 @@ def success_curve(successes: Sequence[int], window: int = WINDOW) -> npt.NDArray
 
 
 def figure(records: Sequence[dict[str, Any]], order: Sequence[str], out: Path, title: str) -> Path:
-    """Success rate against trials, per method: the mean over its runs (worlds x seeds) and a 95 %
-    bootstrap band of that mean."""
+    """Success rate against trials, one panel per world and in it per method: the mean over its
+    seeds and a 95 % bootstrap band of that mean. Per world, so that methods run on different
+    sets of worlds (a budget factor on some only) are never drawn as one average."""
     from trc.experiment.figures import save_figure
     from trc.worlds.drawing import plt
 
     grouped = _grouped(records)
     names = list(dict.fromkeys([m for m in order if m in grouped] + list(grouped)))
+    worlds = list(dict.fromkeys(w for m in names for w in grouped[m]))
     rng = np.random.default_rng(BOOTSTRAP_SEED)
     styles = ("-", "--", "-.", ":")
-    fig, ax = plt.subplots(figsize=(9.0, 4.5))
-    longest = 1
-    for k, m in enumerate(names):
-        runs = [r for rs in grouped[m].values() for r in rs]
-        n = min(len(r["successes"]) for r in runs)
-        if n == 0:
-            continue
-        curves = np.array([success_curve(r["successes"])[:n] for r in runs])  # (runs, trials)
-        mean = curves.mean(axis=0)
-        picks = rng.integers(0, len(curves), size=(500, len(curves)))
-        lo, hi = np.quantile(curves[picks].mean(axis=1), [0.025, 0.975], axis=0)
-        x = np.arange(1, n + 1)
-        color = f"C{k % 10}"
-        ax.plot(x, mean, color=color, ls=styles[k % len(styles)], lw=1.6, label=f"{m} ({len(runs)} runs)")
-        ax.fill_between(x, lo, hi, color=color, alpha=0.2, lw=0)
-        longest = max(longest, n)
-    if longest > 100:
-        ax.set_xscale("log")
-    ax.set_xlim(1, max(longest, 2))  # one trial: a span to draw it in
-    ax.set_ylim(-0.02, 1.02)
-    ax.set_xlabel("trial (episode from home)")
-    ax.set_ylabel(f"success rate (last {WINDOW} trials)")
-    ax.set_title(title, fontsize=9)
-    ax.grid(alpha=0.3)
-    ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0))
+    cmap = plt.get_cmap("tab10" if len(names) <= 10 else "tab20")  # one colour per method
+    palette = [cmap(i) for i in range(cmap.N)]
+    cols = min(3, max(1, len(worlds)))
+    rows = -(-max(1, len(worlds)) // cols)
+    fig, axes = plt.subplots(rows, cols, figsize=(4.2 * cols + 2.2, 3.3 * rows), squeeze=False, sharey=True)
+    drawn: dict[str, Any] = {}
+    for ax, world in zip(axes.flat, worlds, strict=False):
+        longest = 1
+        for k, m in enumerate(names):
+            runs = grouped[m].get(world, [])
+            n = min((len(r["successes"]) for r in runs), default=0)
+            if n == 0:
+                continue
+            curves = np.array([success_curve(r["successes"])[:n] for r in runs])  # (seeds, trials)
+            mean = curves.mean(axis=0)
+            picks = rng.integers(0, len(curves), size=(500, len(curves)))
+            lo, hi = np.quantile(curves[picks].mean(axis=1), [0.025, 0.975], axis=0)
+            x = np.arange(1, n + 1)
+            color = palette[k % len(palette)]
+            (line,) = ax.plot(x, mean, color=color, ls=styles[k % len(styles)], lw=1.4)
+            ax.fill_between(x, lo, hi, color=color, alpha=0.15, lw=0)
+            drawn.setdefault(m, line)
+            longest = max(longest, n)
+        if longest > 100:
+            ax.set_xscale("log")
+        ax.set_xlim(1, max(longest, 2))  # one trial: a span to draw it in
+        ax.set_ylim(-0.02, 1.02)
+        ax.set_title(world, fontsize=9)
+        ax.set_xlabel("trial (episode from home)", fontsize=8)
+        ax.grid(alpha=0.3)
+    for ax in axes.flat[len(worlds) :]:
+        ax.set_visible(False)
+    for ax in axes[:, 0]:
+        ax.set_ylabel(f"success rate (last {WINDOW} trials)", fontsize=8)
+    runs_of = {m: sum(len(rs) for rs in grouped[m].values()) for m in drawn}
+    fig.legend(
+        list(drawn.values()),
+        [f"{m} ({runs_of[m]} runs)" for m in drawn],
+        fontsize=7,
+        loc="upper left",
+        bbox_to_anchor=(1.0, 0.95),
+    )
+    fig.suptitle(title, fontsize=9)
+    fig.tight_layout()
     return save_figure(fig, out)
