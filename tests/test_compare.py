@@ -14,7 +14,7 @@ from trc.cli import main
 from trc.experiment.compare import compare
 from trc.experiment.compare_report import markdown, ratios, success_curve, summarize
 from trc.experiment.executor import LocalExecutor
-from trc.experiment.methods import methods
+from trc.experiment.methods import RunOptions, methods
 from trc.experiment.stats import bootstrap_iqm, iqm, median_is_bound, ratio_interval, rliable_iqm
 
 
@@ -198,6 +198,17 @@ def test_a_tiny_comparison_writes_its_files_and_resumes(tmp_path: Path) -> None:
     twin.write_text(moved)  # the goal moved: the records answer another question
     with pytest.raises(ValueError, match=r"world_sha256: the record has '[0-9a-f]+', this comparison '"):
         compare([twin], tmp_path, seeds=1, trials=2, chosen=chosen, executor=LocalExecutor(1))
+
+
+def test_until_steady_stops_each_run_at_its_steady_success_and_says_so(tmp_path: Path) -> None:
+    # the bias reaches open.toml's goal on every trial: steady (90 % of 20) at trial 20, under the cap
+    options = RunOptions(until_steady=True, cap=25)
+    doc = compare(
+        [WORLDS_DIR / "open.toml"], tmp_path, 1, 2, methods(["bias"]), executor=LocalExecutor(1), options=options
+    )
+    (r,) = doc["records"]
+    assert r["until_steady"] and r["budget"] == 25 and r["steady_at"] == 20 and r["episodes"] == 20
+    assert "until the first steady success, 25 trials at most" in (tmp_path / "compare.md").read_text()
 
 
 def test_world_names_are_safe_directory_names(tmp_path: Path) -> None:

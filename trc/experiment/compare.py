@@ -216,7 +216,12 @@ def compare(
     found = ratios(records)
     title = (
         f"Comparison: {len({r['world'] for r in records})} worlds, seeds "
-        f"{', '.join(str(s) for s in sorted({r['seed'] for r in records}))}, {trials} trials"
+        f"{', '.join(str(s) for s in sorted({r['seed'] for r in records}))}, "
+        + (
+            f"until the first steady success, {options.cap} trials at most"
+            if options.until_steady
+            else f"{trials} trials"
+        )
     )
     notes.append(
         "RL baselines: an episode is one trial from home; the navigation reward and observation "

@@ -64,7 +64,8 @@ def _counts(outcomes: Iterable[str]) -> dict[str, int]:
 @dataclass(frozen=True)
 class BiasAlone:
     """The bias component alone: ``trials`` trials from home with the training runs' per-trial
-    seeds, and its run from home as the greedy one (it has nothing to learn)."""
+    seeds (with ``until_steady``, to its first steady success, ``trials`` the cap), and its run
+    from home as the greedy one (it has nothing to learn but a map bias's map)."""
 
     name: str = "bias"
     factor: int = 1
@@ -73,6 +74,7 @@ class BiasAlone:
         return None
 
     def run(self, world: World, seed: int, trials: int, run_dir: Path, options: RunOptions) -> dict[str, Any]:
+        from trc.envs.tasks import steady_at
         from trc.experiment.evaluation import evaluation_seed
         from trc.experiment.robots import sim_factory
         from trc.experiment.runconfig import trial_seed
@@ -84,13 +86,16 @@ class BiasAlone:
             agent = Agent(robot, world)
             # one bias for the trials and the run from home after them: a map it keeps, it keeps
             alone = BiasController(options.bias, agent.make_bias(options.bias))
-            runs = [
-                agent.run_trial(alone, world.home, seed=trial_seed(seed, n)) for n in range(1, trials + 1)
-            ]
+            runs, reached = [], []
+            for n in range(1, trials + 1):
+                runs.append(agent.run_trial(alone, world.home, seed=trial_seed(seed, n)))
+                reached.append(runs[-1].outcome.value == "goal")
+                if options.until_steady and steady_at(reached) is not None:
+                    break  # a map bias keeps what it learnt; with ``until_steady`` it stops there
             home = agent.run_trial(alone, world.home, seed=evaluation_seed(seed, 0))
         shortest = shortest_path(world).length_m
         return {
-            "episodes": trials,
+            "episodes": len(runs),
             "successes": [int(t.outcome.value == "goal") for t in runs],
             "outcomes": _counts(t.outcome.value for t in runs),
             "steps": sum(t.steps for t in runs),
