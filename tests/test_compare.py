@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import importlib.util
 import json
+import types
 from pathlib import Path
 
 import numpy as np
@@ -12,7 +13,7 @@ import pytest
 from hal import WORLDS_DIR
 from trc.cli import main
 from trc.experiment.compare import compare
-from trc.experiment.compare_report import markdown, ratios, success_curve, summarize
+from trc.experiment.compare_report import held_curves, markdown, ratios, success_curve, summarize
 from trc.experiment.executor import LocalExecutor
 from trc.experiment.methods import RunOptions, methods
 from trc.experiment.stats import bootstrap_iqm, iqm, median_is_bound, ratio_interval, rliable_iqm
@@ -77,11 +78,11 @@ def test_rliable_intervals_repeat_whatever_numpys_global_state() -> None:
     groups = [[0.85, 0.65, 0.75, 0.1, 0.3], [0.0, 0.65, 0.70, 0.95, 0.2]]
     found = []
     for outer in (1, 2):
-        np.random.seed(outer)
-        before = np.random.get_state()[1].copy()
+        np.random.seed(outer)  # noqa: NPY002 (the global state rliable draws from)
+        before = np.random.get_state()[1].copy()  # noqa: NPY002
         ratio = ratio_interval([9.0, 30.0, 4.0], [1.0, 3.0, 2.0], reps=200)
         found.append((rliable_iqm(groups, reps=200), ratio))
-        assert np.array_equal(np.random.get_state()[1], before)  # numpy's own state left as it was
+        assert np.array_equal(np.random.get_state()[1], before)  # noqa: NPY002 (left as it was)
     assert found[0] == found[1]
 
 
@@ -200,15 +201,35 @@ def test_a_tiny_comparison_writes_its_files_and_resumes(tmp_path: Path) -> None:
         compare([twin], tmp_path, seeds=1, trials=2, chosen=chosen, executor=LocalExecutor(1))
 
 
-def test_until_steady_stops_each_run_at_its_steady_success_and_says_so(tmp_path: Path) -> None:
-    # the bias reaches open.toml's goal on every trial: steady (90 % of 20) at trial 20, under the cap
-    options = RunOptions(until_steady=True, cap=25)
-    doc = compare(
-        [WORLDS_DIR / "open.toml"], tmp_path, 1, 2, methods(["bias"]), executor=LocalExecutor(1), options=options
-    )
+@pytest.mark.parametrize(("script", "stop"), [([0] * 7 + [1] * 40, 25), ([0, 1] * 20, 30)])
+def test_the_bias_alone_until_steady_stops_at_its_steady_success_or_the_cap(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, script: list[int], stop: int
+) -> None:
+    # 7 collisions, then goals: 18 of trials 6-25 reach it, steady at 25; alternating: never, the cap
+    from trc.method.agent import Agent
+    from trc.method.trainer import Outcome
+
+    trials = iter(script + [1])  # the last one: the run from home
+
+    def scripted(self: Agent, controller: object, start: object = None, seed: object = None) -> object:
+        outcome = Outcome.GOAL if next(trials) else Outcome.COLLISION
+        return types.SimpleNamespace(outcome=outcome, steps=10, path_length_m=12.0, total_reinforcement=-1.0)
+
+    monkeypatch.setattr(Agent, "run_trial", scripted)
+    until = RunOptions(until_steady=True, cap=30)
+    doc = compare([WORLDS_DIR / "open.toml"], tmp_path, 1, 2, methods(["bias"]), 0, LocalExecutor(1), until)
     (r,) = doc["records"]
-    assert r["until_steady"] and r["budget"] == 25 and r["steady_at"] == 20 and r["episodes"] == 20
-    assert "until the first steady success, 25 trials at most" in (tmp_path / "compare.md").read_text()
+    assert r["until_steady"] and r["budget"] == 30 and r["episodes"] == stop
+    assert len(r["successes"]) == stop == sum(r["outcomes"].values())
+    assert r["steady_at"] == (25 if stop == 25 else None)
+    assert "until the first steady success, 30 trials at most" in (tmp_path / "compare.md").read_text()
+
+
+def test_a_run_stopped_at_its_steady_success_is_held_in_the_figure() -> None:
+    short, long = {"successes": [1, 1]}, {"successes": [0, 1, 1, 1]}
+    held = held_curves([short, long], until_steady=True)
+    assert held.shape == (2, 4) and held[0].tolist() == [1.0] * 4
+    assert held_curves([short, long], until_steady=False).shape == (2, 2)  # one budget: the shortest
 
 
 def test_world_names_are_safe_directory_names(tmp_path: Path) -> None:
