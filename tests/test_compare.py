@@ -201,6 +201,15 @@ def test_a_tiny_comparison_writes_its_files_and_resumes(tmp_path: Path) -> None:
         compare([twin], tmp_path, seeds=1, trials=2, chosen=chosen, executor=LocalExecutor(1))
 
 
+def test_steady_now_after_each_episode_first_holds_at_steady_at() -> None:
+    from trc.envs.tasks import steady_at, steady_now
+
+    for script in ([0] * 7 + [1] * 40, [1, 0] * 5 + [1] * 30, [0, 1] * 30, [1] * 19):
+        first = next((n for n in range(1, len(script) + 1) if steady_now(script[:n])), None)
+        assert first == steady_at(script)
+    assert steady_at([0] * 7 + [1] * 40) == 25 and steady_at([0, 1] * 30) is None
+
+
 @pytest.mark.parametrize(("script", "stop"), [([0] * 7 + [1] * 40, 25), ([0, 1] * 20, 30)])
 def test_the_bias_alone_until_steady_stops_at_its_steady_success_or_the_cap(
     tmp_path: Path, monkeypatch: pytest.MonkeyPatch, script: list[int], stop: int

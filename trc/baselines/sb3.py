@@ -35,7 +35,7 @@ from typing import Any
 
 from hal import SimConfig, World
 from trc.baselines.hyperparams import SETTINGS, params
-from trc.envs.tasks import OBSERVATIONS, REWARDS, steady_at
+from trc.envs.tasks import OBSERVATIONS, REWARDS, steady_now
 from trc.method.trainer import DEFAULT_TRAINER, TrainerConfig
 
 ALGORITHMS = ("ppo", "sac", "td3")
@@ -151,7 +151,7 @@ def _budget_callback(episodes: int, until_steady: bool) -> Any:
                 if finished and not self.done():
                     self.records.append(_episode(info))
                     self.successes.append(int(info["outcome"] == "goal"))
-                    if self.steady is None and steady_at(self.successes[-20:]) is not None:
+                    if self.steady is None and steady_now(self.successes):
                         self.steady = len(self.records)  # the first steady success; a fixed budget goes on
             return not self.done()
 

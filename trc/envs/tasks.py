@@ -30,6 +30,7 @@ Observations (``GoalReachingEnv(observation=...)``):
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Protocol
 
@@ -198,3 +199,11 @@ def steady_at(
         if n >= window and run >= share * window:
             return n
     return None
+
+
+def steady_now(
+    successes: Sequence[int] | Sequence[bool], window: int = STEADY_WINDOW, share: float = STEADY_SHARE
+) -> bool:
+    """Whether the last ``window`` episodes make a steady success (``steady_at``'s rule): the
+    check after each episode of a run that stops at its first steady success."""
+    return steady_at(list(successes[-window:]), window, share) is not None

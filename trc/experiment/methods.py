@@ -74,7 +74,7 @@ class BiasAlone:
         return None
 
     def run(self, world: World, seed: int, trials: int, run_dir: Path, options: RunOptions) -> dict[str, Any]:
-        from trc.envs.tasks import steady_at
+        from trc.envs.tasks import steady_now
         from trc.experiment.evaluation import evaluation_seed
         from trc.experiment.robots import sim_factory
         from trc.experiment.runconfig import trial_seed
@@ -86,17 +86,17 @@ class BiasAlone:
             agent = Agent(robot, world)
             # one bias for the trials and the run from home after them: a map it keeps, it keeps
             alone = BiasController(options.bias, agent.make_bias(options.bias))
-            runs, reached = [], []
+            runs, successes = [], []
             for n in range(1, trials + 1):
                 runs.append(agent.run_trial(alone, world.home, seed=trial_seed(seed, n)))
-                reached.append(runs[-1].outcome.value == "goal")
-                if options.until_steady and steady_at(reached) is not None:
+                successes.append(int(runs[-1].outcome.value == "goal"))
+                if options.until_steady and steady_now(successes):
                     break  # a map bias keeps what it learnt; with ``until_steady`` it stops there
             home = agent.run_trial(alone, world.home, seed=evaluation_seed(seed, 0))
         shortest = shortest_path(world).length_m
         return {
             "episodes": len(runs),
-            "successes": [int(t.outcome.value == "goal") for t in runs],
+            "successes": successes,
             "outcomes": _counts(t.outcome.value for t in runs),
             "steps": sum(t.steps for t in runs),
             "greedy_outcome": home.outcome.value,

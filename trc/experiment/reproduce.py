@@ -11,7 +11,7 @@ from pathlib import Path
 from typing import Any
 
 from hal import SimConfig, World, load_world
-from trc.envs.tasks import STEADY_WINDOW, steady_at
+from trc.envs.tasks import STEADY_WINDOW, steady_now
 from trc.experiment.atomic import write_text
 from trc.experiment.evaluation import evaluate
 from trc.experiment.executor import Executor, LocalExecutor
@@ -172,7 +172,7 @@ def run_seed(
     factory = sim_factory(cfg.sim, cfg.noise, cfg.sensor_seed)
 
     def steady(rows: list[Any]) -> bool:
-        return steady_at([int(success(r.outcome)) for r in rows[-STEADY_WINDOW:]]) is not None
+        return steady_now([int(success(r.outcome)) for r in rows[-STEADY_WINDOW:]])
 
     resumed = Path(out, "learner.json").exists()
     result = train(world, out, cfg, factory, resume=resumed, until=steady if until_steady else None)

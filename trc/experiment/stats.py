@@ -101,15 +101,18 @@ def bootstrap_iqm(
 
 
 @contextlib.contextmanager
-def _global_numpy_seeded(seed: int) -> Iterator[None]:
-    """numpy's global legacy generator seeded with ``seed`` for the block, and restored after it.
-    rliable's stratified bootstrap draws its resamples with ``np.random.choice`` whatever
-    ``random_state`` it is given (``StratifiedBootstrap.update_indices``), so without this its
-    intervals would differ from one process to the next."""
+def _rliable_seeded(seed: int) -> Iterator[None]:
+    """A block that calls rliable: numpy's global legacy generator seeded with ``seed`` and
+    restored after it, and arch's note that rliable's ``random_state`` keyword is deprecated
+    silenced. rliable's stratified bootstrap draws its resamples with ``np.random.choice``
+    whatever ``random_state`` it is given (``StratifiedBootstrap.update_indices``), so without
+    the seed its intervals would differ from one process to the next."""
     saved = np.random.get_state()  # noqa: NPY002 (rliable draws from this generator)
     np.random.seed(seed)  # noqa: NPY002
     try:
-        yield
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", FutureWarning)
+            yield
     finally:
         np.random.set_state(saved)  # noqa: NPY002
 
@@ -123,7 +126,7 @@ def rliable_iqm(
     """rliable's IQM and stratified-bootstrap interval over a runs x worlds matrix, or ``None``
     where rliable is not installed or the worlds have unequal numbers of runs. rliable takes a
     seeded ``numpy.random.RandomState`` (its API has no Generator) and draws from numpy's global
-    generator besides, which is seeded for the call (``_global_numpy_seeded``)."""
+    generator besides, which is seeded for the call (``_rliable_seeded``)."""
     sizes = {len(g) for g in groups}
     if len(sizes) != 1 or 0 in sizes:
         return None
@@ -133,8 +136,7 @@ def rliable_iqm(
     except Exception:  # not installed, or its dependencies do not import
         return None
     scores = np.array([list(g) for g in groups], dtype=float).T  # (runs, worlds)
-    with warnings.catch_warnings(), _global_numpy_seeded(seed):
-        warnings.simplefilter("ignore", FutureWarning)  # arch: rliable's random_state is deprecated
+    with _rliable_seeded(seed):
         point, interval = rly.get_interval_estimates(
             {"m": scores},
             lambda x: np.array([metrics.aggregate_iqm(x)]),
@@ -195,8 +197,7 @@ def ratio_interval(
         try:
             from rliable import library as rly
 
-            with warnings.catch_warnings(), _global_numpy_seeded(seed):
-                warnings.simplefilter("ignore", FutureWarning)
+            with _rliable_seeded(seed):
                 _, ci = rly.get_interval_estimates(
                     {"pair": np.column_stack([a, b])},
                     lambda x: np.array([np.median(x[:, 0]) / np.median(x[:, 1])]),
