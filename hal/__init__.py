@@ -25,7 +25,7 @@ from hal.errors import (
 )
 from hal.noise import NoiseLevel, SensorNoise
 from hal.robot import Robot
-from hal.simconfig import DEFAULT_PHYSICS_HZ, DEFAULT_SOLVER_ITERATIONS, SimConfig
+from hal.simconfig import DEFAULT_PHYSICS_HZ, DEFAULT_SOLVER_ITERATIONS, PhysicsMode, SimConfig
 from hal.spec import DEFAULT_URDF, BumperSpec, RobotSpec, SonarSpec
 from hal.types import REGIONS, STOP, Command, Pose, Reading, Region, wrap_angle
 from hal.world import DEFAULT_WORLD, WORLDS_DIR, Obstacle, World, load_world
@@ -73,6 +73,7 @@ __all__ = [
     "HalError",
     "NoiseLevel",
     "Obstacle",
+    "PhysicsMode",
     "Pose",
     "Reading",
     "Region",

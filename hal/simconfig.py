@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from enum import StrEnum
 from typing import Any
 
 #: The physics rate of the simulation by default [Hz]: the lowest rate whose outcomes, path
@@ -12,6 +13,30 @@ from typing import Any
 DEFAULT_PHYSICS_HZ = 120.0
 #: PyBullet's solver iterations per step by default: the fewest that agreed likewise at 120 Hz.
 DEFAULT_SOLVER_ITERATIONS = 20
+#: The most physics steps per second and solver iterations per step the simulator takes: 1,000 Hz
+#: and 1,000 iterations already cost some 50 and 100 times the default's physics time.
+MAX_PHYSICS_HZ = 1000.0
+MAX_SOLVER_ITERATIONS = 1000
+
+
+class PhysicsMode(StrEnum):
+    """How the simulator moves the robot (``--physics``)."""
+
+    DYNAMIC = "dynamic"  # PyBullet's physics: wheels as velocity motors, contacts by the solver
+    KINEMATIC = "kinematic"  # the pose advanced from the commanded wheel speeds (``hal.sim.kinematic``)
+
+
+#: The settings that only the dynamic mode has (the solver's), and only the kinematic mode has.
+DYNAMIC_FIELDS = ("physics_hz", "solver_iterations", "cone_friction", "motor_force_nm")
+KINEMATIC_FIELDS = (
+    "speed_lag_s",
+    "speed_gain",
+    "turn_lag_s",
+    "turn_gain",
+    "wheel_lag_s",
+    "wheel_slip",
+    "collision_step_m",
+)
 
 
 @dataclass(frozen=True)
@@ -26,24 +51,50 @@ class SimConfig:
     --solver-iterations 50``).
     """
 
+    mode: PhysicsMode = PhysicsMode.DYNAMIC  # how the robot is moved
     physics_hz: float = DEFAULT_PHYSICS_HZ  # physics steps per second [Hz]
     solver_iterations: int = DEFAULT_SOLVER_ITERATIONS  # PyBullet's numSolverIterations per step [1]
     cone_friction: bool = True  # PyBullet's friction cone (else its cheaper pyramid approximation)
     rays_per_sonar: int = 5  # rays in each sonar's horizontal fan over +-cone half angle
     motor_force_nm: float = 20.0  # wheel motor torque limit [N m]
     contact_margin_m: float = 0.002  # a contact point closer than this counts as touching [m]
+    # the kinematic mode's model of the wheel motors, fitted to the dynamic mode at 120 Hz / 20
+    # iterations (experiments/wheel_response.py, docs/physics.md): the body's speed and turn rate
+    # follow the command's times a gain, each with a first-order lag (where the speed changes, a
+    # start from a stand or a stop, the turn rate lags as the speed does), and the wheels' rates
+    # follow those that drive the body so, with a lag of their own (they spin up faster than the
+    # body: they slip)
+    speed_lag_s: float = 0.0277  # time constant of the forward speed's response, tau_v [s]
+    speed_gain: float = 1.0066  # forward speed reached per commanded, g_v [1]
+    turn_lag_s: float = 0.0043  # time constant of the turn rate's response at a steady speed, tau_omega [s]
+    turn_gain: float = 1.0008  # turn rate reached per commanded, g_omega [1]
+    wheel_lag_s: float = 0.0026  # time constant of the wheels' rates' response, tau_w [s]
+    wheel_slip: float = 1.0020  # the wheels' turns per those that would drive the body so, s_w [1]
+    collision_step_m: float = 0.02  # the most any point of the robot moves between contact checks [m]
     gui: bool = False  # open PyBullet's GUI instead of DIRECT
     realtime: bool = False  # pace the GUI at wall-clock speed
 
     def __post_init__(self) -> None:
+        try:
+            object.__setattr__(self, "mode", PhysicsMode(self.mode))
+        except ValueError:
+            raise ValueError(
+                f"SimConfig.mode: expected one of {', '.join(PhysicsMode)}, got {self.mode!r}"
+            ) from None
         hz = self.physics_hz
-        if isinstance(hz, bool) or not isinstance(hz, int | float) or not (math.isfinite(hz) and hz > 0):
-            raise ValueError(f"SimConfig.physics_hz: expected a finite number > 0 [Hz], got {hz!r}")
+        if _not_number(hz) or not (math.isfinite(hz) and 0 < hz <= MAX_PHYSICS_HZ):
+            raise ValueError(
+                "SimConfig.physics_hz: expected a finite number > 0 and <= "
+                f"{MAX_PHYSICS_HZ:g} [Hz], got {hz!r}"
+            )
         if not isinstance(self.cone_friction, bool):
             raise ValueError(f"SimConfig.cone_friction: expected true or false, got {self.cone_friction!r}")
         iters = self.solver_iterations
-        if isinstance(iters, bool) or not isinstance(iters, int) or iters < 1:
-            raise ValueError(f"SimConfig.solver_iterations: expected an integer >= 1, got {iters!r}")
+        if isinstance(iters, bool) or not isinstance(iters, int) or not 1 <= iters <= MAX_SOLVER_ITERATIONS:
+            raise ValueError(
+                f"SimConfig.solver_iterations: expected an integer from 1 to {MAX_SOLVER_ITERATIONS}, "
+                f"got {iters!r}"
+            )
         if (
             isinstance(self.rays_per_sonar, bool)
             or not isinstance(self.rays_per_sonar, int)
@@ -56,18 +107,43 @@ class SimConfig:
             raise ValueError(f"SimConfig.motor_force_nm: expected > 0 [N m], got {self.motor_force_nm!r}")
         if not (math.isfinite(self.contact_margin_m) and self.contact_margin_m >= 0):
             raise ValueError(f"SimConfig.contact_margin_m: expected >= 0 [m], got {self.contact_margin_m!r}")
+        for name, low, unit in (
+            ("speed_lag_s", 0.0, "s"),
+            ("speed_gain", 0.0, "1"),
+            ("turn_lag_s", 0.0, "s"),
+            ("turn_gain", 0.0, "1"),
+            ("wheel_lag_s", 0.0, "s"),
+            ("wheel_slip", 0.0, "1"),
+        ):
+            value = getattr(self, name)
+            if _not_number(value) or not (math.isfinite(value) and value >= low):
+                raise ValueError(
+                    f"SimConfig.{name}: expected a finite number >= {low:g} [{unit}], got {value!r}"
+                )
+        step = self.collision_step_m
+        if _not_number(step) or not (math.isfinite(step) and step > 0):
+            raise ValueError(f"SimConfig.collision_step_m: expected a finite number > 0 [m], got {step!r}")
+
+    @property
+    def kinematic(self) -> bool:
+        return self.mode is PhysicsMode.KINEMATIC
 
     def physics(self) -> dict[str, Any]:
         """The settings that shape what the simulated robot senses (not the GUI's), as a run
-        records them."""
-        return {
-            "physics_hz": float(self.physics_hz),
-            "solver_iterations": self.solver_iterations,
-            "cone_friction": self.cone_friction,
-            "rays_per_sonar": self.rays_per_sonar,
-            "motor_force_nm": self.motor_force_nm,
-            "contact_margin_m": self.contact_margin_m,
-        }
+        records them: the mode and the settings of that mode (``SimConfig(**physics())`` is this
+        configuration again)."""
+        out: dict[str, Any] = {"mode": str(self.mode)}
+        mine = KINEMATIC_FIELDS if self.kinematic else DYNAMIC_FIELDS
+        for name in (*mine, "rays_per_sonar", "contact_margin_m"):
+            value = getattr(self, name)
+            out[name] = float(value) if name == "physics_hz" else value
+        return out
+
+    def describe(self) -> str:
+        """The physics in a few words, for titles and notes: ``kinematic``, ``120 Hz / 20 iterations``."""
+        if self.kinematic:
+            return "kinematic"
+        return f"{self.physics_hz:g} Hz / {self.solver_iterations} iterations"
 
     def substeps(self, control_period_s: float) -> int:
         """Physics steps per control period; a ``ValueError`` unless the period is a whole
@@ -79,3 +155,7 @@ class SimConfig:
                 f"of physics steps at {self.physics_hz} Hz"
             )
         return int(round(n))
+
+
+def _not_number(value: object) -> bool:
+    return isinstance(value, bool) or not isinstance(value, int | float)

@@ -129,15 +129,20 @@ def test_readings_over_can_equal_the_simulators() -> None:
     assert all(x.equals(y) for x, y in zip(a, b, strict=True))
 
 
-def test_ten_training_trials_over_can_match_the_simulator(tmp_path: Path) -> None:
+@pytest.mark.parametrize("mode", ["dynamic", "kinematic"])
+def test_ten_training_trials_over_can_match_the_simulator(tmp_path: Path, mode: str) -> None:
+    """Over CAN, with the mock controller simulating in either mode, the trials are the
+    simulator's own."""
+    from hal import SimConfig
     from trc.cli.backends import sim_factory
     from trc.experiment.runconfig import TrainConfig
     from trc.experiment.runfiles import read_rows
     from trc.experiment.training import train
 
-    cfg = TrainConfig(trials=10, seed=2)
-    train(PAPER, tmp_path / "sim", cfg, sim_factory())
-    train(PAPER, tmp_path / "can", cfg, lambda w: can_robot(w))
+    sim = SimConfig(mode=mode)  # type: ignore[arg-type]
+    cfg = TrainConfig(trials=10, seed=2, sim=sim)
+    train(PAPER, tmp_path / "sim", cfg, sim_factory(sim))
+    train(PAPER, tmp_path / "can", cfg, lambda w: can_robot(w, sim_config=sim))
     sim_rows, can_rows = (
         read_rows(tmp_path / "sim" / "trials.csv"),
         read_rows(tmp_path / "can" / "trials.csv"),
@@ -483,11 +488,21 @@ def test_fuzzed_frames_never_crash_the_controller(frames: list[tuple[int, bytes]
 @settings(max_examples=100, deadline=None)
 @given(frames=st.lists(st.tuples(st.integers(0, 0x7FF), st.binary(max_size=8)), min_size=1, max_size=20))
 def test_fuzzed_frames_never_crash_the_host(frames: list[tuple[int, bytes]]) -> None:
+    """Random frames are ignored and counted, or taken as answers where they decode as one; where
+    one decodes as another host's request, the step ends with ``SecondHost``, a bus error of its
+    own, never a crash."""
+    from hal import SecondHost
+
     robot = FUZZ_HOST
     before = sum(robot.counters[k] for k in IGNORED)
     seq = (robot._seq + 1) % 256  # the request this step sends
+    robot.bus.inject.clear()
     for ident, data in frames:
         robot.bus.inject.append(can.Message(arbitration_id=ident, data=data, is_extended_id=False))
+    if any(_requests(i, d) for i, d in frames):
+        with pytest.raises(SecondHost, match="another host"):
+            robot.step(Command(0.3, 0.0), timeout=0.05)
+        return
     with pytest.raises(HardwareTimeout):
         robot.step(Command(0.3, 0.0), timeout=0.05)
     after = sum(robot.counters[k] for k in IGNORED)
@@ -525,6 +540,15 @@ IGNORED = (
     "before_ack",
     "host_frames",
 )  # the host's counters of frames it skips
+
+
+def _requests(ident: int, data: bytes) -> bool:
+    """A random frame that decodes as a host's request (another host's: this one did not send it)."""
+    try:
+        decoded = CODEC.decode(can.Message(arbitration_id=ident, data=data, is_extended_id=False))
+    except ProtocolError:
+        return False
+    return decoded is not None and decoded[0] in ("DRIVE_CMD", "RESET_REQ")
 
 
 def _answers(ident: int, data: bytes, seq: int) -> bool:

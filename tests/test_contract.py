@@ -12,7 +12,8 @@ from collections.abc import Callable, Iterator
 import numpy as np
 import pytest
 
-from hal import Command, Pose, Reading, Robot, RobotClosedError, World, load_world, make_robot
+from hal import Command, Pose, Reading, Robot, RobotClosedError, SimConfig, World, load_world, make_robot
+from hal.simconfig import PhysicsMode
 from hal.world import WORLDS_DIR
 from tests.canfixtures import can_robot, socketcan_available
 
@@ -23,6 +24,10 @@ def sim_robot(world: World) -> Robot:
     return make_robot("sim", world=world)
 
 
+def kinematic_robot(world: World) -> Robot:
+    return make_robot("sim", world=world, config=SimConfig(mode=PhysicsMode.KINEMATIC))
+
+
 def socketcan_robot(world: World) -> Robot:
     if not socketcan_available("vcan0"):
         pytest.skip("SocketCAN vcan0 is not available on this host")
@@ -31,6 +36,7 @@ def socketcan_robot(world: World) -> Robot:
 
 BACKENDS: dict[str, Callable[[World], Robot]] = {
     "sim": sim_robot,
+    "sim-kinematic": kinematic_robot,  # the simulator's kinematic mode
     "can-virtual": can_robot,  # the CAN backend with the mock controller in a thread
     "can-socketcan": socketcan_robot,
 }

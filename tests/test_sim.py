@@ -1,4 +1,5 @@
-"""The PyBullet backend: sonars, bumpers, driving, encoders, noise and determinism."""
+"""The PyBullet backend: sonars, bumpers, driving, encoders, noise and determinism, in both of its
+modes (``mode``: the dynamic mode's physics and the kinematic mode's motion)."""
 
 from __future__ import annotations
 
@@ -8,27 +9,33 @@ import numpy as np
 import pytest
 
 from hal import REGIONS, Command, Pose, SensorNoise, World
-from hal.sim import SimConfig, SimRobot
+from hal.sim import PhysicsMode, SimConfig, SimRobot
 from trc.method.odometry import Odometry
 from trc.method.regions import region_depths, region_masks
 
 
-def test_front_sonar_sees_a_wall_at_a_known_distance(open_world: World) -> None:
-    with SimRobot(open_world) as robot:
+@pytest.fixture(params=list(PhysicsMode))
+def mode(request: pytest.FixtureRequest) -> SimConfig:
+    """The simulator's settings in each of its modes."""
+    return SimConfig(mode=request.param)
+
+
+def test_front_sonar_sees_a_wall_at_a_known_distance(open_world: World, mode: SimConfig) -> None:
+    with SimRobot(open_world, config=mode) as robot:
         for x in (1.0, 1.5, 2.0):  # facing the west wall at x = 0; the front sonars 0.30 ahead
             reading = robot.reset(Pose(x, 4.0, math.pi))
             front = robot.spec.sonar_names.index("sonar_front_1")
             assert reading.sonar_ranges[front] == pytest.approx(x - 0.30, abs=0.02)
 
 
-def test_nothing_within_range_reads_the_time_out(open_world: World) -> None:
-    with SimRobot(open_world) as robot:
+def test_nothing_within_range_reads_the_time_out(open_world: World, mode: SimConfig) -> None:
+    with SimRobot(open_world, config=mode) as robot:
         reading = robot.reset(Pose(5.0, 4.0, 0.0))  # 4.7 m to the east wall, 3.7 m to the sides
         assert np.all(reading.sonar_ranges == robot.spec.sonar_max_range_m)
 
 
-def test_region_depths_are_the_minima_of_their_sonars(paper_world: World) -> None:
-    with SimRobot(paper_world) as robot:
+def test_region_depths_are_the_minima_of_their_sonars(paper_world: World, mode: SimConfig) -> None:
+    with SimRobot(paper_world, config=mode) as robot:
         reading = robot.reset(Pose(3.6, 4.0, math.radians(30)))  # cylinder ahead-left, box ahead
         masks = region_masks(robot.spec)
         depths = region_depths(reading.sonar_ranges, masks)
@@ -40,8 +47,8 @@ def test_region_depths_are_the_minima_of_their_sonars(paper_world: World) -> Non
         assert depths.min() < 2.0  # something is seen
 
 
-def test_bumpers_press_when_pushed_into_a_wall(open_world: World) -> None:
-    with SimRobot(open_world) as robot:
+def test_bumpers_press_when_pushed_into_a_wall(open_world: World, mode: SimConfig) -> None:
+    with SimRobot(open_world, config=mode) as robot:
         reading = robot.reset(Pose(1.0, 4.0, math.pi))  # 0.7 m from the west wall, facing it
         assert not reading.bumped and not robot.touching
         for _ in range(8):  # 4 s at 0.3 m/s: 1.2 m against 0.7 m of room
@@ -51,8 +58,8 @@ def test_bumpers_press_when_pushed_into_a_wall(open_world: World) -> None:
         assert robot.true_pose().x == pytest.approx(0.31, abs=0.02)  # stopped by the wall
 
 
-def test_side_bumper_presses_on_a_wall_to_the_left(open_world: World) -> None:
-    with SimRobot(open_world) as robot:
+def test_side_bumper_presses_on_a_wall_to_the_left(open_world: World, mode: SimConfig) -> None:
+    with SimRobot(open_world, config=mode) as robot:
         robot.reset(Pose(2.0, 7.2, math.radians(80)))  # nearly along the north wall, turning into it
         hit = set()
         for _ in range(10):
@@ -61,8 +68,8 @@ def test_side_bumper_presses_on_a_wall_to_the_left(open_world: World) -> None:
         assert hit & {"bumper_left_corner", "bumper_left", "bumper_front"}
 
 
-def test_straight_line_and_odometry(open_world: World) -> None:
-    with SimRobot(open_world) as robot:
+def test_straight_line_and_odometry(open_world: World, mode: SimConfig) -> None:
+    with SimRobot(open_world, config=mode) as robot:
         start = Pose(1.0, 2.0, 0.0)
         odometry = Odometry(robot.spec, start, robot.reset(start))
         for _ in range(20):  # 10 s
@@ -74,9 +81,9 @@ def test_straight_line_and_odometry(open_world: World) -> None:
         assert err <= 0.02 * travelled
 
 
-def test_constant_turn_rate_drives_a_circle_of_radius_v_over_omega(open_world: World) -> None:
+def test_constant_turn_rate_drives_a_circle_of_radius_v_over_omega(open_world: World, mode: SimConfig) -> None:
     v, w = 0.3, math.pi / 9
-    with SimRobot(open_world) as robot:
+    with SimRobot(open_world, config=mode) as robot:
         start = Pose(4.0, 3.0, 0.0)
         odometry = Odometry(robot.spec, start, robot.reset(start))
         points = []
@@ -95,16 +102,16 @@ def test_constant_turn_rate_drives_a_circle_of_radius_v_over_omega(open_world: W
         assert err <= 0.02 * odometry.distance
 
 
-def test_gyro_reads_the_turn_rate(open_world: World) -> None:
-    with SimRobot(open_world) as robot:
+def test_gyro_reads_the_turn_rate(open_world: World, mode: SimConfig) -> None:
+    with SimRobot(open_world, config=mode) as robot:
         robot.reset(Pose(4.0, 3.0, 0.0))
         for _ in range(3):
             reading = robot.step(Command(0.3, 0.2))
         assert reading.gyro_z == pytest.approx(0.2, abs=0.005)
 
 
-def test_command_is_clamped_to_the_limits(open_world: World) -> None:
-    with SimRobot(open_world) as robot:
+def test_command_is_clamped_to_the_limits(open_world: World, mode: SimConfig) -> None:
+    with SimRobot(open_world, config=mode) as robot:
         robot.reset(open_world.home)
         w = robot.write(Command(0.3, 1.0)).turn_rate
         assert math.pi / 9 - robot.spec.turn_rate_resolution_rps <= w <= math.pi / 9
@@ -113,8 +120,8 @@ def test_command_is_clamped_to_the_limits(open_world: World) -> None:
         assert reading.gyro_z == pytest.approx(math.pi / 9, abs=0.005)
 
 
-def drive_log(world: World, noise: SensorNoise, seed: int) -> list:
-    with SimRobot(world, noise=noise, seed=seed) as robot:
+def drive_log(world: World, noise: SensorNoise, seed: int, config: SimConfig) -> list:
+    with SimRobot(world, config=config, noise=noise, seed=seed) as robot:
         readings = [robot.reset(world.home)]
         for k in range(12):
             readings.append(robot.step(Command(0.3, 0.3 * math.sin(k))))
@@ -128,27 +135,27 @@ NOISY = SensorNoise(
 )
 
 
-def test_same_seed_same_readings_step_by_step(paper_world: World) -> None:
-    a = drive_log(paper_world, NOISY, seed=3)
-    b = drive_log(paper_world, NOISY, seed=3)
+def test_same_seed_same_readings_step_by_step(paper_world: World, mode: SimConfig) -> None:
+    a = drive_log(paper_world, NOISY, seed=3, config=mode)
+    b = drive_log(paper_world, NOISY, seed=3, config=mode)
     assert len(a) == len(b)
     for ra, rb in zip(a, b, strict=True):
         assert ra.equals(rb)
-    c = drive_log(paper_world, NOISY, seed=4)
+    c = drive_log(paper_world, NOISY, seed=4, config=mode)
     assert not all(ra.equals(rc) for ra, rc in zip(a, c, strict=True))
 
 
-def test_noise_is_off_by_default_and_history_does_not_matter(paper_world: World) -> None:
-    a = drive_log(paper_world, SensorNoise(), seed=1)
-    b = drive_log(paper_world, SensorNoise(), seed=2)
+def test_noise_is_off_by_default_and_history_does_not_matter(paper_world: World, mode: SimConfig) -> None:
+    a = drive_log(paper_world, SensorNoise(), seed=1, config=mode)
+    b = drive_log(paper_world, SensorNoise(), seed=2, config=mode)
     assert all(ra.equals(rb) for ra, rb in zip(a, b, strict=True))
-    with SimRobot(paper_world) as robot:  # a reset after driving equals a fresh start
+    with SimRobot(paper_world, config=mode) as robot:  # a reset after driving equals a fresh start
         robot.reset(Pose(2.0, 2.0, 1.0))
         for _ in range(5):
             robot.step(Command(0.3, 0.2))
         again = robot.reset(paper_world.home)
         first = robot.step(Command(0.3, 0.0))
-    with SimRobot(paper_world) as fresh:
+    with SimRobot(paper_world, config=mode) as fresh:
         start = fresh.reset(paper_world.home)
         first_fresh = fresh.step(Command(0.3, 0.0))
     assert np.array_equal(again.sonar_ranges, start.sonar_ranges)
@@ -158,8 +165,8 @@ def test_noise_is_off_by_default_and_history_does_not_matter(paper_world: World)
     )
 
 
-def test_encoders_are_cumulative_across_resets(open_world: World) -> None:
-    with SimRobot(open_world) as robot:
+def test_encoders_are_cumulative_across_resets(open_world: World, mode: SimConfig) -> None:
+    with SimRobot(open_world, config=mode) as robot:
         robot.reset(open_world.home)
         for _ in range(4):
             reading = robot.step(Command(0.3, 0.0))
@@ -168,8 +175,8 @@ def test_encoders_are_cumulative_across_resets(open_world: World) -> None:
         assert np.all(after.encoder_ticks > 1000)
 
 
-def test_two_simulators_in_one_process(open_world: World, paper_world: World) -> None:
-    with SimRobot(open_world) as a, SimRobot(paper_world) as b:
+def test_two_simulators_in_one_process(open_world: World, paper_world: World, mode: SimConfig) -> None:
+    with SimRobot(open_world, config=mode) as a, SimRobot(paper_world, config=mode) as b:
         assert a.client != b.client
         ra = a.reset(Pose(1.0, 4.0, math.pi))
         rb = b.reset(Pose(1.0, 4.0, math.pi))

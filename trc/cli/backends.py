@@ -14,6 +14,7 @@ from pathlib import Path
 from typing import Any
 
 from hal import Backend, NoiseLevel, Robot, RobotSpec, SimConfig, World
+from hal.simconfig import MAX_PHYSICS_HZ, MAX_SOLVER_ITERATIONS, PhysicsMode
 from trc.experiment.robots import RobotFactory, sim_factory
 
 __all__ = ["RobotFactory", "sim_factory"]
@@ -81,37 +82,59 @@ def noise_of(args: argparse.Namespace) -> tuple[NoiseLevel, int | None]:
     return getattr(args, "noise", None) or NoiseLevel.NONE, seed
 
 
-def add_sim_arguments(parser: argparse.ArgumentParser, *, from_run: bool = False) -> None:
-    """``--physics-hz HZ`` and ``--solver-iterations N``: the simulation's physics (with
-    ``from_run``, default ``None``, for the caller to take a run's own)."""
+def add_sim_arguments(
+    parser: argparse.ArgumentParser, *, from_run: bool = False, mode: PhysicsMode = PhysicsMode.DYNAMIC
+) -> None:
+    """``--physics dynamic|kinematic``, and the dynamic mode's ``--physics-hz HZ`` and
+    ``--solver-iterations N``: the simulation's physics, ``mode`` by default (with ``from_run``,
+    the run's own)."""
     default = SimConfig()
     run = "the run's; else " if from_run else ""
     group = parser.add_argument_group("physics of the simulated robot")
     group.add_argument(
+        "--physics",
+        type=PhysicsMode,
+        choices=list(PhysicsMode),
+        default=None,
+        help=f"dynamic (PyBullet's physics) or kinematic (the pose from the commanded wheel speeds, "
+        f"contacts by collision detection; docs/physics.md) (default {run}{mode})",
+    )
+    group.add_argument(
         "--physics-hz",
         type=float,
         metavar="HZ",
-        default=None if from_run else default.physics_hz,
-        help="physics steps per second, a whole number of them per 0.5 s control period "
-        f"(default {run}{default.physics_hz:g}, chosen by measurement: docs/physics.md)",
+        default=None,
+        help="the dynamic mode's physics steps per second, a whole number of them per 0.5 s control "
+        f"period, at most {MAX_PHYSICS_HZ:g} (default {run}{default.physics_hz:g}, chosen by "
+        "measurement: docs/physics.md)",
     )
     group.add_argument(
         "--solver-iterations",
         type=int,
         metavar="N",
-        default=None if from_run else default.solver_iterations,
-        help=f"PyBullet's solver iterations per physics step (default {run}{default.solver_iterations})",
+        default=None,
+        help=f"the dynamic mode's PyBullet solver iterations per physics step, at most "
+        f"{MAX_SOLVER_ITERATIONS} (default {run}{default.solver_iterations})",
     )
+    parser.set_defaults(physics_default=mode)
 
 
 def sim_of(args: argparse.Namespace, run: SimConfig | None = None) -> SimConfig:
-    """The simulation the arguments ask for; where they leave a figure out (``None``), ``run``'s."""
-    base = run or SimConfig()
+    """The simulation the arguments ask for; where they leave a figure out (``None``), ``run``'s
+    (else the command's default mode with the figures of ``SimConfig``)."""
+    base = run or SimConfig(mode=getattr(args, "physics_default", PhysicsMode.DYNAMIC))
+    mode = getattr(args, "physics", None) or base.mode
     hz = getattr(args, "physics_hz", None)
     iterations = getattr(args, "solver_iterations", None)
+    if mode is PhysicsMode.KINEMATIC and (hz is not None or iterations is not None):
+        flag = "--physics-hz" if hz is not None else "--solver-iterations"
+        raise ValueError(
+            f"{flag}: the kinematic mode takes no physics steps (give it with --physics dynamic)"
+        )
     try:
         sim = dataclasses.replace(
             base,
+            mode=mode,
             physics_hz=base.physics_hz if hz is None else hz,
             solver_iterations=base.solver_iterations if iterations is None else iterations,
         )

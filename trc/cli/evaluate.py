@@ -46,7 +46,9 @@ def run(args: argparse.Namespace) -> int:
     if args.noise_seed is None:
         args.noise_seed = info.noise_seed
     sim = sim_of(args, info.sim)  # the run's physics, where not told otherwise
-    args.physics_hz, args.solver_iterations = sim.physics_hz, sim.solver_iterations
+    args.physics, args.physics_default = sim.mode, sim.mode
+    if not sim.kinematic:
+        args.physics_hz, args.solver_iterations = sim.physics_hz, sim.solver_iterations
     run = dataclasses.replace(cfg, noise=args.noise, noise_seed=args.noise_seed, sim=sim)
     records = []
     for ev in evaluate(world, learner, robot_factory(args), run):

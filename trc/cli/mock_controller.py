@@ -64,7 +64,7 @@ def run(args: argparse.Namespace) -> int:
             world, bus, lockstep=args.lockstep, noise=noise.noise(), noise_seed=noise_seed, sim_config=sim
         )
         mode = "lockstep" if args.lockstep else f"real time, {mock.period_s} s periods"
-        mode += f", noise {noise}, physics {sim.physics_hz:g} Hz"
+        mode += f", noise {noise}, physics {sim.describe()}"
         print(
             f"mock controller on {describe_bus(bus)} ({mode}), world {world.name}; Ctrl-C stops",
             file=sys.stderr,

@@ -488,6 +488,7 @@ def bench_can(
     from hal.protocol import Codec, bus_load, frames_per_period
     from hal.sim import SimRobot
     from trc.experiment.mock_process import MockProcess, local_group, reserved_udp_port
+    from trc.experiment.robots import sim_flags
     from trc.experiment.runconfig import TrainConfig
     from trc.experiment.training import train
 
@@ -524,10 +525,7 @@ def bench_can(
                         world.path,
                         log,
                         "--lockstep",
-                        "--physics-hz",
-                        repr(config.physics_hz),
-                        "--solver-iterations",
-                        str(config.solver_iterations),
+                        *sim_flags(config),
                         group=local_group(),
                         port=port,
                     )

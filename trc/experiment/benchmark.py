@@ -31,6 +31,7 @@ from trc.experiment.naming import run_names
 from trc.experiment.progress import Progress
 from trc.experiment.records import RECORDS, run_recorded
 from trc.experiment.reproduce import first_success, learner_changes, run_seed
+from trc.experiment.robots import sim_flags
 from trc.experiment.runconfig import TrainConfig
 from trc.experiment.runfiles import success
 from trc.experiment.runplace import RunPlace, relative_run_dirs
@@ -326,7 +327,7 @@ def benchmark(
         (" with `--no-bias`" if cfg.no_bias else "")
         + (f" with `--learner '{json.dumps(changes)}'`" if changes else "")
         + (f" with `--noise {cfg.noise.value}`" if cfg.noise.value != "none" else "")
-        + (f" at {cfg.sim.physics_hz:g} Hz" if cfg.sim.physics_hz != SimConfig().physics_hz else "")
+        + (f" with `{' '.join(flags)}`" if (flags := sim_flags(cfg.sim, SimConfig())) else "")
     )
     title = (
         f"Benchmark: {len(loaded)} worlds x {seeds} seeds ({first_seed}-{first_seed + seeds - 1}) x "

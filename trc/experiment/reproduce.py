@@ -16,7 +16,7 @@ from trc.experiment.atomic import write_text
 from trc.experiment.evaluation import evaluate
 from trc.experiment.executor import Executor, LocalExecutor
 from trc.experiment.records import RECORDS, run_recorded
-from trc.experiment.robots import sim_factory
+from trc.experiment.robots import sim_factory, sim_flags
 from trc.experiment.runconfig import TrainConfig
 from trc.experiment.runfiles import TrialRow, success
 from trc.experiment.runplace import RunPlace
@@ -252,8 +252,8 @@ def markdown(world: World, summary: dict[str, Any]) -> str:
     if s.get("noise", "none") != "none":
         setting += f", with `--noise {s['noise']}`"
     sim = s.get("sim")
-    if sim is not None and sim["physics_hz"] != SimConfig().physics_hz:
-        setting += f", with `--physics-hz {sim['physics_hz']:g}`"
+    if sim is not None and (flags := sim_flags(SimConfig(**sim), SimConfig())):
+        setting += f", with `{' '.join(flags)}`"
     changes = s.get("learner_changes")
     preset = next((name for name, fields in PRESETS.items() if changes == fields), None)
     if preset:

@@ -35,3 +35,18 @@ def sim_factory(
         return SimRobot(world, config=config, noise=noise.noise(), seed=seed)
 
     return make_sim
+
+
+def sim_flags(sim: SimConfig, default: SimConfig | None = None) -> list[str]:
+    """The command-line flags that select the physics ``sim`` where it is not ``default``'s (all of
+    them with ``default`` ``None``): ``--physics`` and, for the dynamic mode, ``--physics-hz`` and
+    ``--solver-iterations``."""
+    if default is not None and sim.physics() == default.physics():
+        return []
+    flags = ["--physics", str(sim.mode)]
+    if not sim.kinematic:
+        if default is None or sim.physics_hz != default.physics_hz:
+            flags += ["--physics-hz", f"{sim.physics_hz:g}"]
+        if default is None or sim.solver_iterations != default.solver_iterations:
+            flags += ["--solver-iterations", str(sim.solver_iterations)]
+    return flags
