@@ -1,20 +1,22 @@
-"""The simulator's physics rate and solver iterations chosen by measurement.
+"""The simulator's physics chosen by measurement: its rate, its solver iterations, its mode.
 
 Usage::
 
     python experiments/physics_rate.py --worlds experiments/worlds/suite experiments/worlds/*.toml \\
-        --rates 240 120 80 60 40 --iterations 50 20 10 --out runs/physics
+        --settings 240/50 120/20 80/50 kinematic --reference 240/50 --out runs/physics
 
 For every world and every start of it (home and the world's other starts), the bias component
-drives alone at each physics rate (with PyBullet's 50 solver iterations) and at each number of
-solver iterations (at ``--iterations-rate``), without sensor noise; the reference is 240 Hz and
-50 iterations. What seeds vary by is the same runs at 240 Hz with ``--noise realistic`` on
-``--noise-seeds`` seeds: their outcome and path against the noise-free run's. Each run records
-its outcome, steps, path length, bumper presses and the contacts the readings missed: a robot
-instrumented here checks the contact points after every physics step, and a period in which a
-bumper panel (or any part of the robot) touched an obstacle or a wall but whose reading shows
-no press (no contact) is a missed one. A learner run (``--learner-worlds``, ``--learner-seeds``,
-50 trials) at each rate gives the training figures and the wall time of a run.
+drives alone in each physics setting (``HZ/ITERATIONS`` of the dynamic mode, with ``/pyramid``
+for PyBullet's pyramid friction; ``kinematic``, with ``kinematic:FIELD=VALUE,...`` for other
+figures of its model), without sensor noise, against the ``--reference`` setting. What seeds
+vary by is the reference's runs with ``--noise realistic`` on ``--noise-seeds`` seeds: their
+outcome and path against the noise-free run's. Each run records its outcome, steps, path
+length, bumper presses and the contacts the readings missed: a robot instrumented here checks
+the contact points after every physics step (the kinematic mode: at every 2 mm of motion, none
+skipped), and a period in which a bumper panel (or any part of the robot) touched an obstacle or
+a wall but whose reading shows no press (no contact) is a missed one. A learner run
+(``--learner-worlds``, ``--learner-seeds``, 50 trials) in each setting gives the training
+figures and the wall time of a run.
 
 Writes ``OUT/records.jsonl`` (one record per run; a rerun skips the runs it holds) and
 ``OUT/physics.md``, the agreement table.
@@ -23,6 +25,7 @@ Writes ``OUT/records.jsonl`` (one record per run; a rerun skips the runs it hold
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import json
 import math
 import statistics
@@ -34,10 +37,14 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+import numpy.typing as npt
 import pybullet as p
 
-from hal import NoiseLevel, World, load_world
-from hal.sim import SimConfig, SimRobot
+from hal import NoiseLevel, SimConfig, World, load_world
+from hal.sim import PhysicsMode, SimRobot
+from hal.sim.dynamic import DynamicMotion
+from hal.sim.kinematic import KinematicMotion
 from trc.experiment.evaluation import evaluate, starts_of
 from trc.experiment.executor import LocalExecutor
 from trc.experiment.progress import Progress
@@ -48,12 +55,50 @@ from trc.experiment.training import train
 from trc.method.agent import Agent, BiasController
 from trc.worlds.planning import path_efficiency, shortest_path
 
-REFERENCE = (240.0, 50)  # physics rate [Hz] and solver iterations the others are compared with
 LAST = 20  # late success over the last 20 trials of a learner run
+PROBE_STEP_M = 0.002  # the kinematic probe's contact checks: every 2 mm of any point's motion [m]
 
 
-class ContactProbe(SimRobot):
-    """A simulated robot that checks the contacts after every physics step, for this experiment
+@dataclass(frozen=True, order=True)
+class Setting:
+    """A physics setting: the dynamic mode at a rate, its iterations and friction, or the
+    kinematic mode (``SimConfig`` of the kinematic mode, with ``changes`` to its figures)."""
+
+    kinematic: bool = False
+    hz: float = 240.0
+    iterations: int = 50
+    cone: bool = True  # PyBullet's friction cone, else its pyramid approximation
+    changes: tuple[tuple[str, float], ...] = ()  # kinematic: SimConfig fields set otherwise
+
+    @classmethod
+    def parse(cls, text: str) -> Setting:
+        """``kinematic``, ``kinematic:FIELD=VALUE,...``, ``HZ/ITERATIONS``, ``HZ/ITERATIONS/pyramid``."""
+        if text.startswith("kinematic"):
+            _, _, rest = text.partition(":")
+            pairs = [item.split("=") for item in rest.split(",") if item]
+            return cls(kinematic=True, hz=0.0, iterations=0, changes=tuple((k, float(v)) for k, v in pairs))
+        parts = text.split("/")
+        return cls(hz=float(parts[0]), iterations=int(parts[1]), cone=parts[2:] != ["pyramid"])
+
+    def config(self) -> SimConfig:
+        if self.kinematic:
+            return SimConfig(mode=PhysicsMode.KINEMATIC, **dict(self.changes))
+        return SimConfig(physics_hz=self.hz, solver_iterations=self.iterations, cone_friction=self.cone)
+
+    def name(self) -> str:
+        if self.kinematic:
+            extra = ", ".join(f"{k} {v:g}" for k, v in self.changes)
+            return "kinematic" + (f" ({extra})" if extra else "")
+        return f"{self.hz:g} Hz, {self.iterations} iterations" + ("" if self.cone else ", pyramid friction")
+
+    def key(self) -> str:
+        if self.kinematic:
+            return "kinematic" + "".join(f",{k}={v:g}" for k, v in self.changes)
+        return f"{self.hz:g}|{self.iterations}" + ("" if self.cone else "|pyramid")
+
+
+class DynamicProbe(DynamicMotion):
+    """The dynamic mode, with the contacts checked after every physics step, for this experiment
     only: ``pressed_during`` and ``touched_during`` say whether a bumper panel, or any part of the
     robot, touched an obstacle or a wall at some step of the last control period."""
 
@@ -61,48 +106,73 @@ class ContactProbe(SimRobot):
     touched_during = False
     probe_seconds = 0.0  # wall time of the checks, left out of the run's wall time [s]
 
-    def _step_physics(self) -> None:
+    def period(self) -> npt.NDArray[np.bool_] | None:
+        robot = self.robot
+        command = robot.command
+        if command.speed == 0.0 and command.turn_rate == 0.0:
+            self._hold_if_standing()
         self.pressed_during = self.touched_during = False
-        latch = bool(self._near_obstacles())  # as the robot itself latches its bumpers (hal.sim)
+        latch = bool(robot.near_obstacles())  # as the robot itself latches its bumpers
         pressed = None
         for _ in range(self.substeps):
-            p.stepSimulation(physicsClientId=self.client)
+            p.stepSimulation(physicsClientId=robot.client)
             t0 = time.perf_counter()
-            bumpers, touching = self.contacts()
+            bumpers, touching = robot.contacts()
             self.pressed_during |= bool(bumpers.any())
             self.touched_during |= touching
             if latch:
                 pressed = bumpers if pressed is None else pressed | bumpers
             self.probe_seconds += time.perf_counter() - t0
-        self._pressed_in_period = pressed
+        return pressed
+
+
+class KinematicProbe(KinematicMotion):
+    """The kinematic mode, with each period's motion first driven with a contact check every
+    ``PROBE_STEP_M`` of motion, none skipped, and undone: ``pressed_during`` and
+    ``touched_during`` as ``DynamicProbe``'s."""
+
+    pressed_during = False
+    touched_during = False
+    probe_seconds = 0.0
+
+    def period(self) -> npt.NDArray[np.bool_] | None:
+        t0 = time.perf_counter()
+        saved = (self._pose, self._v, self._w, self._last_speed, self._wheels, self._angles.copy())
+        config, self.config = self.config, dataclasses.replace(self.config, collision_step_m=PROBE_STEP_M)
+        self.conservative = False
+        try:
+            pressed = super().period()
+            self.pressed_during = pressed is not None and bool(pressed.any())
+            self.touched_during = self.touched_in_period
+        finally:
+            self.config, self.conservative = config, True
+            self._pose, self._v, self._w, self._last_speed, self._wheels, self._angles = saved
+            self._put(self._pose)
+            self._near = self._touching = None
+        self.probe_seconds += time.perf_counter() - t0
+        return super().period()
 
 
 @dataclass(frozen=True)
 class BiasJob:
     world: str
     start: int  # 0: home, k: the world's start k - 1
-    hz: float
-    iterations: int
+    setting: Setting
     noise_seed: int | None = None  # None: no sensor noise
-    cone: bool = True  # PyBullet's friction cone, else its pyramid approximation
 
     def key(self) -> str:
-        cone = "" if self.cone else "|pyramid"
-        return f"bias|{self.world}|{self.start}|{self.hz:g}|{self.iterations}|{self.noise_seed}{cone}"
+        return f"bias|{self.world}|{self.start}|{self.setting.key()}|{self.noise_seed}"
 
 
 @dataclass(frozen=True)
 class LearnerJob:
     world: str
     seed: int
-    hz: float
-    iterations: int
+    setting: Setting
     trials: int = 50
-    cone: bool = True
 
     def key(self) -> str:
-        cone = "" if self.cone else "|pyramid"
-        return f"learner|{self.world}|{self.seed}|{self.hz:g}|{self.iterations}|{self.trials}{cone}"
+        return f"learner|{self.world}|{self.seed}|{self.setting.key()}|{self.trials}"
 
 
 def run_bias(job: BiasJob) -> dict[str, Any]:
@@ -110,9 +180,12 @@ def run_bias(job: BiasJob) -> dict[str, Any]:
     world = load_world(job.world)
     name, start = starts_of(world)[job.start]
     noise = NoiseLevel.REALISTIC if job.noise_seed is not None else NoiseLevel.NONE
-    config = SimConfig(physics_hz=job.hz, solver_iterations=job.iterations, cone_friction=job.cone)
+    config = job.setting.config()
+    probe = KinematicProbe if config.kinematic else DynamicProbe
     missed_presses = missed_contacts = 0
-    with ContactProbe(world, config=config, noise=noise.noise(), seed=job.noise_seed) as robot:
+    with SimRobot(world, config=config, noise=noise.noise(), seed=job.noise_seed, motion=probe) as robot:
+        motion = robot.motion
+        assert isinstance(motion, DynamicProbe | KinematicProbe)
         agent = Agent(robot, world)
         controller = BiasController()
         episode = agent.begin(start, seed=job.noise_seed)
@@ -121,20 +194,18 @@ def run_bias(job: BiasJob) -> dict[str, Any]:
         t0 = time.perf_counter()
         while not episode.outcome.terminal:
             agent.advance(episode, controller.act(episode.obs))
-            if robot.pressed_during and not episode.obs.bumped:
+            if motion.pressed_during and not episode.obs.bumped:
                 missed_presses += 1
-            if robot.touched_during and not (episode.obs.bumped or robot.touching):
+            if motion.touched_during and not (episode.obs.bumped or robot.touching):
                 missed_contacts += 1
-        wall = time.perf_counter() - t0 - robot.probe_seconds
+        wall = time.perf_counter() - t0 - motion.probe_seconds
         trial = agent.finish(controller, episode)
     return {
         "key": job.key(),
         "kind": "bias",
         "world": world.name,
         "start": name,
-        "hz": job.hz,
-        "iterations": job.iterations,
-        "cone": job.cone,
+        "setting": job.setting.key(),
         "noise_seed": job.noise_seed,
         "outcome": trial.outcome.value,
         "steps": trial.steps,
@@ -150,12 +221,12 @@ def run_bias(job: BiasJob) -> dict[str, Any]:
 def run_learner(job: LearnerJob) -> dict[str, Any]:
     """A training run of the learner (default settings), then its greedy run from home."""
     world = load_world(job.world)
-    config = SimConfig(physics_hz=job.hz, solver_iterations=job.iterations, cone_friction=job.cone)
+    config = job.setting.config()
 
     def factory(w: World) -> SimRobot:
         return SimRobot(w, config=config)
 
-    cfg = TrainConfig(trials=job.trials, seed=job.seed)
+    cfg = TrainConfig(trials=job.trials, seed=job.seed, sim=config)
     with tempfile.TemporaryDirectory() as tmp:
         t0 = time.perf_counter()
         result = train(world, tmp, cfg, factory)
@@ -170,9 +241,7 @@ def run_learner(job: LearnerJob) -> dict[str, Any]:
         "kind": "learner",
         "world": world.name,
         "seed": job.seed,
-        "hz": job.hz,
-        "iterations": job.iterations,
-        "cone": job.cone,
+        "setting": job.setting.key(),
         "first_success": first_success(rows),
         "success_last": sum(success(r.outcome) for r in late) / len(late),
         "bias_calls_last": statistics.mean(r.bias_calls for r in late),
@@ -255,38 +324,44 @@ def learner_figures(runs: list[dict[str, Any]]) -> dict[str, Any]:
     }
 
 
-def report(records: list[dict[str, Any]], title: str) -> str:
+def report(
+    records: list[dict[str, Any]], settings: dict[str, Setting], reference: Setting, title: str
+) -> str:
+    """The agreement table of the bias runs, and the learner's figures, of the ``settings``
+    (key -> setting), against ``reference``."""
     bias = [r for r in records if r["kind"] == "bias"]
-    ref_hz, ref_it = REFERENCE
-    reference = {
+    ref = {
         (r["world"], r["start"]): r
         for r in bias
-        if r["hz"] == ref_hz and r["iterations"] == ref_it and r.get("cone", True) and r["noise_seed"] is None
+        if r["setting"] == reference.key() and r["noise_seed"] is None
     }
-    ref_wall = sum(r["wall_s"] for r in reference.values())
+    ref_wall = sum(r["wall_s"] for r in ref.values())
     lines = [
         f"# {title}",
         "",
         f"The bias alone from home and every start of {len({r['world'] for r in bias})} worlds "
-        f"({len(reference)} runs per setting), without sensor noise, against {ref_hz:g} Hz with "
-        f"{ref_it} solver iterations; the rows `noise seed S` are the reference setting with "
-        "`--noise realistic`, what seeds already vary by. Path differences are over the runs where "
-        "both reached the goal; a missed press (contact) is a control period in which a bumper panel "
-        "(any part of the robot) touched something at some physics step but whose reading shows no "
+        f"({len(ref)} runs per setting), without sensor noise, against {reference.name()}; the rows "
+        "`noise seed S` are the reference setting with `--noise realistic`, what seeds already vary by. "
+        "Path differences are over the runs where both reached the goal; a missed press (contact) is a "
+        "control period in which a bumper panel (any part of the robot) touched something at some "
+        "physics step (the kinematic mode: at a check every 2 mm of motion) but whose reading shows no "
         "press (no contact).",
         "",
         "| setting | outcome matches | path difference, median / max [m] | bumper presses | missed presses "
         "| missed contacts | side contacts | wall time [s] (ratio) |",
         "| --- | --- | --- | --- | --- | --- | --- | --- |",
     ]
-    groups: dict[tuple[float, int, bool, int | None], list[dict[str, Any]]] = {}
+    groups: dict[tuple[str, int | None], list[dict[str, Any]]] = {}
     for r in bias:
-        groups.setdefault((r["hz"], r["iterations"], r.get("cone", True), r["noise_seed"]), []).append(r)
-    order = sorted(groups.items(), key=lambda kv: (kv[0][3] is not None, -kv[0][0], not kv[0][2], -kv[0][1]))
-    for (hz, it, cone, seed), runs in order:
-        c = compare_bias([r for r in runs if (r["world"], r["start"]) in reference], reference)
-        name = f"{hz:g} Hz, {it} iterations" + ("" if cone else ", pyramid friction")
-        name += f", noise seed {seed}" if seed is not None else ""
+        groups.setdefault((r["setting"], r["noise_seed"]), []).append(r)
+
+    def order(item: tuple[tuple[str, int | None], Any]) -> tuple[bool, bool, Setting]:
+        (key, seed), _ = item
+        return (seed is not None, key != reference.key(), settings[key])
+
+    for (key, seed), runs in sorted(groups.items(), key=order):
+        c = compare_bias([r for r in runs if (r["world"], r["start"]) in ref], ref)
+        name = settings[key].name() + (f", noise seed {seed}" if seed is not None else "")
         ratio = c["wall_s"] / ref_wall if ref_wall else math.nan
         lines.append(
             f"| {name} | {c['outcome_matches']}/{c['runs']} | {_fmt(c['path_diff_median_m'], 3)} / "
@@ -295,11 +370,10 @@ def report(records: list[dict[str, Any]], title: str) -> str:
         )
     learner = [r for r in records if r["kind"] == "learner"]
     if learner:
-        lgroups: dict[tuple[float, int, bool], list[dict[str, Any]]] = {}
+        lgroups: dict[str, list[dict[str, Any]]] = {}
         for r in learner:
-            lgroups.setdefault((r["hz"], r["iterations"], r.get("cone", True)), []).append(r)
-        ref_runs = lgroups.get((*REFERENCE, True), [])
-        ref_lwall = sum(r["wall_s"] for r in ref_runs)
+            lgroups.setdefault(r["setting"], []).append(r)
+        ref_lwall = sum(r["wall_s"] for r in lgroups.get(reference.key(), []))
         worlds = sorted({r["world"] for r in learner})
         seeds = sorted({r["seed"] for r in learner})
         lines += [
@@ -312,14 +386,11 @@ def report(records: list[dict[str, Any]], title: str) -> str:
             "| wall time [s] (ratio) |",
             "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |",
         ]
-        for (hz, it, cone), runs in sorted(
-            lgroups.items(), key=lambda kv: (-kv[0][0], not kv[0][2], -kv[0][1])
-        ):
+        for key, runs in sorted(lgroups.items(), key=lambda kv: (kv[0] != reference.key(), settings[kv[0]])):
             f = learner_figures(runs)
             ratio = f["wall_s"] / ref_lwall if ref_lwall else math.nan
-            name = f"{hz:g} Hz, {it} iterations" + ("" if cone else ", pyramid friction")
             lines.append(
-                f"| {name} | {f['runs']} | {f['ever']} | {_fmt(f['first_success'], 1)} "
+                f"| {settings[key].name()} | {f['runs']} | {f['ever']} | {_fmt(f['first_success'], 1)} "
                 f"| {f['steady']} | {_fmt(f['success_last'])} | {f['greedy_reached']} "
                 f"| {_fmt(f['greedy_efficiency'])} | {f['collisions']} | {f['side_contacts']} "
                 f"| {f['wall_s']:.0f} ({ratio:.2f}) |"
@@ -327,56 +398,41 @@ def report(records: list[dict[str, Any]], title: str) -> str:
     return "\n".join(lines) + "\n"
 
 
-def render(out: Path, title: str) -> str:
-    """The table from the records in ``OUT/records.jsonl`` alone."""
-    records = [json.loads(line) for line in (out / "records.jsonl").read_text().splitlines() if line.strip()]
-    return report(records, title)
-
-
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--worlds", nargs="+", required=True, help="world files or directories of them")
-    parser.add_argument("--rates", nargs="+", type=float, default=[240.0, 120.0, 80.0, 60.0, 40.0])
-    parser.add_argument("--iterations", nargs="+", type=int, default=[50, 20, 10])
     parser.add_argument(
-        "--iterations-rate", type=float, default=120.0, help="the rate the iterations are tried at"
+        "--settings",
+        nargs="+",
+        default=["240/50", "120/50", "120/20", "120/10", "80/50", "60/50", "40/50"],
+        help="physics settings: HZ/ITERATIONS, HZ/ITERATIONS/pyramid, kinematic, kinematic:FIELD=VALUE,...",
     )
-    parser.add_argument(
-        "--pyramid-iterations", nargs="*", type=int, default=[], help="iterations tried with pyramid friction"
-    )
+    parser.add_argument("--reference", default="240/50", help="the setting the others are judged against")
     parser.add_argument("--noise-seeds", nargs="*", type=int, default=[1, 2, 3])
     parser.add_argument("--learner-worlds", nargs="*", default=[], help="worlds of the learner runs")
     parser.add_argument("--learner-seeds", type=int, default=3)
-    parser.add_argument("--learner-rates", nargs="*", type=float, help="default: --rates")
-    parser.add_argument("--learner-iterations", nargs="*", type=int, help="default: --iterations")
+    parser.add_argument("--learner-settings", nargs="*", help="default: --settings")
     parser.add_argument("--workers", type=int, default=2)
     parser.add_argument("--title", default="Physics rate and solver iterations")
     parser.add_argument("--out", type=Path, default=Path("runs/physics"))
     args = parser.parse_args()
-    worlds = world_files(args.worlds)
+    reference = Setting.parse(args.reference)
+    settings = [Setting.parse(t) for t in args.settings]
+    if reference not in settings:
+        settings.insert(0, reference)
+    learner_settings = (
+        settings if args.learner_settings is None else [Setting.parse(t) for t in args.learner_settings]
+    )
+    known = {s.key(): s for s in [*settings, *learner_settings]}
     jobs: list[BiasJob | LearnerJob] = []
-    for path in worlds:
+    for path in world_files(args.worlds):
         world = load_world(path)
         for k in range(len(starts_of(world))):
-            settings = (
-                {(hz, REFERENCE[1], True) for hz in args.rates}
-                | {(args.iterations_rate, it, True) for it in args.iterations}
-                | {(args.iterations_rate, it, False) for it in args.pyramid_iterations}
-            )
-            jobs += [BiasJob(path, k, hz, it, cone=cone) for hz, it, cone in sorted(settings, reverse=True)]
-            jobs += [BiasJob(path, k, *REFERENCE, noise_seed=s) for s in args.noise_seeds]
-    learner_iterations = args.iterations if args.learner_iterations is None else args.learner_iterations
-    learner_settings = (
-        {(hz, REFERENCE[1], True) for hz in args.learner_rates or args.rates}
-        | {(args.iterations_rate, it, True) for it in learner_iterations}
-        | {(args.iterations_rate, it, False) for it in args.pyramid_iterations}
-    )
+            jobs += [BiasJob(path, k, setting) for setting in settings]
+            jobs += [BiasJob(path, k, reference, noise_seed=s) for s in args.noise_seeds]
     for path in world_files(args.learner_worlds):
         for seed in range(args.learner_seeds):
-            jobs += [
-                LearnerJob(path, seed, hz, it, cone=cone)
-                for hz, it, cone in sorted(learner_settings, reverse=True)
-            ]
+            jobs += [LearnerJob(path, seed, setting) for setting in learner_settings]
     args.out.mkdir(parents=True, exist_ok=True)
     store = args.out / "records.jsonl"
     done = {}
@@ -400,7 +456,7 @@ def main() -> None:
             bar.close()
     by_key = {**done, **{r["key"]: r for r in results}}
     records = [by_key[j.key()] for j in jobs]
-    text = report(records, args.title)
+    text = report(records, known, reference, args.title)
     (args.out / "physics.md").write_text(text)
     print(text)
 

@@ -91,9 +91,14 @@ def steps_for(distance_m: float, step_m: float) -> int:
 
 
 class KinematicMotion:
-    """The robot moved from its commanded wheel speeds (module docstring)."""
+    """The robot moved from its commanded wheel speeds (module docstring).
+
+    ``touched_in_period`` says whether the robot touched something at a check of the last period
+    (any part of it; the bumpers' share is what ``period`` returns).
+    """
 
     floor = False  # nothing stands on anything: the floor would only be one more body for the rays
+    conservative = True  # skip the checks that cannot find a contact (else check at every step)
 
     def __init__(self, robot: SimRobot) -> None:
         self.robot = robot
@@ -109,6 +114,7 @@ class KinematicMotion:
         self._near: list[int] | None = None  # what the robot may touch where it stands
         self._touching: list[Any] | None = None  # what it touches where it stands, once known
         self._reach_m = 0.0  # the farthest point of the robot from its base frame's origin [m]
+        self.touched_in_period = False
 
     # -- the scene ----------------------------------------------------------------------------------
     def configure(self) -> None:
@@ -173,6 +179,7 @@ class KinematicMotion:
         self._v = lag_value(v0, v, cfg.speed_lag_s, period)
         self._w = lag_value(w0, w, turn_lag, period)
         self._near = near
+        self.touched_in_period = False
         if not near:
             self._put(Pose(*ends[-1]))
             self._touching = []
@@ -189,7 +196,7 @@ class KinematicMotion:
         dx = dy = 0.0  # what the push-outs have moved the robot off its arcs [m]
         for i in range(n):
             last = i == n - 1
-            if moved[i] - checked < clearance - margin:  # nothing can be reached by then
+            if self.conservative and moved[i] - checked < clearance - margin:  # nothing can be reached
                 if last:
                     self._put(Pose(ends[i][0] + dx, ends[i][1] + dy, ends[i][2]))
                     touches = []
@@ -210,6 +217,7 @@ class KinematicMotion:
                 points = self._points(total - moved[i] + margin)
             touches = [cp for cp in points if cp[8] <= margin]
             if touches:
+                self.touched_in_period = True
                 bumpers = robot.classify(touches)
                 pressed = bumpers if pressed is None else pressed | bumpers
             clearance, checked = self._clearance(points), moved[i]

@@ -14,6 +14,7 @@ from __future__ import annotations
 import contextlib
 import math
 import time
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any, Protocol
 
@@ -26,6 +27,7 @@ from hal.robot import Robot
 from hal.sim.dynamic import DynamicMotion
 from hal.sim.kinematic import KinematicMotion
 from hal.sim.scene import RAY_START_OFFSET_M, build_scene, captured_output, sonar_rays
+from hal.sim.sonar import SpecularSonar
 from hal.simconfig import PhysicsMode, SimConfig
 from hal.spec import RobotSpec, quantize
 from hal.types import Command, Pose, Reading, wrap_angle
@@ -64,6 +66,8 @@ class SimRobot(Robot):
         config: simulation settings, the mode among them.
         noise: sensor errors; default none.
         seed: seeds the noise generator (``numpy.random.Generator``).
+        motion: the class that moves the robot; default the mode's (``MOTIONS``): another for
+            instruments of experiments, as ``experiments/physics_rate.py``'s contact probes.
     """
 
     def __init__(
@@ -73,15 +77,20 @@ class SimRobot(Robot):
         config: SimConfig | None = None,
         noise: SensorNoise | None = None,
         seed: int | None = None,
+        motion: Callable[[SimRobot], Motion] | None = None,
     ) -> None:
         super().__init__(spec or RobotSpec.from_urdf())
         self.world = world if isinstance(world, World) else load_world(world)
         self.config = config or SimConfig()
         self.noise = noise or SensorNoise()
-        self.motion: Motion = MOTIONS[self.config.mode](self)
+        self.motion: Motion = (motion or MOTIONS[self.config.mode])(self)
         self.ray_from, self.ray_to = sonar_rays(self.spec, self.config.rays_per_sonar)
-        self._bumper_lo = np.array([np.subtract(b.center, np.divide(b.size, 2)) for b in self.spec.bumpers])
-        self._bumper_hi = np.array([np.add(b.center, np.divide(b.size, 2)) for b in self.spec.bumpers])
+        margin = self.config.contact_margin_m
+        self._panels = [  # each bumper's panel grown by the contact margin: lows, highs [m]
+            tuple(float(c - s / 2 - margin) for c, s in zip(b.center, b.size, strict=True))
+            + tuple(float(c + s / 2 + margin) for c, s in zip(b.center, b.size, strict=True))
+            for b in self.spec.bumpers
+        ]
         self._ray_length = float(np.linalg.norm(self.ray_to[0] - self.ray_from[0]))
         self._rng = np.random.default_rng(seed)
         self._draw_calibration()
@@ -122,6 +131,8 @@ class SimRobot(Robot):
         # PyBullet's base frame is the base's centre of mass: cast rays from there.
         self._ray_from_com = self.ray_from - self.com_offset
         self._ray_to_com = self.ray_to - self.com_offset
+        self._com = tuple(float(v) for v in self.com_offset)
+        self._specular = None if self.config.sonar.ideal else SpecularSonar(self, self.config.sonar)
         self.motion.placed(pose)
         self._yaw = self.true_pose().theta  # the gyro's reference for the next period
 
@@ -200,8 +211,8 @@ class SimRobot(Robot):
 
     def sonar_ray_ranges(self) -> npt.NDArray[np.float64]:
         """(n_sonars, rays_per_sonar) ranges [m] of every ray, the time-out range for no hit."""
-        hits = self.cast_rays()
-        frac = np.fromiter((h[2] if h[0] >= 0 else 1.0 for h in hits), dtype=np.float64, count=len(hits))
+        # PyBullet's hit fraction of a ray that hits nothing is 1: the time-out range
+        frac = np.array([h[2] for h in self.cast_rays()])
         r = frac * self._ray_length + RAY_START_OFFSET_M
         return r.reshape(self.spec.n_sonars, self.config.rays_per_sonar)
 
@@ -215,26 +226,39 @@ class SimRobot(Robot):
         return self.classify(touches), bool(touches)
 
     def classify(self, touches: list[Any]) -> npt.NDArray[np.bool_]:
-        """The bumpers pressed by the contact points ``touches`` (PyBullet's, with obstacles)."""
-        bumpers = np.zeros(len(self.spec.bumpers), dtype=bool)
-        margin = self.config.contact_margin_m
+        """The bumpers pressed by the contact points ``touches`` (PyBullet's, with obstacles): those
+        whose panel (grown by the contact margin) holds a point on the base, in the base frame.
+        Plain arithmetic on the few points, as the physics calls it after every step of contact."""
+        pressed = [False] * len(self._panels)
         points = [cp[5] for cp in touches if cp[3] == -1]  # on the base (wheels are links 0, 1)
-        if points and len(bumpers):
+        if points and pressed:
             pos, orn = p.getBasePositionAndOrientation(self.body_id, physicsClientId=self.client)
-            rot = np.array(p.getMatrixFromQuaternion(orn)).reshape(3, 3)
-            local = (np.array(points) - np.array(pos)) @ rot + self.com_offset  # (k, 3) base frame
-            inside = (
-                (local[:, None, :] >= self._bumper_lo - margin)
-                & (local[:, None, :] <= self._bumper_hi + margin)
-            ).all(axis=2)
-            bumpers = inside.any(axis=0)
-        return bumpers
+            m = p.getMatrixFromQuaternion(orn)  # row-major: local = (point - pos) R + the COM offset
+            ox, oy, oz = self._com
+            for px, py, pz in points:
+                dx, dy, dz = px - pos[0], py - pos[1], pz - pos[2]
+                lx = dx * m[0] + dy * m[3] + dz * m[6] + ox
+                ly = dx * m[1] + dy * m[4] + dz * m[7] + oy
+                lz = dx * m[2] + dy * m[5] + dz * m[8] + oz
+                for j, (x0, y0, z0, x1, y1, z1) in enumerate(self._panels):
+                    if x0 <= lx <= x1 and y0 <= ly <= y1 and z0 <= lz <= z1:
+                        pressed[j] = True
+        return np.array(pressed, dtype=bool)
+
+    def sonar_ranges(self) -> npt.NDArray[np.float64]:
+        """Each sonar's range [m] before noise and quantization: the nearest hit of its rays (the
+        ideal sonar), or its nearest echo (``SonarModel``'s specular sonar); the time-out where
+        none."""
+        if self._specular is not None:
+            return self._specular.ranges()
+        return self.sonar_ray_ranges().min(axis=1)
 
     def _sense(self, elapsed: float = 0.0) -> Reading:
         spec, n = self.spec, self.noise
-        ranges = self.sonar_ray_ranges().min(axis=1)
-        if n.sonar_sigma_m:
-            ranges = ranges + self._rng.normal(0.0, n.sonar_sigma_m, size=ranges.shape)
+        ranges = self.sonar_ranges()
+        if n.sonar_sigma_m:  # an echo's range is noisy; no echo is the time-out, exactly
+            noisy = ranges + self._rng.normal(0.0, n.sonar_sigma_m, size=ranges.shape)
+            ranges = np.where(ranges >= spec.sonar_max_range_m, spec.sonar_max_range_m, noisy)
         q = spec.sonar_resolution_m
         ranges = np.clip(np.round(ranges / q) * q, 0.0, spec.sonar_max_range_m)
         bumpers, self._touching = self.contacts()

@@ -41,8 +41,10 @@ def bench_sim(
 ) -> dict[str, Any]:
     """Control periods per second of the sim backend against a bare PyBullet loop.
 
-    The bare loop does the same physics steps and the same ray batch per period, nothing else
-    (no contacts, joint states, quantization or reading); both drive the same command from home.
+    The bare loop does what a period must do at the least, nothing else (no contacts, joint
+    states, quantization or reading): in the dynamic mode the same physics steps and the same
+    ray batch, in the kinematic mode the base put at a pose and the same ray batch. Both drive
+    the same command from home.
     """
     from hal.sim import SimRobot
 
@@ -62,10 +64,14 @@ def bench_sim(
             robot.reset(world.home)
             robot.write(command)
             ray_from, ray_to, n = robot.ray_from, robot.ray_to, robot.substeps
+            pos, orn = p.getBasePositionAndOrientation(body, physicsClientId=client)
             t0 = time.perf_counter()
             for _ in range(periods):
-                for _ in range(n):
-                    p.stepSimulation(physicsClientId=client)
+                if n:
+                    for _ in range(n):
+                        p.stepSimulation(physicsClientId=client)
+                else:
+                    p.resetBasePositionAndOrientation(body, pos, orn, physicsClientId=client)
                 p.rayTestBatch(
                     ray_from, ray_to, parentObjectUniqueId=body, parentLinkIndex=-1, physicsClientId=client
                 )
@@ -75,7 +81,8 @@ def bench_sim(
         return {
             "world": world.name,
             "periods": periods,
-            "physics_hz": robot.config.physics_hz,
+            "physics": robot.config.describe(),
+            "physics_hz": None if robot.config.kinematic else robot.config.physics_hz,
             "physics_steps_per_period": robot.substeps,
             "rays_per_period": len(robot.ray_from),
             "backend_periods_per_s": periods / t_backend,
