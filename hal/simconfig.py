@@ -3,6 +3,7 @@ hold them without importing PyBullet (the CAN side never does)."""
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass
 from enum import StrEnum
@@ -24,6 +25,65 @@ class PhysicsMode(StrEnum):
 
     DYNAMIC = "dynamic"  # PyBullet's physics: wheels as velocity motors, contacts by the solver
     KINEMATIC = "kinematic"  # the pose advanced from the commanded wheel speeds (``hal.sim.kinematic``)
+
+
+def _not_number(value: object) -> bool:
+    return isinstance(value, bool) or not isinstance(value, int | float)
+
+
+class SonarMode(StrEnum):
+    """How the simulated sonars hear (``--sonar``)."""
+
+    IDEAL = "ideal"  # the nearest hit of each sonar's rays, whatever the surface's angle
+    SPECULAR = "specular"  # smooth surfaces reflect away what meets them at a glancing angle
+
+
+@dataclass(frozen=True)
+class SonarModel:
+    """What a sonar hears, beyond the nearest hit of its rays (``hal.sim.sonar``).
+
+    The specular model follows each ray as Kuc and Siegel's physical model of the Polaroid-type
+    transducer has a smooth surface answer it: a ray meeting a surface within
+    ``critical_angle_deg`` of its normal is echoed back; beyond it the surface reflects the pulse
+    away like a mirror, and the sonar hears it only where the reflected ray meets a second
+    surface within the critical angle (one bounce: the echo comes back the way it went, from
+    the sum of the two legs' lengths, as in the ray-following model of Wilkes, Dudek, Jenkin and
+    Milios), or not at all. A convex corner of a box and the side of a cylinder facing the sonar
+    echo from any angle (``edges``: an edge diffracts, a cylinder has a normal towards every
+    direction), where the sonar's beam holds them and nothing stands between. A sonar reads its
+    nearest echo, the time-out exactly where there is none.
+
+    The critical angle: a smooth plane returns a Polaroid transducer's pulse only where the
+    plane's normal lies within the transducer's main lobe, whose first null at 49.4 kHz (a
+    piston of 19 mm radius) is 12.7 degrees off its axis (Kuc and Siegel 1987); Leonard and
+    Durrant-Whyte (1992) see smooth walls from within about 15 degrees of their normal. The
+    default is 15 degrees per ray.
+    """
+
+    mode: SonarMode = SonarMode.IDEAL
+    critical_angle_deg: float = 15.0  # beyond it a smooth surface sends a ray away [deg]
+    bounce: bool = True  # follow a ray sent away once, to a second surface that echoes it
+    edges: bool = True  # convex corners and cylinders echo from any angle
+
+    def __post_init__(self) -> None:
+        try:
+            object.__setattr__(self, "mode", SonarMode(self.mode))
+        except ValueError:
+            raise ValueError(
+                f"SonarModel.mode: expected one of {', '.join(SonarMode)}, got {self.mode!r}"
+            ) from None
+        angle = self.critical_angle_deg
+        if _not_number(angle) or not (math.isfinite(angle) and 0 <= angle <= 90):
+            raise ValueError(
+                f"SonarModel.critical_angle_deg: expected a number from 0 to 90 [deg], got {angle!r}"
+            )
+        for name in ("bounce", "edges"):
+            if not isinstance(getattr(self, name), bool):
+                raise ValueError(f"SonarModel.{name}: expected true or false, got {getattr(self, name)!r}")
+
+    @property
+    def ideal(self) -> bool:
+        return self.mode is SonarMode.IDEAL
 
 
 #: The settings that only the dynamic mode has (the solver's), and only the kinematic mode has.
@@ -71,10 +131,18 @@ class SimConfig:
     wheel_lag_s: float = 0.0026  # time constant of the wheels' rates' response, tau_w [s]
     wheel_slip: float = 1.0020  # the wheels' turns per those that would drive the body so, s_w [1]
     collision_step_m: float = 0.02  # the most any point of the robot moves between contact checks [m]
+    sonar: SonarModel = SonarModel()  # what the sonars hear: ideal by default
     gui: bool = False  # open PyBullet's GUI instead of DIRECT
     realtime: bool = False  # pace the GUI at wall-clock speed
 
     def __post_init__(self) -> None:
+        if isinstance(self.sonar, dict):  # as a run records it
+            try:
+                object.__setattr__(self, "sonar", SonarModel(**self.sonar))
+            except TypeError as exc:
+                raise ValueError(f"SimConfig.sonar: {exc}") from None
+        if not isinstance(self.sonar, SonarModel):
+            raise ValueError(f"SimConfig.sonar: expected a SonarModel, got {self.sonar!r}")
         try:
             object.__setattr__(self, "mode", PhysicsMode(self.mode))
         except ValueError:
@@ -137,13 +205,17 @@ class SimConfig:
         for name in (*mine, "rays_per_sonar", "contact_margin_m"):
             value = getattr(self, name)
             out[name] = float(value) if name == "physics_hz" else value
+        if not self.sonar.ideal:  # an ideal sonar is what a run recorded before the model existed
+            out["sonar"] = {**dataclasses.asdict(self.sonar), "mode": str(self.sonar.mode)}
         return out
 
     def describe(self) -> str:
-        """The physics in a few words, for titles and notes: ``kinematic``, ``120 Hz / 20 iterations``."""
-        if self.kinematic:
-            return "kinematic"
-        return f"{self.physics_hz:g} Hz / {self.solver_iterations} iterations"
+        """The physics in a few words, for titles and notes: ``kinematic``, ``120 Hz / 20 iterations``,
+        with the sonar model where it is not ideal (``kinematic, specular sonar``)."""
+        text = (
+            "kinematic" if self.kinematic else f"{self.physics_hz:g} Hz / {self.solver_iterations} iterations"
+        )
+        return text if self.sonar.ideal else f"{text}, {self.sonar.mode} sonar"
 
     def substeps(self, control_period_s: float) -> int:
         """Physics steps per control period; a ``ValueError`` unless the period is a whole
@@ -155,7 +227,3 @@ class SimConfig:
                 f"of physics steps at {self.physics_hz} Hz"
             )
         return int(round(n))
-
-
-def _not_number(value: object) -> bool:
-    return isinstance(value, bool) or not isinstance(value, int | float)

@@ -1,0 +1,209 @@
+"""The specular sonar: what a Polaroid-type sonar hears of the simulated world (``SonarModel``).
+
+Each sonar's fan of rays is cast as for the ideal sonar (one ``rayTestBatch``); then, per ray,
+the incidence angle from the hit's normal decides what comes back: within the critical angle
+the surface echoes the ray; beyond it the ray is reflected away, and followed once (a second
+``rayTestBatch`` of the reflected rays): where it meets a second surface within the critical
+angle, the echo comes back the way it went, from the two legs' lengths together (a concave
+corner is such a pair of surfaces, and answers from any side). Convex corners of boxes and the
+side of a cylinder facing the sonar echo from any angle where the sonar's beam holds them and
+nothing stands between (a ray to each, in the second batch). A sonar reads its nearest echo
+within the time-out, the time-out exactly where it hears none.
+
+The pure geometry is in functions (``incidence_cosines``, ``reflect``, ``in_beam``);
+``SpecularSonar`` holds the world's corners and cylinders and casts for one ``SimRobot``.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from enum import IntEnum
+from typing import TYPE_CHECKING
+
+import numpy as np
+import numpy.typing as npt
+import pybullet as p
+
+from hal.sim.scene import RAY_START_OFFSET_M
+from hal.simconfig import SonarModel
+
+if TYPE_CHECKING:
+    from hal.sim.robot import SimRobot
+
+Array = npt.NDArray[np.float64]
+
+SURFACE_LIFT_M = 1e-4  # a reflected ray starts this far off the surface it left [m]
+SHORT_OF_TARGET_M = 0.01  # a ray to a corner or a cylinder ends this far before it [m]
+
+
+class RayFate(IntEnum):
+    """What became of one ray of a sonar's fan."""
+
+    NOTHING = 0  # it met nothing within the time-out
+    ECHO = 1  # the surface it met echoed it
+    AWAY = 2  # the surface sent it away, and nothing echoed it back
+    BOUNCE = 3  # the surface sent it away, to a second surface that echoed it back
+
+
+# -- the geometry, as pure functions ----------------------------------------------------------------
+def incidence_cosines(directions: Array, normals: Array) -> Array:
+    """cos of the angle between each ray and the normal of the surface it met, (n,): 1 head-on."""
+    return np.clip(-np.einsum("ij,ij->i", directions, normals), -1.0, 1.0)
+
+
+def reflect(directions: Array, normals: Array) -> Array:
+    """The mirror images of unit ``directions`` (n, 3) in surfaces of unit ``normals`` (n, 3)."""
+    return directions - 2.0 * np.einsum("ij,ij->i", directions, normals)[:, None] * normals
+
+
+def in_beam(
+    sensors: Array, axes: Array, points: Array, half_angle: float, reach: float
+) -> npt.NDArray[np.bool_]:
+    """Which of the ``points`` (n, k, 2) each sonar at ``sensors`` (n, 2), pointing along unit
+    ``axes`` (n, 2), holds in its beam (within ``half_angle`` [rad] of its axis) and range
+    (``reach`` [m]): (n, k)."""
+    offset = points - sensors[:, None, :]
+    dist = np.hypot(offset[..., 0], offset[..., 1])
+    along = offset[..., 0] * axes[:, None, 0] + offset[..., 1] * axes[:, None, 1]
+    return (along >= dist * math.cos(half_angle)) & (dist <= reach) & (dist > 0.0)
+
+
+@dataclass
+class SonarTrace:
+    """Every ray of one reading, in the world frame: where each started and went first, its fate,
+    where its reflection went (NaN where it had none), the range it was heard at (NaN: not
+    heard); the corners and cylinders heard (sonar index, point); and each sonar's reading."""
+
+    start: Array  # (n, 3) [m]
+    end: Array  # (n, 3): the first hit, or the time-out's end [m]
+    fate: npt.NDArray[np.int_]  # (n,) RayFate
+    bounce_end: Array  # (n, 3) [m]
+    heard_m: Array  # (n,) [m]
+    edges: list[tuple[int, tuple[float, float]]]
+    ranges: Array  # (n_sonars,) [m]
+
+
+class SpecularSonar:
+    """The specular model for one simulated robot (module docstring)."""
+
+    def __init__(self, robot: SimRobot, model: SonarModel) -> None:
+        self.robot = robot
+        self.model = model
+        spec = robot.spec
+        self.k = robot.config.rays_per_sonar
+        self.max_range = spec.sonar_max_range_m
+        self.cos_critical = math.cos(math.radians(model.critical_angle_deg))
+        d = robot.ray_to - robot.ray_from
+        self._dirs_base = d / np.linalg.norm(d, axis=1, keepdims=True)  # (n, 3) base frame
+        self._sensors_base = np.array([(s.x, s.y, s.z) for s in spec.sonars])
+        self._axes_base = np.array([(math.cos(s.yaw), math.sin(s.yaw)) for s in spec.sonars])
+        corners: list[tuple[float, float]] = []
+        cylinders: list[tuple[float, float, float]] = []
+        for o in robot.world.obstacles:
+            if o.shape == "box":
+                corners += o.footprint()
+            else:
+                cylinders.append((o.center[0], o.center[1], o.radius))
+        self._corners = np.array(corners, dtype=float).reshape(-1, 2)
+        self._cylinders = np.array(cylinders, dtype=float).reshape(-1, 3)
+
+    def ranges(self) -> Array:
+        """Each sonar's reading [m]: its nearest echo, the time-out where it hears none."""
+        return self.trace().ranges
+
+    def trace(self) -> SonarTrace:
+        robot, model = self.robot, self.model
+        hits = robot.cast_rays()
+        n, k, reach = len(hits), self.k, self.max_range
+        frac = np.array([h[2] for h in hits])
+        hit = np.array([h[0] >= 0 for h in hits])
+        pos = np.array([h[3] for h in hits], dtype=float)
+        normal = np.array([h[4] for h in hits], dtype=float)
+        c = robot.client
+        com_t, orn = p.getBasePositionAndOrientation(robot.body_id, physicsClientId=c)
+        com = np.array(com_t)
+        rot = np.array(p.getMatrixFromQuaternion(orn)).reshape(3, 3)
+        dirs = self._dirs_base @ rot.T
+        starts = robot._ray_from_com @ rot.T + com
+        dist = frac * robot._ray_length + RAY_START_OFFSET_M
+        ends = np.where(hit[:, None], pos, starts + dirs * robot._ray_length)
+        echo = hit & (incidence_cosines(dirs, normal) >= self.cos_critical)
+        fate = np.where(echo, RayFate.ECHO, np.where(hit, RayFate.AWAY, RayFate.NOTHING)).astype(int)
+        heard = np.where(echo, dist, np.inf)
+        bounce_end = np.full((n, 3), np.nan)
+        # the second batch: the reflected rays, then a ray to each corner and cylinder in a beam
+        away = np.flatnonzero(hit & ~echo & (dist < reach)) if model.bounce else np.zeros(0, dtype=int)
+        origins = pos[away] + SURFACE_LIFT_M * normal[away]
+        mirrored = reflect(dirs[away], normal[away])
+        batch_from, batch_to = [origins], [origins + mirrored * reach]
+        targets = self._targets(rot, com) if model.edges else []
+        if targets:
+            z = starts[::k, 2]
+            sonar = np.array([t[0] for t in targets])
+            frm = np.column_stack([self._sensor_positions(rot, com)[sonar], z[sonar]])
+            point = np.column_stack([np.array([t[1] for t in targets]), z[sonar]])
+            unit = (point - frm) / np.linalg.norm(point - frm, axis=1, keepdims=True)
+            batch_from.append(frm)
+            batch_to.append(point - SHORT_OF_TARGET_M * unit)
+        ranges = np.full(robot.spec.n_sonars, np.inf)
+        edges: list[tuple[int, tuple[float, float]]] = []
+        if len(away) or targets:
+            second = p.rayTestBatch(np.concatenate(batch_from), np.concatenate(batch_to), physicsClientId=c)
+            m = len(away)
+            if m:
+                met = np.array([h[0] >= 0 for h in second[:m]])
+                leg = np.array([h[2] for h in second[:m]]) * reach
+                where = np.array([h[3] for h in second[:m]], dtype=float)
+                normal2 = np.array([h[4] for h in second[:m]], dtype=float)
+                bounce_end[away] = np.where(met[:, None], where, origins + mirrored * reach)
+                # the second surface echoes it back the way it came, or sends it on to the sonar
+                # itself (two surfaces meeting in a concave corner return it from any side)
+                straight = met & (incidence_cosines(mirrored, normal2) >= self.cos_critical)
+                onward = reflect(mirrored, normal2)
+                home = starts[away] - where
+                home_m = np.linalg.norm(home, axis=1)
+                to_sonar = np.einsum("ij,ij->i", onward, home) / np.maximum(home_m, 1e-12)
+                corner = met & ~straight & (to_sonar >= self.cos_critical)
+                back = np.where(
+                    straight, dist[away] + leg, np.where(corner, (dist[away] + leg + home_m) / 2, np.inf)
+                )
+                heard_now = back <= reach
+                fate[away[heard_now]] = RayFate.BOUNCE
+                heard[away] = np.where(heard_now, back, np.inf)
+            for j, (i, xy, range_m) in enumerate(targets):
+                if second[m + j][0] < 0:  # nothing between the sonar and it
+                    edges.append((i, xy))
+                    ranges[i] = min(ranges[i], range_m)
+        ranges = np.minimum(ranges, heard.reshape(-1, k).min(axis=1))
+        ranges = np.where(np.isfinite(ranges), ranges, reach)
+        return SonarTrace(
+            starts, ends, fate, bounce_end, np.where(np.isfinite(heard), heard, np.nan), edges, ranges
+        )
+
+    def _sensor_positions(self, rot: Array, com: Array) -> Array:
+        """The sonars' positions in the world's plane (n, 2) [m]."""
+        local = self._sensors_base - self.robot.com_offset
+        return (local @ rot.T + com)[:, :2]
+
+    def _targets(self, rot: Array, com: Array) -> list[tuple[int, tuple[float, float], float]]:
+        """(sonar, point, range) of every convex corner and cylinder side facing a sonar that the
+        sonar's beam holds within the time-out."""
+        sensors = self._sensor_positions(rot, com)
+        axes = self._axes_base @ rot[:2, :2].T
+        half, n = self.robot.spec.sonar_cone_half_angle, len(sensors)
+        out: list[tuple[int, tuple[float, float], float]] = []
+        if len(self._corners):
+            points = np.broadcast_to(self._corners, (n, *self._corners.shape))
+            for i, j in zip(*np.nonzero(in_beam(sensors, axes, points, half, self.max_range)), strict=True):
+                x, y = self._corners[j]
+                out.append((int(i), (float(x), float(y)), math.hypot(x - sensors[i, 0], y - sensors[i, 1])))
+        if len(self._cylinders):
+            centres, radii = self._cylinders[:, :2], self._cylinders[:, 2]
+            offset = sensors[:, None, :] - centres[None, :, :]  # (n, c, 2)
+            d = np.hypot(offset[..., 0], offset[..., 1])
+            near = centres + offset * (radii / np.maximum(d, 1e-12))[..., None]  # the side facing each
+            held = in_beam(sensors, axes, near, half, self.max_range) & (d > radii)
+            for i, j in zip(*np.nonzero(held), strict=True):
+                out.append((int(i), (float(near[i, j, 0]), float(near[i, j, 1])), float(d[i, j] - radii[j])))
+        return out
