@@ -163,10 +163,10 @@ class SpecularSonar:
                 onward = reflect(mirrored, normal2)
                 home = starts[away] - where
                 home_m = np.linalg.norm(home, axis=1)
-                to_sonar = np.einsum("ij,ij->i", onward, home) / np.maximum(home_m, 1e-12)
-                corner = met & ~straight & (to_sonar >= self.cos_critical)
+                returning = np.einsum("ij,ij->i", onward, home)  # the last leg, to abreast of the sonar
+                corner = met & ~straight & (returning >= self.cos_critical * home_m)
                 back = np.where(
-                    straight, dist[away] + leg, np.where(corner, (dist[away] + leg + home_m) / 2, np.inf)
+                    straight, dist[away] + leg, np.where(corner, (dist[away] + leg + returning) / 2, np.inf)
                 )
                 heard_now = back <= reach
                 fate[away[heard_now]] = RayFate.BOUNCE

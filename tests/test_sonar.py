@@ -1,0 +1,134 @@
+"""The specular sonar (``SonarModel``): what a smooth wall, a corner and a cylinder echo, and what
+they send away."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from hal import Pose, SensorNoise, SimConfig, World, load_world
+from hal.sim import SimRobot
+from hal.sim.sonar import RayFate, in_beam, incidence_cosines, reflect
+from hal.simconfig import PhysicsMode, SonarMode, SonarModel
+
+SPECULAR = SonarModel(mode=SonarMode.SPECULAR)
+
+BOX_WORLD = """
+name = "box"
+description = "One box in the middle of a large arena"
+[arena]
+size = [12.0, 12.0]
+[home]
+pose = [2.0, 2.0, 0.0]
+[goal]
+position = [11.0, 11.0]
+radius = 0.4
+[[obstacles]]
+shape = "box"
+center = [6.0, 6.0]
+size = [1.0, 1.0]
+[[obstacles]]
+shape = "cylinder"
+center = [9.0, 3.0]
+radius = 0.3
+"""
+
+
+@pytest.fixture(params=list(PhysicsMode))
+def mode(request: pytest.FixtureRequest) -> PhysicsMode:
+    return PhysicsMode(request.param)
+
+
+def robot(world: World, mode: PhysicsMode, sonar: SonarModel = SPECULAR, **kwargs: object) -> SimRobot:
+    return SimRobot(world, config=SimConfig(mode=mode, sonar=sonar), **kwargs)  # type: ignore[arg-type]
+
+
+def front(robot: SimRobot, pose: Pose) -> float:
+    """The front sonar's reading at ``pose``."""
+    reading = robot.reset(pose)
+    return float(reading.sonar_ranges[robot.spec.sonar_names.index("sonar_front_1")])
+
+
+def test_the_geometry() -> None:
+    d = np.array([[1.0, 0.0, 0.0], [math.cos(1.0), math.sin(1.0), 0.0]])
+    n = np.array([[-1.0, 0.0, 0.0], [-1.0, 0.0, 0.0]])
+    assert incidence_cosines(d, n) == pytest.approx([1.0, math.cos(1.0)])
+    assert reflect(d, n) == pytest.approx(np.array([[-1.0, 0.0, 0.0], [-math.cos(1.0), math.sin(1.0), 0.0]]))
+    sensors, axes = np.array([[0.0, 0.0]]), np.array([[1.0, 0.0]])
+    points = np.array([[[1.0, 0.1], [1.0, 0.5], [3.0, 0.0], [-1.0, 0.0]]])
+    assert in_beam(sensors, axes, points, math.radians(10), 2.0).tolist() == [[True, False, False, False]]
+
+
+def test_a_wall_met_head_on_echoes_and_at_60_degrees_does_not(open_world: World, mode: PhysicsMode) -> None:
+    """Head on, the west wall echoes as the ideal sonar has it; 60 degrees off its normal it sends
+    every ray away (none comes back within the time-out), where the ideal sonar reads about 1 m."""
+    with robot(open_world, mode) as specular, robot(open_world, mode, SonarModel()) as ideal:
+        head_on = Pose(1.5, 4.0, math.pi)
+        assert front(specular, head_on) == front(ideal, head_on) == pytest.approx(1.2, abs=0.01)
+        glancing = Pose(0.8, 4.0, math.pi - math.radians(60))
+        assert front(ideal, glancing) < 1.5
+        assert front(specular, glancing) == specular.spec.sonar_max_range_m
+        trace = specular._specular.trace()  # type: ignore[union-attr]
+        k = specular.config.rays_per_sonar
+        i = specular.spec.sonar_names.index("sonar_front_1")
+        assert set(trace.fate[i * k : (i + 1) * k]) == {RayFate.AWAY}
+
+
+def test_a_concave_corner_answers_from_any_side(open_world: World, mode: PhysicsMode) -> None:
+    """Aimed into the arena's south-west corner from three sides, its walls met at 30 to 60
+    degrees, the front sonar hears the corner itself: the two walls return the pulse."""
+    with robot(open_world, mode) as specular:
+        for heading in (-135.0, -120.0, -150.0):
+            theta = math.radians(heading)  # the front sonar 1 m from the corner, pointing at it
+            pose = Pose(-1.3 * math.cos(theta), -1.3 * math.sin(theta), theta)
+            assert front(specular, pose) == pytest.approx(1.0, abs=0.02), heading
+
+
+def test_a_convex_corner_and_a_cylinder_echo_from_any_angle(tmp_path: Path, mode: PhysicsMode) -> None:
+    """A box's corner, aimed at along its diagonal and off it (its faces 30 to 60 degrees off the
+    rays), and a cylinder's side, echo at their distance."""
+    path = tmp_path / "box.toml"
+    path.write_text(BOX_WORLD)
+    world = load_world(path)
+    with robot(world, mode) as specular:
+        for off in (0.0, 15.0, -15.0):
+            theta = math.radians(225.0 + off)  # towards the box's corner at (6.5, 6.5)
+            sensor = (6.5 - 1.2 * math.cos(theta), 6.5 - 1.2 * math.sin(theta))
+            pose = Pose(sensor[0] - 0.3 * math.cos(theta), sensor[1] - 0.3 * math.sin(theta), theta)
+            assert front(specular, pose) == pytest.approx(1.2, abs=0.02), off
+        pose = Pose(7.5, 3.0, 0.0)  # the cylinder 1.5 m ahead of the robot, 1.2 m to its side
+        assert front(specular, pose) == pytest.approx(9.0 - 0.3 - 7.8, abs=0.01)
+
+
+def test_no_echo_is_the_time_out_exactly_under_noise(open_world: World, mode: PhysicsMode) -> None:
+    """Where nothing echoes, the reading is the time-out to the bit, with sensor noise too; the
+    same seed gives the same readings."""
+    for sonar in (SonarModel(), SPECULAR):
+        readings = []
+        for _ in range(2):
+            with robot(open_world, mode, sonar, noise=SensorNoise.realistic(), seed=3) as r:
+                reading = r.reset(Pose(5.0, 4.0, 0.0))  # 4.7 m to the east wall, 3.7 m to the sides
+                assert np.all(reading.sonar_ranges == r.spec.sonar_max_range_m)
+                near = r.reset(Pose(1.5, 4.0, math.pi))  # the west wall 1.2 m ahead
+                readings.append(near.sonar_ranges.copy())
+                assert np.any((near.sonar_ranges < 1.3) & (near.sonar_ranges != 1.2))  # noisy echoes
+        assert np.array_equal(readings[0], readings[1])
+
+
+def test_the_model_is_a_setting_recorded_with_the_physics() -> None:
+    sim = SimConfig(sonar=SPECULAR)
+    assert sim.physics()["sonar"] == {
+        "mode": "specular",
+        "critical_angle_deg": 15.0,
+        "bounce": True,
+        "edges": True,
+    }
+    assert SimConfig(**sim.physics()) == sim
+    assert "sonar" not in SimConfig().physics()  # the ideal sonar: as runs recorded before the model
+    with pytest.raises(ValueError, match="SonarModel.critical_angle_deg: expected a number from 0 to 90"):
+        SonarModel(critical_angle_deg=120.0)
+    with pytest.raises(ValueError, match="SonarModel.mode: expected one of ideal, specular, got 'fuzzy'"):
+        SonarModel(mode="fuzzy")  # type: ignore[arg-type]
