@@ -7,7 +7,7 @@ Usage::
     python experiments/map_bias.py --worlds runs/dev_suite hal/worlds/paper.toml \\
         --trials 10 --maps own true --out runs/map_bias
 
-For each world the map bias (``--bias map``, ``trc.method.map_bias``) drives alone from home
+For each world the map bias (``--bias map``, ``trc.method.map.bias``) drives alone from home
 ``--trials`` times in a row, keeping its map from trial to trial as a run does. With ``--maps
 true`` the map is instead the world's own obstacles and walls rasterized onto the grid, fixed:
 no product option can do this (a controller never sees the world file); it bounds what a map
@@ -36,10 +36,11 @@ from hal import World, load_world
 from hal.sim import SimConfig, SimRobot
 from trc.experiment.executor import LocalExecutor
 from trc.experiment.progress import Progress
-from trc.method.agent import Agent, BiasController, Observation
+from trc.method.agent import Agent
 from trc.method.bias import BiasConfig
-from trc.method.map_bias import MapBias
-from trc.method.mapping import MapConfig
+from trc.method.controller import BiasController
+from trc.method.map.bias import MapBias, MapConfig
+from trc.method.observation import Observation
 from trc.worlds.planning import path_efficiency, shortest_path
 
 

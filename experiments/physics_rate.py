@@ -45,7 +45,8 @@ from trc.experiment.reproduce import first_success
 from trc.experiment.runconfig import TrainConfig, trial_seed
 from trc.experiment.runfiles import success
 from trc.experiment.training import train
-from trc.method.agent import Agent, BiasController
+from trc.method.agent import Agent
+from trc.method.controller import BiasController
 from trc.worlds.planning import path_efficiency, shortest_path
 
 REFERENCE = (240.0, 50)  # physics rate [Hz] and solver iterations the others are compared with

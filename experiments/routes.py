@@ -21,7 +21,8 @@ import argparse
 from hal import load_world
 from trc.experiment.robots import sim_factory
 from trc.experiment.routes import BiasTerms, Pursuit, parse_route
-from trc.method.agent import Agent, Trial
+from trc.method.agent import Agent
+from trc.method.controller import Trial
 
 
 def row(name: str, trial: Trial, f2: float) -> str:

@@ -20,7 +20,7 @@ from hal import load_world
 from trc.experiment.atomic import write_text
 from trc.experiment.reproduce import reproduce
 from trc.experiment.runconfig import TrainConfig
-from trc.method.learner_config import learner_config
+from trc.method.learner.presets import learner_config
 
 COLUMNS = (
     "first_success",

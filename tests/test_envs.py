@@ -16,10 +16,12 @@ from hal import WORLDS_DIR, NoiseLevel, Pose, World
 from hal.sim import SimRobot
 from trc.envs import GoalReachingEnv, ResidualBias
 from trc.envs.tasks import NavigationObservation, NavigationReward, PaperReward
-from trc.method.agent import Agent, BiasController, Observation, Trial
+from trc.method.agent import Agent
 from trc.method.bias import bias_turn_rate
-from trc.method.learner_config import LearnerConfig
-from trc.method.rules import situation
+from trc.method.controller import BiasController, Trial
+from trc.method.learner.config import LearnerConfig
+from trc.method.learner.rules import situation
+from trc.method.observation import Observation
 from trc.method.trainer import Outcome
 
 PAPER = WORLDS_DIR / "paper.toml"

@@ -10,10 +10,11 @@ import numpy as np
 import pytest
 
 from hal import Pose
-from trc.method.learner import Learner, Step
-from trc.method.learner_config import PRESETS, LearnerConfig, learner_config
-from trc.method.network import Network
-from trc.method.rules import (
+from trc.method.learner.config import LearnerConfig
+from trc.method.learner.learner import Learner, Step
+from trc.method.learner.network import Network
+from trc.method.learner.presets import PRESETS, learner_config
+from trc.method.learner.rules import (
     N_INPUTS,
     centre_shift,
     eligibility,
@@ -25,7 +26,13 @@ from trc.method.rules import (
     weight_update,
     winner,
 )
-from trc.method.search import FieldSearch, HeldSearch, field_axes, search_field, zeta_hold_probabilities
+from trc.method.learner.search import (
+    FieldSearch,
+    HeldSearch,
+    field_axes,
+    search_field,
+    zeta_hold_probabilities,
+)
 from trc.method.trainer import Outcome, total_reinforcement
 
 # hand-computed values below use the paper preset's numbers: beta 0.05 / 0.01, T(n) = 0.3 * 0.93^n, u0 = -1
@@ -390,17 +397,17 @@ def test_success_annealing_cools_only_the_neurons_of_goal_trials() -> None:
     learner._steps = [Step(0, np.zeros(N_INPUTS), 0.0, -0.5), Step(0, np.zeros(N_INPUTS), 0.0, -0.5)]
     learner._steps.append(Step(1, np.zeros(N_INPUTS), 0.0, -0.5))
     learner.end(SimpleNamespace(outcome=Outcome.GOAL, bias_calls=0, neurons=0, total_reinforcement=-1.5))
-    assert list(learner.net.cooled[:3]) == [1.0, 1.0, 0.0]  # once per trial, however often visited
+    assert list(learner.net.goal_trials[:3]) == [1.0, 1.0, 0.0]  # once per trial, however often visited
     learner._steps = [Step(2, np.zeros(N_INPUTS), 0.0, -3.0)]
     learner.end(SimpleNamespace(outcome=Outcome.COLLISION, bias_calls=0, neurons=0, total_reinforcement=-3.0))
-    assert learner.net.cooled[2] == 0.0  # a collision cools nothing
+    assert learner.net.goal_trials[2] == 0.0  # a collision cools nothing
     learner._current = 2
     learner.act(obs())
     assert learner._sigma == pytest.approx(search_width(-1.0, 0, learner.cfg))
     learner._current = 0
     learner.act(obs())
     assert learner._sigma == pytest.approx(search_width(-1.0, 1, learner.cfg))
-    assert learner.net.copy().cooled[1] == 1.0
+    assert learner.net.copy().goal_trials[1] == 1.0
 
 
 def test_search_field_is_standard_normal_and_smooth_in_space() -> None:
@@ -588,7 +595,7 @@ def test_a_split_move_is_the_new_neurons() -> None:
     p0 = float(learner.net.prototypes[0])
     learner.end(SimpleNamespace(outcome=Outcome.GOAL, bias_calls=0, neurons=2, total_reinforcement=-3.0))
     assert learner.net.prototypes[1] == pytest.approx(a) and learner.net.prototypes[0] == p0
-    assert learner.net.cooled[0] == 0 and learner.net.cooled[1] == 1
+    assert learner.net.goal_trials[0] == 0 and learner.net.goal_trials[1] == 1
 
 
 @pytest.mark.parametrize(("replacement", "expected"), [("last", [-0.1, 0.25]), ("mean", [0.1, 0.25])])
@@ -675,7 +682,7 @@ def test_failed_trials_widen_the_search_in_their_cells() -> None:
 
 
 def test_an_unknown_search_is_refused_not_taken_for_the_field() -> None:
-    from trc.method.learner import make_search
+    from trc.method.learner.search import make_search
 
     cfg = dataclasses.replace(LearnerConfig(), exploration="field")
     object.__setattr__(cfg, "exploration", "ornstein-uhlenbeck")  # past the config's own check

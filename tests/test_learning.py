@@ -75,9 +75,9 @@ def _one_situation_run(trials: int, monkeypatch=None, off: bool = False):  # typ
     from types import SimpleNamespace
 
     from hal import Pose
-    from trc.method import learner as learner_module
-    from trc.method.learner import Learner
-    from trc.method.learner_config import LearnerConfig
+    from trc.method.learner import learner as learner_module
+    from trc.method.learner.config import LearnerConfig
+    from trc.method.learner.learner import Learner
     from trc.method.trainer import Outcome
 
     if off:  # learning off: eqs. 9-12 leave u and w as they are (as eta = beta = 0 would)

@@ -19,19 +19,13 @@ from trc.experiment import checkpoint
 from trc.experiment.robots import sim_factory
 from trc.experiment.runconfig import TrainConfig
 from trc.experiment.training import train
-from trc.method.agent import Agent, BiasController
-from trc.method.bias import BiasConfig, bias_turn_rate
-from trc.method.map_bias import FuzzyBias, MapBias, bias_config
-from trc.method.mapping import (
-    GridGeometry,
-    MapConfig,
-    OccupancyGrid,
-    distinct,
-    fan,
-    inverse_sonar,
-    log_odds_update,
-)
-from trc.method.planner import BLOCKED_COST, GridGraph, Plan, cell_costs, outdated, update_costs
+from trc.method.agent import Agent
+from trc.method.bias import BiasConfig, FuzzyBias, bias_turn_rate
+from trc.method.controller import BiasController
+from trc.method.map.bias import MapBias, MapConfig
+from trc.method.map.biases import bias_config
+from trc.method.map.grid import GridGeometry, OccupancyGrid, distinct, fan, inverse_sonar, log_odds_update
+from trc.method.map.planner import BLOCKED_COST, GridGraph, Plan, cell_costs, outdated, update_costs
 from trc.method.trainer import TrainerConfig
 
 CFG = MapConfig(margin_m=0.0)
@@ -291,10 +285,10 @@ def test_resume_keeps_the_map_byte_for_byte(tmp_path: Path, paper_world) -> None
     part = TrainConfig(trials=2, seed=2, bias=MAP_RUN.bias, trainer=MAP_RUN.trainer)
     train(paper_world, tmp_path / "split", part, sim_factory())
     resumed = train(paper_world, tmp_path / "split", MAP_RUN, sim_factory(), resume=True)
-    assert whole.learner.memory is not None and np.abs(whole.learner.memory).sum() > 0
-    assert whole.learner.memory.tobytes() == resumed.learner.memory.tobytes()
+    assert whole.learner.bias_map is not None and np.abs(whole.learner.bias_map).sum() > 0
+    assert whole.learner.bias_map.tobytes() == resumed.learner.bias_map.tobytes()
     with np.load(checkpoint.npz_path(tmp_path / "split")) as saved:
-        assert saved["map"].tobytes() == resumed.learner.memory.tobytes()
+        assert saved["map"].tobytes() == resumed.learner.bias_map.tobytes()
     meta = json.loads((tmp_path / "split" / checkpoint.META).read_text())
     assert meta["bias"]["map"]["cell_m"] == 0.1
     with pytest.raises(ValueError, match="bias: the run has"):

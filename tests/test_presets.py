@@ -12,7 +12,8 @@ from trc.cli.backends import sim_factory
 from trc.experiment.runconfig import TrainConfig
 from trc.experiment.runfiles import CSV
 from trc.experiment.training import train
-from trc.method.learner_config import PRESETS, LearnerConfig
+from trc.method.learner.config import LearnerConfig
+from trc.method.learner.presets import PRESETS
 
 DATA = Path(__file__).parent / "data"
 WORLD = load_world(WORLDS_DIR / "paper.toml")

@@ -5,7 +5,6 @@ from __future__ import annotations
 import pytest
 
 from hal import WORLDS_DIR, load_world
-from trc.experiment.stats import late
 from trc.experiment.reproduce import (
     SeedResult,
     bias_quiet_after,
@@ -17,7 +16,9 @@ from trc.experiment.reproduce import (
     summarize,
 )
 from trc.experiment.runfiles import TrialRow
-from trc.method.learner_config import LearnerConfig, learner_config
+from trc.experiment.stats import late
+from trc.method.learner.config import LearnerConfig
+from trc.method.learner.presets import learner_config
 
 
 def rows(outcomes: list[str], calls: list[int], rs: list[float] | None = None) -> list[TrialRow]:

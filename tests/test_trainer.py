@@ -84,7 +84,7 @@ def test_the_method_s_limits_are_checked_against_the_robot_s() -> None:
     from hal import RobotSpec
     from trc.method.agent import check_limits
     from trc.method.bias import BiasConfig
-    from trc.method.learner_config import LearnerConfig
+    from trc.method.learner.config import LearnerConfig
 
     spec = RobotSpec.from_urdf()
     check_limits(spec, TrainerConfig(), BiasConfig(), LearnerConfig())  # the defaults are the robot's

@@ -15,7 +15,7 @@ from trc.experiment.robots import sim_factory
 from trc.experiment.runconfig import TrainConfig
 from trc.experiment.runfiles import CSV, CSV_HEADER, TRAJECTORIES, load_trajectories, read_rows
 from trc.experiment.training import make_learner, train
-from trc.method.learner_config import LearnerConfig
+from trc.method.learner.config import LearnerConfig
 from trc.method.trainer import TrainerConfig
 
 WORLD = load_world(WORLDS_DIR / "paper.toml")
@@ -69,7 +69,7 @@ def test_resume_equals_uninterrupted_with_success_annealing(tmp_path: Path) -> N
     learner = LearnerConfig(anneal="success", exploration="correlated")
     cfg = TrainConfig(trials=3, seed=2, learner=learner)
     whole = train(world, tmp_path / "whole", cfg, sim_factory())
-    assert whole.learner.net.cooled[: whole.learner.net.size].any()
+    assert whole.learner.net.goal_trials[: whole.learner.net.size].any()
     train(world, tmp_path / "split", TrainConfig(trials=1, seed=2, learner=learner), sim_factory())
     split = train(world, tmp_path / "split", cfg, sim_factory(), resume=True)
     assert (tmp_path / "whole" / CSV).read_bytes() == (tmp_path / "split" / CSV).read_bytes()
@@ -245,7 +245,7 @@ def test_a_relocation_without_an_answer_records_no_bias_calls(tmp_path: Path) ->
 def test_a_restored_learner_searches_as_its_checkpoint_says(tmp_path: Path) -> None:
     """Restoring into a learner made with other settings (as trc evaluate does) brings the search
     of eq. 6 that the checkpoint's settings name, not only the settings."""
-    from trc.method.search import CorrelatedSearch
+    from trc.method.learner.search import CorrelatedSearch
 
     learner_cfg = LearnerConfig(exploration="correlated", rho=0.8)
     run(tmp_path / "run", TrainConfig(trials=1, seed=5, learner=learner_cfg, trainer=SHORT.trainer))

@@ -180,8 +180,8 @@ def train_config_of(args: argparse.Namespace, **fields: Any) -> Any:
     """The ``TrainConfig`` the arguments of ``add_run_arguments`` and ``--trials`` ask for, with
     ``fields`` besides (``seed``, ``max_aborted``)."""
     from trc.experiment.runconfig import TrainConfig
-    from trc.method.learner_config import learner_config
-    from trc.method.map_bias import bias_config
+    from trc.method.learner.presets import learner_config
+    from trc.method.map.biases import bias_config
 
     noise, noise_seed = noise_of(args)
     return TrainConfig(

@@ -44,7 +44,8 @@ def bias_runs(
     trial, in the order they ran: from home first, then from each start)."""
     from hal.sim import SimRobot
     from trc.experiment.evaluation import record
-    from trc.method.agent import Agent, BiasController
+    from trc.method.agent import Agent
+    from trc.method.controller import BiasController
 
     if trials < 1:
         raise ValueError(f"bias: --trials: expected >= 1, got {trials}")
@@ -78,7 +79,8 @@ def plot_bias(world: World, runs: list[Any], out: Path) -> Path:
 
 
 def run(args: argparse.Namespace) -> int:
-    from trc.method.map_bias import MapBias, bias_config
+    from trc.method.map.bias import MapBias
+    from trc.method.map.biases import bias_config
 
     world = load_world(args.world)
     records, runs, bias = bias_runs(

@@ -90,7 +90,7 @@ def run(args: argparse.Namespace) -> int:
     from trc.experiment.compare import compare
     from trc.experiment.compare_report import markdown
     from trc.experiment.methods import RunOptions, methods
-    from trc.method.map_bias import bias_config
+    from trc.method.map.biases import bias_config
 
     check_seed_arguments(args, "compare")
     if args.ppo_envs < 1 or args.torch_threads < 1:

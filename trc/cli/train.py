@@ -53,7 +53,7 @@ def register(sub: Any) -> None:
 def figures(world: World, result: Any, runs: list[Any]) -> dict[str, str]:
     """Figures 5-7 of a finished run into ``DIR/figures``, from its greedy evaluation ``runs``."""
     from trc.experiment.figures import learning_figure, map_figure, starts_figure, trajectory_figure
-    from trc.method.map_bias import MapBias
+    from trc.method.map.bias import MapBias
 
     out = result.out / "figures"
     home = runs[0]

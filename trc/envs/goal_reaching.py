@@ -44,8 +44,10 @@ from gymnasium import spaces
 import hal
 from hal import DEFAULT_WORLD, NoiseLevel, Pose, Robot, World, load_world
 from trc.envs.tasks import OBSERVATIONS, REWARDS, NavigationReward, Reward
-from trc.method.agent import Agent, AgentConfig, Episode, Observation, Trial
-from trc.method.learner_config import LearnerConfig
+from trc.method.agent import Agent, AgentConfig, Episode
+from trc.method.controller import Trial
+from trc.method.learner.config import LearnerConfig
+from trc.method.observation import Observation
 from trc.method.trainer import DEFAULT_TRAINER, Outcome, TrainerConfig
 
 TERMINATED = (Outcome.GOAL, Outcome.COLLISION, Outcome.VIRTUAL_COLLISION)

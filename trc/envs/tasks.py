@@ -38,11 +38,11 @@ import numpy as np
 import numpy.typing as npt
 from gymnasium import spaces
 
-from trc.method.rules import situation
+from trc.method.learner.rules import situation
 from trc.method.trainer import Outcome
 
 if TYPE_CHECKING:
-    from trc.method.agent import Observation
+    from trc.method.observation import Observation
 
 Obs = npt.NDArray[np.float32]
 POSITION_MARGIN = 0.5  # the estimated position's bound beyond the arena, in arena sizes [1]
@@ -134,7 +134,7 @@ class ObservationType(Protocol):
 
 
 class SituationObservation:
-    """Eq. 3's situation (``trc.method.rules.situation``), nine float32 numbers (see the module's
+    """Eq. 3's situation (``trc.method.learner.rules.situation``), nine float32 numbers (see the module's
     docstring): the five region depths / ``depth_scale_m`` in [0, time-out / depth_scale_m], the
     estimated heading as (cos, sin) / pi, the estimated position / arena size, bounded by [-0.5,
     1.5] (half an arena beyond each wall, where the true centre never goes) and clipped there."""

@@ -158,9 +158,9 @@ def bench_learner(
     import numpy as np
 
     from hal import Pose
-    from trc.method.learner import Learner
-    from trc.method.learner_config import LearnerConfig
-    from trc.method.network import Network
+    from trc.method.learner.config import LearnerConfig
+    from trc.method.learner.learner import Learner
+    from trc.method.learner.network import Network
     from trc.method.trainer import Outcome
 
     out: dict[str, Any] = {}
@@ -325,8 +325,9 @@ def bench_env(
 
     import trc.envs  # noqa: F401  (registers the environment)
     from hal.sim import SimRobot
-    from trc.method.agent import Agent, BiasController
+    from trc.method.agent import Agent
     from trc.method.bias import bias_turn_rate
+    from trc.method.controller import BiasController
 
     config = sim or SimConfig()
     env = gymnasium.make("trc/GoalReaching-v0", world=world, robot_options={"config": config})
@@ -404,9 +405,11 @@ def bench_map(
     each timed on the map a bias-alone trial in ``world`` left; and a ``trials``-trial training
     run with the map bias against one with the paper's bias, alternated ``rounds`` times."""
     from hal.sim import SimRobot
-    from trc.method.agent import Agent, BiasController
-    from trc.method.map_bias import MapBias, bias_config
-    from trc.method.planner import Plan, cell_costs, outdated
+    from trc.method.agent import Agent
+    from trc.method.controller import BiasController
+    from trc.method.map.bias import MapBias
+    from trc.method.map.biases import bias_config
+    from trc.method.map.planner import Plan, cell_costs, outdated
 
     cfg = bias_config("map")
     with SimRobot(world, config=sim) as robot:

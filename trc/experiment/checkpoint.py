@@ -26,10 +26,11 @@ from typing import Any
 import numpy as np
 
 from trc.experiment.atomic import write_bytes, write_text
-from trc.method.learner import Learner, make_search
-from trc.method.learner_config import LearnerConfig
-from trc.method.network import Network, count_grid
-from trc.method.rules import N_INPUTS
+from trc.method.learner.config import LearnerConfig
+from trc.method.learner.learner import Learner
+from trc.method.learner.network import Network, count_grid
+from trc.method.learner.rules import N_INPUTS
+from trc.method.learner.search import make_search
 
 FORMAT_VERSION = 3  # 3: the network under a content name that learner.json names; world's SHA-256
 META = "learner.json"
@@ -88,12 +89,12 @@ def save(directory: str | Path, learner: Learner, meta: dict[str, Any]) -> Path:
         "prototypes": net.prototypes[: net.size],
         "utilities": net.utilities[: net.size],
         "weights": net.weights[: net.size],
-        "cooled": net.cooled[: net.size],
+        "cooled": net.goal_trials[: net.size],  # the file keeps its name of the goal trials
         "fail_counts": learner.fail_counts,
         "best_path": learner.best_path,
     }
-    if learner.memory is not None:  # the map of a bias on the map
-        arrays["map"] = learner.memory
+    if learner.bias_map is not None:  # the map of a bias on the map
+        arrays["map"] = learner.bias_map
     np.savez(buf, **arrays)
     data = buf.getvalue()
     sha = hashlib.sha256(data).hexdigest()
@@ -198,9 +199,9 @@ def restore(directory: str | Path, learner: Learner) -> dict[str, Any]:
             f"{npz}: fail_counts: expected the arena's {cells} cells of {cfg.count_cell_m:g} m, "
             f"got shape {fields['fail_counts'].shape}"
         )
-    if saved_map is not None and learner.memory is not None and saved_map.shape != learner.memory.shape:
+    if saved_map is not None and learner.bias_map is not None and saved_map.shape != learner.bias_map.shape:
         raise CheckpointError(
-            f"{npz}: map: expected a grid of shape {learner.memory.shape}, got {saved_map.shape}"
+            f"{npz}: map: expected a grid of shape {learner.bias_map.shape}, got {saved_map.shape}"
         )
     if best_path is not None and best_path.size and (best_path.min() < 0 or best_path.max() >= n):
         raise CheckpointError(
@@ -223,7 +224,7 @@ def restore(directory: str | Path, learner: Learner) -> dict[str, Any]:
     if best_path is not None:  # a checkpoint of an older format revision has none: no best path kept
         learner.best_path = best_path
     if (
-        saved_map is not None and learner.memory is not None
+        saved_map is not None and learner.bias_map is not None
     ):  # else the run's bias differs: refused by its check
-        learner.memory = saved_map
+        learner.bias_map = saved_map
     return meta

@@ -45,7 +45,7 @@ from trc.experiment.records import RECORDS, check_record, read_record, write_rec
 from trc.experiment.runinfo import LEGACY_SIM
 from trc.experiment.runplace import RunPlace, relative_run_dirs, unpack
 from trc.experiment.stats import late
-from trc.method.map_bias import bias_name
+from trc.method.map.biases import bias_name
 
 RECORD_FORMAT = 1
 

@@ -13,10 +13,11 @@ import numpy.typing as npt
 
 from hal import Pose, Robot, World
 from trc.experiment.runconfig import TrainConfig
-from trc.method.agent import Agent, BiasController, Trial
+from trc.method.agent import Agent
 from trc.method.bias import DEFAULT_BIAS, BiasConfig
-from trc.method.learner import Learner
-from trc.method.map_bias import MapBias
+from trc.method.controller import BiasController, Trial
+from trc.method.learner.learner import Learner
+from trc.method.map.bias import MapBias
 from trc.method.trainer import Outcome
 from trc.worlds.planning import path_efficiency, shortest_path
 
@@ -30,14 +31,14 @@ def greedy_trial(agent: Agent, learner: Learner, start: Pose, seed: int | None =
     """A deterministic run (sigma = 0, no learning) of ``learner`` from ``start`` (``seed``: the
     robot's noise). The learner's map, where its bias keeps one, is as it was before the run:
     each greedy run starts from the map the training left."""
-    memory = None if learner.memory is None else learner.memory.copy()
+    memory = None if learner.bias_map is None else learner.bias_map.copy()
     learner.greedy = True
     try:
         return agent.run_trial(learner, start, seed=seed)
     finally:
         learner.greedy = False
         if memory is not None:
-            learner.memory = memory
+            learner.bias_map = memory
 
 
 def bias_trial(
@@ -108,6 +109,6 @@ def evaluate(
         for k, (name, pose) in enumerate(starts):
             seed = evaluation_seed(noise_seed, k)
             greedy = greedy_trial(agent, learner, pose, seed)
-            alone = bias_trial(agent, pose, bias, seed=seed, memory=learner.memory)
+            alone = bias_trial(agent, pose, bias, seed=seed, memory=learner.bias_map)
             runs.append(Evaluation(name, pose, greedy, alone))
         return runs

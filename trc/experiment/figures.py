@@ -9,8 +9,8 @@ import numpy as np
 from hal import World
 from trc.experiment.atomic import atomic_path
 from trc.experiment.runfiles import TrialRow, success
-from trc.method.agent import Trial
-from trc.method.map_bias import MapBias
+from trc.method.controller import Trial
+from trc.method.map.bias import MapBias
 from trc.method.trainer import Outcome
 from trc.worlds.drawing import Figure, draw_path, draw_robot, draw_shortest, plt, world_axes
 from trc.worlds.planning import path_efficiency

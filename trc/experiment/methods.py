@@ -78,7 +78,8 @@ class BiasAlone:
         from trc.experiment.evaluation import evaluation_seed
         from trc.experiment.robots import sim_factory
         from trc.experiment.runconfig import trial_seed
-        from trc.method.agent import Agent, BiasController
+        from trc.method.agent import Agent
+        from trc.method.controller import BiasController
         from trc.method.trainer import Outcome
         from trc.worlds.planning import path_efficiency, shortest_path
 
@@ -127,7 +128,7 @@ class LearnerMethod:
         from trc.experiment.reproduce import run_seed
         from trc.experiment.runconfig import TrainConfig
         from trc.experiment.runfiles import success
-        from trc.method.learner_config import learner_config
+        from trc.method.learner.presets import learner_config
 
         cfg = TrainConfig(
             trials=trials,

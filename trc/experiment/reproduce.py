@@ -22,7 +22,8 @@ from trc.experiment.runfiles import TrialRow, success
 from trc.experiment.runplace import RunPlace
 from trc.experiment.stats import fmt, late, late_window, median
 from trc.experiment.training import train
-from trc.method.learner_config import PRESETS, LearnerConfig
+from trc.method.learner.config import LearnerConfig
+from trc.method.learner.presets import PRESETS
 from trc.worlds.planning import path_efficiency, shortest_path
 
 SHORTER = 0.99  # a greedy path counts as shorter than the bias's below this fraction of it

@@ -9,8 +9,9 @@ the bias component's.
 from __future__ import annotations
 
 from hal import RobotSpec, World
-from trc.method.agent import BiasController, Observation
+from trc.method.controller import BiasController
 from trc.method.geometry import goal_angle, goal_distance
+from trc.method.observation import Observation
 from trc.method.trainer import Outcome, f2_goal
 
 

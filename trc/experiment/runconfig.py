@@ -12,7 +12,7 @@ import numpy as np
 from hal import NoiseLevel, SimConfig
 from hal.noise import check_seed
 from trc.method.bias import DEFAULT_BIAS, BiasConfig
-from trc.method.learner_config import LearnerConfig
+from trc.method.learner.config import LearnerConfig
 from trc.method.trainer import DEFAULT_TRAINER, TrainerConfig
 
 

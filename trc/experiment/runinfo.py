@@ -14,7 +14,7 @@ from hal.world import recorded_path
 from trc.experiment import checkpoint
 from trc.experiment.runconfig import TrainConfig
 from trc.method.bias import BiasConfig
-from trc.method.learner_config import LearnerConfig
+from trc.method.learner.config import LearnerConfig
 from trc.method.trainer import TrainerConfig
 
 #: The simulation of runs recorded before their checkpoint named it (format 3 without "sim").

@@ -53,9 +53,11 @@ from trc.experiment.runfiles import (
 )
 from trc.experiment.runinfo import RunInfo, check_same_run, run_meta
 from trc.experiment.runlock import run_lock
-from trc.method.agent import Agent, Observation, check_limits
-from trc.method.learner import Learner
-from trc.method.map_bias import Bias, MapBias, make_bias
+from trc.method.agent import Agent, check_limits
+from trc.method.bias import Bias, make_bias
+from trc.method.learner.learner import Learner
+from trc.method.map.bias import MapBias
+from trc.method.observation import Observation
 from trc.method.trainer import Outcome, f1_obstacles, f2_goal
 
 
@@ -67,8 +69,8 @@ def make_learner(
     world: World, cfg: TrainConfig, spec: RobotSpec | None = None, bias: Bias | None = None
 ) -> Learner:
     """A fresh learner for ``world``, seeded from ``cfg.seed``, with ``bias`` (a
-    ``trc.method.map_bias.Bias`` of one's own) or the bias ``cfg.bias`` asks for
-    (``trc.method.map_bias.make_bias``: on the map, the sonars of ``spec``, by default the
+    ``trc.method.bias.Bias`` of one's own) or the bias ``cfg.bias`` asks for
+    (``trc.method.bias.make_bias``: on the map, the sonars of ``spec``, by default the
     robot's URDF's)."""
     trainer = cfg.trainer
 

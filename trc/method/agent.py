@@ -2,11 +2,11 @@
 
 A trial starts at a pose (home), and ends at the goal, on a collision, on a virtual collision
 or at the step limit; the robot is relocated through the interface's ``reset``, which on a real
-robot is the operator's or the controller's job. A controller sees only an ``Observation``:
-the region depths, the estimated pose and the angle to the goal; the true pose is recorded
-for evaluation and never shown to it; where the backend has none (``true_pose()`` is ``None``
-on hardware), the figures that need it (the true path, its length, the final estimation
-error) are ``None``.
+robot is the operator's or the controller's job. A controller (``trc.method.controller``) sees
+only an ``Observation`` (``trc.method.observation``): the region depths, the estimated pose and
+the angle to the goal; the true pose is recorded for evaluation and never shown to it; where the
+backend has none (``true_pose()`` is ``None`` on hardware), the figures that need it (the true
+path, its length, the final estimation error) are ``None``.
 
 ``Agent.run_trial`` drives a ``Controller`` through the trial; the same trial is also there in
 steps, ``begin`` (relocate and sense), ``advance`` (one control period at a turn rate) and
@@ -18,17 +18,16 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import Protocol
 
 import numpy as np
-import numpy.typing as npt
 
 from hal import Command, HardwareTimeout, Pose, Reading, Robot, RobotSpec, World
-from trc.method.bias import DEFAULT_BIAS, BiasConfig
+from trc.method.bias import DEFAULT_BIAS, Bias, BiasConfig, make_bias
+from trc.method.controller import Controller, Trial
 from trc.method.estimator import EstimatorConfig, PoseEstimator
 from trc.method.geometry import goal_angle, goal_distance
-from trc.method.learner_config import LearnerConfig
-from trc.method.map_bias import Bias, FuzzyBias, MapBias, make_bias
+from trc.method.learner.config import LearnerConfig
+from trc.method.observation import Observation
 from trc.method.regions import region_depths, region_masks
 from trc.method.trainer import (
     DEFAULT_TRAINER,
@@ -38,88 +37,6 @@ from trc.method.trainer import (
     reinforcement,
     total_reinforcement,
 )
-
-Array = npt.NDArray[np.float64]
-
-
-@dataclass(frozen=True, slots=True)
-class Observation:
-    """What a controller knows at one instant."""
-
-    depths: Array  # (5,) region depths D_1..D_5 [m] (eq. 1)
-    pose: Pose  # dead-reckoning estimate
-    theta: float  # angle from the heading to the goal [rad], positive to the left
-    goal_distance: float  # from the estimated position [m]
-    bumped: bool  # a bumper is pressed
-    reading: Reading | None = None  # what the robot sensed (the map's input), None where not kept
-
-
-class Controller(Protocol):
-    """Chooses turn rates; a learning one also learns from the reinforcement."""
-
-    def begin(self, obs: Observation) -> None: ...
-
-    def act(self, obs: Observation) -> float: ...
-
-    def feedback(self, r: float, obs: Observation, outcome: Outcome) -> None: ...
-
-    def end(self, trial: Trial) -> None: ...
-
-
-class BiasController:
-    """The bias component alone (the paper's Figure 3): the fuzzy bias of ``cfg``, or ``bias``
-    (a ``trc.method.map_bias.Bias``, e.g. ``Agent.make_bias``'s, which keeps its map across the
-    trials it drives)."""
-
-    def __init__(self, cfg: BiasConfig = DEFAULT_BIAS, bias: Bias | None = None) -> None:
-        if bias is None and cfg.map is not None:
-            raise ValueError(
-                "BiasController: a bias on the map needs its robot and task: pass Agent.make_bias(cfg)"
-            )
-        self.cfg = cfg
-        self.bias: Bias = FuzzyBias(cfg) if bias is None else bias
-        self.calls = 0
-
-    def begin(self, obs: Observation) -> None:
-        self.calls = 0
-        self.bias.begin(obs)
-
-    def act(self, obs: Observation) -> float:
-        self.calls += 1
-        return float(self.bias(obs))
-
-    def feedback(self, r: float, obs: Observation, outcome: Outcome) -> None:
-        self.bias.observe(obs)
-
-    def end(self, trial: Trial) -> None:
-        trial.bias_calls = self.calls
-
-
-@dataclass
-class Trial:
-    """What one trial did."""
-
-    outcome: Outcome
-    steps: int
-    total_reinforcement: float  # R (eq. 14) [1]
-    path_length_m: float | None  # along the true path [m]; None without the truth
-    final_error_m: float | None  # estimated against true final position [m]; None without the truth
-    true_path: Array | None  # (steps + 1, 3) true x, y, theta; None without the truth
-    estimated_path: Array  # (steps + 1, 3) estimated x, y, theta
-    actions: Array  # (steps,) turn rates commanded [rad/s]
-    rewards: Array  # (steps,) immediate reinforcements r
-    bias_calls: int = 0
-    neurons: int = 0
-    aborted_by: str = ""  # the hardware error that ended an aborted trial
-    # control periods that ended with the robot touching an obstacle or a wall while no bumper
-    # was pressed (a side or back contact the trainer cannot see); None without the truth
-    contacts: int | None = None
-    extra: dict[str, float] = field(default_factory=dict)
-
-    @property
-    def path(self) -> Array:
-        """The true path where the backend knows it, else the estimated one (for figures)."""
-        return self.true_path if self.true_path is not None else self.estimated_path
 
 
 @dataclass
@@ -196,8 +113,9 @@ class Agent:
         self.estimator = PoseEstimator(robot.spec, estimator)
         self._masks = region_masks(robot.spec)
 
-    def make_bias(self, cfg: BiasConfig = DEFAULT_BIAS) -> FuzzyBias | MapBias:
-        """The bias ``cfg`` asks for, for this robot and this task (``trc.method.map_bias``)."""
+    def make_bias(self, cfg: BiasConfig = DEFAULT_BIAS) -> Bias:
+        """The bias ``cfg`` asks for, for this robot and this task (``trc.method.bias.make_bias``:
+        the paper's, or the one its map's settings make)."""
         return make_bias(cfg, self.robot.spec, self.world.arena, self.world.goal)
 
     def observe(self, reading: Reading, pose: Pose) -> Observation:

@@ -44,20 +44,24 @@ The open points, decided:
 
   The measurements behind the choice (against five other decisions, on a development suite)
   are in ``docs/bias.md``.
+
+A controller asks the bias component through the ``Bias`` protocol (``FuzzyBias`` is the paper's);
+``BiasConfig.map`` names a bias that steers these rules by the robot's own map instead
+(``trc.method.map``), which this module knows only through ``MapSettings``.
 """
 
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Protocol
+from typing import Any, Protocol, TypeVar, runtime_checkable
 
 import numpy as np
 import numpy.typing as npt
 
-from trc.method.mapping import MapConfig
-
-Array = npt.NDArray[np.float64]
+from hal import RobotSpec
+from trc.method.observation import Array, Observation
 
 OUTPUTS = ("L", "F", "R")  # output fuzzy sets, turn left / go straight / turn right
 
@@ -134,6 +138,39 @@ RULE_ANTECEDENTS, RULE_CONSEQUENTS = parse_rules(OBSTACLE_RULES)
 TIE_BREAKS = ("open", "centroid")  # BiasConfig.tie_break: the names of TIE_BREAK_CLASSES
 
 
+class Bias(Protocol):
+    """The bias component as the controllers use it: ``begin`` at a trial's first observation,
+    ``observe`` at each later one, asked or not; called with an observation, a turn rate [rad/s]."""
+
+    def begin(self, obs: Observation) -> None: ...
+
+    def observe(self, obs: Observation) -> None: ...
+
+    def __call__(self, obs: Observation) -> float: ...
+
+
+@runtime_checkable
+class MapSettings(Protocol):
+    """What ``BiasConfig.map`` holds: the settings of a bias that steers the fuzzy rules by a map
+    (``trc.method.map.bias.MapConfig``), which make that bias for a robot and a task."""
+
+    def make_bias(
+        self, cfg: BiasConfig, spec: RobotSpec, arena: tuple[float, float], goal: tuple[float, float]
+    ) -> Bias: ...
+
+
+T = TypeVar("T")
+_recorded_map: list[Callable[..., Any]] = []  # the class of ``reads_recorded_map``
+
+
+def reads_recorded_map(settings: type[T]) -> type[T]:
+    """Class decorator: ``settings`` is what a ``BiasConfig.map`` given as a run's metadata holds
+    it (a dict of fields) is read into (``trc.method.map.bias.MapConfig`` registers itself, as
+    ``trc.envs`` registers its environment with Gymnasium)."""
+    _recorded_map[:] = [settings]
+    return settings
+
+
 @dataclass(frozen=True)
 class BiasConfig:
     """Parameters of the bias component."""
@@ -145,17 +182,20 @@ class BiasConfig:
     d_g: float = 0.1  # desirability of goal following d_g (eq. 2)
     max_turn_rate_rps: float = math.pi / 9  # the singletons L and R sit at +- this [rad/s]
     tie_break: str = "open"  # L and R both active with the front near: "open" or "centroid" (``decide``)
-    # the goal input θ towards a waypoint on the robot's own map (``trc.method.map_bias``);
-    # None: towards the goal itself, the paper's bias
-    map: MapConfig | None = None
+    # the goal input θ towards a waypoint on the robot's own map: its ``MapSettings``
+    # (``trc.method.map.bias.MapConfig``, which its users read as such); None: towards the goal
+    # itself, the paper's bias
+    map: Any = None
 
     def __post_init__(self) -> None:
         if isinstance(self.map, dict):  # as a run's metadata holds it
+            if not _recorded_map:
+                raise ValueError("BiasConfig.map: a recorded map's settings, but none are loaded to read it")
             try:
-                object.__setattr__(self, "map", MapConfig(**self.map))
+                object.__setattr__(self, "map", _recorded_map[0](**self.map))
             except TypeError as exc:
                 raise ValueError(f"BiasConfig.map: {exc}") from None
-        elif self.map is not None and not isinstance(self.map, MapConfig):
+        elif self.map is not None and not isinstance(self.map, MapSettings):
             raise ValueError(f"BiasConfig.map: expected the map's settings or none, got {self.map!r}")
         if self.tie_break not in TIE_BREAKS:
             raise ValueError(
@@ -311,3 +351,28 @@ def bias_turn_rate(depths: Array | float, theta: Array | float, cfg: BiasConfig 
             a_l, a_r = tie.decide_one(a_l, a_r, near, np.asarray(depths, dtype=np.float64))
         return np.float64(cfg.max_turn_rate_rps * (a_l - a_r) / (a_l + a_f + a_r))  # type: ignore[return-value]
     return defuzzify(tie.decide(blend(alpha_a, goal_memberships(theta, cfg), cfg), near, depths), cfg)
+
+
+class FuzzyBias:
+    """The paper's bias component as a ``Bias``: region depths and the angle to the goal; it
+    keeps nothing between observations."""
+
+    def __init__(self, cfg: BiasConfig) -> None:
+        self.cfg = cfg
+
+    def begin(self, obs: Observation) -> None:
+        pass
+
+    def observe(self, obs: Observation) -> None:
+        pass
+
+    def __call__(self, obs: Observation) -> float:
+        return float(bias_turn_rate(obs.depths, obs.theta, self.cfg))
+
+
+def make_bias(
+    cfg: BiasConfig, spec: RobotSpec, arena: tuple[float, float], goal: tuple[float, float]
+) -> Bias:
+    """The bias ``cfg`` asks for, for a robot of ``spec`` and the task of ``arena`` and ``goal``
+    [m]: the one its map's settings make (``BiasConfig.map``), else the paper's."""
+    return FuzzyBias(cfg) if cfg.map is None else cfg.map.make_bias(cfg, spec, arena, goal)

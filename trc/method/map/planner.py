@@ -1,6 +1,6 @@
-"""Paths on the robot's own map (``trc.method.mapping``) and the waypoint the bias steers to.
+"""Paths on the robot's own map (``trc.method.map.grid``) and the waypoint the bias steers to.
 
-The cost of a cell is 1 per metre where the map shows nothing, ``MapConfig.grown_cost`` within
+The cost of a cell is 1 per metre where the map shows nothing, ``PlannerConfig.grown_cost`` within
 ``clearance_m`` of a cell it shows occupied (the obstacles grown by the robot's half width), and
 ``BLOCKED_COST`` on the occupied cells themselves: finite everywhere, so a robot already inside a
 grown margin still has a way out, and a goal the map seems to close off still has a path, the
@@ -17,6 +17,7 @@ planner of ``trc.worlds.planning`` stays the reports'.
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 
 import numpy as np
 import numpy.typing as npt
@@ -24,16 +25,40 @@ from scipy import ndimage
 from scipy.sparse import csr_matrix
 from scipy.sparse.csgraph import dijkstra
 
-from trc.method.mapping import GridGeometry, MapConfig
-
-Array = npt.NDArray[np.float64]
+from hal import Pose
+from trc.method.map.grid import GridConfig, GridGeometry, check_positive
+from trc.method.observation import Array, Indices
 
 BLOCKED_COST = 1000.0  # cost per metre through a cell the map shows occupied [1]
 _STEPS = ((0, 1), (1, 0), (1, 1), (1, -1))  # (dy, dx): each undirected 8-neighbour edge once
 _NEIGHBOURS = tuple((dy, dx, math.hypot(dy, dx)) for dy in (-1, 0, 1) for dx in (-1, 0, 1) if dy or dx)
 
 
-def cell_costs(occupied: npt.NDArray[np.bool_], cfg: MapConfig) -> Array:
+@dataclass(frozen=True)
+class PlannerConfig(GridConfig):
+    """The planner's costs, on the grid of ``GridConfig``'s settings (its cells, its obstacles)."""
+
+    clearance_m: float = 0.35  # obstacles grown by this for planning (half the robot's width + 5 cm) [m]
+    grown_cost: float = 30.0  # cost per metre inside the grown margin, relative to free space's 1 [1]
+    # beyond the clearance the cost falls from inflation_share x grown_cost to 1 at inflation_m
+    # (quadratically; a path keeps to the middle of a passage and meets it straight on); 0: none
+    inflation_m: float = 1.0  # [m]
+    inflation_share: float = 0.1  # [1]
+
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        name = type(self).__name__
+        check_positive(self, ("grown_cost",))
+        if not (0 <= self.inflation_m <= 5 and 0 <= self.inflation_share <= 1):
+            raise ValueError(
+                f"{name}: expected inflation_m 0 to 5 m and inflation_share 0 to 1, got "
+                f"{self.inflation_m!r}, {self.inflation_share!r}"
+            )
+        if not 0 <= self.clearance_m <= 5:
+            raise ValueError(f"{name}.clearance_m: expected 0 to 5 m, got {self.clearance_m!r}")
+
+
+def cell_costs(occupied: npt.NDArray[np.bool_], cfg: PlannerConfig) -> Array:
     """(ny, nx) cost per metre of each cell (see the module's docstring)."""
     cost = np.ones(occupied.shape)
     if not occupied.any():
@@ -49,7 +74,7 @@ def cell_costs(occupied: npt.NDArray[np.bool_], cfg: MapConfig) -> Array:
 
 
 def update_costs(
-    cost: Array, occupied: npt.NDArray[np.bool_], changed: npt.NDArray[np.int64], cfg: MapConfig
+    cost: Array, occupied: npt.NDArray[np.bool_], changed: Indices, cfg: PlannerConfig
 ) -> tuple[slice, slice]:
     """``cost`` (``cell_costs``'s of an earlier map) brought up to ``occupied`` in place, where
     the cells ``changed`` (flat indices) became or stopped being obstacles: only the window they
@@ -103,10 +128,7 @@ class Plan:
     ) -> None:
         self.geometry = geometry
         self.goal = goal
-        iy, ix, _ = geometry.cells(
-            np.clip(goal[0], *_span(geometry, 0)), np.clip(goal[1], *_span(geometry, 1))
-        )
-        self.goal_cell = int(iy) * geometry.shape[1] + int(ix)
+        self.goal_cell = geometry.cell_of(goal)
         dist, pred = dijkstra(
             graph.matrix(cost, geometry.cell_m), indices=self.goal_cell, return_predecessors=True
         )
@@ -115,30 +137,22 @@ class Plan:
         self.padded_cost_to_goal = np.pad(self.cost_to_goal, 1, constant_values=np.inf)
         self._next = pred  # towards the goal: the search ran from it
 
-    def cell_of(self, point: tuple[float, float]) -> int:
-        """The flat index of the cell holding ``point`` [m] (clipped into the grid)."""
-        geo = self.geometry
-        iy, ix, _ = geo.cells(np.clip(point[0], *_span(geo, 0)), np.clip(point[1], *_span(geo, 1)))
-        return int(iy) * geo.shape[1] + int(ix)
-
     def path_cells(self, start: tuple[float, float], max_cells: int | None = None) -> list[int]:
-        """Flat indices of the cells from the cell of ``start`` to the goal's (at most ``max_cells``)."""
-        node = self.cell_of(start)
+        """Flat indices of the cells from the cell of ``start`` to the goal's (at most ``max_cells``);
+        every cell has a next one towards the goal, its costs being finite."""
+        node = self.geometry.cell_of(start)
         limit = self.cost_to_goal.size if max_cells is None else max_cells
         out = [node]
         nxt = self._next
         while node != self.goal_cell and len(out) < limit:
             node = int(nxt[node])
-            if node < 0:  # unreachable (cannot happen on a grid of finite costs)
-                break
             out.append(node)
         return out
 
     def path(self, start: tuple[float, float], max_cells: int | None = None) -> Array:
         """(n, 2) cell centres [m] from the cell of ``start`` towards the goal's cell."""
-        cells = np.array(self.path_cells(start, max_cells))
-        nx, size, (x0, y0) = self.geometry.shape[1], self.geometry.cell_m, self.geometry.origin
-        return np.column_stack([x0 + (cells % nx + 0.5) * size, y0 + (cells // nx + 0.5) * size])
+        iy, ix = self.geometry.rows_columns(np.array(self.path_cells(start, max_cells)))
+        return np.column_stack(self.geometry.centre(iy, ix))
 
     def waypoint(self, start: tuple[float, float], lookahead_m: float) -> tuple[float, float]:
         """The point ``lookahead_m`` along the path from ``start``, or the goal where the path is
@@ -154,6 +168,14 @@ class Plan:
             return self.goal
         return float(path[-1][0]), float(path[-1][1])
 
+    def clear_between(self, pose: Pose, point: tuple[float, float]) -> bool:
+        """Whether the straight way from ``pose`` to ``point`` [m] crosses only cells of cost 1
+        (clear of obstacles by the clearance: no obstacle, no grown margin)."""
+        geo = self.geometry
+        n = max(2, int(math.hypot(point[0] - pose.x, point[1] - pose.y) / geo.cell_m) + 1)
+        iy, ix, inside = geo.cells(np.linspace(pose.x, point[0], n), np.linspace(pose.y, point[1], n))
+        return bool(np.all(self.cost[iy[inside], ix[inside]] <= 1.0))
+
 
 def outdated(plan: Plan, cost: Array, start: tuple[float, float], margin_m: float) -> bool:
     """Whether ``cost`` (the map's cell costs now) calls for a new search from ``start``: a cell of
@@ -168,19 +190,12 @@ def outdated(plan: Plan, cost: Array, start: tuple[float, float], margin_m: floa
     if fell.size == 0:
         return False
     geo = plan.geometry
-    nx = geo.shape[1]
     padded = plan.padded_cost_to_goal  # an inf border: every neighbour of a cell has an index
-    iy, ix = np.divmod(fell, nx)
+    iy, ix = geo.rows_columns(fell)
     best = np.full(fell.size, np.inf)
     for dy, dx, step in _NEIGHBOURS:
         np.minimum(best, padded[iy + 1 + dy, ix + 1 + dx] + step * geo.cell_m, out=best)
-    cx, cy = geo.origin[0] + (ix + 0.5) * geo.cell_m, geo.origin[1] + (iy + 0.5) * geo.cell_m
+    cx, cy = geo.centre(iy, ix)
     via = np.hypot(cx - start[0], cy - start[1]) + best
     return bool(np.any(via < plan.cost_to_goal.reshape(-1)[path[0]] - margin_m))
 
-
-def _span(geometry: GridGeometry, axis: int) -> tuple[float, float]:
-    """The grid's extent along x (0) or y (1), less a hair, for clipping points into it [m]."""
-    lo = geometry.origin[axis]
-    hi = lo + geometry.shape[1 - axis] * geometry.cell_m
-    return lo + 1e-9, hi - 1e-9

@@ -20,7 +20,7 @@ class Counts(Protocol):
     goals: int  # trials that reached the goal
     first_goal: int | None  # the trial (from 0) that first reached it
 
-    def cooled(self, j: int) -> int:
+    def goal_trials_of(self, j: int) -> int:
         """The goal trials neuron ``j`` was on."""
         ...
 
@@ -43,7 +43,7 @@ class GoalAnneal:
 
 class SuccessAnneal:
     def age(self, counts: Counts, j: int) -> int:
-        return counts.cooled(j)
+        return counts.goal_trials_of(j)
 
 
 class AfterGoalAnneal:

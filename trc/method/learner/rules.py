@@ -5,11 +5,9 @@ from __future__ import annotations
 import math
 
 import numpy as np
-import numpy.typing as npt
 
-from trc.method.learner_config import LearnerConfig
-
-Array = npt.NDArray[np.float64]
+from trc.method.learner.config import LearnerConfig
+from trc.method.observation import Array
 
 N_INPUTS = 9  # eq. 3: five depths, the heading as cos and sin, x, y
 

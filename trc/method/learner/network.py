@@ -7,11 +7,9 @@ import math
 from dataclasses import dataclass, field
 
 import numpy as np
-import numpy.typing as npt
 
-from trc.method.rules import N_INPUTS
-
-Array = npt.NDArray[np.float64]
+from trc.method.learner.rules import N_INPUTS
+from trc.method.observation import Array
 
 
 def _centres(capacity: int) -> Array:
@@ -33,12 +31,12 @@ class Network:
     utilities: Array = field(default_factory=lambda: np.zeros(64))
     weights: Array = field(default_factory=lambda: np.zeros(64))
     sq_norms: Array = field(default_factory=lambda: np.zeros(64))
-    cooled: Array = field(default_factory=lambda: np.zeros(64))  # goal trials each neuron was on
+    goal_trials: Array = field(default_factory=lambda: np.zeros(64))  # goal trials each neuron was on
     size: int = 0
 
     @classmethod
     def from_arrays(
-        cls, centres: Array, prototypes: Array, utilities: Array, weights: Array, cooled: Array
+        cls, centres: Array, prototypes: Array, utilities: Array, weights: Array, goal_trials: Array
     ) -> Network:
         """A network holding the given neurons (as saved in a checkpoint)."""
         n = len(prototypes)
@@ -52,12 +50,12 @@ class Network:
             np.zeros(capacity),
             n,
         )
-        net.centres[:n], net.prototypes[:n], net.utilities[:n], net.weights[:n], net.cooled[:n] = (
+        net.centres[:n], net.prototypes[:n], net.utilities[:n], net.weights[:n], net.goal_trials[:n] = (
             centres,
             prototypes,
             utilities,
             weights,
-            cooled,
+            goal_trials,
         )
         for j in range(n):  # as ``move`` computes them, so a restored network is the saved one
             c = net.centres[j]
@@ -71,13 +69,13 @@ class Network:
             centres = _centres(2 * grow)
             centres[:grow] = self.centres
             self.centres = centres
-            for name in ("prototypes", "utilities", "weights", "sq_norms", "cooled"):
+            for name in ("prototypes", "utilities", "weights", "sq_norms", "goal_trials"):
                 setattr(self, name, np.concatenate([getattr(self, name), np.zeros(grow)]))
         j = self.size
         self.prototypes[j] = p
         self.utilities[j] = u
         self.weights[j] = 0.0
-        self.cooled[j] = 0.0
+        self.goal_trials[j] = 0.0
         self.size += 1
         self.move(j, c)
         return j
@@ -86,7 +84,7 @@ class Network:
         """An independent copy of the live neurons."""
         n = self.size
         return Network.from_arrays(
-            self.centres[:n], self.prototypes[:n], self.utilities[:n], self.weights[:n], self.cooled[:n]
+            self.centres[:n], self.prototypes[:n], self.utilities[:n], self.weights[:n], self.goal_trials[:n]
         )
 
     def move(self, j: int, c: Array) -> None:

@@ -20,15 +20,12 @@ differ in how successive draws hang together.
 from __future__ import annotations
 
 import math
-from typing import TYPE_CHECKING, Protocol
+from collections.abc import Callable
+from typing import Protocol
 
 import numpy as np
-import numpy.typing as npt
 
-if TYPE_CHECKING:
-    from trc.method.agent import Observation
-
-Array = npt.NDArray[np.float64]
+from trc.method.observation import Array, Observation
 
 
 def field_axes(arena: tuple[float, float], spacing_m: float) -> tuple[Array, Array]:
@@ -172,4 +169,40 @@ class HeldSearch:
         return self.value
 
 
-SEARCHES = ("field", "step", "correlated", "held")  # LearnerConfig.exploration
+class SearchSettings(Protocol):
+    """What the searches read of the learner's settings (``LearnerConfig``)."""
+
+    @property
+    def exploration(self) -> str: ...
+
+    @property
+    def field_length_m(self) -> float: ...
+
+    @property
+    def rho(self) -> float: ...
+
+    @property
+    def hold_max_periods(self) -> int: ...
+
+
+#: The searches of eq. 6 by ``LearnerConfig.exploration``: each made from the settings and the arena.
+SEARCH_MAKERS: dict[str, Callable[[SearchSettings, tuple[float, float]], Search]] = {
+    "field": lambda cfg, arena: FieldSearch(arena, cfg.field_length_m),
+    "step": lambda cfg, arena: StepSearch(),
+    "correlated": lambda cfg, arena: CorrelatedSearch(cfg.rho),
+    "held": lambda cfg, arena: HeldSearch(cfg.hold_max_periods),
+}
+SEARCHES = tuple(SEARCH_MAKERS)  # LearnerConfig.exploration
+
+
+def make_search(cfg: SearchSettings, arena: tuple[float, float]) -> Search:
+    """The search ``cfg.exploration`` names, for a world of extent ``arena`` [m]; a
+    ``ValueError`` for a name no search has."""
+    try:
+        maker = SEARCH_MAKERS[cfg.exploration]
+    except KeyError:
+        raise ValueError(
+            f"make_search: exploration: expected one of {', '.join(map(repr, SEARCH_MAKERS))}, got "
+            f"{cfg.exploration!r}"
+        ) from None
+    return maker(cfg, arena)

@@ -1,19 +1,18 @@
-"""The learner's parameters (``LearnerConfig``, with the paper's symbols and their units), its
-presets, and ``--learner``'s text read as either."""
+"""The learner's parameters (``LearnerConfig``), with the paper's symbols and their units; its
+alternatives (the search, the anneal, the actor's update, the prototype replacement) by name."""
 
 from __future__ import annotations
 
 import dataclasses
-import json
 import math
+from collections.abc import Iterable
 from dataclasses import dataclass
-from typing import Any
 
-from trc.method.anneal import ANNEALS
-from trc.method.search import SEARCHES
+from trc.method.learner.actor import ACTOR_UPDATES
+from trc.method.learner.anneal import ANNEALS
+from trc.method.learner.replacement import REPLACEMENTS
+from trc.method.learner.search import SEARCHES
 
-ACTOR_UPDATES = ("always", "positive")  # LearnerConfig.actor_update
-REPLACEMENTS = ("last", "mean")  # LearnerConfig.replacement
 MAX_HOLD_PERIODS = 10_000  # a hold longer than any trial is no hold [control periods]
 # lengths whose scale a learner can use at all: a depth scale of 1e-300 m makes every distance of
 # eq. 7 overflow, a field or a cell of a micrometre a lattice or a grid of more points than memory
@@ -47,8 +46,8 @@ class LearnerConfig:
     f_slope: float = 3.0  # k of f(u) = 1 / (1 + exp(k (u - u0))) [1]
     f_center: float = 0.0  # u0 of f(u) [1]
     backup: bool = False  # back up utilities along a trajectory that reached the goal
-    anneal: str = "trial"  # n of T(n): "trial", "goal", "success" or "after_goal" (Learner._age)
-    exploration: str = "field"  # the search of eq. 6: "field", "step", "correlated", "held" (method.search)
+    anneal: str = "trial"  # n of T(n): "trial", "goal", "success" or "after_goal" (learner.anneal)
+    exploration: str = "field"  # the search of eq. 6: "field", "step", "correlated", "held" (learner.search)
     rho: float = 0.9  # correlation of successive search draws with exploration "correlated" [1 per period]
     field_length_m: float = 1.0  # length scale of the search field with exploration "field" [m]
     hold_max_periods: int = 20  # longest hold of a draw with exploration "held" [control periods]
@@ -57,15 +56,15 @@ class LearnerConfig:
     sigma_inherit: float = 0.0  # Σ_i: a novel situation this near a centre takes its prototype [normalized^2]
     count_gain: float = 0.0  # ν: sigma times 1 + ν sqrt(N), N the failed trials through the cell [1]
     count_cell_m: float = 1.0  # side of the cells of the estimated position N counts over [m]
-    # the actor's update (eqs. 11-12): "always", or "positive": only on a positive TD error, the
-    # action beat the critic's expectation (van Hasselt and Wiering 2007, CACLA)
+    # the actor's update (eqs. 11-12, ``learner.actor``): "always", or "positive": only on a
+    # positive TD error, the action beat the critic's expectation (van Hasselt and Wiering 2007, CACLA)
     actor_update: str = "always"
     # self-imitation (after Oh et al. 2018): after a trial that failed, the neurons of the best
     # trajectory so far drive its actions again (w_j := 0 about their prototypes, which hold them)
     imitate: bool = False
     # prototype replacement (and ``consolidate``) for a neuron that won several moves of the
-    # trajectory: "last", the action of its last move (the paper's "the actual action"), or
-    # "mean", the mean of its moves' actions
+    # trajectory (``learner.replacement``): "last", the action of its last move (the paper's "the
+    # actual action"), or "mean", the mean of its moves' actions
     replacement: str = "last"
     max_turn_rate_rps: float = math.pi / 9  # actions are clipped to +- this [rad/s]
     depth_scale_m: float = 6.0  # D' = D / this in the situation of eq. 3 [m]
@@ -101,20 +100,9 @@ class LearnerConfig:
             )
         if not 0 <= self.epsilon <= 1:
             raise ValueError(f"LearnerConfig.epsilon: expected in [0, 1], got {self.epsilon!r}")
-        if self.actor_update not in ACTOR_UPDATES:
-            raise ValueError(
-                f"LearnerConfig.actor_update: expected one of {', '.join(map(repr, ACTOR_UPDATES))}, "
-                f"got {self.actor_update!r}"
-            )
-        if self.replacement not in REPLACEMENTS:
-            raise ValueError(
-                f"LearnerConfig.replacement: expected one of {', '.join(map(repr, REPLACEMENTS))}, "
-                f"got {self.replacement!r}"
-            )
-        if self.anneal not in ANNEALS:
-            raise ValueError(
-                f"LearnerConfig.anneal: expected one of {', '.join(map(repr, ANNEALS))}, got {self.anneal!r}"
-            )
+        _check_choice("actor_update", self.actor_update, ACTOR_UPDATES)
+        _check_choice("replacement", self.replacement, REPLACEMENTS)
+        _check_choice("anneal", self.anneal, ANNEALS)
         if not self.failure_utility <= 0:
             raise ValueError(f"LearnerConfig.failure_utility: expected <= 0, got {self.failure_utility!r}")
         if not (self.sigma_inherit == 0 or self.sigma_inherit > self.sigma_width):
@@ -128,11 +116,7 @@ class LearnerConfig:
             raise ValueError(f"LearnerConfig.count_cell_m: expected > 0 [m], got {self.count_cell_m!r}")
         if not 0 <= self.consolidate <= 1:
             raise ValueError(f"LearnerConfig.consolidate: expected in [0, 1], got {self.consolidate!r}")
-        if self.exploration not in SEARCHES:
-            raise ValueError(
-                f"LearnerConfig.exploration: expected one of {', '.join(map(repr, SEARCHES))}, "
-                f"got {self.exploration!r}"
-            )
+        _check_choice("exploration", self.exploration, SEARCHES)
         if not (isinstance(self.hold_max_periods, int) and 1 <= self.hold_max_periods <= MAX_HOLD_PERIODS):
             raise ValueError(
                 f"LearnerConfig.hold_max_periods: expected an integer from 1 to {MAX_HOLD_PERIODS}, got "
@@ -150,50 +134,8 @@ class LearnerConfig:
             )
 
 
-PRESETS: dict[str, dict[str, Any]] = {
-    # the paper's search: a fresh draw of s every move, and the settings measured with it
-    "paper": {
-        "exploration": "step",
-        "t_decay": 0.93,
-        "f_center": -1.0,
-        "depth_scale_m": 2.0,
-        "beta_r": 0.05,
-        "beta_p": 0.01,
-    },
-    # for worlds the bias cannot pass: search wide until the first goal, then cool faster; a
-    # longer horizon, and a crash's TD error charged to the neuron before it rather than split
-    # off (measured in docs/learner.md)
-    "detour": {
-        "anneal": "after_goal",
-        "gamma": 0.8,
-        "t_decay": 0.85,
-        "delta_split": -5.0,
-    },
-}
-
-
-def learner_config(text: str, where: str = "--learner") -> LearnerConfig:
-    """A ``LearnerConfig`` from a preset's name or a JSON object of fields changed from the
-    defaults; the object's ``"preset"`` names the preset its other fields change."""
-    if text in PRESETS:
-        return LearnerConfig(**PRESETS[text])
-    try:
-        changes = json.loads(text)
-    except json.JSONDecodeError:
-        changes = None
-    if not isinstance(changes, dict):
-        raise ValueError(
-            f"{where}: expected a preset ({', '.join(PRESETS)}) or a JSON object of LearnerConfig "
-            f"fields, got {text!r}"
-        )
-    preset = changes.pop("preset", None)
-    if preset is not None and (not isinstance(preset, str) or preset not in PRESETS):
-        raise ValueError(f"{where}: preset: expected one of {', '.join(PRESETS)}, got {preset!r}")
-    names = {f.name for f in dataclasses.fields(LearnerConfig)}
-    unknown = sorted(set(changes) - names)
-    if unknown:
-        raise ValueError(f"{where}: {unknown[0]}: expected one of {', '.join(sorted(names))}")
-    try:
-        return LearnerConfig(**{**(PRESETS[preset] if preset is not None else {}), **changes})
-    except (TypeError, ValueError) as exc:
-        raise ValueError(f"{where}: {exc}") from None
+def _check_choice(name: str, value: str, choices: Iterable[str]) -> None:
+    """A ``ValueError`` where ``value`` of the field ``name`` is none of ``choices``."""
+    if value not in choices:
+        expected = ", ".join(map(repr, choices))
+        raise ValueError(f"LearnerConfig.{name}: expected one of {expected}, got {value!r}")

@@ -4,7 +4,7 @@ A growing network of RBF neurons, winner-take-all: neuron j has a centre c_j in 
 space, a prototype action p_j (a turn rate, from the bias component), a utility u_j (the
 critic) and a weight w_j (the mean of the actor's Gaussian search around p_j). Each update rule
 is a small pure function named after its equation; ``Learner`` holds the state and plays the
-``trc.method.agent.Controller`` protocol.
+``trc.method.controller.Controller`` protocol.
 
 Open points, decided (see the parameters' comments for values):
 
@@ -25,8 +25,8 @@ Open points, decided (see the parameters' comments for values):
   limit is a failure as a crash is: u_fail charged to the last neuron, as the count cells count
   it a failed trial.
 - An error-driven split adds a neuron at the previous situation with the bias component's
-  action there, and the move is the new neuron's from then on (prototype replacement, the cooled
-  counts and the count cells see it, not the neuron split from); every call of the bias
+  action there, and the move is the new neuron's from then on (prototype replacement, the goal
+  trials of each neuron and the count cells see it, not the neuron split from); every call of the bias
   component counts as an intervention. A situation that is the winner's own centre (a neuron
   made in this very step) is not split off it, which would only copy the neuron: its utility is
   updated instead.
@@ -34,15 +34,14 @@ Open points, decided (see the parameters' comments for values):
   clipped to the turn-rate limit, so REINFORCE credits the action that earned the
   reinforcement.
 - The back-up along a successful trajectory is a backward sweep of the same TD rule, off by
-  default: with it the bias went quiet later (trial 35 against 24, median of 4 seeds).
+  default.
 - Prototypes replaced by the actual actions along a trajectory whose R beats R_max get w = 0;
-  a neuron that won several moves of the trajectory takes its last move's action (``replacement``:
-  or their mean, an option that lost steady runs on the suite; docs/learner.md).
-- The search (``exploration = "field"``): every draw of eq. 6 is s ~ N(w_j, sigma), but the
-  standard normal behind it is read from one smooth random field z(x, y) over the arena, drawn
-  once per trial (``search_field``), so a trial bends its whole path one way and tries one
-  alternative route (state-dependent exploration, Rückstieß et al. 2008). The paper draws s
-  afresh every move (``exploration = "step"``, the preset ``PRESETS["paper"]``).
+  a neuron that won several moves of the trajectory takes its last move's action
+  (``replacement``, ``trc.method.learner.replacement``: or their mean).
+- The search (``exploration = "field"``, ``trc.method.learner.search``): every draw of eq. 6 is
+  s ~ N(w_j, sigma), its standard normal read from one smooth random field over the arena drawn
+  once per trial, so a trial tries one alternative route. The paper draws s afresh every move
+  (``exploration = "step"``, the preset ``paper``).
 
 How the defaults were measured, and what the options off by default did, is in
 ``docs/learner.md``.
@@ -56,12 +55,13 @@ from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
-import numpy.typing as npt
 
-from trc.method.anneal import ANNEAL_SCHEDULES, Anneal
-from trc.method.learner_config import LearnerConfig
-from trc.method.network import Network, count_grid
-from trc.method.rules import (
+from trc.method.learner.actor import ACTOR_UPDATES
+from trc.method.learner.anneal import ANNEAL_SCHEDULES, Anneal
+from trc.method.learner.config import LearnerConfig
+from trc.method.learner.network import Network, count_grid
+from trc.method.learner.replacement import REPLACEMENTS
+from trc.method.learner.rules import (
     N_INPUTS,
     SEARCH_FLOOR_RPS,
     eligibility,
@@ -71,19 +71,14 @@ from trc.method.rules import (
     utility_update,
     weight_update,
 )
-from trc.method.search import CorrelatedSearch, FieldSearch, HeldSearch, Search, StepSearch
+from trc.method.learner.search import make_search
+from trc.method.observation import Array, Indices, Observation
 from trc.method.trainer import Outcome
 
 if TYPE_CHECKING:
-    from trc.method.agent import Observation, Trial
+    from trc.method.controller import Trial
 
-Array = npt.NDArray[np.float64]
-
-FAILURES = (
-    Outcome.COLLISION,
-    Outcome.VIRTUAL_COLLISION,
-    Outcome.STEP_LIMIT,
-)  # trials that did not reach the goal
+FAILURES = (Outcome.COLLISION, Outcome.VIRTUAL_COLLISION, Outcome.STEP_LIMIT)  # trials short of the goal
 
 
 @dataclass(frozen=True)
@@ -97,33 +92,10 @@ class Snapshot:
     goals: int
     first_goal: int | None  # the trial (from 0) that first reached the goal
     fail_counts: Array  # failed trials through each cell of the estimated position
-    bias_state: Array | None = None  # the bias's own memory (the map of a ``MapBias``), if it has one
-    best_path: npt.NDArray[np.int64] | None = None  # the neurons of the best trajectory
+    bias_map: Array | None = None  # the bias's own map (a ``trc.method.map.bias.MapBias``'s), if it has one
+    best_path: Indices | None = None  # the neurons of the best trajectory
 
 
-#: The searches of eq. 6 by ``LearnerConfig.exploration``: each made from the config and the arena.
-SEARCH_MAKERS: dict[str, Callable[[LearnerConfig, tuple[float, float]], Search]] = {
-    "field": lambda cfg, arena: FieldSearch(arena, cfg.field_length_m),
-    "step": lambda cfg, arena: StepSearch(),
-    "correlated": lambda cfg, arena: CorrelatedSearch(cfg.rho),
-    "held": lambda cfg, arena: HeldSearch(cfg.hold_max_periods),
-}
-
-
-def make_search(cfg: LearnerConfig, arena: tuple[float, float]) -> Search:
-    """The search ``cfg.exploration`` names, for a world of extent ``arena`` [m]; a
-    ``ValueError`` for a name no search has."""
-    try:
-        maker = SEARCH_MAKERS[cfg.exploration]
-    except KeyError:
-        raise ValueError(
-            f"make_search: exploration: expected one of {', '.join(map(repr, SEARCH_MAKERS))}, got "
-            f"{cfg.exploration!r}"
-        ) from None
-    return maker(cfg, arena)
-
-
-# -- the learner ------------------------------------------------------------------------------------
 @dataclass(slots=True)
 class Step:
     """What the learner remembers of one move along the trajectory."""
@@ -136,13 +108,13 @@ class Step:
 
 
 class Learner:
-    """The growing RBF actor-critic, as a ``trc.method.agent.Controller``.
+    """The growing RBF actor-critic, as a ``trc.method.controller.Controller``.
 
     Args:
         arena: the world's extent, to normalize positions [m].
         bias: the bias component's action for an observation (``None``: zero prototype, for
             comparison runs without bias); where it has ``begin`` and ``observe`` methods (a
-            ``trc.method.map_bias.Bias``, e.g. the one on the robot's own map), it is told of every
+            ``trc.method.bias.Bias``, e.g. the one on the robot's own map), it is told of every
             observation, asked or not.
         trainer_terms: the trainer's terms at an observation, to initialize utilities.
         rng: the only source of exploration noise.
@@ -214,7 +186,7 @@ class Learner:
 
     def _draw(self, mu: float, sigma: float, obs: Observation) -> float:
         """s ~ N(mu, sigma) of eq. 6, as mu + sigma z with z standard normal from the search
-        (``LearnerConfig.exploration``, ``trc.method.search``); nothing is drawn with sigma = 0."""
+        (``LearnerConfig.exploration``, ``trc.method.learner.search``); nothing is drawn with sigma = 0."""
         if sigma <= 0:
             return mu
         return mu + sigma * self.search.z(self.rng, obs)
@@ -227,31 +199,31 @@ class Learner:
 
     @property
     def anneal(self) -> Anneal:
-        """The schedule of T(n) the config names (``trc.method.anneal``)."""
+        """The schedule of T(n) the config names (``trc.method.learner.anneal``)."""
         return ANNEAL_SCHEDULES[self.cfg.anneal]
 
     def _age(self, j: int) -> int:
         """n of T(n) for neuron j, as ``LearnerConfig.anneal``'s schedule counts it
-        (``trc.method.anneal``)."""
+        (``trc.method.learner.anneal``)."""
         return self.anneal.age(self, j)
 
     @property
-    def memory(self) -> Array | None:
-        """The bias's own memory, the log-odds map of a bias on the map (``MapBias``), or
-        ``None`` for a bias without one (the checkpoint keeps it, a snapshot copies it)."""
+    def bias_map(self) -> Array | None:
+        """The log-odds map of a bias on the robot's own map (``trc.method.map.bias.MapBias``),
+        or ``None`` for a bias without one (the checkpoint keeps it, a snapshot copies it)."""
         grid = getattr(self.bias, "grid", None)
         return None if grid is None else grid.logodds
 
-    @memory.setter
-    def memory(self, value: Array) -> None:
+    @bias_map.setter
+    def bias_map(self, value: Array) -> None:
         grid = getattr(self.bias, "grid", None)
         if grid is None:
-            raise ValueError("Learner.memory: this learner's bias keeps no memory")
+            raise ValueError("Learner.bias_map: this learner's bias keeps no map")
         grid.load(value)
 
-    def cooled(self, j: int) -> int:
+    def goal_trials_of(self, j: int) -> int:
         """The trials that reached the goal with neuron ``j`` on their path."""
-        return int(self.net.cooled[j])
+        return int(self.net.goal_trials[j])
 
     # -- Controller protocol ---------------------------------------------------------------------
     def begin(self, obs: Observation) -> None:
@@ -324,11 +296,11 @@ class Learner:
         if delta < cfg.delta_split and not charged and not np.array_equal(net.centres[j], self._x):
             assert self._obs is not None
             # error driven: split the situation off neuron j; the move is the new neuron's from now
-            # on (its prototype replaced, its count cooled, as the path's other neurons')
+            # on (its prototype replaced, its goal trials counted, as the path's other neurons')
             self._steps[-1].neuron = self._add(self._x, self._obs)
         else:
             net.utilities[j] = utility_update(u_j, delta, cfg)
-            if delta > 0 or cfg.actor_update == "always":
+            if ACTOR_UPDATES[cfg.actor_update].learns(delta):
                 e = eligibility(self._s, self._mu, self._sigma)
                 net.weights[j] = weight_update(float(net.weights[j]), delta, e, cfg)
             net.shift(j, self._x, cfg.epsilon)
@@ -349,7 +321,7 @@ class Learner:
                 if self.first_goal is None:
                     self.first_goal = self.trial
                 on_path = np.unique([st.neuron for st in self._steps if st.neuron >= 0])
-                self.net.cooled[on_path] += 1.0
+                self.net.goal_trials[on_path] += 1.0
                 if self.cfg.backup:
                     self.back_up(self._steps)
                 if trial.total_reinforcement > self.r_max:
@@ -371,7 +343,7 @@ class Learner:
             self.goals,
             self.first_goal,
             self.fail_counts.copy(),
-            None if self.memory is None else self.memory.copy(),
+            None if self.bias_map is None else self.bias_map.copy(),
             self.best_path.copy(),
         )
 
@@ -382,8 +354,8 @@ class Learner:
         self.first_goal = snap.first_goal
         self.fail_counts = snap.fail_counts.copy()
         self.rng.bit_generator.state = snap.rng_state
-        if snap.bias_state is not None:
-            self.memory = snap.bias_state
+        if snap.bias_map is not None:
+            self.bias_map = snap.bias_map
         if snap.best_path is not None:
             self.best_path = snap.best_path.copy()
 
@@ -413,17 +385,11 @@ class Learner:
         self.net.weights[neurons] = 0.0
 
 
-def visit_actions(steps: list[Step], how: str = "last") -> tuple[npt.NDArray[np.int64], Array]:
+def visit_actions(steps: list[Step], how: str = "last") -> tuple[Indices, Array]:
     """The neurons that won along ``steps`` (greedy mode's novel situations, -1, left out) and the
-    action taken at each: the last of its moves (``how = "last"``) or their mean (``"mean"``)."""
+    action each takes: ``how`` names the replacement (``trc.method.learner.replacement``), the
+    last of its moves' actions (``"last"``) or their mean (``"mean"``)."""
     neuron = np.array([st.neuron for st in steps], dtype=np.int64)
     action = np.array([st.action for st in steps], dtype=np.float64)
     keep = neuron >= 0
-    neuron, action = neuron[keep], action[keep]
-    neurons, inverse = np.unique(neuron, return_inverse=True)
-    if how == "last":
-        last = np.zeros(neurons.size, dtype=np.int64)
-        np.maximum.at(last, inverse, np.arange(neuron.size))
-        return neurons, action[last]
-    sums = np.bincount(inverse, weights=action, minlength=neurons.size)
-    return neurons, sums / np.bincount(inverse, minlength=neurons.size)
+    return REPLACEMENTS[how](neuron[keep], action[keep])

@@ -3,7 +3,7 @@
 Moravec and Elfes (1985), in the form of Thrun, Burgard and Fox, *Probabilistic Robotics*,
 ch. 9: each cell holds the log odds l = log(p / (1 - p)) that it is occupied, 0 (p = 1/2) where
 nothing was sensed, and every reading adds its inverse sensor model's log odds to the cells it
-says something about (``inverse_sonar``), clamped to +- ``MapConfig.l_bound`` so that a cell can
+says something about (``inverse_sonar``), clamped to +- ``GridConfig.l_bound`` so that a cell can
 change its mind. The update is on the estimated pose, never the true one.
 
 The inverse model of one sonar reading z (table 9.2 of the book, on a fan of sample points):
@@ -19,29 +19,27 @@ The inverse model of one sonar reading z (table 9.2 of the book, on a fan of sam
 - a pressed bumper marks the cells just beyond its panel occupied.
 
 Grid cells are indexed ``[iy, ix]`` (rows along y, as an image), cell (0, 0) with its lower-left
-corner at ``origin``. Everything here is a pure function of arrays or a small class holding one
-array; nothing knows the world file.
+corner at ``origin``, or by the flat index ``iy * nx + ix``; ``GridGeometry`` does every conversion
+between points, cells and flat indices, for the grid and the planner alike. Everything here is a
+pure function of arrays or a small class holding one array; nothing knows the world file.
 """
 
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 import numpy.typing as npt
 
 from hal import Pose, RobotSpec
-
-Array = npt.NDArray[np.float64]
-
-
-PASSAGES = ("none", "corridor", "clear")  # MapConfig.passage
+from trc.method.observation import Array, Indices
 
 
 @dataclass(frozen=True)
-class MapConfig:
-    """The map's resolution, its sensor model's figures and the planner's (``trc.method.planner``)."""
+class GridConfig:
+    """The map's resolution and its sensor model's figures."""
 
     cell_m: float = 0.1  # side of a cell [m]
     margin_m: float = 0.5  # the map reaches this far beyond the arena (dead-reckoning drift) [m]
@@ -52,56 +50,34 @@ class MapConfig:
     arc_depth_m: float = 0.1  # alpha: depth of the arc a reading marks occupied [m]
     arc_half_angle_rad: float = math.radians(3.0)  # the arc is marked within this of the beam axis [rad]
     occupied_above: float = 0.4  # a cell with log odds above this is an obstacle to the planner [1]
-    clearance_m: float = 0.35  # obstacles grown by this for planning (half the robot's width + 5 cm) [m]
-    grown_cost: float = 30.0  # cost per metre inside the grown margin, relative to free space's 1 [1]
-    # beyond the clearance the cost falls from inflation_share x grown_cost to 1 at inflation_m
-    # (quadratically; a path keeps to the middle of a passage and meets it straight on); 0: none
-    inflation_m: float = 1.0  # [m]
-    inflation_share: float = 0.1  # [1]
-    lookahead_m: float = 1.0  # the waypoint lies this far along the planned path [m]
-    # how the avoidance treats a passage the plan runs through (``trc.method.map_bias``):
-    # "none" (the fuzzy avoidance as it is), "corridor" (only echoes within ``corridor_m`` of the
-    # way to the waypoint press), "clear" (d_a lowered to ``clear_d_a`` while that way is clear)
-    passage: str = "corridor"
-    corridor_m: float = 0.45  # half width of the way to the waypoint whose echoes press [m]
-    clear_d_a: float = 0.5  # d_a while the way to the waypoint is clear on the map (eq. 2) [1]
 
     def __post_init__(self) -> None:
-        positive = ("cell_m", "l_occupied", "l_bumper", "l_bound", "arc_depth_m", "lookahead_m", "grown_cost")
-        for name in positive:
-            value = getattr(self, name)
-            if not (isinstance(value, int | float) and math.isfinite(value) and value > 0):
-                raise ValueError(f"MapConfig.{name}: expected a finite number > 0, got {value!r}")
+        name = type(self).__name__  # the settings that extend these name themselves in the messages
+        check_positive(self, ("cell_m", "l_occupied", "l_bumper", "l_bound", "arc_depth_m"))
         if not 0.02 <= self.cell_m <= 1.0:
-            raise ValueError(f"MapConfig.cell_m: expected 0.02 to 1 m, got {self.cell_m!r}")
+            raise ValueError(f"{name}.cell_m: expected 0.02 to 1 m, got {self.cell_m!r}")
         if not (math.isfinite(self.l_free) and self.l_free < 0):
-            raise ValueError(f"MapConfig.l_free: expected a finite number < 0, got {self.l_free!r}")
+            raise ValueError(f"{name}.l_free: expected a finite number < 0, got {self.l_free!r}")
         if not 0 <= self.margin_m <= 10:
-            raise ValueError(f"MapConfig.margin_m: expected 0 to 10 m, got {self.margin_m!r}")
+            raise ValueError(f"{name}.margin_m: expected 0 to 10 m, got {self.margin_m!r}")
         if not 0 <= self.arc_half_angle_rad <= math.pi / 2:
             raise ValueError(
-                f"MapConfig.arc_half_angle_rad: expected 0 to pi/2 rad, got {self.arc_half_angle_rad!r}"
+                f"{name}.arc_half_angle_rad: expected 0 to pi/2 rad, got {self.arc_half_angle_rad!r}"
             )
         if not 0 <= self.occupied_above < self.l_bound:
             raise ValueError(
-                f"MapConfig.occupied_above: expected 0 <= it < l_bound ({self.l_bound:g}), "
+                f"{name}.occupied_above: expected 0 <= it < l_bound ({self.l_bound:g}), "
                 f"got {self.occupied_above!r}"
             )
-        if self.passage not in PASSAGES:
-            raise ValueError(
-                f"MapConfig.passage: expected one of {', '.join(PASSAGES)}, got {self.passage!r}"
-            )
-        if not 0 < self.corridor_m <= 5:
-            raise ValueError(f"MapConfig.corridor_m: expected more than 0 to 5 m, got {self.corridor_m!r}")
-        if not 0 <= self.clear_d_a <= 1:
-            raise ValueError(f"MapConfig.clear_d_a: expected 0 to 1, got {self.clear_d_a!r}")
-        if not (0 <= self.inflation_m <= 5 and 0 <= self.inflation_share <= 1):
-            raise ValueError(
-                f"MapConfig: expected inflation_m 0 to 5 m and inflation_share 0 to 1, got "
-                f"{self.inflation_m!r}, {self.inflation_share!r}"
-            )
-        if not 0 <= self.clearance_m <= 5:
-            raise ValueError(f"MapConfig.clearance_m: expected 0 to 5 m, got {self.clearance_m!r}")
+
+
+def check_positive(cfg: object, names: tuple[str, ...]) -> None:
+    """A ``ValueError`` naming the first of the fields ``names`` of ``cfg`` that is not a finite
+    number > 0."""
+    for name in names:
+        value = getattr(cfg, name)
+        if not (isinstance(value, int | float) and math.isfinite(value) and value > 0):
+            raise ValueError(f"{type(cfg).__name__}.{name}: expected a finite number > 0, got {value!r}")
 
 
 @dataclass(frozen=True)
@@ -113,30 +89,48 @@ class GridGeometry:
     shape: tuple[int, int]  # (ny, nx)
 
     @classmethod
-    def covering(cls, arena: tuple[float, float], cfg: MapConfig) -> GridGeometry:
+    def covering(cls, arena: tuple[float, float], cfg: GridConfig) -> GridGeometry:
         """The grid over the arena [0, W] x [0, H] and ``cfg.margin_m`` around it."""
         nx = math.ceil((arena[0] + 2 * cfg.margin_m) / cfg.cell_m)
         ny = math.ceil((arena[1] + 2 * cfg.margin_m) / cfg.cell_m)
         return cls((-cfg.margin_m, -cfg.margin_m), cfg.cell_m, (ny, nx))
 
-    def cells(
-        self, x: npt.ArrayLike, y: npt.ArrayLike
-    ) -> tuple[npt.NDArray[np.int64], npt.NDArray[np.int64], npt.NDArray[np.bool_]]:
+    def cells(self, x: npt.ArrayLike, y: npt.ArrayLike) -> tuple[Indices, Indices, npt.NDArray[np.bool_]]:
         """Row and column of the cells holding the points (x, y) [m], and which lie in the grid."""
         ix = np.floor((np.asarray(x, dtype=float) - self.origin[0]) / self.cell_m).astype(np.int64)
         iy = np.floor((np.asarray(y, dtype=float) - self.origin[1]) / self.cell_m).astype(np.int64)
         inside = (ix >= 0) & (iy >= 0) & (ix < self.shape[1]) & (iy < self.shape[0])
         return iy, ix, inside
 
-    def centre(self, iy: int, ix: int) -> tuple[float, float]:
-        """The centre (x, y) [m] of cell (iy, ix)."""
+    def index(self, iy: Indices, ix: Indices) -> Indices:
+        """The flat indices of the cells (iy, ix)."""
+        return iy * self.shape[1] + ix
+
+    def rows_columns(self, index: Indices) -> tuple[Indices, Indices]:
+        """Row and column of the cells of the flat indices ``index``."""
+        iy, ix = np.divmod(index, self.shape[1])
+        return iy, ix
+
+    def centre(self, iy: Any, ix: Any) -> tuple[Any, Any]:
+        """The centre's x and y [m] of the cell (iy, ix), or the centres of arrays of rows and
+        columns."""
         return self.origin[0] + (ix + 0.5) * self.cell_m, self.origin[1] + (iy + 0.5) * self.cell_m
+
+    def cell_of(self, point: tuple[float, float]) -> int:
+        """The flat index of the cell holding ``point`` [m], clipped into the grid."""
+        iy, ix, _ = self.cells(np.clip(point[0], *self._span(0)), np.clip(point[1], *self._span(1)))
+        return int(iy) * self.shape[1] + int(ix)
+
+    def _span(self, axis: int) -> tuple[float, float]:
+        """The grid's extent along x (0) or y (1), less a hair, for clipping points into it [m]."""
+        lo = self.origin[axis]
+        hi = lo + self.shape[1 - axis] * self.cell_m
+        return lo + 1e-9, hi - 1e-9
 
     def outside(self, arena: tuple[float, float]) -> npt.NDArray[np.bool_]:
         """(ny, nx) the cells whose centre lies outside the arena [0, W] x [0, H]."""
         ny, nx = self.shape
-        xs = self.origin[0] + (np.arange(nx) + 0.5) * self.cell_m
-        ys = self.origin[1] + (np.arange(ny) + 0.5) * self.cell_m
+        xs, ys = self.centre(np.arange(ny), np.arange(nx))
         out_x = (xs < 0) | (xs > arena[0])
         out_y = (ys < 0) | (ys > arena[1])
         return out_y[:, None] | out_x[None, :]
@@ -158,7 +152,7 @@ class SonarFan:
     on_axis: npt.NDArray[np.bool_]  # (n,) within the arc's half angle of the beam axis
 
 
-def fan(spec: RobotSpec, cfg: MapConfig) -> SonarFan:
+def fan(spec: RobotSpec, cfg: GridConfig) -> SonarFan:
     """Points sampling each sonar's cone out to its maximum range, at most a cell apart across
     and along the beam (in the base frame: they move with the robot)."""
     half, z_max, step = spec.sonar_cone_half_angle, spec.sonar_max_range_m, cfg.cell_m
@@ -186,7 +180,7 @@ def fan(spec: RobotSpec, cfg: MapConfig) -> SonarFan:
 
 
 def inverse_sonar(
-    fan_points: SonarFan, ranges: npt.ArrayLike, z_max: float, cfg: MapConfig
+    fan_points: SonarFan, ranges: npt.ArrayLike, z_max: float, cfg: GridConfig
 ) -> tuple[npt.NDArray[np.bool_], npt.NDArray[np.bool_]]:
     """Which of the fan's points the readings ``ranges`` (n_sonars,) [m] say are free and which
     occupied (table 9.2 of *Probabilistic Robotics*, the arc only near the beam axis)."""
@@ -204,7 +198,7 @@ def to_world(pose: Pose, x: Array, y: Array) -> tuple[Array, Array]:
     return pose.x + c * x - s * y, pose.y + s * x + c * y
 
 
-def distinct(keys: npt.NDArray[np.int64], scratch: npt.NDArray[np.int64]) -> npt.NDArray[np.int64]:
+def distinct(keys: Indices, scratch: Indices) -> Indices:
     """``keys`` (each in [0, len(scratch))) with repeats dropped, in no sorted order, without a
     sort: each key's slot of ``scratch`` takes the position of its last occurrence, and a key is
     kept where it is that occurrence (``scratch`` is overwritten, never read before written)."""
@@ -244,11 +238,11 @@ class OccupancyGrid:
     """The log-odds grid and its update from one ``Reading`` on the estimated pose.
 
     ``version`` counts the updates that changed which cells are obstacles to the planner
-    (log odds above ``MapConfig.occupied_above``): a plan made at one version holds until the
+    (log odds above ``GridConfig.occupied_above``): a plan made at one version holds until the
     next.
     """
 
-    def __init__(self, spec: RobotSpec, arena: tuple[float, float], cfg: MapConfig) -> None:
+    def __init__(self, spec: RobotSpec, arena: tuple[float, float], cfg: GridConfig) -> None:
         self.spec, self.cfg, self.arena = spec, cfg, arena
         self.geometry = GridGeometry.covering(arena, cfg)
         self._outside = self.geometry.outside(arena)
@@ -257,7 +251,7 @@ class OccupancyGrid:
         self._fan = fan(spec, cfg)
         self._scratch = np.zeros(self.logodds.size * spec.n_sonars, dtype=np.int64)
         self._mark = np.zeros(self.logodds.size, dtype=bool)
-        self._changes: list[npt.NDArray[np.int64]] | None = []  # see ``take_changes``
+        self._changes: list[Indices] | None = []  # see ``take_changes``
 
     def occupied(self) -> npt.NDArray[np.bool_]:
         """(ny, nx) the cells that are obstacles to the planner: those the map shows occupied and
@@ -274,7 +268,7 @@ class OccupancyGrid:
         free, occ = inverse_sonar(fp, sonar_ranges, self.spec.sonar_max_range_m, cfg)
         wx, wy = to_world(pose, fp.x, fp.y)
         iy, ix, inside = geo.cells(wx, wy)
-        key = (iy * geo.shape[1] + ix) * n + fp.sonar
+        key = geo.index(iy, ix) * n + fp.sonar
         free_cells = distinct(key[free & inside], scratch) // n
         occ_cells = distinct(key[occ & inside], scratch) // n
         bump_cells = np.zeros(0, dtype=np.int64)
@@ -282,7 +276,7 @@ class OccupancyGrid:
         if bx.size:
             bx, by = to_world(pose, bx, by)
             biy, bix, binside = geo.cells(bx, by)
-            bump_cells = distinct((biy * geo.shape[1] + bix)[binside], scratch)
+            bump_cells = distinct(geo.index(biy, bix)[binside], scratch)
         if occ_cells.size or bump_cells.size:  # what a period senses occupied, it does not free
             mark[occ_cells] = True
             mark[bump_cells] = True
@@ -306,7 +300,7 @@ class OccupancyGrid:
             if self._changes is not None:  # None: everything changed since the last take
                 self._changes.append(changed)
 
-    def take_changes(self) -> npt.NDArray[np.int64] | None:
+    def take_changes(self) -> Indices | None:
         """The flat indices of the cells that became or stopped being obstacles since the last
         call, or ``None`` where the whole grid may have changed (a ``load``)."""
         if self._changes is None:

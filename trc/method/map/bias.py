@@ -1,0 +1,121 @@
+"""The bias component on the robot's own map (``BiasConfig.map``; ``--bias map``).
+
+The fuzzy bias keeps its rules and its obstacle avoidance; only where it looks for the goal
+changes: its goal-following input θ is the angle to a waypoint ``MapConfig.lookahead_m`` along
+the path planned on the map (``trc.method.map.planner``) instead of the angle to the goal. The map
+(``trc.method.map.grid``) is updated from every control period's reading on the estimated pose,
+whoever drives, and kept across the trials of a run; the plan is made again whenever the map's
+obstacles change in a way that matters. How the avoidance treats the way to the waypoint is the
+passage's (``trc.method.map.passage``). The trainer's reinforcement and its virtual collision
+still use the angle to the goal (``Observation.theta``).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from hal import Pose, RobotSpec
+from trc.method.bias import BiasConfig, bias_turn_rate, reads_recorded_map
+from trc.method.geometry import goal_angle
+from trc.method.map.grid import OccupancyGrid, check_positive
+from trc.method.map.passage import PASSAGES, Passage
+from trc.method.map.planner import GridGraph, Plan, PlannerConfig, cell_costs, outdated, update_costs
+from trc.method.observation import Observation
+
+REPLAN_GAIN_M = 0.5  # a passage found open is searched through where it may save this much [m]
+
+
+@reads_recorded_map
+@dataclass(frozen=True)
+class MapConfig(PlannerConfig):
+    """The map bias's settings: the map's and the planner's (``GridConfig``, ``PlannerConfig``),
+    and where it steers and how it treats the way there; ``BiasConfig.map`` holds them."""
+
+    lookahead_m: float = 1.0  # the waypoint lies this far along the planned path [m]
+    # how the avoidance treats a passage the plan runs through (``trc.method.map.passage``):
+    # "none" (the fuzzy avoidance as it is), "corridor" (only echoes within ``corridor_m`` of the
+    # way to the waypoint press), "clear" (d_a lowered to ``clear_d_a`` while that way is clear)
+    passage: str = "corridor"
+    corridor_m: float = 0.45  # half width of the way to the waypoint whose echoes press [m]
+    clear_d_a: float = 0.5  # d_a while the way to the waypoint is clear on the map (eq. 2) [1]
+
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        check_positive(self, ("lookahead_m",))
+        if self.passage not in PASSAGES:
+            expected = ", ".join(PASSAGES)
+            raise ValueError(f"MapConfig.passage: expected one of {expected}, got {self.passage!r}")
+        if not 0 < self.corridor_m <= 5:
+            raise ValueError(f"MapConfig.corridor_m: expected more than 0 to 5 m, got {self.corridor_m!r}")
+        if not 0 <= self.clear_d_a <= 1:
+            raise ValueError(f"MapConfig.clear_d_a: expected 0 to 1, got {self.clear_d_a!r}")
+
+    def make_bias(
+        self, cfg: BiasConfig, spec: RobotSpec, arena: tuple[float, float], goal: tuple[float, float]
+    ) -> MapBias:
+        """The bias on the map (``trc.method.bias.MapSettings``): ``cfg``'s fuzzy rules steered by
+        a map of the sonars of ``spec`` over ``arena``, to ``goal`` [m]."""
+        return MapBias(cfg, spec, arena, goal)
+
+
+class MapBias:
+    """The fuzzy bias steering to a waypoint on the path planned on the robot's own map."""
+
+    def __init__(
+        self, cfg: BiasConfig, spec: RobotSpec, arena: tuple[float, float], goal: tuple[float, float]
+    ) -> None:
+        if not isinstance(cfg.map, MapConfig):
+            got = "none" if cfg.map is None else type(cfg.map).__name__
+            raise ValueError(f"MapBias: expected a BiasConfig with a map (BiasConfig.map), got {got}")
+        self.cfg, self.goal = cfg, (float(goal[0]), float(goal[1]))
+        self.map_cfg: MapConfig = cfg.map
+        self.grid = OccupancyGrid(spec, arena, cfg.map)
+        self._graph = GridGraph(self.grid.geometry.shape)
+        self._plan: Plan | None = None
+        self._checked = -1  # the map's version the plan was last checked against
+        self._cost = np.zeros(0)  # the cell costs of the map at that version
+        self.replans = 0  # searches made
+        self.passage: Passage = PASSAGES[self.map_cfg.passage](cfg, spec, self.map_cfg, self.plan)
+
+    def begin(self, obs: Observation) -> None:
+        """A trial starts: its first reading goes into the map, and the plan is made afresh when
+        first asked for (so a trial depends on the map it starts with, not on the plans of the
+        trials before: a resumed run drives as the uninterrupted one)."""
+        self._plan = None
+        self.observe(obs)
+
+    def observe(self, obs: Observation) -> None:
+        if obs.reading is not None:
+            self.grid.update(obs.pose, obs.reading.sonar_ranges, obs.reading.bumpers)
+
+    def plan(self, pose: Pose | None = None) -> Plan:
+        """The plan on the map as it is now. Searched again only where the map's obstacles
+        changed in a way that matters from ``pose`` (``trc.method.map.planner.outdated``: an
+        obstacle on the path ahead, or a passage found open that could shorten it); without
+        ``pose``, at every change."""
+        grid, cfg = self.grid, self.map_cfg
+        if self._checked != grid.version or self._plan is None:
+            self._checked = grid.version
+            changed = grid.take_changes()
+            if changed is None or self._plan is None:
+                self._cost = cell_costs(grid.occupied(), cfg)
+            elif changed.size:
+                update_costs(self._cost, grid.occupied(), changed, cfg)
+            if self._plan is None or (
+                not np.array_equal(self._cost, self._plan.cost)
+                and (pose is None or outdated(self._plan, self._cost, (pose.x, pose.y), REPLAN_GAIN_M))
+            ):
+                self._plan = Plan(grid.geometry, self.goal, self._cost.copy(), self._graph)
+                self.replans += 1
+        return self._plan
+
+    def waypoint(self, pose: Pose) -> tuple[float, float]:
+        """Where the bias steers from ``pose``: ``lookahead_m`` along the plan."""
+        return self.plan(pose).waypoint((pose.x, pose.y), self.map_cfg.lookahead_m)
+
+    def __call__(self, obs: Observation) -> float:
+        waypoint = self.waypoint(obs.pose)
+        depths, cfg = self.passage(obs, waypoint)
+        return float(bias_turn_rate(depths, goal_angle(obs.pose, waypoint), cfg))
