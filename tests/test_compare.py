@@ -202,12 +202,12 @@ def test_a_tiny_comparison_writes_its_files_and_resumes(tmp_path: Path) -> None:
 
 
 def test_steady_now_after_each_episode_first_holds_at_steady_at() -> None:
-    from trc.envs.tasks import steady_at, steady_now
+    from trc.envs.steady import first_steady, is_steady
 
     for script in ([0] * 7 + [1] * 40, [1, 0] * 5 + [1] * 30, [0, 1] * 30, [1] * 19):
-        first = next((n for n in range(1, len(script) + 1) if steady_now(script[:n])), None)
-        assert first == steady_at(script)
-    assert steady_at([0] * 7 + [1] * 40) == 25 and steady_at([0, 1] * 30) is None
+        first = next((n for n in range(1, len(script) + 1) if is_steady(script[:n])), None)
+        assert first == first_steady(script)
+    assert first_steady([0] * 7 + [1] * 40) == 25 and first_steady([0, 1] * 30) is None
 
 
 @pytest.mark.parametrize(("script", "stop"), [([0] * 7 + [1] * 40, 25), ([0, 1] * 20, 30)])

@@ -15,7 +15,8 @@ import trc.envs
 from hal import WORLDS_DIR, NoiseLevel, Pose, World
 from hal.sim import SimRobot
 from trc.envs import GoalReachingEnv, ResidualBias
-from trc.envs.tasks import NavigationObservation, NavigationReward, PaperReward
+from trc.envs.observations import NavigationObservation
+from trc.envs.rewards import NavigationReward, PaperReward
 from trc.method.agent import Agent
 from trc.method.bias import bias_turn_rate
 from trc.method.controller import BiasController, Trial

@@ -1,7 +1,7 @@
 """Deep-RL baselines from stable-baselines3 on ``trc/GoalReaching-v0``: PPO, SAC, TD3 and residual SAC.
 
 Each is given what its own users would give it: the navigation reward and observation of
-mapless navigation (``trc.envs.tasks``: an arrival bonus, a collision penalty, the progress
+mapless navigation (``trc.envs.rewards``: an arrival bonus, a collision penalty, the progress
 towards the goal; the goal's distance and angle beside the depths, all in [-1, 1]) and tuned
 hyperparameters (``trc.baselines.hyperparams``: rl-zoo3's for the nearest continuous-control
 task, then a small search on development worlds), PPO with ``VecNormalize`` as rl-zoo3 runs
@@ -10,7 +10,7 @@ one field away.
 
 Each trains for a budget of episodes, an episode being one trial from home as in the trial loop,
 counted exactly (``EpisodeBudget`` stops the training at the last one); with ``until_steady``
-the budget is a cap, and the run stops at its first steady success (``trc.envs.tasks.steady_at``:
+the budget is a cap, and the run stops at its first steady success (``trc.envs.steady.first_steady``:
 90 % of the last 20 episodes at the goal). Then it drives one greedy episode from home
 (``predict(deterministic=True)``, with the training's observation normalization). Residual SAC
 learns a correction to the bias component's turn rate (``trc.envs.residual.ResidualBias``).
@@ -35,7 +35,9 @@ from typing import Any
 
 from hal import SimConfig, World
 from trc.baselines.hyperparams import SETTINGS, params
-from trc.envs.tasks import OBSERVATIONS, REWARDS, steady_now
+from trc.envs.observations import OBSERVATIONS
+from trc.envs.rewards import REWARDS
+from trc.envs.steady import is_steady
 from trc.method.trainer import DEFAULT_TRAINER, TrainerConfig
 
 ALGORITHMS = ("ppo", "sac", "td3")
@@ -57,8 +59,8 @@ class BaselineConfig:
     settings: str = "tuned"  # the hyperparameters (``trc.baselines.hyperparams``): tuned, zoo, sb3
     hyperparameters: dict[str, Any] = field(default_factory=dict)  # changes to those settings
     sim: SimConfig = field(default_factory=SimConfig)  # the simulation's physics
-    reward: str = "navigation"  # the environment's reward (``trc.envs.tasks.REWARDS``)
-    observation: str = "navigation"  # its observation (``trc.envs.tasks.OBSERVATIONS``)
+    reward: str = "navigation"  # the environment's reward (``trc.envs.rewards.REWARDS``)
+    observation: str = "navigation"  # its observation (``trc.envs.observations.OBSERVATIONS``)
     until_steady: bool = False  # stop at the first steady success, ``episodes`` the cap
 
     def __post_init__(self) -> None:
@@ -151,7 +153,7 @@ def _budget_callback(episodes: int, until_steady: bool) -> Any:
                 if finished and not self.done():
                     self.records.append(_episode(info))
                     self.successes.append(int(info["outcome"] == "goal"))
-                    if self.steady is None and steady_now(self.successes):
+                    if self.steady is None and is_steady(self.successes):
                         self.steady = len(self.records)  # the first steady success; a fixed budget goes on
             return not self.done()
 

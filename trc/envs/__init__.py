@@ -6,7 +6,8 @@
     env = gymnasium.make("trc/GoalReaching-v0", world="paper", reward="navigation", observation="navigation")
 
 or without the import, ``gymnasium.make("trc.envs:trc/GoalReaching-v0", ...)`` (Gymnasium
-imports the module named before the colon).
+imports the module named before the colon). The task's rewards (``rewards``), observations
+(``observations``) and its rule of a steady success (``steady``) each have a module of their own.
 """
 
 from __future__ import annotations

@@ -6,12 +6,12 @@ episode with the same seed and turn rates is the trial ``Agent.run_trial`` drive
 
 - observation: ``observation="situation"`` (default), eq. 3's situation as the paper's learner
   sees it, or ``"navigation"``, the goal's distance and angle, the depths and the previous action
-  scaled to [-1, 1] (``trc.envs.tasks``). Both from the EKF's estimate, not the truth.
+  scaled to [-1, 1] (``trc.envs.observations``). Both from the EKF's estimate, not the truth.
 - action: the turn rate as a fraction of the robot's limit, in [-1, 1] (clipped), at the task's
   constant speed. The robot quantizes the command (1e-4 rad/s), as over CAN.
 - reward: ``reward="paper"`` (default), the trainer's r = f1 + f2 (eqs. 4-5), never positive,
   whose best return is often a crash; or ``"navigation"``, an arrival bonus, a collision penalty
-  and the progress towards the goal (``trc.envs.tasks.NavigationReward``, its constants
+  and the progress towards the goal (``trc.envs.rewards.NavigationReward``, its constants
   ``navigation``). ``info["paper_r"]`` carries the trainer's r either way.
 - terminated at the goal, a collision or a virtual collision; truncated at the trainer's step
   limit (also the registration's ``max_episode_steps``), or where the hardware stops answering
@@ -43,7 +43,8 @@ from gymnasium import spaces
 
 import hal
 from hal import DEFAULT_WORLD, NoiseLevel, Pose, Robot, World, load_world
-from trc.envs.tasks import OBSERVATIONS, REWARDS, NavigationReward, Reward
+from trc.envs.observations import OBSERVATIONS
+from trc.envs.rewards import REWARDS, NavigationReward, Reward
 from trc.method.agent import Agent, AgentConfig, Episode
 from trc.method.controller import Trial
 from trc.method.learner.config import LearnerConfig
@@ -66,9 +67,9 @@ class GoalReachingEnv(gym.Env[npt.NDArray[np.float32], npt.NDArray[np.float32]])
         trainer: the trainer's settings (rewards, step limit).
         speed_mps: the constant forward speed [m/s].
         depth_scale_m: D' = D / this in the situation [m]; default the learner's.
-        reward: ``"paper"`` or ``"navigation"`` (``trc.envs.tasks.REWARDS``).
+        reward: ``"paper"`` or ``"navigation"`` (``trc.envs.rewards.REWARDS``).
         navigation: the navigation reward's constants, where ``reward="navigation"``.
-        observation: ``"situation"`` or ``"navigation"`` (``trc.envs.tasks.OBSERVATIONS``).
+        observation: ``"situation"`` or ``"navigation"`` (``trc.envs.observations.OBSERVATIONS``).
     """
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": 2}  # set per robot: 1 / control period

@@ -24,7 +24,7 @@ from typing import Any
 
 from hal import SimConfig, World, load_world
 from hal.world import recorded_path
-from trc.envs.tasks import STEADY_SHARE
+from trc.envs.steady import STEADY_SHARE
 from trc.experiment.atomic import write_text
 from trc.experiment.executor import Executor, LocalExecutor
 from trc.experiment.naming import run_names

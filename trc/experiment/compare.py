@@ -34,7 +34,7 @@ from typing import Any, TextIO
 
 from hal import World, load_world
 from hal.world import recorded_path
-from trc.envs.tasks import steady_at
+from trc.envs.steady import first_steady
 from trc.experiment.atomic import write_text
 from trc.experiment.compare_report import figure, markdown, ratios, summarize
 from trc.experiment.executor import Executor, LocalExecutor
@@ -95,7 +95,7 @@ def run_job(job: CompareJob) -> tuple[dict[str, Any], bytes | None]:
         "budget": budget,
         "until_steady": job.options.until_steady,
         "first_success": first,
-        "steady_at": steady_at(successes),
+        "steady_at": first_steady(successes),
         "success_last": sum(window) / len(window) if window else 0.0,
         **figures,
         "wall_s": wall,
@@ -225,8 +225,9 @@ def compare(
     )
     notes.append(
         "RL baselines: an episode is one trial from home; the navigation reward and observation "
-        f"(trc.envs.tasks), {options.settings} hyperparameters (trc.baselines.hyperparams); torch "
-        f"{options.torch_threads} CPU thread(s) per job (see trc.baselines.sb3 on determinism)"
+        f"(trc.envs.rewards, trc.envs.observations), {options.settings} hyperparameters "
+        f"(trc.baselines.hyperparams); torch {options.torch_threads} CPU thread(s) per job (see "
+        "trc.baselines.sb3 on determinism)"
     )
     document = {
         "title": title,

@@ -15,7 +15,7 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
-from trc.envs.tasks import steady_at
+from trc.envs.steady import first_steady
 from trc.experiment.stats import (
     BOOTSTRAP_REPS,
     BOOTSTRAP_SEED,
@@ -40,11 +40,11 @@ def greedy_score(record: dict[str, Any]) -> float:
 
 
 def steady_of(record: dict[str, Any]) -> int | None:
-    """The trials to the run's first steady success (``trc.envs.tasks.steady_at``), from its
+    """The trials to the run's first steady success (``trc.envs.steady.first_steady``), from its
     successes where the record predates the field."""
     if "steady_at" in record:
         return record["steady_at"]  # type: ignore[no-any-return]
-    return steady_at(record["successes"])
+    return first_steady(record["successes"])
 
 
 def per_world(records: Sequence[dict[str, Any]]) -> dict[str, Any]:

@@ -74,7 +74,7 @@ class BiasAlone:
         return None
 
     def run(self, world: World, seed: int, trials: int, run_dir: Path, options: RunOptions) -> dict[str, Any]:
-        from trc.envs.tasks import steady_now
+        from trc.envs.steady import is_steady
         from trc.experiment.evaluation import evaluation_seed
         from trc.experiment.robots import sim_factory
         from trc.experiment.runconfig import trial_seed
@@ -91,7 +91,7 @@ class BiasAlone:
             for n in range(1, trials + 1):
                 runs.append(agent.run_trial(alone, world.home, seed=trial_seed(seed, n)))
                 successes.append(int(runs[-1].outcome.value == "goal"))
-                if options.until_steady and steady_now(successes):
+                if options.until_steady and is_steady(successes):
                     break  # a map bias keeps what it learnt; with ``until_steady`` it stops there
             home = agent.run_trial(alone, world.home, seed=evaluation_seed(seed, 0))
         shortest = shortest_path(world).length_m

@@ -11,7 +11,7 @@ from pathlib import Path
 from typing import Any
 
 from hal import SimConfig, World, load_world
-from trc.envs.tasks import STEADY_WINDOW, steady_now
+from trc.envs.steady import STEADY_WINDOW, is_steady
 from trc.experiment.atomic import write_text
 from trc.experiment.evaluation import evaluate
 from trc.experiment.executor import Executor, LocalExecutor
@@ -164,7 +164,7 @@ def run_seed(
     """Train, then evaluate from home: one seed's training run in the simulator (resumed where
     ``out`` holds one), then the learner greedily and the bias alone from home, both with the
     run's trainer and bias settings (``cfg.trainer``, ``cfg.bias``), against the shortest path.
-    ``until_steady``: the run stops at its first steady success (``trc.envs.tasks.steady_at``),
+    ``until_steady``: the run stops at its first steady success (``trc.envs.steady.first_steady``),
     ``cfg.trials`` its cap.
 
     The one run of ``reproduce``, ``trc benchmark`` and ``trc compare``'s learners.
@@ -173,7 +173,7 @@ def run_seed(
     factory = sim_factory(cfg.sim, cfg.noise, cfg.sensor_seed)
 
     def steady(rows: list[Any]) -> bool:
-        return steady_now([int(success(r.outcome)) for r in rows[-STEADY_WINDOW:]])
+        return is_steady([int(success(r.outcome)) for r in rows[-STEADY_WINDOW:]])
 
     resumed = Path(out, "learner.json").exists()
     result = train(world, out, cfg, factory, resume=resumed, until=steady if until_steady else None)
