@@ -20,7 +20,7 @@ from pathlib import Path
 
 import numpy as np
 
-from trc.experiment.runfiles import load_trajectories
+from trc.experiment.run.files import load_trajectories
 
 ROOT = Path(__file__).resolve().parent.parent
 

@@ -34,7 +34,7 @@ import numpy as np
 
 from hal import World, load_world
 from hal.sim import SimConfig, SimRobot
-from trc.experiment.executor import LocalExecutor
+from trc.experiment.sweep.executor import LocalExecutor
 from trc.experiment.progress import Progress
 from trc.method.agent import Agent
 from trc.method.bias import BiasConfig

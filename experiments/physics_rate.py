@@ -38,13 +38,13 @@ import pybullet as p
 
 from hal import NoiseLevel, World, load_world
 from hal.sim import SimConfig, SimRobot
-from trc.experiment.evaluation import evaluate, starts_of
-from trc.experiment.executor import LocalExecutor
+from trc.experiment.run.evaluation import evaluate, starts_of
+from trc.experiment.sweep.executor import LocalExecutor
 from trc.experiment.progress import Progress
-from trc.experiment.reproduce import first_success
-from trc.experiment.runconfig import TrainConfig, trial_seed
-from trc.experiment.runfiles import success
-from trc.experiment.training import train
+from trc.experiment.run.files import first_success
+from trc.experiment.run.config import TrainConfig, trial_seed
+from trc.experiment.run.files import success
+from trc.experiment.run.training import train
 from trc.method.agent import Agent
 from trc.method.controller import BiasController
 from trc.worlds.planning import path_efficiency, shortest_path

@@ -236,9 +236,9 @@ sys.exit(main(["train", "--world", {str(OPEN)!r}, "--trials", "3", "--out", {str
         out = self.dir("evaluate_trainer")
         code = f"""
 from hal import load_world
-from trc.experiment.robots import sim_factory
-from trc.experiment.runconfig import TrainConfig
-from trc.experiment.training import train
+from trc.experiment.run.robots import sim_factory
+from trc.experiment.run.config import TrainConfig
+from trc.experiment.run.training import train
 from trc.method.trainer import TrainerConfig
 train(load_world({str(OPEN)!r}), {str(out)!r}, TrainConfig(trials=1, trainer=TrainerConfig(max_steps=12)), sim_factory())
 """

@@ -287,8 +287,8 @@ import threading, can
 from hal import SecondHost, load_world
 from hal.canbus import CanRobot
 from hal.mock import MockController
-from trc.experiment.runconfig import TrainConfig
-from trc.experiment.training import train
+from trc.experiment.run.config import TrainConfig
+from trc.experiment.run.training import train
 world = load_world({str(OPEN)!r})
 bus = can.Bus(interface="virtual", channel="two-hosts")
 out = {{}}
@@ -472,7 +472,7 @@ print("accepted")
         code = f"""
 import numpy as np
 from pathlib import Path
-from trc.experiment.runfiles import load_trajectories
+from trc.experiment.run.files import load_trajectories
 out = Path({str(out)!r})
 np.savez_compressed(out / "trajectories.npz", **load_trajectories(out, 2))
 for p in (out / "trajectories").iterdir(): p.unlink()

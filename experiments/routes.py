@@ -19,7 +19,7 @@ from __future__ import annotations
 import argparse
 
 from hal import load_world
-from trc.experiment.robots import sim_factory
+from trc.experiment.run.robots import sim_factory
 from trc.experiment.routes import BiasTerms, Pursuit, parse_route
 from trc.method.agent import Agent
 from trc.method.controller import Trial

@@ -18,8 +18,8 @@ from pathlib import Path
 
 from hal import load_world
 from trc.experiment.atomic import write_text
-from trc.experiment.reproduce import reproduce
-from trc.experiment.runconfig import TrainConfig
+from trc.experiment.sweep.reproduce import reproduce
+from trc.experiment.run.config import TrainConfig
 from trc.method.learner.presets import learner_config
 
 COLUMNS = (

@@ -8,9 +8,9 @@ from pathlib import Path
 import pytest
 
 from hal import WORLDS_DIR
-from trc.experiment.benchmark import aggregate, benchmark, bias_reaches, figure, markdown, summarize
-from trc.experiment.executor import LocalExecutor
-from trc.experiment.runconfig import TrainConfig
+from trc.experiment.sweep.benchmark import aggregate, benchmark, bias_reaches, figure, markdown, summarize
+from trc.experiment.sweep.executor import LocalExecutor
+from trc.experiment.run.config import TrainConfig
 from trc.method.trainer import TrainerConfig
 
 
@@ -119,7 +119,7 @@ def test_a_world_is_grouped_by_the_bias_on_most_of_its_seeds() -> None:
 def test_the_figure_marks_the_bias_per_seed(tmp_path: Path) -> None:
     import matplotlib.pyplot as plt
 
-    from trc.experiment import figures as plotting
+    from trc.experiment.run import figures as plotting
 
     kept = []
     monkey = pytest.MonkeyPatch()

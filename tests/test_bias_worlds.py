@@ -10,7 +10,7 @@ import pytest
 from hal import WORLDS_DIR, Obstacle, Pose, World, load_world
 from trc.cli.backends import sim_factory
 from trc.cli.bias import bias_runs
-from trc.experiment.evaluation import bias_trial
+from trc.experiment.run.evaluation import bias_trial
 from trc.experiment.routes import Pursuit, parse_route
 from trc.method.agent import Agent
 from trc.method.bias import BiasConfig

@@ -131,9 +131,9 @@ def test_readings_over_can_equal_the_simulators() -> None:
 
 def test_ten_training_trials_over_can_match_the_simulator(tmp_path: Path) -> None:
     from trc.cli.backends import sim_factory
-    from trc.experiment.runconfig import TrainConfig
-    from trc.experiment.runfiles import read_rows
-    from trc.experiment.training import train
+    from trc.experiment.run.config import TrainConfig
+    from trc.experiment.run.files import read_rows
+    from trc.experiment.run.training import train
 
     cfg = TrainConfig(trials=10, seed=2)
     train(PAPER, tmp_path / "sim", cfg, sim_factory())
@@ -185,9 +185,9 @@ def test_silent_controller_raises_hardware_timeout_within_the_timeout() -> None:
 
 
 def test_training_goes_on_when_ten_percent_of_frames_are_lost(tmp_path: Path) -> None:
-    from trc.experiment.runconfig import TrainConfig
-    from trc.experiment.runfiles import read_rows
-    from trc.experiment.training import train
+    from trc.experiment.run.config import TrainConfig
+    from trc.experiment.run.files import read_rows
+    from trc.experiment.run.training import train
 
     robots: list[CanRobot] = []
 
@@ -204,9 +204,9 @@ def test_training_goes_on_when_ten_percent_of_frames_are_lost(tmp_path: Path) ->
 
 
 def test_aborted_trial_is_recorded_and_teaches_nothing(tmp_path: Path) -> None:
-    from trc.experiment.runconfig import TrainConfig
-    from trc.experiment.runfiles import read_rows
-    from trc.experiment.training import train
+    from trc.experiment.run.config import TrainConfig
+    from trc.experiment.run.files import read_rows
+    from trc.experiment.run.training import train
 
     def dead(world):
         return CanRobot(interface="virtual", channel=virtual_channel(), timeout_s=0.3)
@@ -260,9 +260,9 @@ def test_the_stop_after_a_timeout_is_held_by_the_next_read() -> None:
 
 def test_training_goes_on_after_a_lost_period_with_a_normal_trial(tmp_path: Path) -> None:
     from trc.cli.backends import sim_factory
-    from trc.experiment.runconfig import TrainConfig
-    from trc.experiment.runfiles import read_rows
-    from trc.experiment.training import train
+    from trc.experiment.run.config import TrainConfig
+    from trc.experiment.run.files import read_rows
+    from trc.experiment.run.training import train
 
     def lossy(world):  # request 6 is the fifth move of trial 1 (request 1 is its reset)
         return can_robot(world, controller=DroppingController, drop={6}, robot_kwargs=FROM_1)
@@ -299,10 +299,10 @@ def test_no_controller_stops_the_run_with_one_line_keeping_what_was_written(
     tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
     from trc.cli import main
-    from trc.experiment import checkpoint
-    from trc.experiment.runconfig import TrainConfig
-    from trc.experiment.runfiles import read_rows
-    from trc.experiment.training import make_learner
+    from trc.experiment.run import checkpoint
+    from trc.experiment.run.config import TrainConfig
+    from trc.experiment.run.files import read_rows
+    from trc.experiment.run.training import make_learner
 
     out = tmp_path / "run"
     base = ["train", "--world", str(PAPER.path), "--seed", "2", "--out", str(out), "--no-figures", "--json"]
@@ -334,9 +334,9 @@ def test_no_controller_stops_the_run_with_one_line_keeping_what_was_written(
 
 
 def test_truth_columns_are_empty_over_can(tmp_path: Path) -> None:
-    from trc.experiment.runconfig import TrainConfig
-    from trc.experiment.runfiles import read_rows
-    from trc.experiment.training import train
+    from trc.experiment.run.config import TrainConfig
+    from trc.experiment.run.files import read_rows
+    from trc.experiment.run.training import train
 
     out = tmp_path / "can"
     train(PAPER, out, TrainConfig(trials=1, seed=2), lambda w: can_robot(w))
@@ -353,10 +353,10 @@ def test_a_trial_aborted_part_way_is_recorded_and_teaches_nothing(tmp_path: Path
     aborted, and the learner is left exactly as trial 1 left it (the same network and search
     generator as a run of trial 1 alone), though it had learned from those five periods."""
     from trc.cli.backends import sim_factory
-    from trc.experiment import checkpoint
-    from trc.experiment.runconfig import TrainConfig
-    from trc.experiment.runfiles import read_rows
-    from trc.experiment.training import train
+    from trc.experiment.run import checkpoint
+    from trc.experiment.run.config import TrainConfig
+    from trc.experiment.run.files import read_rows
+    from trc.experiment.run.training import train
     from trc.method.trainer import TrainerConfig
 
     trainer = TrainerConfig(max_steps=20)
@@ -438,9 +438,9 @@ def test_garbage_burst_is_ignored_and_counted() -> None:
 
 
 def test_can_errors_surface_as_one_error(tmp_path: Path) -> None:
-    from trc.experiment.runconfig import TrainConfig
-    from trc.experiment.runfiles import read_rows
-    from trc.experiment.training import train
+    from trc.experiment.run.config import TrainConfig
+    from trc.experiment.run.files import read_rows
+    from trc.experiment.run.training import train
 
     class BrokenBus(can.BusABC):
         def __init__(self, fail_after: int) -> None:
@@ -459,7 +459,7 @@ def test_can_errors_surface_as_one_error(tmp_path: Path) -> None:
 
     out = tmp_path / "run"
     train(PAPER, out, TrainConfig(trials=1, seed=2), lambda w: can_robot(w))
-    from trc.experiment.checkpoint import npz_path
+    from trc.experiment.run.checkpoint import npz_path
 
     before = (out / "trials.csv").read_bytes(), npz_path(out).read_bytes()
     with pytest.raises(CanBusError):
@@ -566,9 +566,9 @@ def teardown_module() -> None:
 
 def test_sim_trained_network_goes_on_training_over_can(tmp_path: Path) -> None:
     from trc.cli.backends import sim_factory
-    from trc.experiment.runconfig import TrainConfig
-    from trc.experiment.runfiles import read_rows
-    from trc.experiment.training import train
+    from trc.experiment.run.config import TrainConfig
+    from trc.experiment.run.files import read_rows
+    from trc.experiment.run.training import train
 
     out = tmp_path / "run"
     first = train(PAPER, out, TrainConfig(trials=2, seed=3), sim_factory())
@@ -640,9 +640,9 @@ def test_mock_controller_command_serves_a_host(capsys: pytest.CaptureFixture[str
 def test_noisy_training_over_can_matches_the_noisy_simulator(tmp_path: Path) -> None:
     from hal import NoiseLevel
     from trc.cli.backends import sim_factory
-    from trc.experiment.runconfig import TrainConfig
-    from trc.experiment.runfiles import read_rows
-    from trc.experiment.training import train
+    from trc.experiment.run.config import TrainConfig
+    from trc.experiment.run.files import read_rows
+    from trc.experiment.run.training import train
 
     cfg = TrainConfig(trials=2, seed=2, noise=NoiseLevel.REALISTIC)
     train(PAPER, tmp_path / "sim", cfg, sim_factory(noise=cfg.noise))
@@ -722,8 +722,8 @@ def test_two_hosts_on_one_controller_end_their_runs_with_one_line(tmp_path: Path
     any bus every node gets every frame) and stops with ``SecondHost``, a one-line bus error that
     keeps what was written; neither exits with trials the other's commands shaped."""
     from hal import SecondHost
-    from trc.experiment.runconfig import TrainConfig
-    from trc.experiment.training import train
+    from trc.experiment.run.config import TrainConfig
+    from trc.experiment.run.training import train
 
     channel = virtual_channel()
     mock_bus = can.Bus(interface="virtual", channel=channel)

@@ -84,10 +84,10 @@ def test_lockstep_training_across_processes_equals_the_simulator(
     udp: dict[str, Any], tmp_path: Path, controllers: list[MockProcess]
 ) -> None:
     from trc.cli.backends import sim_factory
-    from trc.experiment.evaluation import evaluate
-    from trc.experiment.runconfig import TrainConfig
-    from trc.experiment.runfiles import read_rows
-    from trc.experiment.training import train
+    from trc.experiment.run.evaluation import evaluate
+    from trc.experiment.run.config import TrainConfig
+    from trc.experiment.run.files import read_rows
+    from trc.experiment.run.training import train
 
     controllers.append(controller(udp, tmp_path / "controller.log", "--lockstep"))
     host = subprocess.run(
@@ -142,10 +142,10 @@ class KillsTheController(CanRobot):
 def test_real_time_across_processes_watchdog_timeout_and_resume(
     udp: dict[str, Any], tmp_path: Path, controllers: list[MockProcess]
 ) -> None:
-    from trc.experiment import checkpoint
-    from trc.experiment.runconfig import TrainConfig
-    from trc.experiment.runfiles import read_rows
-    from trc.experiment.training import ControllerLost, make_learner, train
+    from trc.experiment.run import checkpoint
+    from trc.experiment.run.config import TrainConfig
+    from trc.experiment.run.files import read_rows
+    from trc.experiment.run.training import ControllerLost, make_learner, train
     from trc.method.trainer import TrainerConfig
 
     controllers.append(controller(udp, tmp_path / "controller1.log"))

@@ -66,7 +66,7 @@ def test_show_shortest_draws_every_grown_obstacle(
     """Walls from the arena's edge merge with the outside of the free space; their grown outlines
     are drawn all the same. A pose with no path says so, on stdout and in the legend."""
     from hal import load_world
-    from trc.experiment import figures as plotting
+    from trc.experiment.run import figures as plotting
 
     drawn = []
     monkeypatch.setattr(plotting, "save_figure", lambda fig, out: drawn.append(fig) or Path(out))

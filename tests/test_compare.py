@@ -12,10 +12,12 @@ import pytest
 
 from hal import WORLDS_DIR
 from trc.cli import main
-from trc.experiment.compare import compare
-from trc.experiment.compare_report import held_curves, markdown, ratios, success_curve, summarize
-from trc.experiment.executor import LocalExecutor
-from trc.experiment.methods import RunOptions, methods
+from trc.experiment.compare.comparison import compare
+from trc.experiment.compare.figure import held_curves, success_curve
+from trc.experiment.compare.report import markdown
+from trc.experiment.compare.summary import ratios, summarize
+from trc.experiment.sweep.executor import LocalExecutor
+from trc.experiment.compare.methods import RunOptions, methods
 from trc.experiment.stats import bootstrap_iqm, iqm, median_is_bound, ratio_interval, rliable_iqm
 
 
@@ -265,7 +267,7 @@ def test_cli_bad_input_is_one_line(capsys: pytest.CaptureFixture[str], tmp_path:
 
 
 def test_the_figure_draws_every_method(tmp_path: Path) -> None:
-    from trc.experiment.compare_report import figure
+    from trc.experiment.compare.figure import figure
 
     figure(RECORDS, ["biasing", "ppo"], tmp_path / "f.png", "t")
     assert (tmp_path / "f.png").stat().st_size > 1000

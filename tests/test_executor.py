@@ -12,9 +12,9 @@ import pytest
 
 from hal import WORLDS_DIR
 from trc.cli import main
-from trc.experiment.benchmark import benchmark, markdown
-from trc.experiment.executor import ROOT, LocalExecutor, make_executor
-from trc.experiment.runconfig import TrainConfig
+from trc.experiment.sweep.benchmark import benchmark, markdown
+from trc.experiment.sweep.executor import ROOT, LocalExecutor, make_executor
+from trc.experiment.run.config import TrainConfig
 from trc.method.trainer import TrainerConfig
 
 
@@ -114,7 +114,7 @@ def test_jobs_carry_their_world_and_send_back_their_records_and_runs(tmp_path: P
 
 def test_local_and_ray_give_the_same_tables(tmp_path: Path) -> None:
     ray = pytest.importorskip("ray")
-    from trc.experiment.executor import RayExecutor
+    from trc.experiment.sweep.executor import RayExecutor
 
     cfg = TrainConfig(trials=2, trainer=TrainerConfig(max_steps=25))
     worlds = [WORLDS_DIR / "open.toml"]
@@ -151,7 +151,7 @@ def test_a_ray_job_s_failure_is_its_own_error_and_a_bad_address_one_line_at_once
     for minutes)."""
     pytest.importorskip("ray")
     from trc.cli import main
-    from trc.experiment.executor import RayExecutor
+    from trc.experiment.sweep.executor import RayExecutor
 
     executor = RayExecutor(num_cpus=2)
     try:
@@ -257,7 +257,7 @@ def test_a_sweep_through_the_ray_client(tmp_path: Path) -> None:
 
 
 def test_a_table_names_run_directories_below_the_checkout_relative_to_it(tmp_path: Path) -> None:
-    from trc.experiment.runplace import relative_run_dirs
+    from trc.experiment.sweep.placement import relative_run_dirs
 
     records = [
         {"run_dir": {"host": "driver", "path": str(tmp_path / "runs" / "open" / "seed_0")}},

@@ -4,6 +4,10 @@ hal (the robot interface) <- trc.method (the paper's method, what runs on the ro
 (worlds as yardsticks, their pictures) <- trc.envs (the task as an environment) <- trc.baselines
 (deep RL on it) <- trc.experiment (runs, sweeps, tables, figures) <- trc.cli (the command line).
 Imports inside functions count too: a lazy import is still a dependency.
+
+Within a layer, its rooms: the robot's own map (trc.method.map) builds on the paper's method, which
+knows it only through the Bias protocol (``trc.method.bias``) and imports nothing of it; one run
+(trc.experiment.run) <- many runs (trc.experiment.sweep) <- the comparison (trc.experiment.compare).
 """
 
 from __future__ import annotations
@@ -73,3 +77,36 @@ def test_the_method_knows_nothing_of_the_worlds_yardsticks() -> None:
     for module, path in modules():
         if layer(module) == LAYERS.index("trc.method"):
             assert not [n for _, n in imports(module, path) if n.startswith("trc.worlds")], module
+
+
+def inside(module: str, package: str) -> bool:
+    return module == package or module.startswith(package + ".")
+
+
+def test_the_paper_s_method_imports_nothing_of_the_map() -> None:
+    """trc.method.map builds on the paper's method, never the reverse: the paper's modules know a
+    bias on the map only through the ``Bias`` protocol and ``BiasConfig.map``."""
+    for module, path in modules():
+        if inside(module, "trc.method") and not inside(module, "trc.method.map"):
+            found = [n for _, n in imports(module, path) if inside(n, "trc.method.map")]
+            assert not found, f"{module} imports the map: {found}"
+
+
+#: The experiment layer's rooms, each with the rooms it must not import: a run knows nothing of
+#: sweeps or comparisons, a sweep nothing of comparisons.
+NOT_IMPORTED = {
+    "trc.experiment.run": ("trc.experiment.sweep", "trc.experiment.compare"),
+    "trc.experiment.sweep": ("trc.experiment.compare",),
+}
+
+
+@pytest.mark.parametrize("room", sorted(NOT_IMPORTED))
+def test_an_experiment_room_imports_no_room_above_it(room: str) -> None:
+    for module, path in modules():
+        if inside(module, room):
+            found = [
+                f"{path.relative_to(ROOT)}:{line}: {name}"
+                for line, name in imports(module, path)
+                if any(inside(name, above) for above in NOT_IMPORTED[room])
+            ]
+            assert not found, f"{module} imports from a room above {room}: {found}"

@@ -8,9 +8,9 @@ import numpy as np
 from hal import World
 from hal.sim import SimRobot
 from trc.cli.backends import sim_factory
-from trc.experiment.evaluation import evaluate
-from trc.experiment.runconfig import TrainConfig, trial_seed
-from trc.experiment.training import make_learner, train
+from trc.experiment.run.evaluation import evaluate
+from trc.experiment.run.config import TrainConfig, trial_seed
+from trc.experiment.run.training import make_learner, train
 from trc.method.agent import Agent
 
 

@@ -15,10 +15,10 @@ from hal import WORLDS_DIR, Pose, RobotSpec, SonarSpec, load_world
 from hal.sim import SimRobot
 from hal.types import Region
 from trc.cli import main
-from trc.experiment import checkpoint
-from trc.experiment.robots import sim_factory
-from trc.experiment.runconfig import TrainConfig
-from trc.experiment.training import train
+from trc.experiment.run import checkpoint
+from trc.experiment.run.robots import sim_factory
+from trc.experiment.run.config import TrainConfig
+from trc.experiment.run.training import train
 from trc.method.agent import Agent
 from trc.method.bias import BiasConfig, FuzzyBias, bias_turn_rate
 from trc.method.controller import BiasController

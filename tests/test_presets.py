@@ -9,9 +9,9 @@ import pytest
 
 from hal import WORLDS_DIR, load_world
 from trc.cli.backends import sim_factory
-from trc.experiment.runconfig import TrainConfig
-from trc.experiment.runfiles import CSV
-from trc.experiment.training import train
+from trc.experiment.run.config import TrainConfig
+from trc.experiment.run.files import CSV
+from trc.experiment.run.training import train
 from trc.method.learner.config import LearnerConfig
 from trc.method.learner.presets import PRESETS
 

@@ -5,17 +5,10 @@ from __future__ import annotations
 import pytest
 
 from hal import WORLDS_DIR, load_world
-from trc.experiment.reproduce import (
-    SeedResult,
-    bias_quiet_after,
-    first_success,
-    learner_changes,
-    markdown,
-    r_spread,
-    success_rate,
-    summarize,
-)
-from trc.experiment.runfiles import TrialRow
+from trc.experiment.run.seed import SeedResult
+from trc.experiment.sweep.reproduce import bias_quiet_after, learner_changes, markdown, r_spread, success_rate, summarize
+from trc.experiment.run.files import first_success
+from trc.experiment.run.files import TrialRow
 from trc.experiment.stats import late
 from trc.method.learner.config import LearnerConfig
 from trc.method.learner.presets import learner_config
@@ -100,9 +93,9 @@ def test_the_table_names_held_out_seeds() -> None:
 
 
 def test_reproduce_runs_the_seeds_it_is_given(tmp_path) -> None:  # type: ignore[no-untyped-def]
-    from trc.experiment.reproduce import reproduce
-    from trc.experiment.runconfig import TrainConfig
-    from trc.experiment.runfiles import read_rows
+    from trc.experiment.sweep.reproduce import reproduce
+    from trc.experiment.run.config import TrainConfig
+    from trc.experiment.run.files import read_rows
 
     world = load_world(WORLDS_DIR / "open.toml")
     s = reproduce(world, tmp_path, seeds=1, cfg=TrainConfig(trials=1), workers=1, first_seed=7)
@@ -114,8 +107,8 @@ def test_reproduce_runs_the_seeds_it_is_given(tmp_path) -> None:  # type: ignore
 def test_the_evaluation_uses_the_runs_trainer(tmp_path) -> None:  # type: ignore[no-untyped-def]
     """The greedy run and the bias's from home end where the run's trials end: after 20 steps
     (3 m of the 7.6 m to the goal), not the default 300."""
-    from trc.experiment.reproduce import run_seed
-    from trc.experiment.runconfig import TrainConfig
+    from trc.experiment.run.seed import run_seed
+    from trc.experiment.run.config import TrainConfig
     from trc.method.trainer import TrainerConfig
 
     cfg = TrainConfig(trials=1, trainer=TrainerConfig(max_steps=20))

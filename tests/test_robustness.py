@@ -24,12 +24,12 @@ from hal import WORLDS_DIR, Command, Pose, RobotSpec, load_world
 from hal.protocol import Codec, Errors, State
 from hal.types import Reading
 from trc.cli import main
-from trc.experiment import checkpoint
+from trc.experiment.run import checkpoint
 from trc.experiment.atomic import write_text
-from trc.experiment.robots import sim_factory
-from trc.experiment.runconfig import TrainConfig
-from trc.experiment.runfiles import CSV, TRAJECTORIES, read_rows
-from trc.experiment.training import make_learner, train
+from trc.experiment.run.robots import sim_factory
+from trc.experiment.run.config import TrainConfig
+from trc.experiment.run.files import CSV, TRAJECTORIES, read_rows
+from trc.experiment.run.training import make_learner, train
 from trc.method.estimator import PoseEstimator
 from trc.method.trainer import TrainerConfig
 
@@ -94,7 +94,7 @@ def test_resume_without_the_checkpoint_refuses_and_keeps_the_trials(tmp_path: Pa
 
 
 def test_a_second_writer_into_a_run_directory_fails_at_once(tmp_path: Path) -> None:
-    from trc.experiment.runlock import run_lock
+    from trc.experiment.run.lock import run_lock
 
     out = tmp_path / "run"
     out.mkdir()
@@ -589,7 +589,7 @@ def test_an_unreadable_blf_is_one_line(
 
 # -- reproduce --------------------------------------------------------------------------------------------
 def test_reproduce_writes_strict_json(tmp_path: Path) -> None:
-    from trc.experiment.reproduce import reproduce
+    from trc.experiment.sweep.reproduce import reproduce
 
     reproduce(
         OPEN, tmp_path, seeds=1, cfg=TrainConfig(trials=1, trainer=TrainerConfig(max_steps=10)), workers=1
@@ -795,8 +795,8 @@ def test_the_library_evaluates_a_run_as_trc_evaluate_does(
 ) -> None:
     """``evaluate`` takes the run's settings (noise seed, trainer, bias): a library user gets the
     evaluation ``trc evaluate`` gives, here of a noisy run with its own noise seed."""
-    from trc.experiment.evaluation import evaluate, record
-    from trc.experiment.runinfo import RunInfo
+    from trc.experiment.run.evaluation import evaluate, record
+    from trc.experiment.run.info import RunInfo
 
     out = tmp_path / "run"
     argv = [

@@ -10,11 +10,11 @@ import numpy as np
 import pytest
 
 from hal import WORLDS_DIR, NoiseLevel, load_world
-from trc.experiment import checkpoint
-from trc.experiment.robots import sim_factory
-from trc.experiment.runconfig import TrainConfig
-from trc.experiment.runfiles import CSV, CSV_HEADER, TRAJECTORIES, load_trajectories, read_rows
-from trc.experiment.training import make_learner, train
+from trc.experiment.run import checkpoint
+from trc.experiment.run.robots import sim_factory
+from trc.experiment.run.config import TrainConfig
+from trc.experiment.run.files import CSV, CSV_HEADER, TRAJECTORIES, load_trajectories, read_rows
+from trc.experiment.run.training import make_learner, train
 from trc.method.learner.config import LearnerConfig
 from trc.method.trainer import TrainerConfig
 
@@ -135,8 +135,8 @@ def test_no_bias_uses_zero_prototypes(tmp_path: Path) -> None:
 
 
 def test_rows_without_the_truth_round_trip_and_are_drawn(tmp_path: Path) -> None:
-    from trc.experiment.figures import learning_figure
-    from trc.experiment.runfiles import TrialRow
+    from trc.experiment.run.figures import learning_figure
+    from trc.experiment.run.files import TrialRow
 
     blind = TrialRow(1, "goal", 10, -1.5, 5, 3, None, None, None)  # over CAN: no truth
     assert blind.csv() == "1,goal,10,-1.500000,5,3,,,"
@@ -318,7 +318,7 @@ def test_a_run_of_an_earlier_trc_with_one_trajectories_file_resumes(tmp_path: Pa
 
 def test_the_run_records_its_physics_and_is_not_resumed_with_other(tmp_path: Path) -> None:
     from hal import SimConfig
-    from trc.experiment.runinfo import LEGACY_SIM, RunInfo
+    from trc.experiment.run.info import LEGACY_SIM, RunInfo
 
     sim = SimConfig(physics_hz=120.0, solver_iterations=20)
     cfg = TrainConfig(trials=1, seed=5, trainer=SHORT.trainer, sim=sim)

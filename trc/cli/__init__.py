@@ -94,7 +94,7 @@ def add_bias_argument(parser: argparse.ArgumentParser) -> None:
 
 def add_executor_arguments(parser: argparse.ArgumentParser) -> None:
     """``--workers N``, ``--executor local|ray`` and ``--address ADDR``
-    (``trc.experiment.executor.make_executor``)."""
+    (``trc.experiment.sweep.executor.make_executor``)."""
     group = parser.add_argument_group("where the runs execute")
     group.add_argument("--workers", type=int, default=os.cpu_count() or 1, help="processes (default: cores)")
     group.add_argument(
@@ -122,7 +122,7 @@ def add_executor_arguments(parser: argparse.ArgumentParser) -> None:
 def executor_of(args: argparse.Namespace) -> Iterator[Any]:
     """The executor ``--executor``, ``--workers`` and ``--address`` ask for, left (a Ray cluster)
     or stopped (a Ray instance started for the run) at the end, however it ends."""
-    from trc.experiment.executor import make_executor
+    from trc.experiment.sweep.executor import make_executor
 
     executor = make_executor(args.executor, args.workers, args.address)
     try:

@@ -2,7 +2,7 @@
 
 ``add_backend_arguments`` and ``robot_factory`` pick the backend; ``add_noise_arguments`` and
 ``noise_of`` give the simulated robot (and the in-process mock controller) its sensor errors, and
-``add_sim_arguments`` and ``sim_of`` its physics (``trc.experiment.robots.sim_factory``).
+``add_sim_arguments`` and ``sim_of`` its physics (``trc.experiment.run.robots.sim_factory``).
 """
 
 from __future__ import annotations
@@ -14,7 +14,7 @@ from pathlib import Path
 from typing import Any
 
 from hal import Backend, NoiseLevel, Robot, RobotSpec, SimConfig, World
-from trc.experiment.robots import RobotFactory, sim_factory
+from trc.experiment.run.robots import RobotFactory, sim_factory
 
 __all__ = ["RobotFactory", "sim_factory"]
 
@@ -179,7 +179,7 @@ def add_run_arguments(
 def train_config_of(args: argparse.Namespace, **fields: Any) -> Any:
     """The ``TrainConfig`` the arguments of ``add_run_arguments`` and ``--trials`` ask for, with
     ``fields`` besides (``seed``, ``max_aborted``)."""
-    from trc.experiment.runconfig import TrainConfig
+    from trc.experiment.run.config import TrainConfig
     from trc.method.learner.presets import learner_config
     from trc.method.map.biases import bias_config
 

@@ -41,8 +41,8 @@ def register(sub: Any) -> None:
 
 def run(args: argparse.Namespace) -> int:
     from trc.cli.worlds import world_files
-    from trc.experiment.benchmark import benchmark, markdown
     from trc.experiment.progress import Progress
+    from trc.experiment.sweep.benchmark import benchmark, markdown
 
     check_seed_arguments(args, "benchmark")
     output_directory(args.out)

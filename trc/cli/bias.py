@@ -43,7 +43,7 @@ def bias_runs(
     themselves, and the bias that drove them (a bias on the map keeps its map from trial to
     trial, in the order they ran: from home first, then from each start)."""
     from hal.sim import SimRobot
-    from trc.experiment.evaluation import record
+    from trc.experiment.run.evaluation import record
     from trc.method.agent import Agent
     from trc.method.controller import BiasController
 
@@ -66,7 +66,7 @@ def bias_runs(
 
 
 def plot_bias(world: World, runs: list[Any], out: Path) -> Path:
-    from trc.experiment.figures import save_figure
+    from trc.experiment.run.figures import save_figure
     from trc.worlds.drawing import draw_path, draw_robot, draw_shortest, world_axes
 
     fig, ax = world_axes(world, f"{world.name}: the bias component alone")
@@ -89,7 +89,7 @@ def run(args: argparse.Namespace) -> int:
     if args.out:
         paths = [plot_bias(world, runs, args.out)]
         if isinstance(bias, MapBias):
-            from trc.experiment.figures import map_figure
+            from trc.experiment.run.figures import map_figure
 
             paths.append(map_figure(world, bias, [t for _, t in runs], args.out / "map.png"))
         if not args.json:

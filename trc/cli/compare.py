@@ -21,7 +21,7 @@ from trc.cli.backends import add_sim_arguments, sim_of
 
 
 def register(sub: Any) -> None:
-    from trc.experiment.methods import METHOD_NAMES
+    from trc.experiment.compare.methods import METHOD_NAMES
 
     parser = sub.add_parser(
         "compare",
@@ -87,9 +87,9 @@ def register(sub: Any) -> None:
 
 def run(args: argparse.Namespace) -> int:
     from trc.cli.worlds import world_files
-    from trc.experiment.compare import compare
-    from trc.experiment.compare_report import markdown
-    from trc.experiment.methods import RunOptions, methods
+    from trc.experiment.compare.comparison import compare
+    from trc.experiment.compare.methods import RunOptions, methods
+    from trc.experiment.compare.report import markdown
     from trc.method.map.biases import bias_config
 
     check_seed_arguments(args, "compare")

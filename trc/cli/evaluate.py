@@ -23,10 +23,10 @@ def register(sub: Any) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from trc.experiment import checkpoint
-    from trc.experiment.evaluation import evaluate, record
-    from trc.experiment.runinfo import RunInfo
-    from trc.experiment.training import make_learner
+    from trc.experiment.run import checkpoint
+    from trc.experiment.run.evaluation import evaluate, record
+    from trc.experiment.run.info import RunInfo
+    from trc.experiment.run.training import make_learner
 
     noise_of(args)  # --noise-seed checked before anything is read
     meta = checkpoint.read_meta(args.dir)

@@ -32,7 +32,7 @@ def register(sub: Any) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from trc.experiment.reproduce import markdown, reproduce
+    from trc.experiment.sweep.reproduce import markdown, reproduce
 
     check_seed_arguments(args, "reproduce")
     world = load_world(args.world)

@@ -38,7 +38,7 @@ def show(
     """Draw ``world`` with the robot at ``pose`` (home) and every sonar ray as cast; with
     ``shortest``, the shortest path from there to the goal over the grown obstacles."""
     from hal.sim import RAY_START_OFFSET_M, SimRobot
-    from trc.experiment.figures import save_figure
+    from trc.experiment.run.figures import save_figure
     from trc.worlds.drawing import draw_robot, draw_shortest, world_axes
 
     at_home = pose is None or pose == world.home

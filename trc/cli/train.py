@@ -52,7 +52,7 @@ def register(sub: Any) -> None:
 
 def figures(world: World, result: Any, runs: list[Any]) -> dict[str, str]:
     """Figures 5-7 of a finished run into ``DIR/figures``, from its greedy evaluation ``runs``."""
-    from trc.experiment.figures import learning_figure, map_figure, starts_figure, trajectory_figure
+    from trc.experiment.run.figures import learning_figure, map_figure, starts_figure, trajectory_figure
     from trc.method.map.bias import MapBias
 
     out = result.out / "figures"
@@ -84,8 +84,8 @@ def run_dir(args: argparse.Namespace) -> Path:
 def run_bias(out: Path, default: BiasConfig) -> BiasConfig:
     """The bias of the run in ``out`` (its checkpoint's), or ``default`` where there is no run
     to read it from (a damaged one is refused by the resume itself)."""
-    from trc.experiment import checkpoint
-    from trc.experiment.runinfo import RunInfo
+    from trc.experiment.run import checkpoint
+    from trc.experiment.run.info import RunInfo
 
     try:
         return RunInfo.from_meta(checkpoint.read_meta(out), out / checkpoint.META).bias
@@ -94,10 +94,10 @@ def run_bias(out: Path, default: BiasConfig) -> BiasConfig:
 
 
 def run(args: argparse.Namespace) -> int:
-    from trc.experiment.evaluation import evaluate, record
-    from trc.experiment.runfiles import prepare_run_dir
-    from trc.experiment.runlock import run_lock
-    from trc.experiment.training import train
+    from trc.experiment.run.evaluation import evaluate, record
+    from trc.experiment.run.files import prepare_run_dir
+    from trc.experiment.run.lock import run_lock
+    from trc.experiment.run.training import train
 
     world = load_world(args.world)
     cfg = train_config_of(args, seed=args.seed, max_aborted=args.max_aborted)

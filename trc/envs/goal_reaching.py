@@ -26,7 +26,7 @@ episode with the same seed and turn rates is the trial ``Agent.run_trial`` drive
 S (the simulator's sensor noise); a later ``reset()`` without a seed draws the robot's seed from
 that generator. ``options``: ``start`` ([x, y, heading_deg], a world file's units, checked as its
 starts are; default home), ``robot_seed`` (the robot's reset seed, e.g.
-``trc.experiment.runconfig.trial_seed`` to replay a training trial's noise).
+``trc.experiment.run.config.trial_seed`` to replay a training trial's noise).
 """
 
 from __future__ import annotations

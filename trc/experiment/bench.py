@@ -210,8 +210,8 @@ def bench_run(
     import tempfile
 
     from hal.sim import SimRobot
-    from trc.experiment.runconfig import TrainConfig
-    from trc.experiment.training import train
+    from trc.experiment.run.config import TrainConfig
+    from trc.experiment.run.training import train
 
     robots: list[SimRobot] = []
 
@@ -261,11 +261,11 @@ def bench_trials(
     import resource
     import tempfile
 
-    from trc.experiment import checkpoint
-    from trc.experiment.robots import sim_factory
-    from trc.experiment.runconfig import TrainConfig
-    from trc.experiment.runfiles import TrialRow
-    from trc.experiment.training import train
+    from trc.experiment.run import checkpoint
+    from trc.experiment.run.config import TrainConfig
+    from trc.experiment.run.files import TrialRow
+    from trc.experiment.run.robots import sim_factory
+    from trc.experiment.run.training import train
 
     if trials < 2 * window:
         raise ValueError(f"bench trials: expected at least 2 windows ({2 * window}) of trials, got {trials}")
@@ -491,8 +491,8 @@ def bench_can(
     from hal.protocol import Codec, bus_load, frames_per_period
     from hal.sim import SimRobot
     from trc.experiment.mock_process import MockProcess, local_group, reserved_udp_port
-    from trc.experiment.runconfig import TrainConfig
-    from trc.experiment.training import train
+    from trc.experiment.run.config import TrainConfig
+    from trc.experiment.run.training import train
 
     config = sim or SimConfig()
     cfg = TrainConfig(trials=trials, seed=seed, sim=config)

@@ -1,6 +1,6 @@
 """Top-down pictures of worlds, robots and trajectories (matplotlib, no display needed): the
 primitives the environment's ``render``, the figures and ``trc show`` draw with
-(``trc.experiment.figures.save_figure`` writes a picture to a file)."""
+(``trc.experiment.run.figures.save_figure`` writes a picture to a file)."""
 
 from __future__ import annotations
 

@@ -8,7 +8,7 @@ trial of an RL baseline is one episode from home, counted exactly.
 
 Every (method, world, seed) is one job and one record, written atomically to
 ``OUT/records/<method>/<world>/seed_<k>.json`` as it finishes (``<world>`` the world's name as
-a directory name, ``trc.experiment.naming``); a job whose record exists is not
+a directory name, ``trc.experiment.sweep.naming``); a job whose record exists is not
 run again, so an interrupted comparison resumes (a learner's run directory resumes within the job
 too; an RL baseline's job starts afresh). The tables cover every record in ``OUT``, so a
 comparison can be extended by later runs into the same directory (e.g. the 20-times budgets on
@@ -36,15 +36,17 @@ from hal import World, load_world
 from hal.world import recorded_path
 from trc.envs.steady import first_steady
 from trc.experiment.atomic import write_text
-from trc.experiment.compare_report import figure, markdown, ratios, summarize
-from trc.experiment.executor import Executor, LocalExecutor
-from trc.experiment.methods import Method, RunOptions, methods
-from trc.experiment.naming import run_names, safe
+from trc.experiment.compare.figure import figure
+from trc.experiment.compare.methods import Method, RunOptions, methods
+from trc.experiment.compare.report import markdown
+from trc.experiment.compare.summary import ratios, summarize
 from trc.experiment.progress import Progress
-from trc.experiment.records import RECORDS, check_record, read_record, write_record
-from trc.experiment.runinfo import LEGACY_SIM
-from trc.experiment.runplace import RunPlace, relative_run_dirs, unpack
+from trc.experiment.run.info import LEGACY_SIM
 from trc.experiment.stats import late
+from trc.experiment.sweep.executor import Executor, LocalExecutor
+from trc.experiment.sweep.naming import run_names, safe
+from trc.experiment.sweep.placement import RunPlace, relative_run_dirs, unpack
+from trc.experiment.sweep.records import RECORDS, check_record, read_record, write_record
 from trc.method.map.biases import bias_name
 
 RECORD_FORMAT = 1
@@ -132,7 +134,7 @@ def compare(
 ) -> dict[str, Any]:
     """Run the jobs whose records are missing; write ``compare.md``, ``compare.json`` and
     ``compare.png`` over every record in ``out``. ``progress``: a stream for a progress bar;
-    ``keep_runs``: see ``trc.experiment.runplace.RunPlace``.
+    ``keep_runs``: see ``trc.experiment.sweep.placement.RunPlace``.
 
     A record of other trials or another physics, or of a world of this comparison whose task has
     changed since (``World.digest``), is refused with one line naming it."""

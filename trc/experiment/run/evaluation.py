@@ -12,7 +12,7 @@ import numpy as np
 import numpy.typing as npt
 
 from hal import Pose, Robot, World
-from trc.experiment.runconfig import TrainConfig
+from trc.experiment.run.config import TrainConfig, evaluation_seed
 from trc.method.agent import Agent
 from trc.method.bias import DEFAULT_BIAS, BiasConfig
 from trc.method.controller import BiasController, Trial
@@ -20,11 +20,6 @@ from trc.method.learner.learner import Learner
 from trc.method.map.bias import MapBias
 from trc.method.trainer import Outcome
 from trc.worlds.planning import path_efficiency, shortest_path
-
-
-def evaluation_seed(seed: int, start: int) -> int:
-    """Seed of the simulator's noise in the evaluation runs from start ``start`` (0: home)."""
-    return int(np.random.SeedSequence([seed, 0, start]).generate_state(1)[0])
 
 
 def greedy_trial(agent: Agent, learner: Learner, start: Pose, seed: int | None = None) -> Trial:
@@ -99,7 +94,7 @@ def evaluate(
 
     Both runs from one start meet the same sensor errors, seeded from (the run's noise seed,
     start); ``robot_factory`` makes the robot (the run's physics and noise are the caller's to
-    give it, ``trc.experiment.robots.sim_factory``).
+    give it, ``trc.experiment.run.robots.sim_factory``).
     """
     noise_seed, trainer, bias = run.sensor_seed, run.trainer, run.bias
     starts = starts_of(world)[:1] if home_only else starts_of(world)

@@ -34,7 +34,7 @@ class TrainConfig:
 
     def settings(self) -> dict[str, Any]:
         """What shapes the run's trials besides its length and its seed, as plain data (for the
-        records of a sweep: ``trc.experiment.records``)."""
+        records of a sweep: ``trc.experiment.sweep.records``)."""
         return {
             "no_bias": self.no_bias,
             "learner": dataclasses.asdict(self.learner),

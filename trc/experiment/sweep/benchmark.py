@@ -1,13 +1,13 @@
 """The benchmark: the bias alone and the learner on a suite of worlds, several seeds each.
 
-For every world and seed: a training run of the learner (``trc.experiment.training.train``, in
-``OUT/runs/<world>/seed_<k>``, ``<world>`` the world's name as a directory name,
-``trc.experiment.naming``), then from home the learner greedily and the bias alone, both with
-the run's trainer and bias settings, each against the shortest path (``trc.worlds.planning``):
-``reproduce.run_seed``. Each run's record is kept in ``OUT/records`` as it ends, so an
-interrupted benchmark resumes (``trc.experiment.records``). The records are aggregated over
-the worlds the bias alone reaches (on at least half of the world's seeds; ``bias_reaches``) and
-over those it does not.
+For every world and seed: a training run of the learner (``trc.experiment.run.training.train``,
+in ``OUT/runs/<world>/seed_<k>``, ``<world>`` the world's name as a directory name,
+``trc.experiment.sweep.naming``), then from home the learner greedily and the bias alone, both
+with the run's trainer and bias settings, each against the shortest path (``trc.worlds.planning``):
+``trc.experiment.run.seed.run_seed``. Each run's record is kept in ``OUT/records`` as it ends, so
+an interrupted benchmark resumes (``trc.experiment.sweep.records``). The records are aggregated
+over the worlds the bias alone reaches (on at least half of the world's seeds; ``bias_reaches``)
+and over those it does not.
 """
 
 from __future__ import annotations
@@ -26,19 +26,23 @@ from hal import SimConfig, World, load_world
 from hal.world import recorded_path
 from trc.envs.steady import STEADY_SHARE
 from trc.experiment.atomic import write_text
-from trc.experiment.executor import Executor, LocalExecutor
-from trc.experiment.naming import run_names
 from trc.experiment.progress import Progress
-from trc.experiment.records import RECORDS, run_recorded
-from trc.experiment.reproduce import first_success, learner_changes, run_seed
-from trc.experiment.runconfig import TrainConfig
-from trc.experiment.runfiles import success
-from trc.experiment.runplace import RunPlace, relative_run_dirs
+from trc.experiment.run.config import TrainConfig
+from trc.experiment.run.files import first_success, success
+from trc.experiment.run.seed import run_seed
 from trc.experiment.stats import LATE_TRIALS, fmt, late, median, share
+from trc.experiment.sweep.executor import Executor, LocalExecutor
+from trc.experiment.sweep.naming import run_names
+from trc.experiment.sweep.placement import RunPlace, relative_run_dirs
+from trc.experiment.sweep.records import RECORDS, run_recorded
+from trc.experiment.sweep.reproduce import learner_changes
 from trc.worlds.difficulty import difficulty
 from trc.worlds.generate import kind_of
 
-STEADY = STEADY_SHARE  # a run succeeds steadily with at least this share of goals over its late trials
+# a run succeeds consistently with at least this share of goals over its late trials (the tables'
+# "steady success", their key "steady"; the comparison's steady success is another rule:
+# trc.envs.steady)
+CONSISTENT = STEADY_SHARE
 LAST = LATE_TRIALS  # a run's late trials, which its late figures are taken over
 
 
@@ -57,8 +61,8 @@ class Job:
 
 
 def run_job(job: Job) -> tuple[dict[str, Any], bytes | None]:
-    """Train, then run greedily and the bias alone from home (``reproduce.run_seed``): the record,
-    and the run directory where it comes back to the driver (``RunPlace.pack``)."""
+    """Train, then run greedily and the bias alone from home (``trc.experiment.run.seed.run_seed``):
+    the record, and the run directory where it comes back to the driver (``RunPlace.pack``)."""
     world = job.world
     cfg = dataclasses.replace(job.cfg, seed=job.seed)
     start = time.perf_counter()
@@ -103,12 +107,13 @@ def run_job(job: Job) -> tuple[dict[str, Any], bytes | None]:
     return record, archive
 
 
-def aggregate(records: Sequence[dict[str, Any]], steady: float = STEADY) -> dict[str, Any]:
-    """Figures over a group of records (runs)."""
+def aggregate(records: Sequence[dict[str, Any]], consistent: float = CONSISTENT) -> dict[str, Any]:
+    """Figures over a group of records (runs); "steady": the share of runs whose late success is
+    at least ``consistent``."""
     return {
         "worlds": len({r["world"] for r in records}),
         "runs": len(records),
-        "steady": share([r["success_last"] >= steady for r in records]),
+        "steady": share([r["success_last"] >= consistent for r in records]),
         "ever_reached": share([r["first_success"] is not None for r in records]),
         "first_success": median([r["first_success"] for r in records]),
         "success_last": median([r["success_last"] for r in records]),
@@ -134,7 +139,7 @@ def bias_reaches(records: Sequence[dict[str, Any]]) -> set[str]:
     return {w for w, (hits, n) in bias_shares(records).items() if 2 * hits >= n}
 
 
-def summarize(records: Sequence[dict[str, Any]], steady: float = STEADY) -> dict[str, Any]:
+def summarize(records: Sequence[dict[str, Any]], consistent: float = CONSISTENT) -> dict[str, Any]:
     """The suite's figures: over the runs in the worlds the bias reaches (``bias_reaches``: all
     seeds of such a world), over those in the other worlds, and over all; and the share of worlds
     the bias reaches."""
@@ -144,9 +149,9 @@ def summarize(records: Sequence[dict[str, Any]], steady: float = STEADY) -> dict
     worlds = {r["world"] for r in records}
     return {
         "bias_reaches_worlds": len(bias_worlds) / len(worlds) if worlds else None,
-        "bias_reached": aggregate(reached, steady),
-        "bias_missed": aggregate(missed, steady),
-        "all": aggregate(records, steady),
+        "bias_reached": aggregate(reached, consistent),
+        "bias_missed": aggregate(missed, consistent),
+        "all": aggregate(records, consistent),
     }
 
 
@@ -161,7 +166,7 @@ def aggregate_rows(last: int = LAST) -> tuple[tuple[str, str, int], ...]:
     return (
         ("worlds", "worlds", 0),
         ("runs", "runs (worlds x seeds)", 0),
-        ("steady", f"runs with steady success (>= {STEADY:.0%} over the last {last} trials)", 2),
+        ("steady", f"runs with steady success (>= {CONSISTENT:.0%} over the last {last} trials)", 2),
         ("ever_reached", "runs that ever reached the goal", 2),
         ("first_success", "trial of first success (median of the runs that reached it)", 1),
         ("success_last", f"success over the last {last} trials (median)", 2),
@@ -211,7 +216,7 @@ def markdown(summary: dict[str, Any], records: Sequence[dict[str, Any]], title: 
         lines.append(
             f"| {name} | {rs[0]['kind']} | {fmt(rs[0]['shortest_m'])} | goal {hits}/{k} "
             f"| {fmt(a['bias_efficiency'])} | {fmt(a['first_success'], 1)} "
-            f"| {sum(r['success_last'] >= STEADY for r in rs)}/{k} | {fmt(a['success_last'])} "
+            f"| {sum(r['success_last'] >= CONSISTENT for r in rs)}/{k} | {fmt(a['success_last'])} "
             f"| {fmt(a['bias_calls_last'])} | {sum(success(r['greedy_outcome']) for r in rs)}/{k} "
             f"| {fmt(a['greedy_efficiency'])} |"
         )
@@ -221,7 +226,7 @@ def markdown(summary: dict[str, Any], records: Sequence[dict[str, Any]], title: 
 def figure(records: Sequence[dict[str, Any]], out: Path, title: str) -> Path:
     """Per world: the bias's path efficiencies beside the learner's greedy ones (one mark per
     seed each), failures at 0; the worlds the bias reaches (``bias_reaches``) shaded."""
-    from trc.experiment.figures import save_figure
+    from trc.experiment.run.figures import save_figure
     from trc.worlds.drawing import plt
 
     names = list(dict.fromkeys(r["world"] for r in records))
@@ -288,7 +293,7 @@ def benchmark(
 
     Each run's record is written to ``OUT/records/<world>/seed_<k>.json`` as it ends, and a run
     whose record exists is not run again (a record of other trials, another world file's task or
-    other settings is refused: ``trc.experiment.records``). Run directories are
+    other settings is refused: ``trc.experiment.sweep.records``). Run directories are
     ``OUT/runs/<world>/seed_<k>``; on an executor whose jobs do not share this machine's files,
     they come back with the records (``keep_runs``) or stay on the nodes (``RunPlace``).
     """

@@ -3,7 +3,7 @@ paths in a file of its own) and their checks when a run is resumed.
 
 A trial's row is appended to ``trials.csv`` and flushed to disk, its paths written once, so
 what a trial writes does not grow with the trials before it; the checkpoint
-(``trc.experiment.checkpoint``) is written after both, so it never counts a trial they lack, and
+(``trc.experiment.run.checkpoint``) is written after both, so it never counts a trial they lack, and
 a resumed run drops the rows and paths of a trial written before a kill that the checkpoint
 lacks (``resumed_rows``, ``check_trajectories``). A run of an earlier trc, all its paths in one
 ``trajectories.npz``, is given one file per trial when resumed.
@@ -99,6 +99,11 @@ def parse_rows(text: str, path: Path) -> list[TrialRow]:
 
 def success(outcome: str) -> bool:
     return outcome == Outcome.GOAL.value
+
+
+def first_success(rows: list[TrialRow]) -> int | None:
+    """Trial of the first success, ``None`` if none."""
+    return next((r.trial for r in rows if success(r.outcome)), None)
 
 
 def trajectory_path(out: str | Path, trial: int) -> Path:

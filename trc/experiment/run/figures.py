@@ -8,7 +8,7 @@ import numpy as np
 
 from hal import World
 from trc.experiment.atomic import atomic_path
-from trc.experiment.runfiles import TrialRow, success
+from trc.experiment.run.files import TrialRow, success
 from trc.method.controller import Trial
 from trc.method.map.bias import MapBias
 from trc.method.trainer import Outcome

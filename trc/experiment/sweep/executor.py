@@ -9,7 +9,7 @@ finish), for callers that write results as they come so that an interrupted swee
 started on the spot, or one that ``ray start --head`` runs (``address="auto"``, or a Ray client
 address ``ray://HOST:10001``). Every node needs trc installed; nothing else of this machine's
 files: a job carries its world and its settings, and its record (and, where asked, its run
-directory) comes back to the driver (``trc.experiment.runplace``).
+directory) comes back to the driver (``trc.experiment.sweep.placement``).
 """
 
 from __future__ import annotations
@@ -29,7 +29,7 @@ from trc.experiment.progress import Progress
 J = TypeVar("J")
 R = TypeVar("R")
 
-ROOT = Path(__file__).resolve().parents[2]  # the directory holding the trc and hal packages
+ROOT = Path(__file__).resolve().parents[3]  # the directory holding the trc and hal packages
 
 
 class ExecutorKind(StrEnum):
@@ -43,7 +43,7 @@ class Executor(Protocol):
     """Runs ``fn`` on every job; results in the jobs' order.
 
     ``shares_files``: whether the jobs run where the driver's files are (so a job may write its
-    run directory where the driver names it; ``trc.experiment.runplace``).
+    run directory where the driver names it; ``trc.experiment.sweep.placement``).
     """
 
     shares_files: bool

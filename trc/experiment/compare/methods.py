@@ -75,9 +75,8 @@ class BiasAlone:
 
     def run(self, world: World, seed: int, trials: int, run_dir: Path, options: RunOptions) -> dict[str, Any]:
         from trc.envs.steady import is_steady
-        from trc.experiment.evaluation import evaluation_seed
-        from trc.experiment.robots import sim_factory
-        from trc.experiment.runconfig import trial_seed
+        from trc.experiment.run.config import evaluation_seed, trial_seed
+        from trc.experiment.run.robots import sim_factory
         from trc.method.agent import Agent
         from trc.method.controller import BiasController
         from trc.method.trainer import Outcome
@@ -112,7 +111,7 @@ class BiasAlone:
 
 @dataclass(frozen=True)
 class LearnerMethod:
-    """The paper's learner (``trc.experiment.training.train``), with or without the bias, trained
+    """The paper's learner (``trc.experiment.run.training.train``), with or without the bias, trained
     with the paper's trainer (its reward, r = f1 + f2)."""
 
     name: str
@@ -125,9 +124,9 @@ class LearnerMethod:
         return None
 
     def run(self, world: World, seed: int, trials: int, run_dir: Path, options: RunOptions) -> dict[str, Any]:
-        from trc.experiment.reproduce import run_seed
-        from trc.experiment.runconfig import TrainConfig
-        from trc.experiment.runfiles import success
+        from trc.experiment.run.config import TrainConfig
+        from trc.experiment.run.files import success
+        from trc.experiment.run.seed import run_seed
         from trc.method.learner.presets import learner_config
 
         cfg = TrainConfig(

@@ -15,7 +15,7 @@ from typing import Any, Protocol, TypeVar
 
 from trc.experiment.atomic import write_text
 from trc.experiment.progress import Progress
-from trc.experiment.runplace import RunPlace, unpack
+from trc.experiment.sweep.placement import RunPlace, unpack
 
 RECORDS = "records"  # the directory of a sweep's records, under its output directory
 

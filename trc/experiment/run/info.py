@@ -9,10 +9,11 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+import trc.method.map.bias  # noqa: F401  (registers MapConfig, which BiasConfig reads a recorded map into)
 from hal import NoiseLevel, SimConfig, World
 from hal.world import recorded_path
-from trc.experiment import checkpoint
-from trc.experiment.runconfig import TrainConfig
+from trc.experiment.run import checkpoint
+from trc.experiment.run.config import TrainConfig
 from trc.method.bias import BiasConfig
 from trc.method.learner.config import LearnerConfig
 from trc.method.trainer import TrainerConfig

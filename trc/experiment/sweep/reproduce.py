@@ -1,30 +1,26 @@
-"""The paper's experiment over several seeds, and the table that sets it beside the paper."""
+"""The paper's experiment over several seeds (each ``trc.experiment.run.seed.run_seed``), and the
+table that sets it beside the paper."""
 
 from __future__ import annotations
 
 import dataclasses
 import json
-import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from hal import SimConfig, World, load_world
-from trc.envs.steady import STEADY_WINDOW, is_steady
+from hal import SimConfig, World
 from trc.experiment.atomic import write_text
-from trc.experiment.evaluation import evaluate
-from trc.experiment.executor import Executor, LocalExecutor
-from trc.experiment.records import RECORDS, run_recorded
-from trc.experiment.robots import sim_factory
-from trc.experiment.runconfig import TrainConfig
-from trc.experiment.runfiles import TrialRow, success
-from trc.experiment.runplace import RunPlace
+from trc.experiment.run.config import TrainConfig
+from trc.experiment.run.files import TrialRow, first_success, success
+from trc.experiment.run.seed import SeedResult, run_seed
 from trc.experiment.stats import fmt, late, late_window, median
-from trc.experiment.training import train
+from trc.experiment.sweep.executor import Executor, LocalExecutor
+from trc.experiment.sweep.placement import RunPlace
+from trc.experiment.sweep.records import RECORDS, run_recorded
 from trc.method.learner.config import LearnerConfig
 from trc.method.learner.presets import PRESETS
-from trc.worlds.planning import path_efficiency, shortest_path
 
 SHORTER = 0.99  # a greedy path counts as shorter than the bias's below this fraction of it
 
@@ -37,11 +33,6 @@ PAPER = {
     "bias_calls_late": "practically none (from trial 12)",
     "greedy_vs_bias_path": "shorter, smooth, 'planned-like'",
 }
-
-
-def first_success(rows: list[TrialRow]) -> int | None:
-    """Trial of the first success, ``None`` if none."""
-    return next((r.trial for r in rows if success(r.outcome)), None)
 
 
 def bias_quiet_after(rows: list[TrialRow], at_most: int = 1) -> int:
@@ -67,62 +58,6 @@ def r_spread(rows: Sequence[TrialRow]) -> float | None:
     """max - min of R over the successful ones of ``rows``, ``None`` with fewer than two."""
     rs = [r.total_reinforcement for r in rows if success(r.outcome)]
     return max(rs) - min(rs) if len(rs) >= 2 else None
-
-
-@dataclass
-class SeedResult:
-    seed: int
-    rows: list[TrialRow]
-    greedy_outcome: str
-    greedy_path_m: float | None  # None where the robot has no truth
-    greedy_r: float
-    bias_outcome: str
-    bias_path_m: float | None
-    shortest_m: float | None = None  # the shortest path from home [m]; None where there is none
-    greedy_steps: int | None = None  # steps of the greedy run from home
-    bias_steps: int | None = None  # steps of the bias's run from home
-
-    @property
-    def greedy_efficiency(self) -> float | None:
-        """Shortest / driven length of the greedy run from home where it reached the goal."""
-        return path_efficiency(self.shortest_m, self.greedy_path_m, reached=success(self.greedy_outcome))
-
-    @property
-    def bias_efficiency(self) -> float | None:
-        """Shortest / driven length of the bias's run from home where it reached the goal."""
-        return path_efficiency(self.shortest_m, self.bias_path_m, reached=success(self.bias_outcome))
-
-    def metrics(self) -> dict[str, Any]:
-        window = late(self.rows)
-        return {
-            "seed": self.seed,
-            "first_success": first_success(self.rows),
-            "bias_quiet_after": bias_quiet_after(self.rows),
-            "neurons": self.rows[-1].neurons,
-            "late_window": list(late_window(len(self.rows))),
-            "success_late": success_rate(window),
-            "r_spread_late": r_spread(window),
-            "bias_calls_late": median([r.bias_calls for r in window]),
-            "final_error_m": final_error(self.rows),
-            "greedy_outcome": self.greedy_outcome,
-            "greedy_path_m": self.greedy_path_m,
-            "greedy_r": self.greedy_r,
-            "greedy_efficiency": self.greedy_efficiency,
-            "bias_outcome": self.bias_outcome,
-            "bias_path_m": self.bias_path_m,
-            "bias_efficiency": self.bias_efficiency,
-            "shortest_path_m": self.shortest_m,
-        }
-
-    def as_record(self) -> dict[str, Any]:
-        """The result as plain data (``from_record`` reads it back)."""
-        out = dataclasses.asdict(self)
-        out["rows"] = [dataclasses.asdict(r) for r in self.rows]
-        return out
-
-    @classmethod
-    def from_record(cls, data: dict[str, Any]) -> SeedResult:
-        return cls(**{**data, "rows": [TrialRow(**r) for r in data["rows"]]})
 
 
 RECORD_FORMAT = 1  # the records in OUT/records/seed_<k>.json
@@ -158,53 +93,32 @@ def run_seed_job(job: SeedJob) -> tuple[dict[str, Any], bytes | None]:
     return record, archive
 
 
-def run_seed(
-    world: World | str | Path, out: str | Path, cfg: TrainConfig, until_steady: bool = False
-) -> SeedResult:
-    """Train, then evaluate from home: one seed's training run in the simulator (resumed where
-    ``out`` holds one), then the learner greedily and the bias alone from home, both with the
-    run's trainer and bias settings (``cfg.trainer``, ``cfg.bias``), against the shortest path.
-    ``until_steady``: the run stops at its first steady success (``trc.envs.steady.first_steady``),
-    ``cfg.trials`` its cap.
-
-    The one run of ``reproduce``, ``trc benchmark`` and ``trc compare``'s learners.
-    """
-    world = world if isinstance(world, World) else load_world(world)
-    factory = sim_factory(cfg.sim, cfg.noise, cfg.sensor_seed)
-
-    def steady(rows: list[Any]) -> bool:
-        return is_steady([int(success(r.outcome)) for r in rows[-STEADY_WINDOW:]])
-
-    resumed = Path(out, "learner.json").exists()
-    result = train(world, out, cfg, factory, resume=resumed, until=steady if until_steady else None)
-    if until_steady and len(result.rows) > cfg.trials:
-        raise ValueError(
-            f"{out}: holds a run of {len(result.rows)} trials, more than this one's cap of {cfg.trials}; "
-            "choose another --out"
-        )
-    if not until_steady and len(result.rows) != cfg.trials:  # a longer run's directory: not these figures
-        raise ValueError(
-            f"{out}: holds a run of {len(result.rows)} trials, this one is of {cfg.trials}; choose "
-            "another --out"
-        )
-    home = evaluate(world, result.learner, factory, cfg, home_only=True)[0]
-    shortest = shortest_path(world, home.pose).length_m
-    return SeedResult(
-        cfg.seed,
-        result.rows,
-        home.greedy.outcome.value,
-        home.greedy.path_length_m,
-        home.greedy.total_reinforcement,
-        home.bias.outcome.value,
-        home.bias.path_length_m,
-        shortest if math.isfinite(shortest) else None,
-        home.greedy.steps,
-        home.bias.steps,
-    )
+def seed_metrics(result: SeedResult) -> dict[str, Any]:
+    """One seed's figures of the reproduction table."""
+    window = late(result.rows)
+    return {
+        "seed": result.seed,
+        "first_success": first_success(result.rows),
+        "bias_quiet_after": bias_quiet_after(result.rows),
+        "neurons": result.rows[-1].neurons,
+        "late_window": list(late_window(len(result.rows))),
+        "success_late": success_rate(window),
+        "r_spread_late": r_spread(window),
+        "bias_calls_late": median([r.bias_calls for r in window]),
+        "final_error_m": final_error(result.rows),
+        "greedy_outcome": result.greedy_outcome,
+        "greedy_path_m": result.greedy_path_m,
+        "greedy_r": result.greedy_r,
+        "greedy_efficiency": result.greedy_efficiency,
+        "bias_outcome": result.bias_outcome,
+        "bias_path_m": result.bias_path_m,
+        "bias_efficiency": result.bias_efficiency,
+        "shortest_path_m": result.shortest_m,
+    }
 
 
 def summarize(results: list[SeedResult]) -> dict[str, Any]:
-    per_seed = [r.metrics() for r in results]
+    per_seed = [seed_metrics(r) for r in results]
     fails = sum(m["first_success"] is None for m in per_seed)
     shorter = sum(  # against the bias's path only where that reached the goal
         m["greedy_outcome"] == "goal"

@@ -14,7 +14,7 @@ seeded from (noise seed, trial), and the simulator starts every trial from the s
 build gives. The noise setting (``TrainConfig.noise``, ``noise_seed``) and the simulation's
 physics (``TrainConfig.sim``) are in the checkpoint's metadata, and a run is not resumed with
 others. One process at a time writes into a run directory
-(``trc.experiment.runlock``).
+(``trc.experiment.run.lock``).
 
 A trial the hardware aborts (``HardwareTimeout``) is recorded as ``aborted`` and teaches the
 learner nothing; after ``TrainConfig.max_aborted`` of them in a row the controller is taken to
@@ -34,11 +34,11 @@ from typing import TextIO
 import numpy as np
 
 from hal import HardwareTimeout, Robot, RobotSpec, World
-from trc.experiment import checkpoint
 from trc.experiment.atomic import remove_leftovers
 from trc.experiment.progress import Progress
-from trc.experiment.runconfig import TrainConfig, trial_seed
-from trc.experiment.runfiles import (
+from trc.experiment.run import checkpoint
+from trc.experiment.run.config import TrainConfig, trial_seed
+from trc.experiment.run.files import (
     CSV,
     LEGACY_TRAJECTORIES,
     RUN_FILES,
@@ -51,8 +51,8 @@ from trc.experiment.runfiles import (
     trailing_aborted,
     write_trajectory,
 )
-from trc.experiment.runinfo import RunInfo, check_same_run, run_meta
-from trc.experiment.runlock import run_lock
+from trc.experiment.run.info import RunInfo, check_same_run, run_meta
+from trc.experiment.run.lock import run_lock
 from trc.method.agent import Agent, check_limits
 from trc.method.bias import Bias, make_bias
 from trc.method.learner.learner import Learner
