@@ -14,6 +14,7 @@ from pathlib import Path
 from typing import Any
 
 from hal import Backend, NoiseLevel, Robot, RobotSpec, SimConfig, World
+from trc.cli.arguments import add_bias_argument, add_choice_argument, add_learner_argument
 from trc.experiment.run.robots import RobotFactory, sim_factory
 
 __all__ = ["RobotFactory", "sim_factory"]
@@ -22,12 +23,8 @@ __all__ = ["RobotFactory", "sim_factory"]
 def add_backend_arguments(parser: argparse.ArgumentParser, *, from_run: bool = False) -> None:
     """``--backend`` and the bus's settings; the simulation's physics (``add_sim_arguments``)."""
     group = parser.add_argument_group("robot backend")
-    group.add_argument(
-        "--backend",
-        type=Backend,
-        choices=list(Backend),
-        default=Backend.SIM,
-        help="sim (PyBullet, default) or can (a controller on a CAN bus)",
+    add_choice_argument(
+        group, "--backend", Backend, Backend.SIM, "sim (PyBullet, default) or can (a controller on a CAN bus)"
     )
     group.add_argument(
         "--interface",
@@ -56,12 +53,12 @@ def add_noise_arguments(
     ``seed_default`` says in the help what a missing ``--noise-seed`` means.
     """
     group = parser.add_argument_group("sensor noise of the simulated robot")
-    group.add_argument(
+    add_choice_argument(
+        group,
         "--noise",
-        type=NoiseLevel,
-        choices=list(NoiseLevel),
-        default=None if from_run else NoiseLevel.NONE,
-        help="none (default" + (": the run's" if from_run else "") + ") or realistic "
+        NoiseLevel,
+        None if from_run else NoiseLevel.NONE,
+        "none (default" + (": the run's" if from_run else "") + ") or realistic "
         "(hal.SensorNoise.realistic(): sonar, gyro noise and bias, wheel radii); for an external "
         "CAN controller, what it was started with (trc mock-controller --noise)",
     )
@@ -164,8 +161,6 @@ def add_run_arguments(
 ) -> None:
     """What a training run takes besides its length and seed: ``--no-bias``, ``--learner``, the
     sensor noise and (with ``sim``) the physics."""
-    from trc.cli import add_bias_argument, add_learner_argument
-
     parser.add_argument(
         "--no-bias", action="store_true", help="zero prototypes instead of the bias component"
     )

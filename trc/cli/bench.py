@@ -7,8 +7,9 @@ from collections.abc import Callable
 from typing import Any
 
 from hal import load_world
-from trc.cli import add_json_argument, add_world_argument, print_json
+from trc.cli.arguments import add_json_argument, add_world_argument
 from trc.cli.backends import add_sim_arguments, sim_of
+from trc.cli.output import print_json
 
 
 def _rounds(args: argparse.Namespace) -> dict[str, int]:

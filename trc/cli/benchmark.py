@@ -4,38 +4,30 @@ from __future__ import annotations
 
 import argparse
 import sys
-from pathlib import Path
 from typing import Any
 
-from trc.cli import (
-    add_executor_arguments,
-    add_json_argument,
+from trc.cli.arguments import (
     add_seed_arguments,
+    add_sweep_output,
+    add_worlds_argument,
     check_seed_arguments,
     executor_of,
     output_directory,
-    print_json,
 )
 from trc.cli.backends import add_run_arguments, train_config_of
+from trc.cli.output import print_json
 
 
 def register(sub: Any) -> None:
     parser = sub.add_parser(
         "benchmark", help="the bias alone and the learner on many worlds; benchmark.md / .json / .png"
     )
-    parser.add_argument(
-        "--worlds",
-        nargs="+",
-        type=Path,
-        required=True,
-        metavar="DIR|FILE",
-        help="world files, or directories of them (e.g. suite, the shipped suite)",
+    add_worlds_argument(
+        parser, "--worlds", "world files, or directories of them (e.g. suite, the shipped suite)"
     )
     add_seed_arguments(parser, 3, "per world")
     add_run_arguments(parser)
-    parser.add_argument("--out", type=Path, default=Path("runs/benchmark"), help="output directory")
-    add_executor_arguments(parser)
-    add_json_argument(parser)
+    add_sweep_output(parser, "runs/benchmark")
     parser.set_defaults(func=run)
 
 
@@ -56,11 +48,11 @@ def run(args: argparse.Namespace) -> int:
             doc = benchmark(
                 files,
                 args.out,
-                args.seeds,
-                cfg,
-                args.first_seed,
-                executor,
-                progress,
+                seeds=args.seeds,
+                cfg=cfg,
+                first_seed=args.first_seed,
+                executor=executor,
+                progress=progress,
                 keep_runs=args.keep_runs,
             )
     finally:

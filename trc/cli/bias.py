@@ -7,16 +7,9 @@ from pathlib import Path
 from typing import Any
 
 from hal import Pose, SimConfig, World, load_world
-from trc.cli import (
-    add_bias_argument,
-    add_json_argument,
-    add_world_argument,
-    fmt_efficiency,
-    fmt_length,
-    metres,
-    print_json,
-)
+from trc.cli.arguments import add_bias_argument, add_json_argument, add_world_argument
 from trc.cli.backends import add_sim_arguments, sim_of
+from trc.cli.output import fmt_efficiency, fmt_length, metres, print_json
 from trc.method.bias import BiasConfig
 
 

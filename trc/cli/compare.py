@@ -7,17 +7,18 @@ import sys
 from pathlib import Path
 from typing import Any
 
-from trc.cli import (
+from trc.cli.arguments import (
     add_bias_argument,
     add_executor_arguments,
     add_json_argument,
     add_seed_arguments,
+    add_worlds_argument,
     check_seed_arguments,
     executor_of,
     output_directory,
-    print_json,
 )
 from trc.cli.backends import add_sim_arguments, sim_of
+from trc.cli.output import print_json
 
 
 def register(sub: Any) -> None:
@@ -28,14 +29,7 @@ def register(sub: Any) -> None:
         help="learning by biasing beside the bias alone, the learner without it, PPO, SAC and residual "
         "SAC; compare.md / .json / .png",
     )
-    parser.add_argument(
-        "--world",
-        nargs="+",
-        type=Path,
-        required=True,
-        metavar="DIR|FILE",
-        help="world files, or directories of them",
-    )
+    add_worlds_argument(parser, "--world", "world files, or directories of them")
     add_seed_arguments(parser, 3, "per world")
     parser.add_argument(
         "--methods",

@@ -7,8 +7,9 @@ import math
 from typing import Any
 
 from hal import Command, NoiseLevel, Pose, Robot, SensorNoise, SimConfig, World, load_world
-from trc.cli import add_json_argument, add_pose_argument, add_world_argument, print_json
+from trc.cli.arguments import add_choice_argument, add_json_argument, add_pose_argument, add_world_argument
 from trc.cli.backends import RobotFactory, add_backend_arguments, robot_factory, sim_of
+from trc.cli.output import print_json
 from trc.method.estimator import PoseEstimator
 from trc.method.odometry import Odometry
 
@@ -26,12 +27,8 @@ def register(sub: Any) -> None:
     )
     parser.add_argument("--seconds", type=float, default=10.0, help="how long [s]")
     parser.add_argument("--speed", type=float, default=0.3, metavar="M_PER_S", help="speed [m/s]")
-    parser.add_argument(
-        "--noise",
-        type=NoiseLevel,
-        choices=list(NoiseLevel),
-        default=NoiseLevel.NONE,
-        help="simulated sensor errors (default none)",
+    add_choice_argument(
+        parser, "--noise", NoiseLevel, NoiseLevel.NONE, "simulated sensor errors (default none)"
     )
     parser.add_argument("--seed", type=int, default=0, help="seed of the sensor errors")
     add_backend_arguments(parser)

@@ -8,8 +8,9 @@ from pathlib import Path
 from typing import Any
 
 from hal import load_world
-from trc.cli import add_json_argument, fmt_efficiency, fmt_length, metres, print_json
+from trc.cli.arguments import add_json_argument
 from trc.cli.backends import add_backend_arguments, add_noise_arguments, noise_of, robot_factory, sim_of
+from trc.cli.output import fmt_efficiency, fmt_length, metres, print_json
 
 
 def register(sub: Any) -> None:

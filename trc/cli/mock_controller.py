@@ -8,7 +8,7 @@ import math
 import sys
 from typing import Any
 
-from trc.cli import add_world_argument
+from trc.cli.arguments import add_world_argument
 from trc.cli.backends import add_noise_arguments, add_sim_arguments, noise_of, sim_of
 
 

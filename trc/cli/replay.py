@@ -7,7 +7,8 @@ import sys
 from pathlib import Path
 from typing import Any
 
-from trc.cli import add_json_argument, print_json
+from trc.cli.arguments import add_json_argument
+from trc.cli.output import print_json
 
 
 def register(sub: Any) -> None:

@@ -3,21 +3,19 @@
 from __future__ import annotations
 
 import argparse
-from pathlib import Path
 from typing import Any
 
 from hal import load_world
-from trc.cli import (
-    add_executor_arguments,
-    add_json_argument,
+from trc.cli.arguments import (
     add_seed_arguments,
+    add_sweep_output,
     add_world_argument,
     check_seed_arguments,
     executor_of,
     output_directory,
-    print_json,
 )
 from trc.cli.backends import add_run_arguments, train_config_of
+from trc.cli.output import print_json
 
 
 def register(sub: Any) -> None:
@@ -25,9 +23,7 @@ def register(sub: Any) -> None:
     add_world_argument(parser)
     add_seed_arguments(parser, 10, "in all")
     add_run_arguments(parser, "each run's seed")
-    parser.add_argument("--out", type=Path, default=Path("runs/reproduce"), help="output directory")
-    add_executor_arguments(parser)
-    add_json_argument(parser)
+    add_sweep_output(parser, "runs/reproduce")
     parser.set_defaults(func=run)
 
 
@@ -44,7 +40,6 @@ def run(args: argparse.Namespace) -> int:
             args.out,
             args.seeds,
             cfg,
-            workers=args.workers,
             first_seed=args.first_seed,
             executor=executor,
             keep_runs=args.keep_runs,

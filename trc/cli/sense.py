@@ -6,8 +6,9 @@ import argparse
 from typing import Any
 
 from hal import Pose, World, load_world
-from trc.cli import add_json_argument, add_pose_argument, add_world_argument, print_json
+from trc.cli.arguments import add_json_argument, add_pose_argument, add_world_argument
 from trc.cli.backends import RobotFactory, add_backend_arguments, robot_factory, sim_factory
+from trc.cli.output import print_json
 from trc.method.regions import region_depths, region_dict, region_masks
 
 

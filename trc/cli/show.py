@@ -11,7 +11,7 @@ from typing import Any
 import numpy as np
 
 from hal import REGIONS, Pose, SimConfig, World, load_world
-from trc.cli import add_pose_argument, add_world_argument
+from trc.cli.arguments import add_pose_argument, add_world_argument
 from trc.cli.backends import add_sim_arguments, sim_of
 
 REGION_COLORS = ("tab:red", "tab:orange", "tab:olive", "tab:cyan", "tab:blue")

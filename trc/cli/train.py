@@ -9,15 +9,9 @@ from pathlib import Path
 from typing import Any
 
 from hal import World, load_world
-from trc.cli import (
-    add_json_argument,
-    add_world_argument,
-    fmt_efficiency,
-    fmt_length,
-    metres,
-    print_json,
-)
+from trc.cli.arguments import add_json_argument, add_world_argument
 from trc.cli.backends import add_backend_arguments, add_run_arguments, robot_factory, train_config_of
+from trc.cli.output import fmt_efficiency, fmt_length, metres, print_json
 from trc.method.bias import BiasConfig
 
 

@@ -9,7 +9,8 @@ from typing import Any
 
 from hal import WORLDS_DIR
 from hal.world import shipped_world
-from trc.cli import add_json_argument, print_json
+from trc.cli.arguments import add_json_argument
+from trc.cli.output import print_json
 
 
 def register(sub: Any) -> None:

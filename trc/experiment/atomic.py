@@ -25,12 +25,9 @@ def _create_beside(path: Path) -> Path:
     """A new empty file ``.NAME.XXXXXXXX.SUFFIX`` beside ``path``, mode 0666 less the umask."""
     for _ in range(100):
         tmp = path.with_name(f".{path.name}.{secrets.token_hex(4)}{path.suffix}")
-        try:
-            fd = os.open(tmp, os.O_CREAT | os.O_EXCL | os.O_WRONLY, 0o666)
-        except FileExistsError:
-            continue
-        os.close(fd)
-        return tmp
+        with contextlib.suppress(FileExistsError):  # a name taken: draw another
+            os.close(os.open(tmp, os.O_CREAT | os.O_EXCL | os.O_WRONLY, 0o666))
+            return tmp
     raise FileExistsError(f"{path.parent}: no free temporary name beside {path.name}")
 
 

@@ -22,7 +22,7 @@ from collections.abc import Callable, Sequence
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from enum import StrEnum
 from pathlib import Path
-from typing import Any, Protocol, TypeVar
+from typing import Any, TypeVar
 
 from trc.experiment.progress import Progress
 
@@ -39,33 +39,19 @@ class ExecutorKind(StrEnum):
     RAY = "ray"
 
 
-class Executor(Protocol):
-    """Runs ``fn`` on every job; results in the jobs' order.
-
-    ``shares_files``: whether the jobs run where the driver's files are (so a job may write its
-    run directory where the driver names it; ``trc.experiment.sweep.placement``).
-    """
-
-    shares_files: bool
-
-    def map(
-        self,
-        fn: Callable[[Any], R],
-        jobs: Sequence[Any],
-        progress: Progress | None = None,
-        label: Any = None,
-        done: Callable[[int, R], None] | None = None,
-    ) -> list[R]: ...
-
-
 def _note(label: Callable[[Any], str] | None, job: Any) -> str:
     return label(job) if label is not None else ""
 
 
-class ExecutorBase:
-    """What every executor does around running the jobs (python-can's ``BusABC`` manner): the
-    results in the jobs' order, ``done`` and the progress bar as each job ends, the first job's
-    failure raised once the others have ended. Subclasses run the jobs (``_run``)."""
+class Executor:
+    """Runs ``fn`` on every job; results in the jobs' order. What every executor does around
+    running the jobs is written once here (python-can's ``BusABC`` manner): the results in the
+    jobs' order, ``done`` and the progress bar as each job ends, the first job's failure raised
+    once the others have ended. Subclasses run the jobs (``_run``).
+
+    ``shares_files``: whether the jobs run where the driver's files are (so a job may write its
+    run directory where the driver names it; ``trc.experiment.sweep.placement``).
+    """
 
     shares_files: bool
 
@@ -99,7 +85,7 @@ class ExecutorBase:
         raise NotImplementedError
 
 
-class LocalExecutor(ExecutorBase):
+class LocalExecutor(Executor):
     """Processes on this machine (``workers``: default the cores); one worker runs in-process."""
 
     shares_files = True
@@ -169,7 +155,7 @@ def _stop(pool: ProcessPoolExecutor, grace_s: float = 2.0) -> None:
                 proc.join(1.0)
 
 
-class RayExecutor(ExecutorBase):
+class RayExecutor(Executor):
     """Jobs as Ray tasks, one CPU each (``pip install -e ".[cluster]"``).
 
     Args:

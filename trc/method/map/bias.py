@@ -19,7 +19,7 @@ import numpy as np
 from hal import Pose, RobotSpec
 from trc.method.bias import BiasConfig, bias_turn_rate, reads_recorded_map
 from trc.method.geometry import goal_angle
-from trc.method.map.grid import OccupancyGrid, check_positive
+from trc.method.map.grid import OccupancyGrid, check_positive, check_within
 from trc.method.map.passage import PASSAGES, Passage
 from trc.method.map.planner import GridGraph, Plan, PlannerConfig, cell_costs, outdated, update_costs
 from trc.method.observation import Observation
@@ -49,8 +49,7 @@ class MapConfig(PlannerConfig):
             raise ValueError(f"MapConfig.passage: expected one of {expected}, got {self.passage!r}")
         if not 0 < self.corridor_m <= 5:
             raise ValueError(f"MapConfig.corridor_m: expected more than 0 to 5 m, got {self.corridor_m!r}")
-        if not 0 <= self.clear_d_a <= 1:
-            raise ValueError(f"MapConfig.clear_d_a: expected 0 to 1, got {self.clear_d_a!r}")
+        check_within(self, ("clear_d_a", 0.0, 1.0, "0 to 1"))
 
     def make_bias(
         self, cfg: BiasConfig, spec: RobotSpec, arena: tuple[float, float], goal: tuple[float, float]

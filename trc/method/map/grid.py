@@ -52,23 +52,16 @@ class GridConfig:
     occupied_above: float = 0.4  # a cell with log odds above this is an obstacle to the planner [1]
 
     def __post_init__(self) -> None:
-        name = type(self).__name__  # the settings that extend these name themselves in the messages
+        # the settings that extend these (PlannerConfig, MapConfig) name themselves in the messages
         check_positive(self, ("cell_m", "l_occupied", "l_bumper", "l_bound", "arc_depth_m"))
-        if not 0.02 <= self.cell_m <= 1.0:
-            raise ValueError(f"{name}.cell_m: expected 0.02 to 1 m, got {self.cell_m!r}")
+        check_within(self, ("cell_m", 0.02, 1.0, "0.02 to 1 m"), ("margin_m", 0.0, 10.0, "0 to 10 m"))
+        check_within(self, ("arc_half_angle_rad", 0.0, math.pi / 2, "0 to pi/2 rad"))
+        name = type(self).__name__
         if not (math.isfinite(self.l_free) and self.l_free < 0):
             raise ValueError(f"{name}.l_free: expected a finite number < 0, got {self.l_free!r}")
-        if not 0 <= self.margin_m <= 10:
-            raise ValueError(f"{name}.margin_m: expected 0 to 10 m, got {self.margin_m!r}")
-        if not 0 <= self.arc_half_angle_rad <= math.pi / 2:
-            raise ValueError(
-                f"{name}.arc_half_angle_rad: expected 0 to pi/2 rad, got {self.arc_half_angle_rad!r}"
-            )
         if not 0 <= self.occupied_above < self.l_bound:
-            raise ValueError(
-                f"{name}.occupied_above: expected 0 <= it < l_bound ({self.l_bound:g}), "
-                f"got {self.occupied_above!r}"
-            )
+            expected = f"0 <= it < l_bound ({self.l_bound:g})"
+            raise ValueError(f"{name}.occupied_above: expected {expected}, got {self.occupied_above!r}")
 
 
 def check_positive(cfg: object, names: tuple[str, ...]) -> None:
@@ -78,6 +71,15 @@ def check_positive(cfg: object, names: tuple[str, ...]) -> None:
         value = getattr(cfg, name)
         if not (isinstance(value, int | float) and math.isfinite(value) and value > 0):
             raise ValueError(f"{type(cfg).__name__}.{name}: expected a finite number > 0, got {value!r}")
+
+
+def check_within(cfg: object, *bounds: tuple[str, float, float, str]) -> None:
+    """A ``ValueError`` naming the first field of ``bounds`` (name, low, high, the range in words)
+    whose value in ``cfg`` lies outside [low, high]."""
+    for name, low, high, words in bounds:
+        value = getattr(cfg, name)
+        if not low <= value <= high:
+            raise ValueError(f"{type(cfg).__name__}.{name}: expected {words}, got {value!r}")
 
 
 @dataclass(frozen=True)

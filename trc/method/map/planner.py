@@ -26,7 +26,7 @@ from scipy.sparse import csr_matrix
 from scipy.sparse.csgraph import dijkstra
 
 from hal import Pose
-from trc.method.map.grid import GridConfig, GridGeometry, check_positive
+from trc.method.map.grid import GridConfig, GridGeometry, check_positive, check_within
 from trc.method.observation import Array, Indices
 
 BLOCKED_COST = 1000.0  # cost per metre through a cell the map shows occupied [1]
@@ -54,8 +54,7 @@ class PlannerConfig(GridConfig):
                 f"{name}: expected inflation_m 0 to 5 m and inflation_share 0 to 1, got "
                 f"{self.inflation_m!r}, {self.inflation_share!r}"
             )
-        if not 0 <= self.clearance_m <= 5:
-            raise ValueError(f"{name}.clearance_m: expected 0 to 5 m, got {self.clearance_m!r}")
+        check_within(self, ("clearance_m", 0.0, 5.0, "0 to 5 m"))
 
 
 def cell_costs(occupied: npt.NDArray[np.bool_], cfg: PlannerConfig) -> Array:
@@ -198,4 +197,3 @@ def outdated(plan: Plan, cost: Array, start: tuple[float, float], margin_m: floa
     cx, cy = geo.centre(iy, ix)
     via = np.hypot(cx - start[0], cy - start[1]) + best
     return bool(np.any(via < plan.cost_to_goal.reshape(-1)[path[0]] - margin_m))
-
