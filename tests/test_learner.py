@@ -728,3 +728,22 @@ def test_self_imitation_drives_the_best_route_again_after_a_failure() -> None:
     learner.end(SimpleNamespace(outcome=Outcome.COLLISION, bias_calls=0, neurons=3, total_reinforcement=-3.0))
     assert learner.net.weights[:3].tolist() == [0.0, 0.05, 0.0]  # the best route's neurons reset
     assert learner.net.prototypes[[0, 2]].tolist() == pytest.approx([0.2, -0.1])
+
+
+def test_the_actor_updates_and_the_replacements_are_small_objects_chosen_by_name() -> None:
+    from trc.method.learner.actor import ACTOR_UPDATES
+    from trc.method.learner.replacement import REPLACEMENTS
+
+    always, positive = ACTOR_UPDATES["always"], ACTOR_UPDATES["positive"]
+    assert always.learns(-1.0) and always.learns(0.0) and always.learns(0.5)
+    assert positive.learns(0.5) and not positive.learns(0.0) and not positive.learns(-1.0)
+    neuron = np.array([2, 0, 2, 5, 0], dtype=np.int64)
+    action = np.array([0.1, 0.2, 0.3, 0.4, 0.5])
+    neurons, last = REPLACEMENTS["last"](neuron, action)
+    assert neurons.tolist() == [0, 2, 5] and last == pytest.approx([0.5, 0.3, 0.4])
+    neurons, mean = REPLACEMENTS["mean"](neuron, action)
+    assert neurons.tolist() == [0, 2, 5] and mean == pytest.approx([0.35, 0.2, 0.4])
+    with pytest.raises(ValueError, match="LearnerConfig.actor_update: expected one of 'always', 'positive'"):
+        LearnerConfig(actor_update="sometimes")
+    with pytest.raises(ValueError, match="LearnerConfig.replacement: expected one of 'last', 'mean'"):
+        LearnerConfig(replacement="first")

@@ -3,6 +3,7 @@ hand-computed grids; a 1 m gap kept open; the map in checkpoints and on the comm
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import math
 from pathlib import Path
@@ -16,16 +17,34 @@ from hal.sim import SimRobot
 from hal.types import Region
 from trc.cli import main
 from trc.experiment.run import checkpoint
-from trc.experiment.run.robots import sim_factory
 from trc.experiment.run.config import TrainConfig
+from trc.experiment.run.robots import sim_factory
 from trc.experiment.run.training import train
 from trc.method.agent import Agent
-from trc.method.bias import BiasConfig, FuzzyBias, bias_turn_rate
+from trc.method.bias import BiasConfig, FuzzyBias, bias_turn_rate, make_bias
 from trc.method.controller import BiasController
 from trc.method.map.bias import MapBias, MapConfig
 from trc.method.map.biases import bias_config
-from trc.method.map.grid import GridGeometry, OccupancyGrid, distinct, fan, inverse_sonar, log_odds_update
-from trc.method.map.planner import BLOCKED_COST, GridGraph, Plan, cell_costs, outdated, update_costs
+from trc.method.map.grid import (
+    GridConfig,
+    GridGeometry,
+    OccupancyGrid,
+    distinct,
+    fan,
+    inverse_sonar,
+    log_odds_update,
+)
+from trc.method.map.passage import PASSAGES, AsSensed, ClearWay, Corridor, corridor_ranges
+from trc.method.map.planner import (
+    BLOCKED_COST,
+    GridGraph,
+    Plan,
+    PlannerConfig,
+    cell_costs,
+    outdated,
+    update_costs,
+)
+from trc.method.regions import region_depths, region_masks
 from trc.method.trainer import TrainerConfig
 
 CFG = MapConfig(margin_m=0.0)
@@ -354,3 +373,79 @@ def test_the_map_bias_runs_unchanged_over_can(tmp_path: Path) -> None:
     assert rows["can"] == rows["sim"]
     maps = {k: np.load(next(v.glob("learner-*.npz")))["map"] for k, v in runs.items()}
     assert maps["can"].any() and np.array_equal(maps["can"], maps["sim"])
+
+
+def test_the_geometry_converts_points_cells_and_flat_indices_both_ways() -> None:
+    geo = GridGeometry((-0.5, -0.5), 0.1, (90, 110))
+    iy, ix, _ = geo.cells(np.array([0.0, 10.45]), np.array([0.0, 7.45]))
+    flat = geo.index(iy, ix)
+    assert flat.tolist() == [5 * 110 + 5, 79 * 110 + 109]
+    rows, cols = geo.rows_columns(flat)
+    assert rows.tolist() == iy.tolist() and cols.tolist() == ix.tolist()
+    x, y = geo.centre(rows, cols)
+    assert x == pytest.approx([0.05, 10.45]) and y == pytest.approx([0.05, 7.45])
+    assert geo.cell_of((0.0, 0.0)) == flat[0]
+    assert geo.cell_of((-9.0, 99.0)) == geo.index(np.int64(89), np.int64(0))  # clipped into the grid
+
+
+def test_each_passage_gives_the_rules_their_depths_and_settings() -> None:
+    spec = RobotSpec.from_urdf()
+    cfg = BiasConfig()
+    pose, waypoint = Pose(0.55, 2.05, 0.0), (1.55, 2.05)
+    blind = SimpleNamespace(depths=np.full(5, 1.0), pose=pose, theta=0.0, reading=None)
+    assert AsSensed(cfg)(blind, waypoint) == (blind.depths, cfg)
+    corridor = Corridor(cfg, spec, 0.45)
+    assert corridor(blind, waypoint) == (blind.depths, cfg)  # no reading kept: the depths as sensed
+    ranges = np.full(spec.n_sonars, 1.0)
+    reading = SimpleNamespace(sonar_ranges=ranges)
+    seen = SimpleNamespace(depths=np.full(5, 1.0), pose=pose, theta=0.0, reading=reading)
+    depths, same = corridor(seen, waypoint)
+    expected = region_depths(corridor_ranges(spec, pose, ranges, waypoint, 0.45), region_masks(spec))
+    assert same is cfg and np.array_equal(depths, expected)
+    assert depths.max() == spec.sonar_max_range_m  # the echoes off the way read as nothing there
+    geo = GridGeometry((0.0, 0.0), 0.1, (40, 40))
+    free = np.zeros(geo.shape, dtype=bool)
+    open_plan = Plan(geo, (3.55, 2.05), cell_costs(free, CFG), GridGraph(geo.shape))
+    depths, lowered = ClearWay(cfg, 0.5, lambda p: open_plan)(blind, waypoint)
+    assert lowered == dataclasses.replace(cfg, d_a=0.5) and depths is blind.depths
+    blocked = free.copy()
+    blocked[20, 10] = True  # on the way, at (1.05, 2.05)
+    closed_plan = Plan(geo, (3.55, 2.05), cell_costs(blocked, CFG), GridGraph(geo.shape))
+    assert ClearWay(cfg, 0.5, lambda p: closed_plan)(blind, waypoint) == (blind.depths, cfg)
+    assert set(PASSAGES) == {"none", "corridor", "clear"}
+
+
+@pytest.mark.parametrize("passage", ["none", "corridor", "clear"])
+def test_the_map_bias_drives_its_passage_s_depths_and_settings(paper_world, passage: str) -> None:
+    spec = RobotSpec.from_urdf()
+    cfg = BiasConfig(map=MapConfig(passage=passage))
+    bias = make_bias(cfg, spec, paper_world.arena, paper_world.goal)
+    assert isinstance(bias, MapBias)
+    assert isinstance(make_bias(BiasConfig(), spec, paper_world.arena, paper_world.goal), FuzzyBias)
+    bumpers = np.zeros(len(spec.bumpers), dtype=bool)
+    reading = SimpleNamespace(sonar_ranges=np.full(spec.n_sonars, 1.2), bumpers=bumpers)
+    obs = SimpleNamespace(depths=np.full(5, 1.2), pose=paper_world.home, theta=0.0, reading=reading)
+    bias.begin(obs)
+    waypoint = bias.waypoint(obs.pose)
+    depths, used = bias.passage(obs, waypoint)
+    theta = math.atan2(waypoint[1] - obs.pose.y, waypoint[0] - obs.pose.x) - obs.pose.theta
+    assert bias(obs) == pytest.approx(float(bias_turn_rate(depths, theta, used)))
+
+
+@pytest.mark.parametrize(
+    ("settings", "fields", "message"),
+    [
+        (GridConfig, {"cell_m": 5.0}, "GridConfig.cell_m: expected 0.02 to 1 m"),
+        (PlannerConfig, {"clearance_m": 9.0}, "PlannerConfig.clearance_m: expected 0 to 5 m"),
+        (MapConfig, {"clear_d_a": 2}, "MapConfig.clear_d_a: expected 0 to 1, got 2"),
+        (MapConfig, {"passage": "wide"}, "MapConfig.passage: expected one of none, corridor, clear"),
+    ],
+)
+def test_each_part_of_the_map_s_settings_names_itself_in_its_errors(settings, fields, message) -> None:
+    with pytest.raises(ValueError, match=message):
+        settings(**fields)
+
+
+def test_the_map_bias_s_settings_are_one_record_of_fields_as_a_run_keeps_them() -> None:
+    extra = {"lookahead_m": 1.0, "passage": "corridor", "corridor_m": 0.45, "clear_d_a": 0.5}
+    assert dataclasses.asdict(MapConfig()) == {**dataclasses.asdict(PlannerConfig()), **extra}
