@@ -7,9 +7,8 @@ region depths D_j (eq. 1) and the angle theta from the heading to the goal.
 
 Membership functions (break points in ``BiasConfig``):
 
-- depth: ``near`` is 1 up to 0.3 m and falls linearly to 0 at 1.4 m; ``far = 1 - near``. (With
-  far starting at 1.2 m obstacles were seen too late; out to the 2.0 m time-out the arena walls
-  would dominate.)
+- depth: ``near`` is 1 up to 0.3 m and falls linearly to 0 at 1.4 m; ``far = 1 - near``
+  (``docs/bias.md`` on the choice).
 - goal angle theta (positive when the goal is to the left): ``left`` rises linearly from 0 at
   0 deg to 1 at +45 deg, ``right`` the mirror image, ``front = 1 - left - right`` (a triangle
   on [-45, 45] deg). The three form a partition of unity.
