@@ -181,15 +181,15 @@ class BiasConfig:
     d_g: float = 0.1  # desirability of goal following d_g (eq. 2)
     max_turn_rate_rps: float = math.pi / 9  # the singletons L and R sit at +- this [rad/s]
     tie_break: str = "open"  # L and R both active with the front near: "open" or "centroid" (``decide``)
-    # the goal input θ towards a waypoint on the robot's own map: its ``MapSettings``
-    # (``trc.method.map.bias.MapConfig``, which its users read as such); None: towards the goal
-    # itself, the paper's bias
+    # the goal input θ towards a waypoint on the robot's own map: a ``MapSettings``
+    # (``trc.method.map.bias.MapConfig``; typed ``Any``, as its readers take it for that class);
+    # None: towards the goal itself, the paper's bias
     map: Any = None
 
     def __post_init__(self) -> None:
         if isinstance(self.map, dict):  # as a run's metadata holds it
             if not _recorded_map:
-                raise ValueError("BiasConfig.map: a recorded map's settings, but none are loaded to read it")
+                raise ValueError("BiasConfig.map: a recorded map, but no map's settings to read it into")
             try:
                 object.__setattr__(self, "map", _recorded_map[0](**self.map))
             except TypeError as exc:

@@ -26,14 +26,14 @@ def greedy_trial(agent: Agent, learner: Learner, start: Pose, seed: int | None =
     """A deterministic run (sigma = 0, no learning) of ``learner`` from ``start`` (``seed``: the
     robot's noise). The learner's map, where its bias keeps one, is as it was before the run:
     each greedy run starts from the map the training left."""
-    memory = None if learner.bias_map is None else learner.bias_map.copy()
+    saved = None if learner.bias_map is None else learner.bias_map.copy()
     learner.greedy = True
     try:
         return agent.run_trial(learner, start, seed=seed)
     finally:
         learner.greedy = False
-        if memory is not None:
-            learner.bias_map = memory
+        if saved is not None:
+            learner.bias_map = saved
 
 
 def bias_trial(
@@ -41,13 +41,14 @@ def bias_trial(
     start: Pose,
     cfg: BiasConfig = DEFAULT_BIAS,
     seed: int | None = None,
-    memory: npt.NDArray[np.float64] | None = None,
+    bias_map: npt.NDArray[np.float64] | None = None,
 ) -> Trial:
     """A run of the bias component alone from ``start`` (``seed``: the robot's noise); a bias on
-    the map starts from ``memory`` (a learner's map) where given, else from an empty map."""
+    the map starts from ``bias_map`` (a learner's, ``Learner.bias_map``) where given, else from an
+    empty map."""
     bias = agent.make_bias(cfg)
-    if memory is not None and isinstance(bias, MapBias):
-        bias.grid.load(memory)
+    if bias_map is not None and isinstance(bias, MapBias):
+        bias.grid.load(bias_map)
     return agent.run_trial(BiasController(cfg, bias), start, seed=seed)
 
 
@@ -104,6 +105,6 @@ def evaluate(
         for k, (name, pose) in enumerate(starts):
             seed = evaluation_seed(noise_seed, k)
             greedy = greedy_trial(agent, learner, pose, seed)
-            alone = bias_trial(agent, pose, bias, seed=seed, memory=learner.bias_map)
+            alone = bias_trial(agent, pose, bias, seed=seed, bias_map=learner.bias_map)
             runs.append(Evaluation(name, pose, greedy, alone))
         return runs

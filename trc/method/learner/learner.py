@@ -26,10 +26,10 @@ Open points, decided (see the parameters' comments for values):
   it a failed trial.
 - An error-driven split adds a neuron at the previous situation with the bias component's
   action there, and the move is the new neuron's from then on (prototype replacement, the goal
-  trials of each neuron and the count cells see it, not the neuron split from); every call of the bias
-  component counts as an intervention. A situation that is the winner's own centre (a neuron
-  made in this very step) is not split off it, which would only copy the neuron: its utility is
-  updated instead.
+  trials of each neuron and the count cells see it, not the neuron split from); every call of
+  the bias component counts as an intervention. A situation that is the winner's own centre (a
+  neuron made in this very step) is not split off it, which would only copy the neuron: its
+  utility is updated instead.
 - The eligibility of eqs. 11-12 is taken for the draw the robot drove, s = a - p_j with a
   clipped to the turn-rate limit, so REINFORCE credits the action that earned the
   reinforcement.
