@@ -12,10 +12,12 @@ import pytest
 
 from hal import WORLDS_DIR
 from trc.cli import main
-from trc.experiment.compare import compare
-from trc.experiment.compare_report import held_curves, markdown, ratios, success_curve, summarize
-from trc.experiment.executor import LocalExecutor
-from trc.experiment.methods import RunOptions, methods
+from trc.experiment.compare.comparison import compare
+from trc.experiment.compare.figure import held_curves, success_curve
+from trc.experiment.compare.report import markdown
+from trc.experiment.compare.summary import ratios, summarize
+from trc.experiment.sweep.executor import LocalExecutor
+from trc.experiment.compare.methods import RunOptions, methods
 from trc.experiment.stats import bootstrap_iqm, iqm, median_is_bound, ratio_interval, rliable_iqm
 
 
@@ -202,12 +204,12 @@ def test_a_tiny_comparison_writes_its_files_and_resumes(tmp_path: Path) -> None:
 
 
 def test_steady_now_after_each_episode_first_holds_at_steady_at() -> None:
-    from trc.envs.tasks import steady_at, steady_now
+    from trc.envs.steady import first_steady, is_steady
 
     for script in ([0] * 7 + [1] * 40, [1, 0] * 5 + [1] * 30, [0, 1] * 30, [1] * 19):
-        first = next((n for n in range(1, len(script) + 1) if steady_now(script[:n])), None)
-        assert first == steady_at(script)
-    assert steady_at([0] * 7 + [1] * 40) == 25 and steady_at([0, 1] * 30) is None
+        first = next((n for n in range(1, len(script) + 1) if is_steady(script[:n])), None)
+        assert first == first_steady(script)
+    assert first_steady([0] * 7 + [1] * 40) == 25 and first_steady([0, 1] * 30) is None
 
 
 @pytest.mark.parametrize(("script", "stop"), [([0] * 7 + [1] * 40, 25), ([0, 1] * 20, 30)])
@@ -265,7 +267,7 @@ def test_cli_bad_input_is_one_line(capsys: pytest.CaptureFixture[str], tmp_path:
 
 
 def test_the_figure_draws_every_method(tmp_path: Path) -> None:
-    from trc.experiment.compare_report import figure
+    from trc.experiment.compare.figure import figure
 
     figure(RECORDS, ["biasing", "ppo"], tmp_path / "f.png", "t")
     assert (tmp_path / "f.png").stat().st_size > 1000

@@ -8,9 +8,9 @@ import numpy as np
 from hal import World
 from hal.sim import SimRobot
 from trc.cli.backends import sim_factory
-from trc.experiment.evaluation import evaluate
-from trc.experiment.runconfig import TrainConfig, trial_seed
-from trc.experiment.training import make_learner, train
+from trc.experiment.run.evaluation import evaluate
+from trc.experiment.run.config import TrainConfig, trial_seed
+from trc.experiment.run.training import make_learner, train
 from trc.method.agent import Agent
 
 
@@ -75,9 +75,9 @@ def _one_situation_run(trials: int, monkeypatch=None, off: bool = False):  # typ
     from types import SimpleNamespace
 
     from hal import Pose
-    from trc.method import learner as learner_module
-    from trc.method.learner import Learner
-    from trc.method.learner_config import LearnerConfig
+    from trc.method.learner import learner as learner_module
+    from trc.method.learner.config import LearnerConfig
+    from trc.method.learner.learner import Learner
     from trc.method.trainer import Outcome
 
     if off:  # learning off: eqs. 9-12 leave u and w as they are (as eta = beta = 0 would)

@@ -7,16 +7,9 @@ from pathlib import Path
 from typing import Any
 
 from hal import Pose, SimConfig, World, load_world
-from trc.cli import (
-    add_bias_argument,
-    add_json_argument,
-    add_world_argument,
-    fmt_efficiency,
-    fmt_length,
-    metres,
-    print_json,
-)
+from trc.cli.arguments import add_bias_argument, add_json_argument, add_world_argument
 from trc.cli.backends import add_sim_arguments, sim_of
+from trc.cli.output import fmt_efficiency, fmt_length, metres, print_json
 from trc.method.bias import BiasConfig
 
 
@@ -43,8 +36,9 @@ def bias_runs(
     themselves, and the bias that drove them (a bias on the map keeps its map from trial to
     trial, in the order they ran: from home first, then from each start)."""
     from hal.sim import SimRobot
-    from trc.experiment.evaluation import record
-    from trc.method.agent import Agent, BiasController
+    from trc.experiment.run.evaluation import record
+    from trc.method.agent import Agent
+    from trc.method.controller import BiasController
 
     if trials < 1:
         raise ValueError(f"bias: --trials: expected >= 1, got {trials}")
@@ -65,7 +59,7 @@ def bias_runs(
 
 
 def plot_bias(world: World, runs: list[Any], out: Path) -> Path:
-    from trc.experiment.figures import save_figure
+    from trc.experiment.run.figures import save_figure
     from trc.worlds.drawing import draw_path, draw_robot, draw_shortest, world_axes
 
     fig, ax = world_axes(world, f"{world.name}: the bias component alone")
@@ -78,7 +72,8 @@ def plot_bias(world: World, runs: list[Any], out: Path) -> Path:
 
 
 def run(args: argparse.Namespace) -> int:
-    from trc.method.map_bias import MapBias, bias_config
+    from trc.method.map.bias import MapBias
+    from trc.method.map.biases import bias_config
 
     world = load_world(args.world)
     records, runs, bias = bias_runs(
@@ -87,7 +82,7 @@ def run(args: argparse.Namespace) -> int:
     if args.out:
         paths = [plot_bias(world, runs, args.out)]
         if isinstance(bias, MapBias):
-            from trc.experiment.figures import map_figure
+            from trc.experiment.run.figures import map_figure
 
             paths.append(map_figure(world, bias, [t for _, t in runs], args.out / "map.png"))
         if not args.json:

@@ -7,35 +7,29 @@ import sys
 from pathlib import Path
 from typing import Any
 
-from trc.cli import (
+from trc.cli.arguments import (
     add_bias_argument,
     add_executor_arguments,
     add_json_argument,
     add_seed_arguments,
+    add_worlds_argument,
     check_seed_arguments,
     executor_of,
     output_directory,
-    print_json,
 )
 from trc.cli.backends import add_sim_arguments, sim_of
+from trc.cli.output import print_json
 
 
 def register(sub: Any) -> None:
-    from trc.experiment.methods import METHOD_NAMES
+    from trc.experiment.compare.methods import METHOD_NAMES
 
     parser = sub.add_parser(
         "compare",
         help="learning by biasing beside the bias alone, the learner without it, PPO, SAC and residual "
         "SAC; compare.md / .json / .png",
     )
-    parser.add_argument(
-        "--world",
-        nargs="+",
-        type=Path,
-        required=True,
-        metavar="DIR|FILE",
-        help="world files, or directories of them",
-    )
+    add_worlds_argument(parser, "--world", "world files, or directories of them")
     add_seed_arguments(parser, 3, "per world")
     parser.add_argument(
         "--methods",
@@ -87,10 +81,10 @@ def register(sub: Any) -> None:
 
 def run(args: argparse.Namespace) -> int:
     from trc.cli.worlds import world_files
-    from trc.experiment.compare import compare
-    from trc.experiment.compare_report import markdown
-    from trc.experiment.methods import RunOptions, methods
-    from trc.method.map_bias import bias_config
+    from trc.experiment.compare.comparison import compare
+    from trc.experiment.compare.methods import RunOptions, methods
+    from trc.experiment.compare.report import markdown
+    from trc.method.map.biases import bias_config
 
     check_seed_arguments(args, "compare")
     if args.ppo_envs < 1 or args.torch_threads < 1:

@@ -8,8 +8,9 @@ from pathlib import Path
 from typing import Any
 
 from hal import load_world
-from trc.cli import add_json_argument, fmt_efficiency, fmt_length, metres, print_json
+from trc.cli.arguments import add_json_argument
 from trc.cli.backends import add_backend_arguments, add_noise_arguments, noise_of, robot_factory, sim_of
+from trc.cli.output import fmt_efficiency, fmt_length, metres, print_json
 
 
 def register(sub: Any) -> None:
@@ -23,10 +24,10 @@ def register(sub: Any) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from trc.experiment import checkpoint
-    from trc.experiment.evaluation import evaluate, record
-    from trc.experiment.runinfo import RunInfo
-    from trc.experiment.training import make_learner
+    from trc.experiment.run import checkpoint
+    from trc.experiment.run.evaluation import evaluate, record
+    from trc.experiment.run.info import RunInfo
+    from trc.experiment.run.training import make_learner
 
     noise_of(args)  # --noise-seed checked before anything is read
     meta = checkpoint.read_meta(args.dir)

@@ -11,7 +11,7 @@ from typing import Any
 import numpy as np
 
 from hal import REGIONS, Pose, SimConfig, World, load_world
-from trc.cli import add_pose_argument, add_world_argument
+from trc.cli.arguments import add_pose_argument, add_world_argument
 from trc.cli.backends import add_sim_arguments, sim_of
 
 REGION_COLORS = ("tab:red", "tab:orange", "tab:olive", "tab:cyan", "tab:blue")
@@ -38,7 +38,7 @@ def show(
     """Draw ``world`` with the robot at ``pose`` (home) and every sonar ray as cast; with
     ``shortest``, the shortest path from there to the goal over the grown obstacles."""
     from hal.sim import RAY_START_OFFSET_M, SimRobot
-    from trc.experiment.figures import save_figure
+    from trc.experiment.run.figures import save_figure
     from trc.worlds.drawing import draw_robot, draw_shortest, world_axes
 
     at_home = pose is None or pose == world.home

@@ -165,9 +165,9 @@ def bench_learner(
     import numpy as np
 
     from hal import Pose
-    from trc.method.learner import Learner
-    from trc.method.learner_config import LearnerConfig
-    from trc.method.network import Network
+    from trc.method.learner.config import LearnerConfig
+    from trc.method.learner.learner import Learner
+    from trc.method.learner.network import Network
     from trc.method.trainer import Outcome
 
     out: dict[str, Any] = {}
@@ -217,8 +217,8 @@ def bench_run(
     import tempfile
 
     from hal.sim import SimRobot
-    from trc.experiment.runconfig import TrainConfig
-    from trc.experiment.training import train
+    from trc.experiment.run.config import TrainConfig
+    from trc.experiment.run.training import train
 
     robots: list[SimRobot] = []
 
@@ -268,11 +268,11 @@ def bench_trials(
     import resource
     import tempfile
 
-    from trc.experiment import checkpoint
-    from trc.experiment.robots import sim_factory
-    from trc.experiment.runconfig import TrainConfig
-    from trc.experiment.runfiles import TrialRow
-    from trc.experiment.training import train
+    from trc.experiment.run import checkpoint
+    from trc.experiment.run.config import TrainConfig
+    from trc.experiment.run.files import TrialRow
+    from trc.experiment.run.robots import sim_factory
+    from trc.experiment.run.training import train
 
     if trials < 2 * window:
         raise ValueError(f"bench trials: expected at least 2 windows ({2 * window}) of trials, got {trials}")
@@ -332,8 +332,9 @@ def bench_env(
 
     import trc.envs  # noqa: F401  (registers the environment)
     from hal.sim import SimRobot
-    from trc.method.agent import Agent, BiasController
+    from trc.method.agent import Agent
     from trc.method.bias import bias_turn_rate
+    from trc.method.controller import BiasController
 
     config = sim or SimConfig()
     env = gymnasium.make("trc/GoalReaching-v0", world=world, robot_options={"config": config})
@@ -411,9 +412,11 @@ def bench_map(
     each timed on the map a bias-alone trial in ``world`` left; and a ``trials``-trial training
     run with the map bias against one with the paper's bias, alternated ``rounds`` times."""
     from hal.sim import SimRobot
-    from trc.method.agent import Agent, BiasController
-    from trc.method.map_bias import MapBias, bias_config
-    from trc.method.planner import Plan, cell_costs, outdated
+    from trc.method.agent import Agent
+    from trc.method.controller import BiasController
+    from trc.method.map.bias import MapBias
+    from trc.method.map.biases import bias_config
+    from trc.method.map.planner import Plan, cell_costs, outdated
 
     cfg = bias_config("map")
     with SimRobot(world, config=sim) as robot:
@@ -495,9 +498,9 @@ def bench_can(
     from hal.protocol import Codec, bus_load, frames_per_period
     from hal.sim import SimRobot
     from trc.experiment.mock_process import MockProcess, local_group, reserved_udp_port
-    from trc.experiment.robots import sim_flags
-    from trc.experiment.runconfig import TrainConfig
-    from trc.experiment.training import train
+    from trc.experiment.run.config import TrainConfig
+    from trc.experiment.run.robots import sim_flags
+    from trc.experiment.run.training import train
 
     config = sim or SimConfig()
     cfg = TrainConfig(trials=trials, seed=seed, sim=config)
