@@ -11,9 +11,9 @@ import pytest
 
 from hal import WORLDS_DIR, NoiseLevel, load_world
 from trc.experiment.run import checkpoint
-from trc.experiment.run.robots import sim_factory
 from trc.experiment.run.config import TrainConfig
 from trc.experiment.run.files import CSV, CSV_HEADER, TRAJECTORIES, load_trajectories, read_rows
+from trc.experiment.run.robots import sim_factory
 from trc.experiment.run.training import make_learner, train
 from trc.method.learner.config import LearnerConfig
 from trc.method.trainer import TrainerConfig
@@ -301,24 +301,24 @@ def test_resume_drops_a_trial_the_checkpoint_lacks_and_a_torn_row(
     assert all(np.array_equal(whole[k], resumed[k]) for k in whole)
 
 
-def test_a_run_of_an_earlier_trc_with_one_trajectories_file_resumes(tmp_path: Path) -> None:
-    run(tmp_path / "whole")
+def test_a_run_with_one_trajectories_file_is_refused_with_one_line(tmp_path: Path) -> None:
     out = tmp_path / "run"
     run(out, TrainConfig(trials=2, seed=5, trainer=SHORT.trainer))
     arrays = load_trajectories(out, 2)
-    np.savez_compressed(out / "trajectories.npz", **arrays)  # as trc kept them before
+    np.savez_compressed(out / "trajectories.npz", **arrays)  # every trial's paths in one file
     for path in (out / TRAJECTORIES).iterdir():
         path.unlink()
     (out / TRAJECTORIES).rmdir()
-    run(out, resume=True)
-    assert not (out / "trajectories.npz").exists()
-    whole, resumed = load_trajectories(tmp_path / "whole", 4), load_trajectories(out, 4)
-    assert whole.keys() == resumed.keys() and all(np.array_equal(whole[k], resumed[k]) for k in whole)
+    with pytest.raises(
+        ValueError, match=r"trajectories.npz: every trial's paths in one file, which this trc"
+    ):
+        run(out, resume=True)
+    assert (out / "trajectories.npz").exists() and not (out / TRAJECTORIES).exists()
 
 
 def test_the_run_records_its_physics_and_is_not_resumed_with_other(tmp_path: Path) -> None:
     from hal import SimConfig
-    from trc.experiment.run.info import LEGACY_SIM, RunInfo
+    from trc.experiment.run.info import UNRECORDED_SIM, RunInfo
 
     sim = SimConfig(physics_hz=120.0, solver_iterations=20)
     cfg = TrainConfig(trials=1, seed=5, trainer=SHORT.trainer, sim=sim)
@@ -331,7 +331,11 @@ def test_the_run_records_its_physics_and_is_not_resumed_with_other(tmp_path: Pat
     with pytest.raises(ValueError, match=r"learner.json: sim: the run has \{physics_hz: 120.0\}"):
         train(WORLD, out, other, sim_factory(other.sim), resume=True)
     del meta["sim"]  # a run recorded before its physics was: 240 Hz, 50 iterations, as trc ran then
-    assert RunInfo.from_meta(meta, out).sim == LEGACY_SIM == SimConfig(physics_hz=240.0, solver_iterations=50)
+    assert (
+        RunInfo.from_meta(meta, out).sim
+        == UNRECORDED_SIM
+        == SimConfig(physics_hz=240.0, solver_iterations=50)
+    )
     meta["sim"] = {**sim.physics(), "physics_hz": -1}
     with pytest.raises(
         checkpoint.CheckpointError, match="sim: SimConfig.physics_hz: expected a finite number"

@@ -41,7 +41,7 @@ from trc.experiment.compare.methods import Method, RunOptions, methods
 from trc.experiment.compare.report import markdown
 from trc.experiment.compare.summary import ratios, summarize
 from trc.experiment.progress import Progress
-from trc.experiment.run.info import LEGACY_SIM
+from trc.experiment.run.info import UNRECORDED_SIM
 from trc.experiment.stats import late
 from trc.experiment.sweep.executor import Executor, LocalExecutor
 from trc.experiment.sweep.naming import run_names, safe
@@ -167,7 +167,7 @@ def compare(
         # records made before these were recorded: the 240 Hz physics, the paper's bias, a fixed
         # budget, and for the RL baselines SB3's defaults on the paper's reward
         legacy = {
-            "sim": LEGACY_SIM.physics(),
+            "sim": UNRECORDED_SIM.physics(),
             "bias": "fuzzy",
             "until_steady": False,
             "settings": "sb3",

@@ -5,8 +5,8 @@ A trial's row is appended to ``trials.csv`` and flushed to disk, its paths writt
 what a trial writes does not grow with the trials before it; the checkpoint
 (``trc.experiment.run.checkpoint``) is written after both, so it never counts a trial they lack, and
 a resumed run drops the rows and paths of a trial written before a kill that the checkpoint
-lacks (``resumed_rows``, ``check_trajectories``). A run of an earlier trc, all its paths in one
-``trajectories.npz``, is given one file per trial when resumed.
+lacks (``resumed_rows``, ``check_trajectories``). A run that kept all its paths in one
+``trajectories.npz`` is refused with one line.
 """
 
 from __future__ import annotations
@@ -24,8 +24,8 @@ from trc.method.trainer import Outcome
 
 CSV_HEADER = "trial,outcome,steps,total_reinforcement,neurons,bias_calls,path_length_m,final_error_m,contacts"
 CSV, TRAJECTORIES = "trials.csv", "trajectories"  # the trials' table; the directory of their paths
-LEGACY_TRAJECTORIES = "trajectories.npz"  # every trial's paths in one file, as earlier runs kept them
-RUN_FILES = (CSV, TRAJECTORIES, LEGACY_TRAJECTORIES)  # written only once the run's first checkpoint exists
+ONE_FILE_TRAJECTORIES = "trajectories.npz"  # every trial's paths in one file: refused
+RUN_FILES = (CSV, TRAJECTORIES, ONE_FILE_TRAJECTORIES)  # written only once the run's first checkpoint exists
 
 
 @dataclass
@@ -146,27 +146,14 @@ def load_trajectories(out: str | Path, trials: int) -> dict[str, np.ndarray]:
     return paths
 
 
-def _split_legacy_trajectories(out: Path) -> None:
-    """A run of an earlier trc kept every trial's paths in one ``trajectories.npz``, rewritten
-    after every trial: give each trial its file."""
-    legacy = out / LEGACY_TRAJECTORIES
-    if not legacy.exists() or (out / TRAJECTORIES).exists():
-        return
-    try:
-        with np.load(legacy) as data:
-            arrays = {k: np.array(data[k]) for k in data.files}
-    except Exception as exc:  # numpy and zipfile raise many kinds on a damaged archive
-        raise ValueError(f"{legacy}: damaged: {type(exc).__name__}: {exc}") from None
-    for key in sorted(k for k in arrays if k.startswith("estimated_")):
-        n = int(key.removeprefix("estimated_"))
-        write_trajectory(out, n, arrays[key], arrays.get(f"true_{n:04d}"))
-    legacy.unlink()
-
-
 def check_trajectories(out: Path, trials: int) -> None:
     """Refuse a run whose trajectory files of trials 1..``trials`` are missing or damaged; remove
     the files of later trials (written before a kill, for trials the checkpoint lacks)."""
-    _split_legacy_trajectories(out)
+    if (out / ONE_FILE_TRAJECTORIES).exists() and not (out / TRAJECTORIES).exists():
+        raise ValueError(
+            f"{out / ONE_FILE_TRAJECTORIES}: every trial's paths in one file, which this trc does not "
+            "read (it keeps a file per trial in trajectories/); train the run afresh"
+        )
     load_trajectories(out, trials)
     directory = out / TRAJECTORIES
     for path in directory.glob("trial_*.npz"):

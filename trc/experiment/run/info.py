@@ -18,8 +18,8 @@ from trc.method.bias import BiasConfig
 from trc.method.learner.config import LearnerConfig
 from trc.method.trainer import TrainerConfig
 
-#: The simulation of runs recorded before their checkpoint named it (format 3 without "sim").
-LEGACY_SIM = SimConfig(physics_hz=240.0, solver_iterations=50)
+#: The physics of a run whose checkpoint names none (format 3 without "sim"): 240 Hz, 50 iterations.
+UNRECORDED_SIM = SimConfig(physics_hz=240.0, solver_iterations=50)
 
 
 def run_meta(world: World, cfg: TrainConfig, rows: int) -> dict[str, Any]:
@@ -53,7 +53,9 @@ class RunInfo:
     bias: BiasConfig
     noise: NoiseLevel
     noise_seed: int
-    sim: SimConfig = LEGACY_SIM  # the physics of the simulated robot (``LEGACY_SIM`` where unrecorded)
+    sim: SimConfig = (
+        UNRECORDED_SIM  # the physics of the simulated robot (``UNRECORDED_SIM`` where unrecorded)
+    )
 
     @classmethod
     def from_meta(cls, meta: dict[str, Any], where: str | Path) -> RunInfo:
@@ -74,7 +76,7 @@ class RunInfo:
             raise checkpoint.CheckpointError(
                 f"{where}: noise: expected one of {', '.join(NoiseLevel)}, got {meta['noise']!r}"
             ) from None
-        sim = LEGACY_SIM
+        sim = UNRECORDED_SIM
         if "sim" in meta:
             try:
                 sim = SimConfig(**req(meta, "sim", "dict", where))

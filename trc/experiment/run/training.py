@@ -40,7 +40,7 @@ from trc.experiment.run import checkpoint
 from trc.experiment.run.config import TrainConfig, trial_seed
 from trc.experiment.run.files import (
     CSV,
-    LEGACY_TRAJECTORIES,
+    ONE_FILE_TRAJECTORIES,
     RUN_FILES,
     TRAJECTORIES,
     TrialRow,
@@ -111,7 +111,7 @@ def train(
     """
     out = prepare_run_dir(out)
     with run_lock(out):
-        remove_leftovers(out, [CSV, LEGACY_TRAJECTORIES, checkpoint.META, checkpoint.NPZ_GLOB])
+        remove_leftovers(out, [CSV, ONE_FILE_TRAJECTORIES, checkpoint.META, checkpoint.NPZ_GLOB])
         remove_leftovers(out / TRAJECTORIES, ["trial_*.npz"])
         learner = make_learner(world, cfg)
         rows: list[TrialRow] = []
