@@ -332,6 +332,35 @@ def test_atomic_writes_sync_the_file_then_the_rename(tmp_path: Path, monkeypatch
     write_text(tmp_path / "a.txt", "x")
     assert events == ["fsync file", "replace", "fsync directory"]
     assert sorted(p.name for p in tmp_path.iterdir()) == ["a.txt"]
+    events.clear()
+    write_text(tmp_path / "b.txt", "y", durable=False)  # what need not outlast a power cut: a rename
+    assert events == ["replace"] and (tmp_path / "b.txt").read_text() == "y"
+
+
+def test_a_trc_train_run_reaches_the_disk_and_a_sweep_s_job_only_its_record(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """``train`` flushes every file of a run to disk; a sweep's job (``run_seed``), whose durable
+    result is the sweep's record, writes its run by renames alone: the same files."""
+    from trc.experiment.run.seed import run_seed
+
+    calls: list[int] = []
+    fsync = os.fsync
+
+    def counted(fd: int) -> None:
+        calls.append(fd)
+        fsync(fd)
+
+    monkeypatch.setattr(os, "fsync", counted)
+    cfg = TrainConfig(trials=2, seed=3, trainer=SHORT.trainer)
+    short_run(tmp_path / "train", cfg)
+    assert len(calls) >= 2 * 5  # each trial's row, paths and checkpoint, with their directories
+    calls.clear()
+    run_seed(OPEN, tmp_path / "sweep", cfg)
+    assert calls == []
+    names = sorted(p.relative_to(tmp_path / "train") for p in (tmp_path / "train").rglob("*"))
+    assert names == sorted(p.relative_to(tmp_path / "sweep") for p in (tmp_path / "sweep").rglob("*"))
+    assert (tmp_path / "train" / "trials.csv").read_bytes() == (tmp_path / "sweep" / "trials.csv").read_bytes()
 
 
 def test_debug_after_the_subcommand_shows_the_traceback(tmp_path: Path) -> None:

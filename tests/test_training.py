@@ -279,17 +279,17 @@ def test_resume_drops_a_trial_the_checkpoint_lacks_and_a_torn_row(
     middle of its line after them."""
     run(tmp_path / "whole")
     out = tmp_path / "run"
-    real_save = checkpoint.save
+    real_write = checkpoint.write
 
-    def killed_at_trial_3(directory, learner, meta):  # type: ignore[no-untyped-def]
-        if meta["trials_recorded"] == 3:
+    def killed_at_trial_3(directory, encoded, durable=True):  # type: ignore[no-untyped-def]
+        if json.loads(encoded.meta)["trials_recorded"] == 3:
             raise KeyboardInterrupt
-        return real_save(directory, learner, meta)
+        return real_write(directory, encoded, durable)
 
-    monkeypatch.setattr(checkpoint, "save", killed_at_trial_3)
+    monkeypatch.setattr(checkpoint, "write", killed_at_trial_3)
     with pytest.raises(KeyboardInterrupt):
         run(out)
-    monkeypatch.setattr(checkpoint, "save", real_save)
+    monkeypatch.setattr(checkpoint, "write", real_write)
     assert len(read_rows(out / CSV)) == 3 and (out / TRAJECTORIES / "trial_0003.npz").exists()
     with open(out / CSV, "a", encoding="utf-8") as fh:
         fh.write("4,goal,12,-3.5")  # and a row torn by the kill

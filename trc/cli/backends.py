@@ -14,7 +14,7 @@ from pathlib import Path
 from typing import Any
 
 from hal import Backend, NoiseLevel, Robot, RobotSpec, SimConfig, World
-from hal.simconfig import MAX_PHYSICS_HZ, MAX_SOLVER_ITERATIONS, PhysicsMode
+from hal.simconfig import MAX_PHYSICS_HZ, MAX_SOLVER_ITERATIONS, PhysicsMode, SonarMode
 from trc.cli.arguments import add_bias_argument, add_choice_argument, add_learner_argument
 from trc.experiment.run.robots import RobotFactory, sim_factory
 
@@ -113,6 +113,14 @@ def add_sim_arguments(
         help=f"the dynamic mode's PyBullet solver iterations per physics step, at most "
         f"{MAX_SOLVER_ITERATIONS} (default {run}{default.solver_iterations})",
     )
+    group.add_argument(
+        "--sonar",
+        type=SonarMode,
+        choices=list(SonarMode),
+        default=None,
+        help=f"ideal (the nearest hit of each sonar's rays) or specular (smooth surfaces met at a glancing "
+        f"angle send the pulse away: hal.simconfig.SonarModel) (default {run}ideal)",
+    )
     parser.set_defaults(physics_default=mode)
 
 
@@ -128,9 +136,11 @@ def sim_of(args: argparse.Namespace, run: SimConfig | None = None) -> SimConfig:
         raise ValueError(
             f"{flag}: the kinematic mode takes no physics steps (give it with --physics dynamic)"
         )
+    sonar = getattr(args, "sonar", None)
     try:
         sim = dataclasses.replace(
             base,
+            sonar=base.sonar if sonar is None else dataclasses.replace(base.sonar, mode=sonar),
             mode=mode,
             physics_hz=base.physics_hz if hz is None else hz,
             solver_iterations=base.solver_iterations if iterations is None else iterations,
@@ -180,10 +190,14 @@ def robot_factory(args: argparse.Namespace, gui: bool = False) -> RobotFactory:
 
 
 def add_run_arguments(
-    parser: argparse.ArgumentParser, noise_seed_default: str = "the run's --seed", *, sim: bool = True
+    parser: argparse.ArgumentParser,
+    noise_seed_default: str = "the run's --seed",
+    *,
+    sim: bool = True,
+    mode: PhysicsMode = PhysicsMode.DYNAMIC,
 ) -> None:
     """What a training run takes besides its length and seed: ``--no-bias``, ``--learner``, the
-    sensor noise and (with ``sim``) the physics."""
+    sensor noise and (with ``sim``) the physics, ``mode`` by default."""
     parser.add_argument(
         "--no-bias", action="store_true", help="zero prototypes instead of the bias component"
     )
@@ -191,7 +205,7 @@ def add_run_arguments(
     add_learner_argument(parser)
     add_noise_arguments(parser, seed_default=noise_seed_default)
     if sim:
-        add_sim_arguments(parser)
+        add_sim_arguments(parser, mode=mode)
 
 
 def train_config_of(args: argparse.Namespace, **fields: Any) -> Any:

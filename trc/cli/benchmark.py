@@ -6,6 +6,7 @@ import argparse
 import sys
 from typing import Any
 
+from hal.simconfig import PhysicsMode
 from trc.cli.arguments import (
     add_seed_arguments,
     add_sweep_output,
@@ -26,7 +27,7 @@ def register(sub: Any) -> None:
         parser, "--worlds", "world files, or directories of them (e.g. suite, the shipped suite)"
     )
     add_seed_arguments(parser, 3, "per world")
-    add_run_arguments(parser)
+    add_run_arguments(parser, mode=PhysicsMode.KINEMATIC)  # the default judged in docs/physics.md
     add_sweep_output(parser, "runs/benchmark")
     parser.set_defaults(func=run)
 

@@ -7,6 +7,7 @@ import sys
 from pathlib import Path
 from typing import Any
 
+from hal.simconfig import PhysicsMode
 from trc.cli.arguments import (
     add_bias_argument,
     add_executor_arguments,
@@ -73,7 +74,7 @@ def register(sub: Any) -> None:
     )
     parser.add_argument("--out", type=Path, default=Path("runs/compare"), help="output directory")
     add_bias_argument(parser)
-    add_sim_arguments(parser)
+    add_sim_arguments(parser, mode=PhysicsMode.KINEMATIC)  # the default judged in docs/physics.md
     add_executor_arguments(parser)
     add_json_argument(parser)
     parser.set_defaults(func=run)

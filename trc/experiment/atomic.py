@@ -1,7 +1,9 @@
 """Atomic writes: a temporary file beside the target, then a rename, so nothing is half-written.
 
 The temporary file is flushed to disk before the rename, and the directory after it, so that a
-power cut keeps either the old file or the new one under the name, never an empty one or none.
+power cut keeps either the old file or the new one under the name, never an empty one or none;
+a write that need not outlast a power cut (``durable=False``) is the rename alone, which a killed
+process still leaves whole.
 It is created with the mode a plain ``open`` gives (0666 less the umask, which the kernel
 applies as it creates the file; ``tempfile.mkstemp`` creates 0600), so a result file is readable
 by whoever could read the directory, and the umask is never read nor changed (changing it to
@@ -50,32 +52,35 @@ def fsync_directory(directory: Path) -> None:
 
 
 @contextlib.contextmanager
-def atomic_path(path: str | Path) -> Iterator[Path]:
-    """Yield a temporary path to write; on success it replaces ``path`` in one rename."""
+def atomic_path(path: str | Path, durable: bool = True) -> Iterator[Path]:
+    """Yield a temporary path to write; on success it replaces ``path`` in one rename (with
+    ``durable``, flushed to disk before it, and the directory after it)."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     tmp = _create_beside(path)
     try:
         yield tmp
-        with open(tmp, "rb") as fh:
-            os.fsync(fh.fileno())
+        if durable:
+            with open(tmp, "rb") as fh:
+                os.fsync(fh.fileno())
         os.replace(tmp, path)
-        fsync_directory(path.parent)
+        if durable:
+            fsync_directory(path.parent)
     finally:
         if os.path.exists(tmp):
             os.unlink(tmp)
 
 
-def write_text(path: str | Path, text: str) -> Path:
+def write_text(path: str | Path, text: str, durable: bool = True) -> Path:
     """Write ``text`` to ``path`` atomically (UTF-8)."""
-    with atomic_path(path) as tmp:
+    with atomic_path(path, durable) as tmp:
         tmp.write_text(text, encoding="utf-8")
     return Path(path)
 
 
-def write_bytes(path: str | Path, data: bytes) -> Path:
+def write_bytes(path: str | Path, data: bytes, durable: bool = True) -> Path:
     """Write ``data`` to ``path`` atomically."""
-    with atomic_path(path) as tmp:
+    with atomic_path(path, durable) as tmp:
         tmp.write_bytes(data)
     return Path(path)
 

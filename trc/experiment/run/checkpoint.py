@@ -20,6 +20,7 @@ import io
 import json
 import math
 import re
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -79,9 +80,18 @@ def require(meta: dict[str, Any], key: str, kind: str, where: str | Path) -> Any
     return value
 
 
-def save(directory: str | Path, learner: Learner, meta: dict[str, Any]) -> Path:
-    """Write ``learner`` and ``meta`` (world, seed, other parameters) into ``directory``."""
-    directory = Path(directory)
+@dataclass(frozen=True)
+class Encoded:
+    """A checkpoint as it goes to disk: the network's file name and bytes, and learner.json's text."""
+
+    npz: str
+    data: bytes
+    meta: str
+
+
+def encode(learner: Learner, meta: dict[str, Any]) -> Encoded:
+    """``learner`` and ``meta`` (world, seed, other parameters) as a checkpoint's files, copied
+    out of the learner: the learner may go on while they are written (``write``)."""
     net = learner.net
     buf = io.BytesIO()
     arrays: dict[str, Any] = {
@@ -99,7 +109,6 @@ def save(directory: str | Path, learner: Learner, meta: dict[str, Any]) -> Path:
     data = buf.getvalue()
     sha = hashlib.sha256(data).hexdigest()
     name = npz_name(sha)
-    write_bytes(directory / name, data)  # same name, same content: replacing it changes nothing
     record = {
         "format_version": FORMAT_VERSION,
         **meta,
@@ -113,9 +122,23 @@ def save(directory: str | Path, learner: Learner, meta: dict[str, Any]) -> Path:
         "npz": name,
         "npz_sha256": sha,
     }
-    path = write_text(directory / META, json.dumps(record, indent=2, sort_keys=True) + "\n")
-    remove_unnamed(directory, keep=name)
+    return Encoded(name, data, json.dumps(record, indent=2, sort_keys=True) + "\n")
+
+
+def write(directory: str | Path, encoded: Encoded, durable: bool = True) -> Path:
+    """The checkpoint ``encoded`` into ``directory``: the network, then learner.json naming it
+    (``durable``: each flushed to disk before its rename)."""
+    directory = Path(directory)
+    # the network's name is its hash: a file of the same name holds the same bytes
+    write_bytes(directory / encoded.npz, encoded.data, durable=durable)
+    path = write_text(directory / META, encoded.meta, durable=durable)
+    remove_unnamed(directory, keep=encoded.npz)
     return path
+
+
+def save(directory: str | Path, learner: Learner, meta: dict[str, Any]) -> Path:
+    """Write ``learner`` and ``meta`` (world, seed, other parameters) into ``directory``."""
+    return write(directory, encode(learner, meta))
 
 
 def remove_unnamed(directory: Path, keep: str) -> None:

@@ -111,13 +111,13 @@ def trajectory_path(out: str | Path, trial: int) -> Path:
     return Path(out) / TRAJECTORIES / f"trial_{trial:04d}.npz"
 
 
-def write_trajectory(out: Path, trial: int, estimated: np.ndarray, true: np.ndarray | None) -> None:
-    """Trial ``trial``'s paths, ``estimated`` and (where the robot has a truth) ``true``, each
-    ``(steps + 1, 3)`` x [m], y [m], theta [rad], in a file of their own, written once."""
+def encode_trajectory(estimated: np.ndarray, true: np.ndarray | None) -> bytes:
+    """A trial's paths, ``estimated`` and (where the robot has a truth) ``true``, each
+    ``(steps + 1, 3)`` x [m], y [m], theta [rad], as their file's bytes."""
     arrays = {"estimated": estimated} if true is None else {"estimated": estimated, "true": true}
     buf = io.BytesIO()
     np.savez_compressed(buf, **arrays)  # type: ignore[arg-type]
-    write_bytes(trajectory_path(out, trial), buf.getvalue())
+    return buf.getvalue()
 
 
 def load_trajectories(out: str | Path, trials: int) -> dict[str, np.ndarray]:
@@ -162,16 +162,17 @@ def check_trajectories(out: Path, trials: int) -> None:
             path.unlink(missing_ok=True)
 
 
-def append_row(path: Path, row: TrialRow) -> None:
-    """Add ``row`` to the ``trials.csv`` at ``path`` (created with its header), on disk before this
-    returns: a trial's cost does not grow with the trials before it."""
+def append_row(path: Path, row: TrialRow, durable: bool = True) -> None:
+    """Add ``row`` to the ``trials.csv`` at ``path`` (created with its header), with ``durable``
+    on disk before this returns: a trial's cost does not grow with the trials before it."""
     new = not path.exists()
     with open(path, "a", encoding="utf-8") as fh:
         if new:
             fh.write(CSV_HEADER + "\n")
         fh.write(row.csv() + "\n")
         fh.flush()
-        os.fsync(fh.fileno())
+        if durable:
+            os.fsync(fh.fileno())
 
 
 def resumed_rows(path: Path, n: int) -> list[TrialRow]:

@@ -74,7 +74,10 @@ def run_seed(
         return is_steady([int(success(r.outcome)) for r in rows[-STEADY_WINDOW:]])
 
     resumed = Path(out, "learner.json").exists()
-    result = train(world, out, cfg, factory, resume=resumed, until=steady if until_steady else None)
+    # the sweep's record is the job's durable result; its run is written without flushes to disk
+    result = train(
+        world, out, cfg, factory, resume=resumed, until=steady if until_steady else None, durable=False
+    )
     if until_steady and len(result.rows) > cfg.trials:
         raise ValueError(
             f"{out}: holds a run of {len(result.rows)} trials, more than this one's cap of {cfg.trials}; "

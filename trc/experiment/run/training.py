@@ -34,7 +34,7 @@ from typing import TextIO
 import numpy as np
 
 from hal import HardwareTimeout, Robot, RobotSpec, World
-from trc.experiment.atomic import remove_leftovers
+from trc.experiment.atomic import remove_leftovers, write_bytes
 from trc.experiment.progress import Progress
 from trc.experiment.run import checkpoint
 from trc.experiment.run.config import TrainConfig, trial_seed
@@ -46,10 +46,11 @@ from trc.experiment.run.files import (
     TrialRow,
     append_row,
     check_trajectories,
+    encode_trajectory,
     prepare_run_dir,
     resumed_rows,
     trailing_aborted,
-    write_trajectory,
+    trajectory_path,
 )
 from trc.experiment.run.info import RunInfo, check_same_run, run_meta
 from trc.experiment.run.lock import run_lock
@@ -100,9 +101,16 @@ def train(
     progress: TextIO | None = None,
     on_trial: Callable[[TrialRow], None] | None = None,
     until: Callable[[list[TrialRow]], bool] | None = None,
+    durable: bool = True,
 ) -> TrainResult:
     """Train for ``cfg.trials`` trials in all (with ``resume``, the ones still missing; where
     ``out`` holds no run yet, a note on stderr says so and the run starts).
+
+    Every file of the run is written atomically (a rename), so a killed run resumes exactly;
+    ``durable`` flushes each to disk before it is renamed (``trc.experiment.atomic``), so that a
+    power cut too leaves a run that resumes. A sweep's job, whose durable result is its record
+    and which is run again where its record is missing, writes its run without: the flushes cost
+    a fifth of a run in the kinematic mode (docs/physics.md).
 
     ``progress``: a stream for a progress bar (plain lines when it is not a terminal);
     ``on_trial``: called with each trial's row once everything of it is written; ``until``: the
@@ -135,9 +143,16 @@ def train(
         else:
             if resume:  # a directory never written into, or a mistyped one: say so, then start
                 print(f"note: {out} holds no run yet: starting one", file=sys.stderr)
-            checkpoint.save(out, learner, run_meta(world, cfg, 0))  # the run's first checkpoint
-        _run_trials(world, out, cfg, robot_factory, learner, rows, progress, on_trial, until)
+            checkpoint.write(out, checkpoint.encode(learner, run_meta(world, cfg, 0)), durable=durable)
+        _run_trials(world, out, cfg, robot_factory, learner, rows, progress, on_trial, until, durable)
     return TrainResult(rows, learner, out)
+
+
+def _write_trial(out: Path, row: TrialRow, paths: bytes, encoded: checkpoint.Encoded, durable: bool) -> None:
+    """A trial's files in their order: its row, its paths, then the checkpoint that counts it."""
+    append_row(out / CSV, row, durable=durable)
+    write_bytes(trajectory_path(out, row.trial), paths, durable=durable)
+    checkpoint.write(out, encoded, durable=durable)
 
 
 def _run_trials(
@@ -150,6 +165,7 @@ def _run_trials(
     progress: TextIO | None,
     on_trial: Callable[[TrialRow], None] | None = None,
     until: Callable[[list[TrialRow]], bool] | None = None,
+    durable: bool = True,
 ) -> None:
     if len(rows) >= cfg.trials or (until is not None and rows and until(rows)):
         return
@@ -191,9 +207,13 @@ def _run_trials(
                         trial.contacts,
                     )
                 )
-                append_row(out / CSV, rows[-1])
-                write_trajectory(out, n, trial.estimated_path, trial.true_path)
-                checkpoint.save(out, learner, run_meta(world, cfg, len(rows)))
+                _write_trial(
+                    out,
+                    rows[-1],
+                    encode_trajectory(trial.estimated_path, trial.true_path),
+                    checkpoint.encode(learner, run_meta(world, cfg, len(rows))),
+                    durable,
+                )
                 if on_trial is not None:
                     on_trial(rows[-1])
                 if bar is not None:
