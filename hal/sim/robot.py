@@ -27,8 +27,8 @@ from hal.robot import Robot
 from hal.sim.dynamic import DynamicMotion
 from hal.sim.kinematic import KinematicMotion
 from hal.sim.scene import RAY_START_OFFSET_M, build_scene, captured_output, sonar_rays
-from hal.sim.sonar import SpecularSonar
-from hal.simconfig import PhysicsMode, SimConfig
+from hal.sim.sonar import SonarTrace, SpecularSonar
+from hal.simconfig import PhysicsMode, SimConfig, SonarMode, SonarModel
 from hal.spec import RobotSpec, quantize
 from hal.types import Command, Pose, Reading, wrap_angle
 from hal.world import ROBOT_CLEARANCE_M, World, load_world
@@ -244,6 +244,16 @@ class SimRobot(Robot):
                     if x0 <= lx <= x1 and y0 <= ly <= y1 and z0 <= lz <= z1:
                         pressed[j] = True
         return np.array(pressed, dtype=bool)
+
+    def sonar_trace(self, model: SonarModel | None = None) -> SonarTrace:
+        """Every ray of a reading where the robot stands, as the specular sonar ``model`` (default
+        the robot's own, or the specular model of ``SonarModel``'s defaults) hears it: for
+        pictures and tests."""
+        if model is None:
+            model = self.config.sonar if not self.config.sonar.ideal else SonarModel(mode=SonarMode.SPECULAR)
+        if self._specular is not None and model == self._specular.model:
+            return self._specular.trace()
+        return SpecularSonar(self, model).trace()
 
     def sonar_ranges(self) -> npt.NDArray[np.float64]:
         """Each sonar's range [m] before noise and quantization: the nearest hit of its rays (the

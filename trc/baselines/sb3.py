@@ -252,9 +252,12 @@ def steps_per_second(
     seed: int = 0,
     sim: SimConfig | None = None,
     settings: str = "tuned",
-) -> float:
+) -> tuple[float, float | None]:
     """Training speed of ``algo`` with the settings named [environment steps / s] over ``steps``
-    steps (episodes not counted)."""
+    steps (episodes not counted), and the share of the wall time the environment took (its steps
+    and resets: the simulator, the estimator, the reward; with one environment, which runs in this
+    process, else ``None``)."""
+    import gymnasium
     import torch
     from stable_baselines3.common.env_util import make_vec_env
     from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv
@@ -263,9 +266,34 @@ def steps_per_second(
     cfg = BaselineConfig(
         algo, max(1, steps), seed=seed, n_envs=n_envs, sim=sim or SimConfig(), settings=settings
     )
-    factory = functools.partial(
-        make_env, world, False, 1.0, DEFAULT_TRAINER, sim, cfg.reward, cfg.observation
-    )
+    timed: list[Any] = []
+
+    class Timed(gymnasium.Wrapper):  # type: ignore[type-arg]
+        """The environment, its steps' and resets' wall time summed in ``seconds``."""
+
+        seconds = 0.0
+
+        def step(self, action: Any) -> Any:
+            t0 = time.perf_counter()
+            try:
+                return self.env.step(action)
+            finally:
+                self.seconds += time.perf_counter() - t0
+
+        def reset(self, **kwargs: Any) -> Any:
+            t0 = time.perf_counter()
+            try:
+                return self.env.reset(**kwargs)
+            finally:
+                self.seconds += time.perf_counter() - t0
+
+    def factory() -> Any:
+        env = make_env(world, False, 1.0, DEFAULT_TRAINER, sim, cfg.reward, cfg.observation)
+        if n_envs > 1:  # in processes of their own: their time is not read here
+            return env
+        timed.append(Timed(env))
+        return timed[-1]
+
     env = make_vec_env(
         factory, n_envs=n_envs, seed=seed, vec_env_cls=SubprocVecEnv if n_envs > 1 else DummyVecEnv
     )
@@ -273,7 +301,9 @@ def steps_per_second(
         model, env = _build(cfg, env)
         t0 = time.perf_counter()
         model.learn(total_timesteps=steps)
-        return float(model.num_timesteps) / (time.perf_counter() - t0)
+        wall = time.perf_counter() - t0
+        share = timed[0].seconds / wall if timed else None
+        return float(model.num_timesteps) / wall, share
     finally:
         env.close()
 

@@ -389,18 +389,23 @@ def bench_rl(
     both cores of a 2-core machine), SAC and TD3."""
     from trc.baselines.sb3 import steps_per_second
 
-    one = steps_per_second(world, "ppo", steps, n_envs=1, sim=sim, settings=settings)
-    two = steps_per_second(world, "ppo", steps, n_envs=2, sim=sim, settings=settings)
-    sac = steps_per_second(world, "sac", steps // 4, n_envs=1, sim=sim, settings=settings)
-    td3 = steps_per_second(world, "td3", steps // 4, n_envs=1, sim=sim, settings=settings)
+    one, one_share = steps_per_second(world, "ppo", steps, n_envs=1, sim=sim, settings=settings)
+    two, _ = steps_per_second(world, "ppo", steps, n_envs=2, sim=sim, settings=settings)
+    sac, sac_share = steps_per_second(world, "sac", steps // 4, n_envs=1, sim=sim, settings=settings)
+    td3, td3_share = steps_per_second(world, "td3", steps // 4, n_envs=1, sim=sim, settings=settings)
     return {
         "world": world.name,
+        "physics": (sim or SimConfig()).describe(),
         "settings": settings,
         "ppo_steps_per_s_1_env": one,
         "ppo_steps_per_s_2_envs": two,
         "speedup_2_envs": two / one,
         "sac_steps_per_s": sac,
         "td3_steps_per_s": td3,
+        # the environment's share of the wall time (the simulator, the estimator, the reward)
+        "ppo_env_share": one_share,
+        "sac_env_share": sac_share,
+        "td3_env_share": td3_share,
     }
 
 

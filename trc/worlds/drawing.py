@@ -103,3 +103,45 @@ def draw_shortest(ax: Axes, world: World, start: Pose, label: bool = True) -> fl
     elif label:
         ax.plot([], [], ls="", label="no collision-free path to the goal from here")
     return path.length_m
+
+
+FATE_STYLES = {  # hal.sim.sonar.RayFate: colour, label
+    0: ("0.7", "met nothing within the time-out"),
+    1: ("tab:green", "echoed"),
+    2: ("tab:red", "sent away (specular)"),
+    3: ("tab:orange", "sent away, echoed back by a second surface"),
+}
+
+
+def draw_sonar_rays(ax: Axes, trace: Any, ideal: bool = False) -> None:
+    """The rays of one reading (``hal.sim.sonar.SonarTrace``): each from its sonar to what it met,
+    coloured by its fate, a reflected ray's second leg dashed, and the corners and cylinder sides
+    that echoed marked; with ``ideal``, as the ideal sonar hears them (every hit echoes)."""
+    fates = np.where(np.isnan(trace.bounce_end[:, 0]) & (trace.fate >= 2), 2, trace.fate)
+    if ideal:
+        fates = np.where(trace.fate == 0, 0, 1)
+    labelled: set[int] = set()
+    for j in range(len(trace.start)):
+        fate = int(fates[j])
+        color, label = FATE_STYLES[fate]
+        ax.plot(
+            [trace.start[j, 0], trace.end[j, 0]],
+            [trace.start[j, 1], trace.end[j, 1]],
+            color=color,
+            lw=0.8,
+            label=None if fate in labelled else label,
+        )
+        labelled.add(fate)
+        if not ideal and fate >= 2 and not np.isnan(trace.bounce_end[j, 0]):
+            ax.plot(
+                [trace.end[j, 0], trace.bounce_end[j, 0]],
+                [trace.end[j, 1], trace.bounce_end[j, 1]],
+                color=color,
+                lw=0.6,
+                ls="--",
+            )
+    if not ideal and trace.edges:
+        xy = np.array([point for _, point in trace.edges])
+        ax.plot(
+            xy[:, 0], xy[:, 1], "o", ms=5, mfc="none", mec="tab:purple", label="a corner or cylinder echoed"
+        )

@@ -19,7 +19,6 @@ from trc.method.controller import BiasController, Trial
 from trc.method.learner.learner import Learner
 from trc.method.map.bias import MapBias
 from trc.method.trainer import Outcome
-from trc.worlds.planning import path_efficiency, shortest_path
 
 
 def greedy_trial(agent: Agent, learner: Learner, start: Pose, seed: int | None = None) -> Trial:
@@ -58,6 +57,8 @@ def starts_of(world: World) -> list[tuple[str, Pose]]:
 
 def record(name: str, start: Pose, trial: Trial, world: World) -> dict[str, Any]:
     """A run's figures for reports, with the shortest path from its start and its efficiency."""
+    from trc.worlds.planning import path_efficiency, shortest_path  # shapely, networkx: once trained
+
     shortest = shortest_path(world, start).length_m
     efficiency = path_efficiency(shortest, trial.path_length_m, reached=trial.outcome is Outcome.GOAL)
     return {
