@@ -18,7 +18,7 @@ import numpy as np
 import numpy.typing as npt
 import pybullet as p
 
-from hal.sim.scene import wheel_rates
+from hal.sim.scene import body_radius, wheel_rates
 from hal.types import Command, Pose
 
 if TYPE_CHECKING:
@@ -26,6 +26,7 @@ if TYPE_CHECKING:
 
 SETTLE_S = 0.25  # physics time a relocated robot is left to settle, wheels stopped [s]
 STANDING_RPS = 0.05  # a stopped wheel turning slower than this is held where it stands [rad/s]
+REACH_MARGIN_M = 0.05  # what a period's reach is grown by: a bounce, a push [m]
 
 
 class DynamicMotion:
@@ -42,6 +43,7 @@ class DynamicMotion:
         self._settle_steps = int(round(SETTLE_S * self.config.physics_hz))
         self._holding = False  # the wheels are held where they stood (a stop, once they stand)
         self._settled: tuple[Pose, int] | None = None  # the last pose built at, and its saved state
+        self._reach_m = 0.0  # a bound of any point of the robot's distance from its origin [m]
 
     # -- the scene ----------------------------------------------------------------------------------
     def configure(self) -> None:
@@ -65,6 +67,8 @@ class DynamicMotion:
     def placed(self, pose: Pose) -> None:
         """After a fresh build at ``pose``: the scene saved as built, before the solver has
         warm-start impulses of its own (a saved state does not hold them all), then settled."""
+        robot = self.robot
+        self._reach_m = body_radius(robot.client, robot.body_id, robot.wheel_joints, (pose.x, pose.y))
         self._holding = False
         self.drive(Command(0.0, 0.0))
         self._settled = (pose, p.saveState(physicsClientId=self.robot.client))
@@ -127,19 +131,32 @@ class DynamicMotion:
         return True
 
     def period(self) -> npt.NDArray[np.bool_] | None:
-        """The physics steps of one control period; where the robot may touch something in it
-        (``SimRobot.near_obstacles``), the bumpers are read after every step, and a press at any
-        of them is kept for the period's reading, as a controller that samples its bumpers fast
-        latches them (a press that comes and goes within a period is not lost)."""
+        """The physics steps of one control period; where the robot may touch something in it,
+        the bumpers are read after every step, and a press at any of them is kept for the period's
+        reading, as a controller that samples its bumpers fast latches them (a press that comes and
+        goes within a period is not lost). What it may touch: the obstacles and walls near it
+        (``SimRobot.near_obstacles``) closer than what any point of it can move in the period
+        (PyBullet's ``getClosestPoints``, once: the physics steps are the same whatever is read)."""
         robot = self.robot
         command = robot.command
         if command.speed == 0.0 and command.turn_rate == 0.0:
             self._hold_if_standing()
         c, body, margin = robot.client, robot.body_id, self.config.contact_margin_m
         near = robot.near_obstacles()
+        if near:
+            lin, ang = p.getBaseVelocity(body, physicsClientId=c)
+            spec = robot.spec
+            speed = max(spec.max_speed_mps, float(np.hypot(lin[0], lin[1])))
+            turn = max(spec.max_turn_rate_rps, abs(ang[2]))
+            reach = (speed + turn * self._reach_m) * self.period_s + REACH_MARGIN_M
+            near = [
+                k for k in near if p.getClosestPoints(bodyA=body, bodyB=k, distance=reach, physicsClientId=c)
+            ]
         pressed = None
         for _ in range(self.substeps):
             p.stepSimulation(physicsClientId=c)
+            if pressed is not None and pressed.all():  # every bumper is latched for the period
+                continue
             for k in near:
                 touches = [
                     cp for cp in p.getContactPoints(bodyA=body, bodyB=k, physicsClientId=c) if cp[8] <= margin

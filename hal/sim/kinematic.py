@@ -33,7 +33,7 @@ import numpy as np
 import numpy.typing as npt
 import pybullet as p
 
-from hal.sim.scene import wheel_rates
+from hal.sim.scene import body_radius, wheel_rates
 from hal.types import Command, Pose
 
 if TYPE_CHECKING:
@@ -124,19 +124,10 @@ class KinematicMotion:
         """Nothing is saved between builds."""
 
     def placed(self, pose: Pose) -> None:
-        self._reach_m = self._body_radius()
-        self.relocate(pose)
-
-    def _body_radius(self) -> float:
-        """The farthest point of the robot's collision shapes from its base frame's origin [m]."""
-        robot = self.robot
-        c, body = robot.client, robot.body_id
         self._put(Pose(0.0, 0.0, 0.0))
-        corners = []
-        for link in (-1, *robot.wheel_joints):
-            lo, hi = p.getAABB(body, link, physicsClientId=c)
-            corners += [(x, y) for x in (lo[0], hi[0]) for y in (lo[1], hi[1])]
-        return max(math.hypot(x, y) for x, y in corners)
+        robot = self.robot
+        self._reach_m = body_radius(robot.client, robot.body_id, robot.wheel_joints, (0.0, 0.0))
+        self.relocate(pose)
 
     def relocate(self, pose: Pose) -> bool:
         """At rest at ``pose``; the wheels' angles count from 0 again (the encoders' counts go on:

@@ -188,3 +188,16 @@ def static_box(
             0, col, vis, (xy[0], xy[1], half[2]), p.getQuaternionFromEuler((0, 0, yaw)), physicsClientId=c
         )
     )
+
+
+def body_radius(client: int, body: int, links: list[int], origin: tuple[float, float]) -> float:
+    """A bound of how far any point of the robot's collision shapes lies from ``origin`` (its base
+    frame's origin in the plane) [m]: the farthest corner of the base's and ``links``' bounding
+    boxes (which PyBullet grows by a margin, and which a turned robot only enlarges)."""
+    far = 0.0
+    for link in (-1, *links):
+        lo, hi = p.getAABB(body, link, physicsClientId=client)
+        for x in (lo[0], hi[0]):
+            for y in (lo[1], hi[1]):
+                far = max(far, float(np.hypot(x - origin[0], y - origin[1])))
+    return far
