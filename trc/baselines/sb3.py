@@ -89,6 +89,12 @@ class BaselineConfig:
         ``normalize``, ``noise_type``, ``noise_std`` still in them)."""
         return {**params(self.algo, self.settings), **self.hyperparameters}
 
+    @property
+    def gamma(self) -> float:
+        """The agent's discount (SB3's default 0.99 where the settings leave it): the navigation
+        reward's shaping is for it."""
+        return float(self.algorithm_params().get("gamma", 0.99))
+
 
 @dataclass
 class BaselineResult:
@@ -111,10 +117,13 @@ def make_env(
     sim: SimConfig | None = None,
     reward: str = "navigation",
     observation: str = "navigation",
+    discount: float = 0.99,
 ) -> Any:
     """The goal-reaching environment of ``world`` (a ``World`` or a file; wrapped in
-    ``ResidualBias`` if asked), in the simulation ``sim``, with the reward and observation named."""
+    ``ResidualBias`` if asked), in the simulation ``sim``, with the reward and observation named;
+    the navigation reward's shaping for an agent of discount ``discount`` (its gamma)."""
     from trc.envs import GoalReachingEnv, ResidualBias
+    from trc.envs.rewards import NavigationReward
 
     env = GoalReachingEnv(
         world,
@@ -122,6 +131,7 @@ def make_env(
         robot_options={"config": sim or SimConfig()},
         reward=reward,
         observation=observation,
+        navigation=NavigationReward(discount=discount) if reward == "navigation" else None,
     )
     return ResidualBias(env, scale=residual_scale) if residual else env
 
@@ -201,7 +211,15 @@ def run_baseline(world: World | str, cfg: BaselineConfig) -> BaselineResult:
     torch.set_num_threads(cfg.torch_threads)
     start = time.perf_counter()
     factory = functools.partial(
-        make_env, world, cfg.residual, cfg.residual_scale, cfg.trainer, cfg.sim, cfg.reward, cfg.observation
+        make_env,
+        world,
+        cfg.residual,
+        cfg.residual_scale,
+        cfg.trainer,
+        cfg.sim,
+        cfg.reward,
+        cfg.observation,
+        cfg.gamma,
     )
     vec_cls = SubprocVecEnv if cfg.n_envs > 1 else DummyVecEnv
     env = make_vec_env(factory, n_envs=cfg.n_envs, seed=cfg.seed, vec_env_cls=vec_cls)
@@ -226,7 +244,9 @@ def greedy_episode(
 ) -> dict[str, Any]:
     """One episode from home with the policy's deterministic action (its observations
     normalized as in training, where ``normalizer`` is the training's ``VecNormalize``)."""
-    env = make_env(world, cfg.residual, cfg.residual_scale, cfg.trainer, cfg.sim, cfg.reward, cfg.observation)
+    env = make_env(
+        world, cfg.residual, cfg.residual_scale, cfg.trainer, cfg.sim, cfg.reward, cfg.observation, cfg.gamma
+    )
     try:
         obs, info = env.reset(seed=cfg.seed)
         done = False
@@ -288,7 +308,7 @@ def steps_per_second(
                 self.seconds += time.perf_counter() - t0
 
     def factory() -> Any:
-        env = make_env(world, False, 1.0, DEFAULT_TRAINER, sim, cfg.reward, cfg.observation)
+        env = make_env(world, False, 1.0, DEFAULT_TRAINER, sim, cfg.reward, cfg.observation, cfg.gamma)
         if n_envs > 1:  # in processes of their own: their time is not read here
             return env
         timed.append(Timed(env))

@@ -7,11 +7,12 @@
   reward to give a return-maximising agent.
 - ``"navigation"``: the reward of mapless navigation from sparse range readings (Tai, Paolo and
   Liu 2017): ``NavigationReward``'s bonus on arrival, its penalty on a collision and on a virtual
-  collision, otherwise ``progress_gain`` times the progress d(t-1) - d(t) towards the goal (from
-  the estimated pose) less a small cost per period. The progress terms of an episode sum to
-  d(0) - d(T) whatever the path (potential-based shaping, Ng, Harada and Russell 1999, with
-  potential -gain d): they change how fast an agent learns, not which policy is best, and a crash
-  scores below any arrival (``NavigationReward.crash_below_arrival``).
+  collision, a small cost every other period, and the progress towards the goal (from the
+  estimated pose) as potential-based shaping (Ng, Harada and Russell 1999) for an agent of
+  discount gamma: F = gamma Phi(s') - Phi(s) with the potential Phi = -gain d, and Phi = 0 once
+  the episode has ended. An episode's discounted shaping sums to -Phi(s(0)) = gain d(0) whatever
+  its path, so it changes how fast the agent learns, not which policy is best for it; and a crash
+  returns less than any arrival (``NavigationReward.crash_below_arrival``).
 """
 
 from __future__ import annotations
@@ -48,12 +49,14 @@ class PaperReward:
 
 @dataclass(frozen=True)
 class NavigationReward:
-    """The navigation reward (Tai, Paolo and Liu 2017), its constants with their units."""
+    """The navigation reward (Tai, Paolo and Liu 2017), its progress as potential-based shaping
+    for an agent of discount ``discount`` (see the module's docstring), its constants with units."""
 
-    arrival_bonus: float = 10.0  # r at the goal [1]
-    collision_penalty: float = -10.0  # r on a collision or a virtual collision [1]
-    progress_gain: float = 2.0  # r per metre of progress d(t-1) - d(t) towards the goal [1/m]
+    arrival_bonus: float = 10.0  # r at the goal, besides the shaping [1]
+    collision_penalty: float = -10.0  # r on a collision or a virtual collision, besides the shaping [1]
+    progress_gain: float = 2.0  # the potential's slope, Phi = -gain d [1/m]
     step_cost: float = 0.01  # subtracted every other period [1]
+    discount: float = 0.99  # gamma of the agent the shaping is for (SB3's default) [1]
     name: str = "navigation"
 
     def __post_init__(self) -> None:
@@ -68,29 +71,34 @@ class NavigationReward:
                 "NavigationReward.collision_penalty: expected a finite number <= 0, got "
                 f"{self.collision_penalty!r}"
             )
+        if not (math.isfinite(self.discount) and 0 < self.discount <= 1):
+            raise ValueError(f"NavigationReward.discount: expected a number in (0, 1], got {self.discount!r}")
+
+    def potential(self, obs: Observation) -> float:
+        """Phi(s) = -gain d: the closer the goal, the higher."""
+        return -self.progress_gain * obs.goal_distance
 
     def __call__(self, before: Observation, after: Observation, outcome: Outcome, paper_r: float) -> float:
+        ended = outcome in (Outcome.GOAL, Outcome.COLLISION, Outcome.VIRTUAL_COLLISION)
+        shaping = (0.0 if ended else self.discount * self.potential(after)) - self.potential(before)
         if outcome is Outcome.GOAL:
-            return self.arrival_bonus
-        if outcome in (Outcome.COLLISION, Outcome.VIRTUAL_COLLISION):
-            return self.collision_penalty
-        return self.progress_gain * (before.goal_distance - after.goal_distance) - self.step_cost
+            return self.arrival_bonus + shaping
+        if ended:
+            return self.collision_penalty + shaping
+        return shaping - self.step_cost  # a step limit truncates: the episode goes on from there
 
-    def crash_below_arrival(
-        self, start_distance_m: float, goal_radius_m: float, max_steps: int, step_m: float
-    ) -> bool:
-        """Whether every crash returns less than every arrival, from a start ``start_distance_m``
-        from the goal with episodes of at most ``max_steps`` periods of at most ``step_m`` each
-        (undiscounted). The last step pays its penalty or bonus in place of its progress: a crash
-        returns at most gain d0 + penalty (the progress before it is at most d0), an arrival at
-        least gain (d0 - goal radius - step_m) - the step costs + bonus (the progress before its
-        last step, which starts at most ``step_m`` outside the goal's radius)."""
-        crash = self.progress_gain * start_distance_m + self.collision_penalty
-        arrival = (
-            self.progress_gain * (start_distance_m - goal_radius_m - step_m)
-            - self.step_cost * max_steps
-            + self.arrival_bonus
-        )
+    def crash_below_arrival(self, max_steps: int) -> bool:
+        """Whether, for the agent of this discount, every crash returns less than every arrival in
+        episodes of at most ``max_steps`` periods from the same start. The shaping adds the same
+        -Phi(s(0)) to both, so the question is the rest's: the step costs until the last period,
+        then the penalty or the bonus, discounted; the best crash against the worst arrival."""
+        g, c = self.discount, self.step_cost
+        crash, arrival = -math.inf, math.inf
+        costs = 0.0  # the discounted step costs of the periods before the last
+        for t in range(max_steps):  # the last period is period t
+            crash = max(crash, costs + g**t * self.collision_penalty)
+            arrival = min(arrival, costs + g**t * self.arrival_bonus)
+            costs -= c * g**t
         return crash < arrival
 
 
