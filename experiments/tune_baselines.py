@@ -35,6 +35,8 @@ from typing import Any
 
 import optuna
 
+from hal import SimConfig
+from hal.simconfig import PhysicsMode
 from trc.baselines.hyperparams import ZOO
 from trc.baselines.sb3 import BaselineConfig, run_baseline
 
@@ -53,12 +55,17 @@ SPACE: dict[str, dict[str, tuple[Any, ...]]] = {
         "ent_coef": ("categorical", "auto", 0.1, 0.01),
         "train_freq": ("categorical", 1, 8, 32),
         "log_std_init": ("float", -3.7, -0.5),
+        "batch_size": ("categorical", 64, 256, 512),
+        "tau": ("categorical", 0.005, 0.01, 0.02),
     },
     "td3": {
         "learning_rate": ("float", 1e-4, 3e-3, "log"),
         "gamma": ("categorical", 0.95, 0.99, 0.999),
         "noise_type": ("categorical", "normal", "ornstein-uhlenbeck"),
         "noise_std": ("float", 0.1, 0.7),
+        "batch_size": ("categorical", 100, 256),
+        "train_freq": ("categorical", 1, 8),
+        "net_arch": ("categorical", "400-300", "256-256", "64-64"),
     },
 }
 
@@ -81,22 +88,35 @@ def to_sb3(algo: str, changes: dict[str, Any]) -> dict[str, Any]:
     out = dict(changes)
     if "log_std_init" in out:
         out["policy_kwargs"] = {**ZOO[algo].get("policy_kwargs", {}), "log_std_init": out.pop("log_std_init")}
-    if algo == "sac" and "train_freq" in out:
+    if algo in ("sac", "td3") and "train_freq" in out:
         out["gradient_steps"] = out["train_freq"]
+    if "net_arch" in out:
+        arch = [int(n) for n in str(out.pop("net_arch")).split("-")]
+        out["policy_kwargs"] = {
+            **out.get("policy_kwargs", ZOO[algo].get("policy_kwargs", {})),
+            "net_arch": arch,
+        }
     if algo == "ppo" and "n_steps" in out:
         out["batch_size"] = min(int(ZOO["ppo"]["batch_size"]), int(out["n_steps"]))
     return out
 
 
 def score(
-    algo: str, changes: dict[str, Any], worlds: list[str], seeds: list[int], episodes: int
+    algo: str,
+    changes: dict[str, Any],
+    worlds: list[str],
+    seeds: list[int],
+    episodes: int,
+    sim: SimConfig | None = None,
 ) -> dict[str, Any]:
     """Train on every development world and seed: mean success over the episodes, the greedy
     runs' efficiency (0 where they fail), steps and wall time."""
     successes, greedy, steps, start = [], [], 0, time.perf_counter()
     for w in worlds:
         for seed in seeds:
-            cfg = BaselineConfig(algo, episodes, seed=seed, settings="zoo", hyperparameters=changes)
+            cfg = BaselineConfig(
+                algo, episodes, seed=seed, settings="zoo", hyperparameters=changes, sim=sim or SimConfig()
+            )
             result = run_baseline(w, cfg)
             successes.append(statistics.mean(int(e["outcome"] == "goal") for e in result.episodes))
             greedy.append(result.greedy["path_efficiency"] or 0.0)
@@ -117,7 +137,8 @@ def report(algo: str, rows: list[dict[str, Any]], args: argparse.Namespace) -> s
         f"# The search for {algo}'s settings",
         "",
         f"Development worlds {', '.join(Path(w).stem for w in args.worlds)}, seeds "
-        f"{', '.join(map(str, args.seeds))}, {args.episodes} episodes each; Optuna's TPE sampler "
+        f"{', '.join(map(str, args.seeds))}, {args.episodes} episodes each, the {args.physics} physics; "
+        "Optuna's TPE sampler "
         f"(seed {args.sampler_seed}), {len(rows)} trials, the first one rl-zoo3's settings for "
         f"MountainCarContinuous-v0 unchanged. Wall time {sum(r['wall_s'] for r in rows) / 60:.0f} min, "
         f"{sum(r['env_steps'] for r in rows)} environment steps.",
@@ -141,6 +162,13 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--worlds", nargs="+", required=True)
     parser.add_argument("--seeds", nargs="+", type=int, default=[100])
     parser.add_argument("--sampler-seed", type=int, default=0)
+    parser.add_argument(
+        "--physics",
+        type=PhysicsMode,
+        choices=list(PhysicsMode),
+        default=PhysicsMode.KINEMATIC,
+        help="the simulation's mode (default kinematic, the comparison's)",
+    )
     parser.add_argument("--out", type=Path, default=Path("runs/tune"))
     args = parser.parse_args(argv)
     if any(s < 100 for s in args.seeds):
@@ -172,7 +200,9 @@ def main(argv: list[str] | None = None) -> int:
             study.enqueue_trial({k: v for k, v in _zoo_params(args.algo).items()})
         trial = study.ask(_distributions(args.algo))
         changes = {} if not rows else to_sb3(args.algo, dict(trial.params))
-        result = score(args.algo, changes, args.worlds, args.seeds, args.episodes)
+        result = score(
+            args.algo, changes, args.worlds, args.seeds, args.episodes, SimConfig(mode=args.physics)
+        )
         study.tell(trial, result["score"])
         row = {"number": len(rows), "params": trial.params, "changes": changes, **result}
         rows.append(row)
@@ -200,7 +230,13 @@ def _zoo_params(algo: str) -> dict[str, Any]:
     zoo = ZOO[algo]
     out: dict[str, Any] = {}
     for name, spec in SPACE[algo].items():
-        value = zoo.get("policy_kwargs", {}).get(name) if name == "log_std_init" else zoo.get(name)
+        if name == "net_arch":  # as the space names it: "400-300"
+            arch = zoo.get("policy_kwargs", {}).get("net_arch")
+            value = "-".join(map(str, arch)) if arch else None
+        elif name == "log_std_init":
+            value = zoo.get("policy_kwargs", {}).get(name)
+        else:
+            value = zoo.get(name)
         if value is None:  # SB3's default where the zoo leaves it
             value = {"gamma": 0.99}.get(name, spec[1])
         out[name] = value

@@ -173,3 +173,32 @@ def test_train_and_evaluate_with_noise(tmp_path: Path, capsys: pytest.CaptureFix
     assert own == run_json(capsys, "evaluate", str(out), "--noise", "realistic", "--noise-seed", "9")
     clean = run_json(capsys, "evaluate", str(out), "--noise", "none")
     assert [r["total_reinforcement"] for r in own] != [r["total_reinforcement"] for r in clean]
+
+
+def test_the_command_line_imports_no_heavy_library_until_a_command_needs_it() -> None:
+    """Building the parser (every command's --help, every error in the arguments) imports neither
+    the EKF's filterpy (and scipy.stats with it), nor PyBullet, torch, shapely or matplotlib: each
+    is imported by the command that uses it, when it runs."""
+    import subprocess
+    import sys
+
+    code = (
+        "import sys; from trc.cli import build_parser; build_parser(); "
+        "print(' '.join(sorted({m.split('.')[0] for m in sys.modules})))"
+    )
+    loaded = set(
+        subprocess.run(
+            [sys.executable, "-c", code], capture_output=True, text=True, check=True
+        ).stdout.split()
+    )
+    assert "trc" in loaded
+    assert not loaded & {
+        "filterpy",
+        "scipy",
+        "pybullet",
+        "torch",
+        "shapely",
+        "matplotlib",
+        "networkx",
+        "gymnasium",
+    }

@@ -10,7 +10,6 @@ from hal import Command, NoiseLevel, Pose, Robot, SensorNoise, SimConfig, World,
 from trc.cli.arguments import add_choice_argument, add_json_argument, add_pose_argument, add_world_argument
 from trc.cli.backends import RobotFactory, add_backend_arguments, robot_factory, sim_of
 from trc.cli.output import print_json
-from trc.method.estimator import PoseEstimator
 from trc.method.odometry import Odometry
 
 
@@ -64,6 +63,8 @@ def drive(
     with factory(world) as robot:
         reading = robot.reset(pose, seed=seed)
         odometry = Odometry(robot.spec, pose, reading)
+        from trc.method.estimator import PoseEstimator  # filterpy (scipy.stats): only where it drives
+
         estimator = PoseEstimator(robot.spec)
         estimator.reset(pose, reading)
         command = Command(speed, math.radians(turn_rate_deg))
