@@ -202,3 +202,44 @@ def test_the_command_line_imports_no_heavy_library_until_a_command_needs_it() ->
         "networkx",
         "gymnasium",
     }
+
+
+@pytest.mark.parametrize(
+    ("argv", "message"),
+    [
+        (
+            ["train", "--trials", "1000000000"],
+            "--trials: expected an integer from 1 to 100,000 (trials), got 1000000000",
+        ),
+        (
+            ["worlds", "generate", "--count", "5000", "--out", "x"],
+            "--count: expected an integer from 1 to 1,000",
+        ),
+        (
+            ["drive", "--seconds", "1e9"],
+            "--seconds: expected a number from 0 to 604,800 [s], got 1000000000.0",
+        ),
+        (["bench", "sim", "--periods", "0"], "--periods: expected an integer from 1 to 1,000,000"),
+        (
+            ["benchmark", "--worlds", "suite", "--seeds", "5000"],
+            "--seeds: expected an integer from 1 to 1,000",
+        ),
+        (
+            ["compare", "--world", "paper", "--budget-factor", "1", "5000"],
+            "--budget-factor: expected an integer",
+        ),
+        (["reproduce", "--workers", "0"], "--workers: expected an integer from 1 to 1,024"),
+    ],
+)
+def test_an_amount_of_work_beyond_the_limits_is_one_line_at_once(
+    tmp_path: Path,
+    monkeypatch: pytest.MonkeyPatch,
+    capsys: pytest.CaptureFixture[str],
+    argv: list[str],
+    message: str,
+) -> None:
+    monkeypatch.chdir(tmp_path)  # nothing is written anywhere
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert err.startswith(f"error: {message}") and err.count("\n") == 1, err
+    assert list(tmp_path.iterdir()) == []

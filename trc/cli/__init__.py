@@ -19,6 +19,7 @@ from collections.abc import Sequence
 from typing import Any
 
 from hal import HalError
+from trc.cli.limits import check_amounts
 
 SUBCOMMANDS = (
     "sense",
@@ -67,6 +68,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     if threading.current_thread() is threading.main_thread():
         previous = signal.signal(signal.SIGTERM, _terminate)
     try:
+        check_amounts(args)
         return int(args.func(args))
     except KeyboardInterrupt:
         print("error: interrupted", file=sys.stderr)
