@@ -102,8 +102,11 @@ def test_summary_per_world_and_aggregate() -> None:
     assert agg["greedy_score"]["iqm"] == pytest.approx(iqm([0.9, 0.8, 0.0, 0.6, 0.7, 0.0]))
     assert s["ppo"]["ever_reached"] == 0 and s["ppo"]["success_last"]["iqm"] == 0.0
     text = markdown(s, ["biasing", "ppo"], "t", found_ratios=ratios(RECORDS))
-    assert "| a | biasing | paper | 50 | 4.0 [3.0, 6.5] (0/3) | - (3/3) | 0.87 | 2/3 | 0.85 | 1001 | 10 |" in text
-    assert "| a | ppo | paper | 50 | - (1/1) | - (1/1) | 0.00 | 0/1 | - |" in text
+    assert (
+        "| a | biasing | paper | 50 | 4.0 [3.0, 6.5] (0/3) | - (3/3) | - / - | - / - | - | 0.87 | 2/3 | 0.85 "
+        "| 1001 | 10 |" in text
+    )  # these records keep no trial's outcome: no costs
+    assert "| a | ppo | paper | 50 | - (1/1) | - (1/1) | - / - | - / - | - | 0.00 | 0/1 | - |" in text
     # ppo never reached the goal in its 50 trials: at least 50 / 4 = 12.5 times ours
     assert "| ppo | a | >= 12.5 [" in text
 
@@ -115,7 +118,9 @@ def test_ratios_of_trials_to_success_with_their_interval() -> None:
     found = ratios(records)["sac"]["w"]["first_success"]
     assert found["ratio"] == pytest.approx(200 / 3) and found["theirs_cut"] == 0
     assert found["low"] <= found["ratio"] <= found["high"] and found["method"] in ("rliable", "numpy")
-    assert ratio_interval([100.0, 200.0, 300.0], [2.0, 3.0, 4.0]) == ratio_interval([100.0, 200.0, 300.0], [2.0, 3.0, 4.0])
+    assert ratio_interval([100.0, 200.0, 300.0], [2.0, 3.0, 4.0]) == ratio_interval(
+        [100.0, 200.0, 300.0], [2.0, 3.0, 4.0]
+    )
     assert ratio_interval([], [1.0])["ratio"] is None
     steady = [{**r, "successes": [1] * 30} for r in records]  # steady from trial 20 on, all of them
     assert ratios(steady)["sac"]["w"]["steady_at"]["ratio"] == pytest.approx(1.0)
@@ -159,7 +164,17 @@ def test_success_curve_is_a_running_window() -> None:
 
 def test_methods_by_name_and_bad_input() -> None:
     names = [m.name for m in methods(["bias", "ppo", "sac", "residual-sac"], [1, 20])]
-    assert names == ["bias", "ppo", "ppo-x20", "sac", "sac-x20", "residual-sac"]
+    assert names == ["bias", "ppo", "ppo-x20", "sac", "sac-x20", "residual-sac", "residual-sac-x20"]
+    maps = {
+        m.name: m.bias for m in methods(["bias", "bias-map", "biasing", "biasing-map", "residual-sac"], [1])
+    }
+    assert maps == {
+        "bias": None,
+        "bias-map": "map",
+        "biasing": None,
+        "biasing-map": "map",
+        "residual-sac": "fuzzy",
+    }
     with pytest.raises(ValueError, match="--methods: dqn: expected one of"):
         methods(["dqn"])
     with pytest.raises(ValueError, match="--budget-factor: expected integers >= 1"):
@@ -272,3 +287,144 @@ def test_the_figure_draws_every_method(tmp_path: Path) -> None:
     figure(RECORDS, ["biasing", "ppo"], tmp_path / "f.png", "t")
     assert (tmp_path / "f.png").stat().st_size > 1000
     assert np.isfinite(success_curve(RECORDS[0]["successes"])).all()
+
+
+def played(method: str, seed: int, letters: str, steps: int = 10, budget: int | None = None) -> dict:
+    """A record whose trials ended as ``letters`` say (``OUTCOME_LETTERS``), each ``steps`` long."""
+    from trc.envs.steady import first_steady
+
+    successes = [int(c == "g") for c in letters]
+    first = next((k + 1 for k, v in enumerate(successes) if v), None)
+    return {
+        **rec(method, "w", seed, first, 1.0, 0.9),
+        "budget": budget or len(letters),
+        "successes": successes,
+        "steady_at": first_steady(successes),
+        "episode_outcomes": letters,
+        "episode_steps": [steps] * len(letters),
+    }
+
+
+def test_what_a_robot_pays_counted_to_the_first_and_the_steady_success() -> None:
+    """Collisions (c), virtual collisions (v) and hours on the robot, through the trial of the first
+    success and the trial that made the first steady success, and over the run; a run that never
+    got there over its whole run, marked as cut."""
+    from trc.experiment.compare.summary import costs
+
+    letters = "ccvg" + "g" * 19 + "cg"  # the first success at trial 4, 18 of 20 at the goal by trial 21
+    r = played("biasing", 0, letters, steps=60)
+    c = costs(r)
+    assert c is not None and not c["first_cut"] and not c["steady_cut"]
+    assert c["to_first"] == {"collisions": 2, "virtual": 1, "robot_h": pytest.approx(4 * 60 * 0.5 / 3600)}
+    steady = r["steady_at"]
+    assert steady == 21  # trials 2-21: 18 of 20 at the goal, the first window of 90 %
+    assert c["to_steady"]["collisions"] == 2 and c["to_steady"]["robot_h"] == pytest.approx(21 * 30 / 3600)
+    assert c["run"] == {"collisions": 3, "virtual": 1, "robot_h": pytest.approx(25 * 30 / 3600)}
+    never = costs(played("ppo", 0, "cccsvc"))
+    assert never is not None and never["first_cut"] and never["steady_cut"]
+    assert (
+        never["to_first"]
+        == never["to_steady"]
+        == never["run"]
+        == {
+            "collisions": 4,
+            "virtual": 1,
+            "robot_h": pytest.approx(6 * 10 * 0.5 / 3600),
+        }
+    )
+    assert costs(rec("ppo", "w", 0, None, 0.0, None)) is None  # a record that keeps no trial
+
+
+def test_the_headline_medians_count_a_run_that_never_got_there_at_its_budget() -> None:
+    """The aggregate's first success over all runs counts a run that never got there at its budget
+    and is a lower bound where such runs reach the middle; beside it the median of those that got
+    there, as before; and the costs' medians likewise."""
+    records = [
+        played("biasing", 0, "g" * 30),
+        played("biasing", 1, "cg" + "g" * 28),
+        played("ppo", 0, "c" * 40 + "g" + "g" * 59, budget=100),
+        played("ppo", 1, "c" * 100),
+        played("ppo", 2, "c" * 100),
+    ]
+    s = summarize(records)
+    ppo = s["ppo"]
+    assert ppo["first_success"] == 41.0  # of the one that got there: a never-run cannot lower it
+    assert ppo["first_success_all"] == {"median": 100.0, "bound": True, "cut": 2, "runs": 3}
+    assert ppo["collisions_to_steady"]["median"] == 100.0 and ppo["collisions_to_steady"]["bound"]
+    assert s["biasing"]["first_success_all"] == {"median": 1.5, "bound": False, "cut": 0, "runs": 2}
+    assert s["biasing"]["world_names"] == ["w"]
+    found = ratios(records)["ppo"]["w"]
+    # collisions to the first success: theirs 40, 100, 100 (two cut) over ours 0 and 1, each
+    # counted as at least one: median 100 over median 1
+    assert (
+        found["collisions_to_first"]["ratio"] == pytest.approx(100.0)
+        and found["collisions_to_first"]["theirs_bound"]
+    )
+    hours = found["robot_h_to_first"]
+    assert hours["ratio"] == pytest.approx(100 / 1.5) and hours["theirs_bound"] and not hours["ours_bound"]
+    text = markdown(s, ["biasing", "ppo"], "t", found_ratios=ratios(records))
+    assert "| ppo | 1 (w) | 3 | 1/3 | >= 100.0 | 41.0 |" in text
+
+
+def test_the_ratios_are_the_medians_quotient_and_the_numpy_bootstrap_runs_for_unequal_sides() -> None:
+    """The ratio is median(theirs) / median(ours) exactly; with unequal numbers of seeds the
+    interval comes from the numpy bootstrap even where rliable is installed, seeded, holding the
+    point, and wider for the sparser side."""
+    est = ratio_interval([100.0, 200.0, 300.0, 400.0], [2.0, 3.0, 4.0])
+    assert est["ratio"] == pytest.approx(250.0 / 3.0) and est["method"] == "numpy"
+    assert est == ratio_interval([100.0, 200.0, 300.0, 400.0], [2.0, 3.0, 4.0])  # seeded
+    assert est["low"] < est["ratio"] < est["high"]
+    # by hand: the bootstrap medians of theirs lie in [100, 400], of ours in [2, 4]
+    assert 25.0 <= est["low"] and est["high"] <= 200.0
+
+
+@pytest.mark.parametrize(
+    ("flags", "message"),
+    [
+        (
+            ["--until-success", "--cap", "300", "--budget-factor", "20"],
+            "compare: --budget-factor: runs until the",
+        ),
+        (["--until-success", "--cap", "5"], "compare: --cap: expected at least --trials (2) and at least 20"),
+        (["--cap", "300"], "compare: --cap: the cap of --until-success, given without it"),
+    ],
+)
+def test_flags_that_contradict_each_other_are_one_line(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], flags: list[str], message: str
+) -> None:
+    argv = [
+        "compare",
+        "--world",
+        str(WORLDS_DIR / "open.toml"),
+        "--trials",
+        "2",
+        "--out",
+        str(tmp_path / "c"),
+    ]
+    assert main([*argv, *flags]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith(f"error: {message}") and err.count("\n") == 1, err
+    assert not (tmp_path / "c").exists()
+
+
+def test_only_methods_that_cannot_run_here_is_an_error_not_empty_tables(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch
+) -> None:
+    from trc.baselines import sb3
+
+    reason = 'stable_baselines3 and torch not installed (pip install "trc[baselines]"; in a checkout, ...)'
+    monkeypatch.setattr(sb3, "available", lambda: reason)
+    argv = [
+        "compare",
+        "--world",
+        str(WORLDS_DIR / "open.toml"),
+        "--methods",
+        "ppo",
+        "sac",
+        "--out",
+        str(tmp_path / "c"),
+    ]
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert err == f"error: compare: ppo, ppo-x20, sac, sac-x20: {reason}\n"
+    assert not (tmp_path / "c").exists()

@@ -334,7 +334,8 @@ def available() -> str | None:
 
     missing = [m for m in ("stable_baselines3", "torch") if importlib.util.find_spec(m) is None]
     if missing:
-        return f'{" and ".join(missing)} not installed (pip install -e ".[baselines]")'
+        how = 'pip install "trc[baselines]"; in a checkout, pip install -e ".[baselines]"'
+        return f"{' and '.join(missing)} not installed ({how})"
     return None
 
 

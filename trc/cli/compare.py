@@ -43,10 +43,10 @@ def register(sub: Any) -> None:
         "--budget-factor",
         nargs="+",
         type=int,
-        default=[1, 20],
         metavar="F",
-        help="PPO and SAC train F times --trials episodes, once per F (default 1 20: the same budget "
-        "and 20 times as many, reported as ppo, ppo-x20, ...)",
+        help="the RL baselines train F times --trials episodes, once per F (default 1 20: the same "
+        "budget and 20 times as many, reported as ppo, ppo-x20, ...); not with --until-success, whose "
+        "one budget is --cap",
     )
     parser.add_argument(
         "--until-success",
@@ -57,7 +57,8 @@ def register(sub: Any) -> None:
     parser.add_argument(
         "--cap",
         type=int,
-        help="the trials (episodes) of a run with --until-success at most (default 100 x --trials)",
+        help="the trials (episodes) of a run with --until-success at most, at least a steady success's "
+        "window (default 100 x --trials)",
     )
     parser.add_argument(
         "--settings",
@@ -82,6 +83,7 @@ def register(sub: Any) -> None:
 
 def run(args: argparse.Namespace) -> int:
     from trc.cli.worlds import world_files
+    from trc.envs.steady import STEADY_WINDOW
     from trc.experiment.compare.comparison import compare
     from trc.experiment.compare.methods import RunOptions, methods
     from trc.experiment.compare.report import markdown
@@ -92,11 +94,22 @@ def run(args: argparse.Namespace) -> int:
         raise ValueError("compare: --ppo-envs and --torch-threads: expected integers >= 1")
     if args.cap is not None and not args.until_success:
         raise ValueError("compare: --cap: the cap of --until-success, given without it")
+    if args.budget_factor is not None and args.until_success:
+        raise ValueError(
+            "compare: --budget-factor: runs until the first steady success have one budget for every "
+            "method, --cap; give one or the other"
+        )
     cap = args.cap if args.cap is not None else 100 * args.trials
-    if cap < args.trials:
-        raise ValueError(f"compare: --cap: expected at least --trials ({args.trials}), got {cap}")
+    if cap < max(args.trials, STEADY_WINDOW):
+        raise ValueError(
+            f"compare: --cap: expected at least --trials ({args.trials}) and at least {STEADY_WINDOW} "
+            f"(a steady success's window), got {cap}"
+        )
     # until the first steady success every method gets the same cap: one budget, no factors
-    chosen = methods(args.methods, [1] if args.until_success else args.budget_factor)
+    chosen = methods(args.methods, [1] if args.until_success else args.budget_factor or [1, 20])
+    missing = {m.name: why for m in chosen if (why := m.missing()) is not None}
+    if missing and len(missing) == len(chosen):
+        raise ValueError(f"compare: {', '.join(missing)}: {next(iter(missing.values()))}")
     files = world_files(args.world)
     output_directory(args.out)
     with executor_of(args) as executor:

@@ -37,7 +37,7 @@ from hal.world import recorded_path
 from trc.envs.steady import first_steady
 from trc.experiment.atomic import write_text
 from trc.experiment.compare.figure import figure
-from trc.experiment.compare.methods import Method, RunOptions, methods
+from trc.experiment.compare.methods import Method, RunOptions, bias_of, method_named, methods
 from trc.experiment.compare.report import markdown
 from trc.experiment.compare.summary import ratios, summarize
 from trc.experiment.progress import Progress
@@ -93,7 +93,7 @@ def run_job(job: CompareJob) -> tuple[dict[str, Any], bytes | None]:
         "seed": job.seed,
         "trials": job.trials,
         "sim": job.options.sim.physics(),
-        "bias": bias_name(job.options.bias),
+        "bias": bias_name(bias_of(job.method, job.options)),
         "budget": budget,
         "until_steady": job.options.until_steady,
         "first_success": first,
@@ -152,10 +152,11 @@ def compare(
     digests = {w.name: w.digest() for w in loaded}
     for r in existing:
         path = record_path(out, r["method"], safe(r["world"]), r["seed"])
+        named = method_named(r["method"])
         expected: dict[str, Any] = {
             "trials": trials,
             "sim": options.sim.physics(),
-            "bias": bias_name(options.bias),
+            "bias": bias_name(options.bias if named is None else bias_of(named, options)),
             "until_steady": options.until_steady,
         }
         if options.until_steady:

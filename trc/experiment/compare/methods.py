@@ -1,11 +1,14 @@
 """The methods a comparison sets side by side, each a small object behind one protocol
 (``Method``): the bias component alone, the learner with and without the bias, learning by
 biasing with the defaults and with the preset ``paper`` (all with the paper's trainer as their
-reward), PPO, SAC and TD3 from stable-baselines3 with the same number of trials (episodes) and
-with ``factor`` times as many, and residual SAC (a correction to the bias's turn rate), each RL
-method with the navigation reward and observation and tuned hyperparameters. A trial of an RL
-baseline is one episode from home, counted exactly. ``methods`` picks them by name
-(``METHOD_NAMES``)."""
+reward), the bias alone and learning by biasing with the robot's own map as the bias
+(``bias-map``, ``biasing-map``), PPO, SAC and TD3 from stable-baselines3 and residual SAC (a
+correction to the bias's turn rate) with the same number of trials (episodes) and with ``factor``
+times as many, each RL method with the navigation reward and observation and tuned
+hyperparameters. A trial of an RL baseline is one episode from home, counted exactly. Every
+method's record keeps each trial's outcome and length (``episode_outcomes``, ``episode_steps``),
+what a robot pays for its learning (``trc.experiment.compare.summary``). ``methods`` picks them
+by name (``METHOD_NAMES``)."""
 
 from __future__ import annotations
 
@@ -28,6 +31,11 @@ class Method(Protocol):
     @property
     def factor(self) -> int:
         """The trial budget as a multiple of the comparison's trials."""
+        ...
+
+    @property
+    def bias(self) -> str | None:
+        """The bias the method learns with, by ``--bias``'s name; ``None``: the comparison's."""
         ...
 
     def missing(self) -> str | None:
@@ -61,6 +69,26 @@ def _counts(outcomes: Iterable[str]) -> dict[str, int]:
     return dict(sorted(out.items()))
 
 
+#: a trial's outcome in one letter, as records keep every trial's (``episode_outcomes``)
+OUTCOME_LETTERS = {"goal": "g", "collision": "c", "virtual_collision": "v", "step_limit": "s", "aborted": "a"}
+
+
+def trials_of(outcomes: Sequence[str], steps: Sequence[int]) -> dict[str, Any]:
+    """A run's trials as its record keeps them: each one's outcome as a letter (``OUTCOME_LETTERS``)
+    and its length in control periods."""
+    return {
+        "episode_outcomes": "".join(OUTCOME_LETTERS[o] for o in outcomes),
+        "episode_steps": [int(n) for n in steps],
+    }
+
+
+def bias_of(method: Method, options: RunOptions) -> BiasConfig:
+    """The bias ``method`` learns with: its own, or the comparison's."""
+    from trc.method.map.biases import bias_config
+
+    return options.bias if method.bias is None else bias_config(method.bias)
+
+
 @dataclass(frozen=True)
 class BiasAlone:
     """The bias component alone: ``trials`` trials from home with the training runs' per-trial
@@ -69,6 +97,7 @@ class BiasAlone:
 
     name: str = "bias"
     factor: int = 1
+    bias: str | None = None
 
     def missing(self) -> str | None:
         return None
@@ -85,7 +114,8 @@ class BiasAlone:
         with sim_factory(options.sim, seed=seed)(world) as robot:
             agent = Agent(robot, world)
             # one bias for the trials and the run from home after them: a map it keeps, it keeps
-            alone = BiasController(options.bias, agent.make_bias(options.bias))
+            cfg = bias_of(self, options)
+            alone = BiasController(cfg, agent.make_bias(cfg))
             runs, successes = [], []
             for n in range(1, trials + 1):
                 runs.append(agent.run_trial(alone, world.home, seed=trial_seed(seed, n)))
@@ -99,6 +129,7 @@ class BiasAlone:
             "successes": successes,
             "outcomes": _counts(t.outcome.value for t in runs),
             "steps": sum(t.steps for t in runs),
+            **trials_of([t.outcome.value for t in runs], [t.steps for t in runs]),
             "greedy_outcome": home.outcome.value,
             "greedy_path_m": home.path_length_m,
             "greedy_efficiency": path_efficiency(
@@ -119,6 +150,7 @@ class LearnerMethod:
     no_bias: bool = False
     factor: int = 1
     reward: str = "paper"
+    bias: str | None = None
 
     def missing(self) -> str | None:
         return None
@@ -134,7 +166,7 @@ class LearnerMethod:
             seed=seed,
             no_bias=self.no_bias,
             learner=learner_config(self.preset),
-            bias=options.bias,
+            bias=bias_of(self, options),
             sim=options.sim,
         )
         run = run_seed(world, run_dir, cfg, until_steady=options.until_steady)
@@ -143,6 +175,7 @@ class LearnerMethod:
             "successes": [int(success(r.outcome)) for r in run.rows],
             "outcomes": _counts(r.outcome for r in run.rows),
             "steps": sum(r.steps for r in run.rows),
+            **trials_of([r.outcome for r in run.rows], [r.steps for r in run.rows]),
             "greedy_outcome": run.greedy_outcome,
             "greedy_path_m": run.greedy_path_m,
             "greedy_efficiency": run.greedy_efficiency,
@@ -161,6 +194,7 @@ class SB3Method:
     factor: int = 1
     residual: bool = False
     reward: str = "navigation"
+    bias: str | None = None  # residual SAC corrects the paper's bias, whatever the comparison's
 
     @property
     def name(self) -> str:
@@ -194,6 +228,7 @@ class SB3Method:
             "successes": [int(e["outcome"] == "goal") for e in result.episodes],
             "outcomes": _counts(e["outcome"] for e in result.episodes),
             "steps": result.env_steps,
+            **trials_of([e["outcome"] for e in result.episodes], [e["steps"] for e in result.episodes]),
             "updates": result.updates,
             "greedy_outcome": g["outcome"],
             "greedy_path_m": g["path_length_m"],
@@ -208,15 +243,19 @@ class SB3Method:
 
 LEARNERS: tuple[Method, ...] = (
     BiasAlone(),
+    BiasAlone("bias-map", bias="map"),
     LearnerMethod("learner-no-bias", no_bias=True),
     LearnerMethod("biasing"),
     LearnerMethod("biasing-paper", preset="paper"),
+    LearnerMethod("biasing-map", bias="map"),
 )
 METHOD_NAMES = (
     "bias",
+    "bias-map",
     "learner-no-bias",
     "biasing",
     "biasing-paper",
+    "biasing-map",
     "ppo",
     "sac",
     "td3",
@@ -238,5 +277,13 @@ def methods(names: Sequence[str] = METHOD_NAMES, factors: Sequence[int] = (1, 20
         if algo in names:
             out += [SB3Method(algo, f) for f in sorted(set(factors))]
     if "residual-sac" in names:
-        out.append(SB3Method("sac", residual=True))
+        out += [SB3Method("sac", f, residual=True, bias="fuzzy") for f in sorted(set(factors))]
     return out
+
+
+def method_named(name: str) -> Method | None:
+    """The method a record's name names (``ppo-x20``: PPO at 20 times the budget), or ``None``."""
+    base, _, factor = name.partition("-x")
+    if factor.isdigit() and base in METHOD_NAMES:
+        return next((m for m in methods([base], [int(factor)]) if m.name == name), None)
+    return next((m for m in methods(METHOD_NAMES, [1]) if m.name == name), None)

@@ -6,7 +6,7 @@ from __future__ import annotations
 from collections.abc import Sequence
 from typing import Any
 
-from trc.experiment.compare.summary import OURS
+from trc.experiment.compare.summary import OURS, RATIO_KEYS
 from trc.experiment.stats import BOOTSTRAP_REPS, LATE_TRIALS, fmt, fmt_interval
 
 
@@ -19,6 +19,14 @@ def fmt_ratio(est: dict[str, Any]) -> str:
     theirs, ours = est["theirs_bound"], est["ours_bound"]
     sign = "?" if theirs and ours else ">= " if theirs else "<= " if ours else ""
     return f"{sign}{est['ratio']:.1f} [{est['low']:.1f}, {est['high']:.1f}]"
+
+
+def fmt_bounded(est: dict[str, Any], digits: int = 1) -> str:
+    """A median with its runs that never got there at their budget: ``>=`` where those could move
+    it (``summary.bounded_median``)."""
+    if est.get("median") is None:
+        return "-"
+    return f"{'>= ' if est['bound'] else ''}{fmt(est['median'], digits)}"
 
 
 def markdown(
@@ -36,29 +44,44 @@ def markdown(
     if notes:
         lines.append("")
     lines += [
-        f"Aggregates over all worlds and seeds: interquartile mean with a 95 % stratified bootstrap "
-        f"interval ({BOOTSTRAP_REPS} resamples). Greedy score: the greedy path efficiency from home, "
-        "0 where the greedy run fails.",
+        "Aggregates over each method's worlds and seeds (which worlds: the second column; a method "
+        "run on fewer worlds is not comparable row by row with one run on more). Trials and what they "
+        "cost: medians over every run, one that never got there counted at its budget (its costs over "
+        "its whole run), `>=` where such runs reach the middle and the median is only a lower bound; "
+        "beside it the median of the runs that got there, which a run that never did cannot lower. "
+        "Collisions: trials that ended with a bumper pressed; robot hours: the trials' simulated "
+        "time on the robot. Late success and greedy score: interquartile mean with a 95 % stratified "
+        f"bootstrap interval ({BOOTSTRAP_REPS} resamples); greedy score: the greedy path efficiency "
+        "from home, 0 where the greedy run fails.",
         "",
-        "| method | runs | ever reached the goal | first success (median) "
+        "| method | worlds | runs | ever reached the goal | first success (median, all runs) "
+        "| first success (median of those that got there) | steady success (median, all runs) "
+        "| collisions before the steady success (median) | robot hours to the steady success (median) "
         f"| success, last {LATE_TRIALS} trials (IQM [95 % CI]) | greedy score (IQM [95 % CI]) |",
-        "| --- | --- | --- | --- | --- | --- |",
+        "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |",
     ]
     for m in names:
         s = summary[m]
+        covered = s.get("world_names", sorted(s["worlds"]))
         lines.append(
-            f"| {m} | {s['runs']} | {s['ever_reached']}/{s['runs']} | {fmt(s['first_success'])} "
+            f"| {m} | {len(covered)} ({', '.join(covered)}) | {s['runs']} | {s['ever_reached']}/{s['runs']} "
+            f"| {fmt_bounded(s['first_success_all'])} | {fmt(s['first_success'], 1)} "
+            f"| {fmt_bounded(s['steady_at_all'])} | {fmt_bounded(s['collisions_to_steady'])} "
+            f"| {fmt_bounded(s['robot_h_to_steady'], 2)} "
             f"| {fmt_interval(s['success_last'])} | {fmt_interval(s['greedy_score'])} |"
         )
     lines += [
         "",
         "Per world (over its seeds; first success: the median and interquartile range of the seeds "
-        "that reached the goal, and how many never did; efficiency: shortest / driven path length):",
+        "that reached the goal, and how many never did; collisions and robot hours before the first and "
+        "the steady success: medians over the seeds, a run that never got there counted over its whole "
+        "run (`>=`: a lower bound); efficiency: shortest / driven path length):",
         "",
         "| world | method | reward | trials | first success [IQR] (never) | steady success (never) "
-        f"| success, last {LATE_TRIALS} (mean) | greedy reached "
+        "| collisions before the first / the steady success | robot hours to the first / the steady success "
+        f"| collisions over the run | success, last {LATE_TRIALS} (mean) | greedy reached "
         "| greedy efficiency (median) | env steps (median) | wall [s] (median) |",
-        "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |",
+        "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |",
     ]
     worlds = list(dict.fromkeys(w for m in names for w in summary[m]["worlds"]))
     for w in worlds:
@@ -71,7 +94,9 @@ def markdown(
             lines.append(
                 f"| {w} | {m} | {f['reward']} | {f['budget']} | {first} ({f['never']}/{f['seeds']}) "
                 f"| {fmt(f['steady_at'], 1)} ({f['never_steady']}/{f['seeds']}) "
-                f"| {fmt(f['success_last'])} "
+                f"| {fmt_bounded(f['collisions_to_first'])} / {fmt_bounded(f['collisions_to_steady'])} "
+                f"| {fmt_bounded(f['robot_h_to_first'], 2)} / {fmt_bounded(f['robot_h_to_steady'], 2)} "
+                f"| {fmt(f['collisions_run'], 0)} | {fmt(f['success_last'])} "
                 f"| {f['greedy_reached']}/{f['seeds']} | {fmt(f['greedy_efficiency'])} "
                 f"| {fmt(f['steps'], 0)} | {fmt(f['wall_s'], 0)} |"
             )
@@ -79,22 +104,28 @@ def markdown(
 
 
 def ratios_section(found: dict[str, dict[str, Any]], names: Sequence[str]) -> list[str]:
-    """The ratios of trials to the first and to the steady success, theirs / ours, per world."""
+    """The ratios theirs / ours per world: of the trials to the first and to the steady success,
+    and of what the robot paid until then (collisions, hours on the robot)."""
     if not found:
         return []
     lines = [
         "",
-        f"Trials to the first success and to the steady success (90 % of {LATE_TRIALS} trials), "
-        f"theirs / {OURS}'s: the ratio of the medians over the seeds with a 95 % bootstrap interval "
-        "(seeds resampled within each method); a run that never got there counted at its budget. "
-        "A median that such runs could move is a bound: `>=` marks a lower bound (their median "
-        f"run never got there), `<=` an upper bound ({OURS}'s median run never did) and `?` both; "
-        "a ratio without a sign is exact, however many runs beyond the median were cut.",
+        f"Theirs / {OURS}'s, per world: the trials to the first success and to the steady success "
+        f"(90 % of {LATE_TRIALS} trials), and what the robot paid until then, its collisions (at "
+        "least one counted on either side) and its hours on the robot; the ratio of the medians over "
+        "the seeds with a 95 % bootstrap interval (seeds resampled within each method); a run that "
+        "never got there counted at its budget (its costs over its whole run). A median that such "
+        "runs could move is a bound: `>=` marks a lower bound (their median run never got there), "
+        f"`<=` an upper bound ({OURS}'s median run never did) and `?` both; a ratio without a sign "
+        "is exact, however many runs beyond the median were cut.",
         "",
-        "| method | world | first success, theirs / ours | steady success, theirs / ours |",
-        "| --- | --- | --- | --- |",
+        "| method | world | trials to the first success | trials to the steady success "
+        "| collisions before the first success | collisions before the steady success "
+        "| robot hours to the first success | robot hours to the steady success |",
+        "| --- | --- | --- | --- | --- | --- | --- | --- |",
     ]
     for m in [n for n in names if n in found] + [n for n in found if n not in names]:
         for w, e in found[m].items():
-            lines.append(f"| {m} | {w} | {fmt_ratio(e['first_success'])} | {fmt_ratio(e['steady_at'])} |")
+            cells = " | ".join(fmt_ratio(e[key]) for key in RATIO_KEYS)
+            lines.append(f"| {m} | {w} | {cells} |")
     return lines

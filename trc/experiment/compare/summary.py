@@ -1,9 +1,12 @@
 """The comparison's figures from its records: per method and world the trials to the first and to
-the steady success (median and interquartile range over the seeds), the late success, the greedy
-path efficiency from home, environment steps and wall time; per method over all worlds and seeds
-the interquartile mean with a 95 % stratified bootstrap interval (``trc.experiment.stats``) of the
-late success and of the greedy score (the greedy efficiency, 0 where the greedy run fails); and
-the ratios of trials to ours."""
+the steady success (median and interquartile range over the seeds), what the robot paid for them
+(collisions, virtual collisions and time on the robot before each, and over the run), the late
+success, the greedy path efficiency from home, environment steps and wall time; per method over
+all worlds and seeds the medians of the trials and of what they cost, a run that never got there
+counted at its budget (a bound where such runs reach the middle), beside the median of those that
+got there, and the interquartile mean with a 95 % stratified bootstrap interval
+(``trc.experiment.stats``) of the late success and of the greedy score (the greedy efficiency, 0
+where the greedy run fails); and the ratios of trials and of costs to ours."""
 
 from __future__ import annotations
 
@@ -11,10 +14,22 @@ import statistics
 from collections.abc import Sequence
 from typing import Any
 
+from hal import RobotSpec
 from trc.envs.steady import first_steady
 from trc.experiment.stats import interval, median, median_is_bound, quartiles, ratio_interval
 
 OURS = "biasing"  # the method the ratios are taken against
+PERIOD_S = RobotSpec.control_period_s  # a trial's step on the robot [s]
+#: what a ratio is taken of: the trials to the first and to the steady success, and what the robot
+#: paid until then: its collisions (a bumper pressed) and its time on the robot [h]
+RATIO_KEYS = (
+    "first_success",
+    "steady_at",
+    "collisions_to_first",
+    "collisions_to_steady",
+    "robot_h_to_first",
+    "robot_h_to_steady",
+)
 
 
 def greedy_score(record: dict[str, Any]) -> float:
@@ -29,6 +44,62 @@ def trials_to_steady(record: dict[str, Any]) -> int | None:
     if "steady_at" in record:
         return record["steady_at"]  # type: ignore[no-any-return]
     return first_steady(record["successes"])
+
+
+def costs(record: dict[str, Any]) -> dict[str, Any] | None:
+    """What the robot paid in a run: its collisions (a bumper pressed), its virtual collisions
+    and its time on the robot [h], over the trials up to and with the first success, up to and
+    with the trial that made the first steady success, and over the whole run; where the run never
+    got there, over the whole run (a lower bound, ``*_cut``). ``None`` for a record that keeps no
+    trial's outcome."""
+    letters, steps = record.get("episode_outcomes"), record.get("episode_steps")
+    if letters is None or steps is None:
+        return None
+    first, steady = record["first_success"], trials_to_steady(record)
+
+    def until(n: int | None) -> dict[str, float]:
+        part = letters if n is None else letters[:n]
+        seconds = sum(steps if n is None else steps[:n]) * PERIOD_S
+        return {"collisions": part.count("c"), "virtual": part.count("v"), "robot_h": seconds / 3600}
+
+    return {
+        "to_first": until(first),
+        "to_steady": until(steady),
+        "run": until(None),
+        "first_cut": first is None,
+        "steady_cut": steady is None,
+    }
+
+
+def censored_cost(records: Sequence[dict[str, Any]], key: str) -> tuple[list[float], list[bool]]:
+    """``key`` (``collisions_to_first``, ``robot_h_to_steady``, ...) of each record that keeps its
+    trials, a run that never got there counted over its whole run (a lower bound); and which were
+    so counted."""
+    what, _, until = key.partition("_to_")
+    values, cut = [], []
+    for r in records:
+        c = costs(r)
+        if c is None:
+            continue
+        values.append(float(c[f"to_{until}"][what]))
+        cut.append(bool(c[f"{until}_cut"]))
+    return values, cut
+
+
+def censored_any(records: Sequence[dict[str, Any]], key: str) -> tuple[list[float], list[bool]]:
+    """``censored`` for the trials, ``censored_cost`` for what they cost."""
+    return censored(records, key) if key in ("first_success", "steady_at") else censored_cost(records, key)
+
+
+def bounded_median(values: Sequence[float], cut: Sequence[bool]) -> dict[str, Any]:
+    """The median of ``values`` with its runs that never got there counted at their budget, and
+    whether it is only a lower bound (``median_is_bound``)."""
+    return {
+        "median": median(list(values)),
+        "bound": median_is_bound(list(values), list(cut)),
+        "cut": sum(cut),
+        "runs": len(values),
+    }
 
 
 def per_world(records: Sequence[dict[str, Any]]) -> dict[str, Any]:
@@ -49,6 +120,9 @@ def per_world(records: Sequence[dict[str, Any]]) -> dict[str, Any]:
         "greedy_efficiency": median([r["greedy_efficiency"] for r in records]),
         "steps": median([r["steps"] for r in records]),
         "wall_s": median([r["wall_s"] for r in records]),
+        **{key: bounded_median(*censored_any(records, key)) for key in RATIO_KEYS[2:]},
+        "collisions_run": median([c["run"]["collisions"] for r in records if (c := costs(r)) is not None]),
+        "robot_h_run": median([c["run"]["robot_h"] for r in records if (c := costs(r)) is not None]),
     }
 
 
@@ -76,9 +150,12 @@ def censored(records: Sequence[dict[str, Any]], key: str) -> tuple[list[float], 
 
 
 def ratios(records: Sequence[dict[str, Any]], ours: str = OURS) -> dict[str, dict[str, Any]]:
-    """Per other method and world: its trials to the first and to the steady success over ours
-    (median over median, ``trc.experiment.stats.ratio_interval``), a run of either that never got
-    there counted at its budget. Where a side's median is a lower bound
+    """Per other method and world: its trials to the first and to the steady success over ours, and
+    what the robot paid until then (``RATIO_KEYS``; median over median,
+    ``trc.experiment.stats.ratio_interval``), a run of either that never got there counted at its
+    budget (its costs over its whole run). Collisions are counted as at least one on both sides,
+    so that a side with none still gives a finite ratio (theirs over one of ours). Where a side's
+    median is a lower bound
     (``trc.experiment.stats.median_is_bound``: a cut run is a middle one), the ratio is a lower
     bound (theirs) or an upper bound (ours) or, both, of unknown sense; else it is exact, however
     many runs were cut."""
@@ -93,9 +170,11 @@ def ratios(records: Sequence[dict[str, Any]], ours: str = OURS) -> dict[str, dic
             if not base:
                 continue
             entry: dict[str, Any] = {}
-            for key in ("first_success", "steady_at"):
-                theirs, cut_theirs = censored(rs, key)
-                ours_v, cut_ours = censored(base, key)
+            for key in RATIO_KEYS:
+                theirs, cut_theirs = censored_any(rs, key)
+                ours_v, cut_ours = censored_any(base, key)
+                if key.startswith("collisions"):  # none is counted as one, on both sides
+                    theirs, ours_v = [max(v, 1.0) for v in theirs], [max(v, 1.0) for v in ours_v]
                 est = ratio_interval(theirs, ours_v)
                 entry[key] = {
                     **est,
@@ -116,9 +195,16 @@ def summarize(records: Sequence[dict[str, Any]]) -> dict[str, Any]:
         runs = [r for rs in worlds.values() for r in rs]
         summary[method] = {
             "worlds": {w: per_world(rs) for w, rs in worlds.items()},
+            "world_names": sorted(worlds),
             "runs": len(runs),
             "ever_reached": sum(r["first_success"] is not None for r in runs),
+            # over every run, one that never got there at its budget; beside it the median of those
+            # that got there, which a run that never did cannot lower
+            "first_success_all": bounded_median(*censored(runs, "first_success")),
             "first_success": median([r["first_success"] for r in runs]),
+            "steady_at_all": bounded_median(*censored(runs, "steady_at")),
+            "collisions_to_steady": bounded_median(*censored_cost(runs, "collisions_to_steady")),
+            "robot_h_to_steady": bounded_median(*censored_cost(runs, "robot_h_to_steady")),
             "success_last": interval([[r["success_last"] for r in rs] for rs in worlds.values()]),
             "greedy_score": interval([[greedy_score(r) for r in rs] for rs in worlds.values()]),
         }
