@@ -203,3 +203,16 @@ def test_the_progress_counts_every_run(tmp_path: Path, capsys: pytest.CaptureFix
     assert main([*args[:3], worlds[0], *args[3:], "--out", str(tmp_path / "out2")]) == 2
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and "open.toml: given twice" in err
+
+
+def test_the_first_success_over_all_runs_counts_a_never_run_at_its_trials() -> None:
+    """Beside the median of the runs that got there, the median over every run: a run that never
+    reached the goal counted at its trials, a lower bound where such runs reach the middle."""
+    from trc.experiment.sweep.benchmark import aggregate
+
+    runs = [{**rec("w", k, "goal", f, 1.0, "goal", 0.9), "trials": 50} for k, f in enumerate([2, None, None])]
+    agg = aggregate(runs)
+    assert agg["first_success"] == 2.0  # of the one that got there
+    assert agg["first_success_all"] == {"median": 50.0, "bound": True, "cut": 2, "runs": 3}
+    agg = aggregate([{**r, "first_success": 3} for r in runs[:2]] + runs[2:])
+    assert agg["first_success_all"] == {"median": 3.0, "bound": False, "cut": 1, "runs": 3}

@@ -428,3 +428,12 @@ def test_only_methods_that_cannot_run_here_is_an_error_not_empty_tables(
     err = capsys.readouterr().err
     assert err == f"error: compare: ppo, ppo-x20, sac, sac-x20: {reason}\n"
     assert not (tmp_path / "c").exists()
+
+
+def test_a_median_leaves_out_none_and_nan_wherever_they_stand() -> None:
+    from trc.experiment.stats import median
+
+    nan = float("nan")
+    for values in ([1.0, nan, 3.0], [nan, 1.0, 3.0], [1.0, 3.0, nan], [None, 3.0, nan, 1.0]):
+        assert median(values) == 2.0
+    assert median([nan, None]) is None

@@ -45,7 +45,10 @@ def test_summary_medians() -> None:
     s = summarize([a, b])
     assert s["first_success"] == pytest.approx(1.5)
     assert s["greedy_reached"] == 1 and s["greedy_path_m"] == 9.0 and s["greedy_shorter_than_bias"] == 1
-    assert s["bias_quiet_after"] == pytest.approx(1.5)  # seed 0: 1; seed 1: calls 3 > 1 at trial 2 -> 2
+    # seed 0: 1; seed 1: calls 3 > 1 at its last trial, 2: never quiet within its run, so the median
+    # of 1 and (at least) 2 is only a lower bound
+    assert s["bias_quiet_after"] == {"median": 1.5, "bound": True, "cut": 1, "runs": 2}
+    assert s["first_success_all"] == {"median": 1.5, "bound": False, "cut": 0, "runs": 2}
     # efficiency = shortest / driven, for runs that reached the goal only
     assert s["greedy_efficiency"] == pytest.approx(8.0 / 9.0)
     assert s["bias_efficiency"] == pytest.approx(8.0 / 11.0)

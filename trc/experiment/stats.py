@@ -38,9 +38,29 @@ def late_window(trials: int, last: int = LATE_TRIALS) -> tuple[int, int]:
 
 
 def median(values: Sequence[float | None]) -> float | None:
-    """The median of the values that are there (``None`` left out); ``None`` where none is."""
-    vs = [v for v in values if v is not None]
+    """The median of the values that are there (``None`` and NaN left out, whatever their place);
+    ``None`` where none is."""
+    vs = [v for v in values if v is not None and not (isinstance(v, float) and math.isnan(v))]
     return float(statistics.median(vs)) if vs else None
+
+
+def bounded_median(values: Sequence[float], cut: Sequence[bool]) -> dict[str, Any]:
+    """The median of ``values``, of which those ``cut`` are counted at their budget (a run that
+    never got there: the true figure at least that), and whether it is only a lower bound
+    (``median_is_bound``)."""
+    return {
+        "median": median(list(values)),
+        "bound": median_is_bound(list(values), list(cut)),
+        "cut": sum(cut),
+        "runs": len(values),
+    }
+
+
+def fmt_bounded(est: dict[str, Any] | None, digits: int = 1) -> str:
+    """``bounded_median``'s estimate for a table: ``>=`` where it is only a lower bound."""
+    if est is None or est.get("median") is None or math.isinf(est["median"]):
+        return "-"
+    return f"{'>= ' if est['bound'] else ''}{fmt(est['median'], digits)}"
 
 
 def share(flags: Sequence[bool]) -> float | None:

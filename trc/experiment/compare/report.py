@@ -7,7 +7,7 @@ from collections.abc import Sequence
 from typing import Any
 
 from trc.experiment.compare.summary import OURS, RATIO_KEYS
-from trc.experiment.stats import BOOTSTRAP_REPS, LATE_TRIALS, fmt, fmt_interval
+from trc.experiment.stats import BOOTSTRAP_REPS, LATE_TRIALS, fmt, fmt_bounded, fmt_interval
 
 
 def fmt_ratio(est: dict[str, Any]) -> str:
@@ -19,14 +19,6 @@ def fmt_ratio(est: dict[str, Any]) -> str:
     theirs, ours = est["theirs_bound"], est["ours_bound"]
     sign = "?" if theirs and ours else ">= " if theirs else "<= " if ours else ""
     return f"{sign}{est['ratio']:.1f} [{est['low']:.1f}, {est['high']:.1f}]"
-
-
-def fmt_bounded(est: dict[str, Any], digits: int = 1) -> str:
-    """A median with its runs that never got there at their budget: ``>=`` where those could move
-    it (``summary.bounded_median``)."""
-    if est.get("median") is None:
-        return "-"
-    return f"{'>= ' if est['bound'] else ''}{fmt(est['median'], digits)}"
 
 
 def markdown(

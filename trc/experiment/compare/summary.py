@@ -16,7 +16,7 @@ from typing import Any
 
 from hal import RobotSpec
 from trc.envs.steady import first_steady
-from trc.experiment.stats import interval, median, median_is_bound, quartiles, ratio_interval
+from trc.experiment.stats import bounded_median, interval, median, median_is_bound, quartiles, ratio_interval
 
 OURS = "biasing"  # the method the ratios are taken against
 PERIOD_S = RobotSpec.control_period_s  # a trial's step on the robot [s]
@@ -89,17 +89,6 @@ def censored_cost(records: Sequence[dict[str, Any]], key: str) -> tuple[list[flo
 def censored_any(records: Sequence[dict[str, Any]], key: str) -> tuple[list[float], list[bool]]:
     """``censored`` for the trials, ``censored_cost`` for what they cost."""
     return censored(records, key) if key in ("first_success", "steady_at") else censored_cost(records, key)
-
-
-def bounded_median(values: Sequence[float], cut: Sequence[bool]) -> dict[str, Any]:
-    """The median of ``values`` with its runs that never got there counted at their budget, and
-    whether it is only a lower bound (``median_is_bound``)."""
-    return {
-        "median": median(list(values)),
-        "bound": median_is_bound(list(values), list(cut)),
-        "cut": sum(cut),
-        "runs": len(values),
-    }
 
 
 def per_world(records: Sequence[dict[str, Any]]) -> dict[str, Any]:

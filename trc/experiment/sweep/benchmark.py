@@ -31,7 +31,7 @@ from trc.experiment.run.config import TrainConfig
 from trc.experiment.run.files import first_success, success
 from trc.experiment.run.robots import sim_flags
 from trc.experiment.run.seed import run_seed
-from trc.experiment.stats import LATE_TRIALS, fmt, late, median, share
+from trc.experiment.stats import LATE_TRIALS, bounded_median, fmt, fmt_bounded, late, median, share
 from trc.experiment.sweep.executor import Executor, LocalExecutor
 from trc.experiment.sweep.naming import run_names
 from trc.experiment.sweep.placement import RunPlace, relative_run_dirs
@@ -108,6 +108,14 @@ def run_job(job: Job) -> tuple[dict[str, Any], bytes | None]:
     return record, archive
 
 
+def _first_or_budget(record: dict[str, Any]) -> float:
+    """The trial of a run's first success, or its trials where it never got there (infinite where
+    the record does not say how many it had)."""
+    if record["first_success"] is not None:
+        return float(record["first_success"])
+    return float(record.get("trials", math.inf))
+
+
 def aggregate(records: Sequence[dict[str, Any]], consistent: float = CONSISTENT) -> dict[str, Any]:
     """Figures over a group of records (runs); "steady": the share of runs whose late success is
     at least ``consistent``."""
@@ -116,6 +124,11 @@ def aggregate(records: Sequence[dict[str, Any]], consistent: float = CONSISTENT)
         "runs": len(records),
         "steady": share([r["success_last"] >= consistent for r in records]),
         "ever_reached": share([r["first_success"] is not None for r in records]),
+        # over every run, one that never reached the goal at its run's length (a bound where such
+        # runs reach the middle); beside it the median of those that got there
+        "first_success_all": bounded_median(
+            [_first_or_budget(r) for r in records], [r["first_success"] is None for r in records]
+        ),
         "first_success": median([r["first_success"] for r in records]),
         "success_last": median([r["success_last"] for r in records]),
         "bias_calls_last": median([r["bias_calls_last"] for r in records]),
@@ -169,6 +182,11 @@ def aggregate_rows(last: int = LAST) -> tuple[tuple[str, str, int], ...]:
         ("runs", "runs (worlds x seeds)", 0),
         ("steady", f"runs with steady success (>= {CONSISTENT:.0%} over the last {last} trials)", 2),
         ("ever_reached", "runs that ever reached the goal", 2),
+        (
+            "first_success_all",
+            "trial of first success (median of all runs, a never at its trials; >=: a bound)",
+            1,
+        ),
         ("first_success", "trial of first success (median of the runs that reached it)", 1),
         ("success_last", f"success over the last {last} trials (median)", 2),
         ("bias_calls_last", f"bias calls per trial over the last {last} (median)", 2),
@@ -196,7 +214,10 @@ def markdown(summary: dict[str, Any], records: Sequence[dict[str, Any]], title: 
         "| --- | --- | --- | --- |",
     ]
     for key, name, digits in aggregate_rows(last):
-        cells = (fmt(s[group][key], digits) for group in ("bias_reached", "bias_missed", "all"))
+        cells = (
+            fmt_bounded(s[group].get(key), digits) if key.endswith("_all") else fmt(s[group][key], digits)
+            for group in ("bias_reached", "bias_missed", "all")
+        )
         lines.append(f"| {name} | " + " | ".join(cells) + " |")
     lines += [
         "",

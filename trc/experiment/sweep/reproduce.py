@@ -16,7 +16,7 @@ from trc.experiment.run.config import TrainConfig
 from trc.experiment.run.files import TrialRow, first_success, success
 from trc.experiment.run.robots import sim_flags
 from trc.experiment.run.seed import SeedResult, run_seed
-from trc.experiment.stats import fmt, late, late_window, median
+from trc.experiment.stats import bounded_median, fmt, fmt_bounded, late, late_window, median
 from trc.experiment.sweep.executor import Executor, LocalExecutor
 from trc.experiment.sweep.placement import RunPlace
 from trc.experiment.sweep.records import RECORDS, run_recorded
@@ -37,12 +37,19 @@ PAPER = {
 
 
 def bias_quiet_after(rows: list[TrialRow], at_most: int = 1) -> int:
-    """The trial after which every trial calls the bias at most ``at_most`` times (0: from the start)."""
+    """The trial after which every trial calls the bias at most ``at_most`` times (0: from the
+    start); the run's last trial where even that one called it more (the bias never quiet within
+    the run: the true figure is at least the run's length, ``summarize`` counts it as cut)."""
     last = 0
     for r in rows:
         if r.bias_calls > at_most:
             last = r.trial
     return last
+
+
+def fmt_bias_quiet(value: Any) -> str:
+    """``bias_quiet_after`` for the table: a bounded median, or a number as tables recorded it."""
+    return fmt_bounded(value) if isinstance(value, dict) else fmt(value, 1)
 
 
 def final_error(rows: list[TrialRow]) -> float | None:
@@ -129,11 +136,24 @@ def summarize(results: list[SeedResult]) -> dict[str, Any]:
         and m["greedy_path_m"] < SHORTER * m["bias_path_m"]
         for m in per_seed
     )
+    trials = [len(r.rows) for r in results]
     return {
         "seeds": len(per_seed),
         "first_success": median([m["first_success"] for m in per_seed]),
+        # over every seed, one that never reached the goal at its run's length (a bound where
+        # such seeds reach the middle)
+        "first_success_all": bounded_median(
+            [
+                float(n if m["first_success"] is None else m["first_success"])
+                for m, n in zip(per_seed, trials, strict=True)
+            ],
+            [m["first_success"] is None for m in per_seed],
+        ),
         "never_succeeded": fails,
-        "bias_quiet_after": median([m["bias_quiet_after"] for m in per_seed]),
+        "bias_quiet_after": bounded_median(
+            [float(m["bias_quiet_after"]) for m in per_seed],
+            [m["bias_quiet_after"] >= n for m, n in zip(per_seed, trials, strict=True)],
+        ),
         "neurons": median([m["neurons"] for m in per_seed]),
         "late_window": per_seed[0]["late_window"] if per_seed else None,
         "success_late": median([m["success_late"] for m in per_seed]),
@@ -181,10 +201,12 @@ def markdown(world: World, summary: dict[str, Any]) -> str:
         "",
         "| figure | trc | paper |",
         "| --- | --- | --- |",
-        f"| trial of first success | {fmt(s['first_success'], 1)} ({s['never_succeeded']} seeds never) "
-        f"| {PAPER['first_success']} |",
-        f"| trial after which the bias is called at most once per trial | {fmt(s['bias_quiet_after'], 1)} "
-        f"| {PAPER['bias_quiet_after']} |",
+        f"| trial of first success, all seeds (a seed that never got there at its run's length) "
+        f"| {fmt_bounded(s.get('first_success_all'))} | {PAPER['first_success']} |",
+        f"| trial of first success, the seeds that got there ({s['never_succeeded']} never) "
+        f"| {fmt(s['first_success'], 1)} | {PAPER['first_success']} |",
+        f"| trial after which the bias is called at most once per trial (`>=`: a bound, some seeds' "
+        f"bias never quiet) | {fmt_bias_quiet(s['bias_quiet_after'])} | {PAPER['bias_quiet_after']} |",
         f"| network size after the run | {fmt(s['neurons'], 0)} | {PAPER['neurons']} |",
         f"| success rate, trials {trials} | {fmt(s['success_late'])} | {PAPER['success_late']} |",
         f"| spread (max - min) of R, successful trials {trials} | {fmt(s['r_spread_late'])} "
