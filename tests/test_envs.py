@@ -94,35 +94,48 @@ def nav_obs(distance: float, theta: float = 0.0, depths: float = 2.0) -> SimpleN
 
 
 def test_the_navigation_rewards_terms_against_hand_computed_values() -> None:
-    """The shaping F = gamma Phi(s') - Phi(s), Phi = -2 d, Phi = 0 once ended, beside the bonus, the
-    penalty and the step cost (gamma 0.99 by default)."""
+    """Tai, Paolo and Liu's reward as they give it; its potential-based variant: the shaping
+    gamma Phi(s') - Phi(s), Phi = -2 d, Phi = 0 once ended, beside the bonus, the penalty and the
+    step cost (gamma 0.99 by default)."""
     reward = NavigationReward()
-    assert reward(nav_obs(5.0), nav_obs(4.85), Outcome.RUNNING, -0.3) == pytest.approx(
+    assert reward(nav_obs(5.0), nav_obs(4.85), Outcome.RUNNING, -0.3) == pytest.approx(2.0 * 0.15 - 0.01)
+    assert reward(nav_obs(5.0), nav_obs(5.1), Outcome.RUNNING, -0.3) == pytest.approx(-0.2 - 0.01)
+    assert reward(nav_obs(0.5), nav_obs(0.38), Outcome.GOAL, -0.1) == 10.0
+    assert reward(nav_obs(3.0), nav_obs(2.9), Outcome.COLLISION, -3.0) == -10.0
+    assert reward(nav_obs(3.0), nav_obs(2.9), Outcome.VIRTUAL_COLLISION, -1.0) == -10.0
+    assert reward(nav_obs(3.0), nav_obs(2.85), Outcome.STEP_LIMIT, -1.0) == pytest.approx(0.29)
+    assert PaperReward()(nav_obs(3.0), nav_obs(2.9), Outcome.COLLISION, -3.0) == -3.0
+    custom = NavigationReward(arrival_bonus=5.0, collision_penalty=-2.0, progress_gain=1.0, step_cost=0.0)
+    assert custom(nav_obs(3.0), nav_obs(2.9), Outcome.RUNNING, 0.0) == pytest.approx(0.1)
+    shaped = NavigationReward(shaping="potential")
+    assert shaped(nav_obs(5.0), nav_obs(4.85), Outcome.RUNNING, -0.3) == pytest.approx(
         0.99 * -2 * 4.85 + 2 * 5.0 - 0.01
     )
-    assert reward(nav_obs(5.0), nav_obs(5.1), Outcome.RUNNING, -0.3) == pytest.approx(0.99 * -2 * 5.1 + 10.0 - 0.01)
-    assert reward(nav_obs(0.5), nav_obs(0.38), Outcome.GOAL, -0.1) == pytest.approx(10.0 + 1.0)
-    assert reward(nav_obs(3.0), nav_obs(2.9), Outcome.COLLISION, -3.0) == pytest.approx(-10.0 + 6.0)
-    assert reward(nav_obs(3.0), nav_obs(2.9), Outcome.VIRTUAL_COLLISION, -1.0) == pytest.approx(-10.0 + 6.0)
+    assert shaped(nav_obs(0.5), nav_obs(0.38), Outcome.GOAL, -0.1) == pytest.approx(10.0 + 1.0)
+    assert shaped(nav_obs(3.0), nav_obs(2.9), Outcome.COLLISION, -3.0) == pytest.approx(-10.0 + 6.0)
     # a step limit truncates the episode: its next state's potential stands
-    assert reward(nav_obs(3.0), nav_obs(2.85), Outcome.STEP_LIMIT, -1.0) == pytest.approx(0.99 * -5.7 + 6.0 - 0.01)
-    assert PaperReward()(nav_obs(3.0), nav_obs(2.9), Outcome.COLLISION, -3.0) == -3.0
-    custom = NavigationReward(
-        arrival_bonus=5.0, collision_penalty=-2.0, progress_gain=1.0, step_cost=0.0, discount=1.0
+    assert shaped(nav_obs(3.0), nav_obs(2.85), Outcome.STEP_LIMIT, -1.0) == pytest.approx(
+        0.99 * -5.7 + 6.0 - 0.01
     )
-    assert custom(nav_obs(3.0), nav_obs(2.9), Outcome.RUNNING, 0.0) == pytest.approx(0.1)
     with pytest.raises(ValueError, match="NavigationReward.collision_penalty: expected a finite number <= 0"):
         NavigationReward(collision_penalty=1.0)
     with pytest.raises(ValueError, match=r"NavigationReward.discount: expected a number in \(0, 1\], got 0"):
         NavigationReward(discount=0.0)
+    with pytest.raises(
+        ValueError, match="NavigationReward.shaping: expected difference or potential, got 'ng'"
+    ):
+        NavigationReward(shaping="ng")
 
 
 @pytest.mark.parametrize("gamma", [0.95, 0.99, 1.0])
-def test_the_shaping_sums_to_the_same_over_any_path(gamma: float) -> None:
-    """Potential-based: over any episode the discounted shaping sums to gain d(0), crash or arrival
-    or neither, so it does not change which policy is best for the agent of that discount."""
+def test_the_potential_shaping_sums_to_the_same_over_any_path(gamma: float) -> None:
+    """``navigation-potential``: over any episode the discounted shaping sums to gain d(0), crash or
+    arrival, so it does not change which policy is best for the agent of that discount; Tai et
+    al.'s difference does so only without a discount."""
     rng = np.random.default_rng(7)
-    reward = NavigationReward(arrival_bonus=0.0, collision_penalty=0.0, step_cost=0.0, discount=gamma)
+    reward = NavigationReward(
+        arrival_bonus=0.0, collision_penalty=0.0, step_cost=0.0, shaping="potential", discount=gamma
+    )
     for end in (Outcome.GOAL, Outcome.COLLISION, Outcome.VIRTUAL_COLLISION):
         for _ in range(5):
             d = [6.0, *rng.uniform(0.5, 9.0, size=int(rng.integers(1, 40)))]
@@ -131,6 +144,11 @@ def test_the_shaping_sums_to_the_same_over_any_path(gamma: float) -> None:
                 gamma**t * reward(nav_obs(d[t]), nav_obs(d[t + 1]), o, 0.0) for t, o in enumerate(outcomes)
             )
             assert total == pytest.approx(2.0 * 6.0)
+    tai = NavigationReward(arrival_bonus=0.0, collision_penalty=0.0, step_cost=0.0, discount=gamma)
+    d = [6.0, 5.0, 6.0, 5.0, 4.0]  # an approach, a retreat, an approach, then a crash
+    outcomes = [Outcome.RUNNING] * 3 + [Outcome.COLLISION]
+    total = sum(gamma**t * tai(nav_obs(d[t]), nav_obs(d[t + 1]), o, 0.0) for t, o in enumerate(outcomes))
+    assert total == pytest.approx(2.0 * (1 - gamma + gamma**2))  # the last step's progress unpaid
 
 
 def test_the_navigation_observation_is_scaled_to_one() -> None:
@@ -160,41 +178,55 @@ def drive_return(env: GoalReachingEnv, controller: str, discount: float = 1.0) -
     return info["outcome"], total, info["total_reinforcement"]
 
 
-def test_a_crash_scores_below_any_arrival_with_the_navigation_reward() -> None:
+def test_a_crash_scores_below_an_arrival_with_the_navigation_reward() -> None:
     """On paper.toml the straight run into the box beats the bias's path to the goal under the
-    paper's reward, and returns less than it under the navigation reward, for the agent whose
-    discount the shaping is for; and so does every crash against every arrival, by the bound."""
+    paper's reward, and returns less than it under both navigation rewards, discounted as the
+    agent of each discount (0.95, the baselines' tuned gamma, and 0.99) discounts; the bound says
+    when every crash returns less than every arrival."""
     paper = GoalReachingEnv(PAPER)
     crash_outcome, crash_paper, _ = drive_return(paper, "straight")
     goal_outcome, goal_paper, _ = drive_return(paper, "bias")
     paper.close()
     assert (crash_outcome, goal_outcome) == ("collision", "goal") and crash_paper > goal_paper
-    for gamma in (0.95, 0.99):
-        nav = GoalReachingEnv(
-            PAPER, reward="navigation", observation="navigation", navigation=NavigationReward(discount=gamma)
-        )
-        _, crash_nav, r_crash = drive_return(nav, "straight", gamma)
-        _, goal_nav, r_goal = drive_return(nav, "bias", gamma)
-        nav.close()
-        assert crash_nav < goal_nav and (r_crash, r_goal) == pytest.approx(
-            (crash_paper, goal_paper)
-        )  # info keeps R
-        assert NavigationReward(discount=gamma).crash_below_arrival(300)
-    assert not NavigationReward(arrival_bonus=0.0, collision_penalty=0.0).crash_below_arrival(300)
+    for shaping, name in (("difference", "navigation"), ("potential", "navigation-potential")):
+        for gamma in (0.95, 0.99):
+            reward = NavigationReward(shaping=shaping, discount=gamma)
+            nav = GoalReachingEnv(PAPER, reward=name, observation="navigation", navigation=reward)
+            _, crash_nav, r_crash = drive_return(nav, "straight", gamma)
+            _, goal_nav, r_goal = drive_return(nav, "bias", gamma)
+            nav.close()
+            assert crash_nav < goal_nav, (shaping, gamma)
+            assert (r_crash, r_goal) == pytest.approx((crash_paper, goal_paper))  # info keeps R
+    d0, step = math.hypot(9.0 - 1.0, 4.0 - 4.0), 0.3 * 0.5  # from home; the top speed's period [m]
+    for gamma in (0.95, 0.99):  # potential-based: the rest's bound holds
+        assert NavigationReward(shaping="potential", discount=gamma).crash_below_arrival(300, step, d0, 0.4)
     # by hand, for gamma 0.95: a crash at the first period returns -10; an arrival at the last
     # period -c (1 - 0.95^299) / 0.05 + 10 x 0.95^299, about -20 c: above -10 while c < 0.5, the
     # step cost at which waiting to crash pays as much as crashing at once
-    assert NavigationReward(step_cost=0.49, discount=0.95).crash_below_arrival(300)
-    assert not NavigationReward(step_cost=0.51, discount=0.95).crash_below_arrival(300)
+    assert NavigationReward(shaping="potential", step_cost=0.49, discount=0.95).crash_below_arrival(
+        300, step, d0, 0.4
+    )
+    assert not NavigationReward(shaping="potential", step_cost=0.51, discount=0.95).crash_below_arrival(
+        300, step, d0, 0.4
+    )
+    # Tai et al.'s without a discount: crash <= 2 x 8 - 10 = 6; arrival >= 2 (8 - 0.4 - 0.15) - c 300
+    # + 10, above 6 while c < 18.9 / 300 = 0.063; with a discount an approach and a retreat pay,
+    # and no bound holds
+    assert NavigationReward(step_cost=0.0629, discount=1.0).crash_below_arrival(300, step, d0, 0.4)
+    assert not NavigationReward(step_cost=0.0631, discount=1.0).crash_below_arrival(300, step, d0, 0.4)
+    assert not NavigationReward(discount=0.95).crash_below_arrival(300, step, d0, 0.4)
+    assert not NavigationReward(arrival_bonus=0.0, collision_penalty=0.0, discount=1.0).crash_below_arrival(
+        300, step, d0, 0.4
+    )
 
 
 def test_the_options_are_refused_by_name() -> None:
-    with pytest.raises(ValueError, match="reward: expected one of paper, navigation, got 'sparse'"):
+    with pytest.raises(ValueError, match="reward: expected one of paper, navigation, navigation-potential, got 'sparse'"):
         GoalReachingEnv(PAPER, reward="sparse")
     with pytest.raises(ValueError, match="observation: expected one of situation, navigation, got 'rgb'"):
         GoalReachingEnv(PAPER, observation="rgb")
     with pytest.raises(ValueError, match="navigation: the navigation reward's constants"):
-        GoalReachingEnv(PAPER, navigation=NavigationReward())
+        GoalReachingEnv(PAPER, navigation=NavigationReward())  # with the paper's reward
 
 
 def test_made_by_id_with_a_module_prefix_and_rendered() -> None:

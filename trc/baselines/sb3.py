@@ -27,6 +27,7 @@ Needs the extra ``baselines`` (``pip install -e ".[baselines]"``).
 
 from __future__ import annotations
 
+import dataclasses
 import functools
 import math
 import time
@@ -109,6 +110,15 @@ class BaselineResult:
     train_s: float = 0.0  # the training alone [s]
 
 
+def navigation_reward(reward: str, discount: float) -> Any:
+    """The navigation reward named ``reward`` for an agent of discount ``discount`` (its own gamma),
+    or ``None`` for another reward (the environment's by its name)."""
+    from trc.envs.rewards import REWARDS, NavigationReward
+
+    named = REWARDS.get(reward)
+    return dataclasses.replace(named, discount=discount) if isinstance(named, NavigationReward) else None
+
+
 def make_env(
     world: World | str,
     residual: bool,
@@ -123,7 +133,6 @@ def make_env(
     ``ResidualBias`` if asked), in the simulation ``sim``, with the reward and observation named;
     the navigation reward's shaping for an agent of discount ``discount`` (its gamma)."""
     from trc.envs import GoalReachingEnv, ResidualBias
-    from trc.envs.rewards import NavigationReward
 
     env = GoalReachingEnv(
         world,
@@ -131,7 +140,7 @@ def make_env(
         robot_options={"config": sim or SimConfig()},
         reward=reward,
         observation=observation,
-        navigation=NavigationReward(discount=discount) if reward == "navigation" else None,
+        navigation=navigation_reward(reward, discount),
     )
     return ResidualBias(env, scale=residual_scale) if residual else env
 

@@ -67,8 +67,8 @@ class GoalReachingEnv(gym.Env[npt.NDArray[np.float32], npt.NDArray[np.float32]])
         trainer: the trainer's settings (rewards, step limit).
         speed_mps: the constant forward speed [m/s].
         depth_scale_m: D' = D / this in the situation [m]; default the learner's.
-        reward: ``"paper"`` or ``"navigation"`` (``trc.envs.rewards.REWARDS``).
-        navigation: the navigation reward's constants, where ``reward="navigation"``.
+        reward: ``"paper"``, ``"navigation"`` or ``"navigation-potential"`` (``trc.envs.rewards.REWARDS``).
+        navigation: the navigation reward's constants, where the reward is one of the navigation ones.
         observation: ``"situation"`` or ``"navigation"`` (``trc.envs.observations.OBSERVATIONS``).
     """
 
@@ -100,7 +100,7 @@ class GoalReachingEnv(gym.Env[npt.NDArray[np.float32], npt.NDArray[np.float32]])
             raise ValueError(f"reward: expected one of {', '.join(REWARDS)}, got {reward!r}")
         if observation not in OBSERVATIONS:
             raise ValueError(f"observation: expected one of {', '.join(OBSERVATIONS)}, got {observation!r}")
-        if navigation is not None and reward != "navigation":
+        if navigation is not None and not reward.startswith("navigation"):
             raise ValueError(f"navigation: the navigation reward's constants, given with reward={reward!r}")
         self.reward: Reward = navigation if navigation is not None else REWARDS[reward]
         self.world = world if isinstance(world, World) else load_world(world)
