@@ -23,7 +23,6 @@ import argparse
 import json
 import math
 import sys
-import tempfile
 from pathlib import Path
 from typing import Any
 
@@ -31,7 +30,7 @@ import numpy as np
 import pybullet as p
 from scipy.optimize import least_squares
 
-from hal import Command, Pose, RobotSpec, SimConfig, load_world
+from hal import Command, Pose, RobotSpec, SimConfig, World
 from hal.sim import PhysicsMode, SimRobot
 from hal.sim.kinematic import lag_integral, lag_value
 from trc.experiment.atomic import write_text
@@ -39,17 +38,8 @@ from trc.experiment.atomic import write_text
 SPEED_MPS = 0.3  # the training speed [m/s]
 STOP_EVERY = 40  # a stop of two periods after every this many periods, on average [1]
 TRIAL_PERIODS = (5, 60)  # the shortest and longest run from a relocation [periods]
-FIELD = """
-name = "field"
-description = "An empty arena larger than any run from its middle"
-[arena]
-size = [40.0, 40.0]
-[home]
-pose = [20.0, 20.0, 0.0]
-[goal]
-position = [38.0, 38.0]
-radius = 0.4
-"""
+#: An empty arena larger than any run from its middle
+FIELD = World("field", "an empty field", (40.0, 40.0), Pose(20.0, 20.0, 0.0), (38.0, 38.0), 0.4, (), ())
 
 
 def commands(seed: int, periods: int, limit: float) -> list[Command | None]:
@@ -71,10 +61,7 @@ def record(config: SimConfig, sequence: list[Command | None], seed: int) -> dict
     """Per physics step of the dynamic mode: the commanded v, omega, whether the period starts the
     robot from a stand, the body's forward speed [m/s] and yaw rate [rad/s], the wheels' rates
     [rad/s] (left, right)."""
-    with tempfile.TemporaryDirectory() as tmp:
-        path = Path(tmp) / "field.toml"
-        path.write_text(FIELD)
-        world = load_world(path)
+    world = FIELD
     rng = np.random.default_rng(seed)
     rows = []
     with SimRobot(world, config=config) as robot:
@@ -208,10 +195,7 @@ def fit(sequences: list[dict[str, np.ndarray]], n: int, period: float) -> tuple[
 def kinematic_periods(config: SimConfig, sequence: list[Command | None], seed: int) -> dict[str, np.ndarray]:
     """The kinematic mode itself driven through ``sequence`` (relocations as ``record`` makes them):
     per period, the distance [m], the heading change [rad] and the wheels' encoder travel [rad]."""
-    with tempfile.TemporaryDirectory() as tmp:
-        path = Path(tmp) / "field.toml"
-        path.write_text(FIELD)
-        world = load_world(path)
+    world = FIELD
     rng = np.random.default_rng(seed)
     rows = []
     with SimRobot(world, config=config) as robot:

@@ -31,6 +31,18 @@ def _not_number(value: object) -> bool:
     return isinstance(value, bool) or not isinstance(value, int | float)
 
 
+def _as_enum(config: object, name: str, enum: type[StrEnum]) -> None:
+    """The field ``name`` of the frozen ``config`` as a member of ``enum`` (a run records it as its
+    string); a ``ValueError`` naming the choices otherwise."""
+    value = getattr(config, name)
+    try:
+        object.__setattr__(config, name, enum(value))
+    except ValueError:
+        raise ValueError(
+            f"{type(config).__name__}.{name}: expected one of {', '.join(enum)}, got {value!r}"
+        ) from None
+
+
 class SonarMode(StrEnum):
     """How the simulated sonars hear (``--sonar``)."""
 
@@ -66,12 +78,7 @@ class SonarModel:
     edges: bool = True  # convex corners and cylinders echo from any angle
 
     def __post_init__(self) -> None:
-        try:
-            object.__setattr__(self, "mode", SonarMode(self.mode))
-        except ValueError:
-            raise ValueError(
-                f"SonarModel.mode: expected one of {', '.join(SonarMode)}, got {self.mode!r}"
-            ) from None
+        _as_enum(self, "mode", SonarMode)
         angle = self.critical_angle_deg
         if _not_number(angle) or not (math.isfinite(angle) and 0 <= angle <= 90):
             raise ValueError(
@@ -143,12 +150,7 @@ class SimConfig:
                 raise ValueError(f"SimConfig.sonar: {exc}") from None
         if not isinstance(self.sonar, SonarModel):
             raise ValueError(f"SimConfig.sonar: expected a SonarModel, got {self.sonar!r}")
-        try:
-            object.__setattr__(self, "mode", PhysicsMode(self.mode))
-        except ValueError:
-            raise ValueError(
-                f"SimConfig.mode: expected one of {', '.join(PhysicsMode)}, got {self.mode!r}"
-            ) from None
+        _as_enum(self, "mode", PhysicsMode)
         hz = self.physics_hz
         if _not_number(hz) or not (math.isfinite(hz) and 0 < hz <= MAX_PHYSICS_HZ):
             raise ValueError(

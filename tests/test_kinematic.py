@@ -10,27 +10,17 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from hal import Command, Pose, SimConfig, World, load_world
+from hal import Command, Obstacle, Pose, SimConfig, World
 from hal.sim import PhysicsMode, SimRobot
 from hal.sim.kinematic import arcs, increments, lag_integral, lag_value, steps_for
+from tests.worlds import small_world
 
 KINEMATIC = SimConfig(mode=PhysicsMode.KINEMATIC)
 
-THIN_WALL = """
-name = "thin"
-description = "A wall 1 cm thick across the arena"
-[arena]
-size = [8.0, 6.0]
-[home]
-pose = [1.0, 3.0, 0.0]
-[goal]
-position = [7.0, 3.0]
-radius = 0.4
-[[obstacles]]
-shape = "box"
-center = [2.0, 3.0]
-size = [0.01, 6.0]
-"""
+#: A wall 1 cm thick across the arena
+THIN_WALL = small_world(
+    "thin", (8.0, 6.0), Pose(1.0, 3.0, 0.0), (7.0, 3.0), Obstacle("box", (2.0, 3.0), (0.01, 6.0))
+)
 
 
 def test_the_lag_integrates_to_its_value() -> None:
@@ -59,14 +49,11 @@ def test_arcs_are_exact_for_any_number_of_steps() -> None:
     assert steps_for(0.2, 0.02) == 10 and steps_for(0.0, 0.02) == 1 and steps_for(0.201, 0.02) == 11
 
 
-def test_a_thin_wall_stops_the_robot_at_its_top_speed(tmp_path: Path) -> None:
+def test_a_thin_wall_stops_the_robot_at_its_top_speed() -> None:
     """A wall 1 cm thick, met at the robot's top speed (25 cm a period): the robot is stopped at it,
     its front bumper pressed, and never passes; nothing of it is inside the wall at a reading."""
-    path = tmp_path / "thin.toml"
-    path.write_text(THIN_WALL)
-    world = load_world(path)
-    with SimRobot(world, config=KINEMATIC) as robot:
-        robot.reset(world.home)
+    with SimRobot(THIN_WALL, config=KINEMATIC) as robot:
+        robot.reset(THIN_WALL.home)
         front = robot.spec.bumper_names.index("bumper_front")
         pressed_at = None
         for k in range(12):

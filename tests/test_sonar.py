@@ -4,37 +4,27 @@ they send away."""
 from __future__ import annotations
 
 import math
-from pathlib import Path
 
 import numpy as np
 import pytest
 
-from hal import Pose, SensorNoise, SimConfig, World, load_world
+from hal import Obstacle, Pose, SensorNoise, SimConfig, World
 from hal.sim import SimRobot
 from hal.sim.sonar import RayFate, in_beam, incidence_cosines, reflect
 from hal.simconfig import PhysicsMode, SonarMode, SonarModel
+from tests.worlds import small_world
 
 SPECULAR = SonarModel(mode=SonarMode.SPECULAR)
 
-BOX_WORLD = """
-name = "box"
-description = "One box in the middle of a large arena"
-[arena]
-size = [12.0, 12.0]
-[home]
-pose = [2.0, 2.0, 0.0]
-[goal]
-position = [11.0, 11.0]
-radius = 0.4
-[[obstacles]]
-shape = "box"
-center = [6.0, 6.0]
-size = [1.0, 1.0]
-[[obstacles]]
-shape = "cylinder"
-center = [9.0, 3.0]
-radius = 0.3
-"""
+#: One box and one cylinder in the middle of a large arena
+BOX_WORLD = small_world(
+    "box",
+    (12.0, 12.0),
+    Pose(2.0, 2.0, 0.0),
+    (11.0, 11.0),
+    Obstacle("box", (6.0, 6.0), (1.0, 1.0)),
+    Obstacle("cylinder", (9.0, 3.0), radius=0.3),
+)
 
 
 @pytest.fixture(params=list(PhysicsMode))
@@ -87,13 +77,10 @@ def test_a_concave_corner_answers_from_any_side(open_world: World, mode: Physics
             assert front(specular, pose) == pytest.approx(1.0, abs=0.02), heading
 
 
-def test_a_convex_corner_and_a_cylinder_echo_from_any_angle(tmp_path: Path, mode: PhysicsMode) -> None:
+def test_a_convex_corner_and_a_cylinder_echo_from_any_angle(mode: PhysicsMode) -> None:
     """A box's corner, aimed at along its diagonal and off it (its faces 30 to 60 degrees off the
     rays), and a cylinder's side, echo at their distance."""
-    path = tmp_path / "box.toml"
-    path.write_text(BOX_WORLD)
-    world = load_world(path)
-    with robot(world, mode) as specular:
+    with robot(BOX_WORLD, mode) as specular:
         for off in (0.0, 15.0, -15.0):
             theta = math.radians(225.0 + off)  # towards the box's corner at (6.5, 6.5)
             sensor = (6.5 - 1.2 * math.cos(theta), 6.5 - 1.2 * math.sin(theta))

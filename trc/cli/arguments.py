@@ -45,8 +45,9 @@ def check_seed_arguments(args: argparse.Namespace, command: str) -> None:
         raise ValueError(f"{command}: --first-seed: expected >= 0, got {args.first_seed}")
 
 
-def add_pose_argument(parser: argparse.ArgumentParser, help: str) -> None:
-    """``--pose X Y HEADING_DEG``."""
+def add_place_arguments(parser: argparse.ArgumentParser, help: str) -> None:
+    """``--world`` and ``--pose X Y HEADING_DEG`` in it (``help``: the pose's)."""
+    add_world_argument(parser)
     parser.add_argument("--pose", nargs=3, type=float, metavar=("X", "Y", "HEADING_DEG"), help=help)
 
 

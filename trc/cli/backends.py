@@ -88,12 +88,12 @@ def add_sim_arguments(
     default = SimConfig()
     run = "the run's; else " if from_run else ""
     group = parser.add_argument_group("physics of the simulated robot")
-    group.add_argument(
+    add_choice_argument(
+        group,
         "--physics",
-        type=PhysicsMode,
-        choices=list(PhysicsMode),
-        default=None,
-        help=f"dynamic (PyBullet's physics) or kinematic (the pose from the commanded wheel speeds, "
+        PhysicsMode,
+        None,
+        f"dynamic (PyBullet's physics) or kinematic (the pose from the commanded wheel speeds, "
         f"contacts by collision detection; docs/physics.md) (default {run}{mode})",
     )
     group.add_argument(
@@ -113,12 +113,12 @@ def add_sim_arguments(
         help=f"the dynamic mode's PyBullet solver iterations per physics step, at most "
         f"{MAX_SOLVER_ITERATIONS} (default {run}{default.solver_iterations})",
     )
-    group.add_argument(
+    add_choice_argument(
+        group,
         "--sonar",
-        type=SonarMode,
-        choices=list(SonarMode),
-        default=None,
-        help=f"ideal (the nearest hit of each sonar's rays) or specular (smooth surfaces met at a glancing "
+        SonarMode,
+        None,
+        f"ideal (the nearest hit of each sonar's rays) or specular (smooth surfaces met at a glancing "
         f"angle send the pulse away: hal.simconfig.SonarModel) (default {run}ideal)",
     )
     parser.set_defaults(physics_default=mode)

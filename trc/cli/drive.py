@@ -7,7 +7,7 @@ import math
 from typing import Any
 
 from hal import Command, NoiseLevel, Pose, Robot, SensorNoise, SimConfig, World, load_world
-from trc.cli.arguments import add_choice_argument, add_json_argument, add_pose_argument, add_world_argument
+from trc.cli.arguments import add_choice_argument, add_json_argument, add_place_arguments
 from trc.cli.backends import RobotFactory, add_backend_arguments, robot_factory, sim_of
 from trc.cli.output import print_json
 from trc.method.odometry import Odometry
@@ -15,8 +15,7 @@ from trc.method.odometry import Odometry
 
 def register(sub: Any) -> None:
     parser = sub.add_parser("drive", help="drive open loop; print truth and odometry")
-    add_world_argument(parser)
-    add_pose_argument(parser, "start pose [m, m, deg]; default the world's home")
+    add_place_arguments(parser, "start pose [m, m, deg]; default the world's home")
     parser.add_argument(
         "--turn-rate",
         type=float,

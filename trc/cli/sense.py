@@ -8,7 +8,7 @@ from typing import Any
 
 from hal import Backend, Pose, SimConfig, World, load_world
 from hal.simconfig import SonarMode, SonarModel
-from trc.cli.arguments import add_json_argument, add_pose_argument, add_world_argument
+from trc.cli.arguments import add_json_argument, add_place_arguments
 from trc.cli.backends import RobotFactory, add_backend_arguments, robot_factory, sim_factory, sim_of
 from trc.cli.output import print_json
 from trc.method.regions import region_depths, region_dict, region_masks
@@ -16,17 +16,16 @@ from trc.method.regions import region_depths, region_dict, region_masks
 
 def register(sub: Any) -> None:
     parser = sub.add_parser("sense", help="sonars, region depths and bumpers at a pose")
-    add_world_argument(parser)
-    add_pose_argument(parser, "robot pose [m, m, deg]; default the world's home")
+    add_place_arguments(parser, "robot pose [m, m, deg]; default the world's home")
+    add_json_argument(parser)
+    picture = "draw every sonar ray beside the ideal sonar's: which echoed, which a smooth surface sent "
     parser.add_argument(
         "--out",
         type=Path,
         metavar="FILE",
-        help="draw every sonar ray beside the ideal sonar's: which echoed, which a smooth surface sent "
-        "away, which came back from a second surface (the simulator; .png, .svg, .pdf)",
+        help=picture + "away, which came back from a second surface (the simulator; .png, .svg, .pdf)",
     )
     add_backend_arguments(parser)
-    add_json_argument(parser)
     parser.set_defaults(func=run)
 
 

@@ -11,7 +11,7 @@ from typing import Any
 import numpy as np
 
 from hal import REGIONS, Pose, SimConfig, World, load_world
-from trc.cli.arguments import add_pose_argument, add_world_argument
+from trc.cli.arguments import add_place_arguments
 from trc.cli.backends import add_sim_arguments, sim_of
 
 REGION_COLORS = ("tab:red", "tab:orange", "tab:olive", "tab:cyan", "tab:blue")
@@ -19,8 +19,7 @@ REGION_COLORS = ("tab:red", "tab:orange", "tab:olive", "tab:cyan", "tab:blue")
 
 def register(sub: Any) -> None:
     parser = sub.add_parser("show", help="draw a world with the robot and its sonar cones")
-    add_world_argument(parser)
-    add_pose_argument(parser, "robot pose [m, m, deg]; default the world's home")
+    add_place_arguments(parser, "robot pose [m, m, deg]; default the world's home")
     parser.add_argument("--out", required=True, type=Path, help="output picture (.png)")
     parser.add_argument(
         "--shortest",
