@@ -129,17 +129,20 @@ def test_readings_over_can_equal_the_simulators() -> None:
     assert all(x.equals(y) for x, y in zip(a, b, strict=True))
 
 
-@pytest.mark.parametrize("mode", ["dynamic", "kinematic"])
-def test_ten_training_trials_over_can_match_the_simulator(tmp_path: Path, mode: str) -> None:
-    """Over CAN, with the mock controller simulating in either mode, the trials are the
-    simulator's own."""
+@pytest.mark.parametrize(
+    ("mode", "sonar"), [("dynamic", "ideal"), ("kinematic", "ideal"), ("kinematic", "specular")]
+)
+def test_ten_training_trials_over_can_match_the_simulator(tmp_path: Path, mode: str, sonar: str) -> None:
+    """Over CAN, with the mock controller simulating in either mode and with either sonar, the
+    trials are the simulator's own: the same readings reach the host."""
     from hal import SimConfig
+    from hal.simconfig import SonarModel
     from trc.cli.backends import sim_factory
     from trc.experiment.run.config import TrainConfig
     from trc.experiment.run.files import read_rows
     from trc.experiment.run.training import train
 
-    sim = SimConfig(mode=mode)  # type: ignore[arg-type]
+    sim = SimConfig(mode=mode, sonar=SonarModel(mode=sonar))  # type: ignore[arg-type]
     cfg = TrainConfig(trials=10, seed=2, sim=sim)
     train(PAPER, tmp_path / "sim", cfg, sim_factory(sim))
     train(PAPER, tmp_path / "can", cfg, lambda w: can_robot(w, sim_config=sim))
