@@ -338,7 +338,10 @@ def test_the_map_bias_is_the_run_s_through_every_command(tmp_path: Path, capsys)
     (``evaluate``, ``--resume``) drives with it; the paper's bias is the default."""
     world = str(WORLDS_DIR / "open.toml")
     run = tmp_path / "t"
-    assert main(["train", "--world", world, "--bias", "map", "--trials", "1", "--no-figures", "--out", str(run)]) == 0
+    assert (
+        main(["train", "--world", world, "--bias", "map", "--trials", "1", "--no-figures", "--out", str(run)])
+        == 0
+    )
     assert json.loads((run / "learner.json").read_text())["bias"]["map"]["passage"] == "corridor"
     assert main(["train", "--world", world, "--resume", str(run), "--trials", "2", "--no-figures"]) == 0
     meta = json.loads((run / "learner.json").read_text())
@@ -366,10 +369,24 @@ def test_the_map_bias_runs_unchanged_over_can(tmp_path: Path) -> None:
     runs = {}
     for backend in (["--backend", "can", "--mock"], []):
         out = tmp_path / ("can" if backend else "sim")
-        argv = ["train", "--world", world, "--bias", "map", "--trials", "2", "--no-figures", "--out", str(out)]
+        argv = [
+            "train",
+            "--world",
+            world,
+            "--bias",
+            "map",
+            "--trials",
+            "2",
+            "--no-figures",
+            "--out",
+            str(out),
+        ]
         assert main([*argv, *backend]) == 0
         runs[out.name] = out
-    rows = {k: [line.split(",")[:6] for line in (v / "trials.csv").read_text().splitlines()] for k, v in runs.items()}
+    rows = {
+        k: [line.split(",")[:6] for line in (v / "trials.csv").read_text().splitlines()]
+        for k, v in runs.items()
+    }
     assert rows["can"] == rows["sim"]
     maps = {k: np.load(next(v.glob("learner-*.npz")))["map"] for k, v in runs.items()}
     assert maps["can"].any() and np.array_equal(maps["can"], maps["sim"])
@@ -449,3 +466,18 @@ def test_each_part_of_the_map_s_settings_names_itself_in_its_errors(settings, fi
 def test_the_map_bias_s_settings_are_one_record_of_fields_as_a_run_keeps_them() -> None:
     extra = {"lookahead_m": 1.0, "passage": "corridor", "corridor_m": 0.45, "clear_d_a": 0.5}
     assert dataclasses.asdict(MapConfig()) == {**dataclasses.asdict(PlannerConfig()), **extra}
+
+
+def test_a_time_out_frees_its_cone_only_as_far_as_it_is_trusted() -> None:
+    """``timeout_free_m``: a sonar that smooth walls at a glancing angle do not answer times out
+    before them, so its time-out may free only the near part of its cone; an echo frees its own."""
+    near = dataclasses.replace(CFG, timeout_free_m=1.0)
+    grid = OccupancyGrid(ONE_SONAR, (4.0, 4.0), near)
+    grid.update(AXIS, [ONE_SONAR.sonar_max_range_m], [])
+    row = grid.logodds[20]
+    assert row[:10] == pytest.approx(np.full(10, CFG.l_free)) and not row[10:].any()
+    grid = OccupancyGrid(ONE_SONAR, (4.0, 4.0), near)
+    grid.update(AXIS, [1.5], [])  # an echo at 1.5 m frees its cone up to it whatever the setting
+    assert grid.logodds[20][:14] == pytest.approx(np.full(14, CFG.l_free))
+    with pytest.raises(ValueError, match="timeout_free_m: expected a finite number > 0"):
+        dataclasses.replace(CFG, timeout_free_m=0.0)

@@ -9,7 +9,10 @@ change its mind. The update is on the estimated pose, never the true one.
 The inverse model of one sonar reading z (table 9.2 of the book, on a fan of sample points):
 
 - cells inside the cone nearer than z - alpha / 2 are free (``l_free``); a time-out reading
-  (z at the sonar's maximum range) frees its cone out to that range and marks nothing occupied;
+  (z at the sonar's maximum range) frees its cone out to ``timeout_free_m`` (the time-out's own
+  range by default) and marks nothing occupied: with a sonar that smooth walls met at a glancing
+  angle do not answer (``hal.simconfig.SonarModel``), a time-out is no evidence that the far part
+  of its cone is free;
 - cells at the arc, |r - z| <= alpha / 2, are occupied (``l_occupied``), but only within
   ``arc_half_angle_rad`` of the beam axis. A sonar answers with the nearest echo anywhere in its
   20 deg cone; marking the whole arc would close every gap narrower than the arc (0.7 m at 2 m)
@@ -50,10 +53,11 @@ class GridConfig:
     arc_depth_m: float = 0.1  # alpha: depth of the arc a reading marks occupied [m]
     arc_half_angle_rad: float = math.radians(3.0)  # the arc is marked within this of the beam axis [rad]
     occupied_above: float = 0.4  # a cell with log odds above this is an obstacle to the planner [1]
+    timeout_free_m: float = 2.0  # a time-out frees its cone out to this, at most to its range [m]
 
     def __post_init__(self) -> None:
         # the settings that extend these (PlannerConfig, MapConfig) name themselves in the messages
-        check_positive(self, ("cell_m", "l_occupied", "l_bumper", "l_bound", "arc_depth_m"))
+        check_positive(self, ("cell_m", "l_occupied", "l_bumper", "l_bound", "arc_depth_m", "timeout_free_m"))
         check_within(self, ("cell_m", 0.02, 1.0, "0.02 to 1 m"), ("margin_m", 0.0, 10.0, "0 to 10 m"))
         check_within(self, ("arc_half_angle_rad", 0.0, math.pi / 2, "0 to pi/2 rad"))
         name = type(self).__name__
@@ -189,7 +193,7 @@ def inverse_sonar(
     z = np.asarray(ranges, dtype=float)[fan_points.sonar]
     timeout = z >= z_max - 1e-9
     half = cfg.arc_depth_m / 2
-    free = fan_points.r < np.where(timeout, z_max, z - half)
+    free = fan_points.r < np.where(timeout, min(z_max, cfg.timeout_free_m), z - half)
     occupied = ~timeout & (np.abs(fan_points.r - z) <= half) & fan_points.on_axis
     return free, occupied
 
