@@ -56,10 +56,6 @@ class SensorNoise:
             wheel_radius_error_sigma=0.005,
         )
 
-    @property
-    def enabled(self) -> bool:
-        return any(getattr(self, f.name) for f in fields(self))
-
 
 class NoiseLevel(StrEnum):
     """Named sensor-noise settings of the simulated robot (``--noise``)."""

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import math
 import xml.etree.ElementTree as ET
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 from importlib import resources
 from pathlib import Path
 from typing import Any
@@ -123,10 +123,6 @@ class RobotSpec:
         if v == command.speed and w == command.turn_rate:
             return command
         return Command(v, w)
-
-    def with_(self, **changes: Any) -> RobotSpec:
-        """A copy with some fields changed (e.g. ``control_period_s``)."""
-        return replace(self, **changes)
 
     # -- parsing ---------------------------------------------------------------------------
     @classmethod
