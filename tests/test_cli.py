@@ -217,7 +217,7 @@ def test_the_command_line_imports_no_heavy_library_until_a_command_needs_it() ->
         ),
         (
             ["drive", "--seconds", "1e9"],
-            "--seconds: expected a number from 0 to 604,800 [s], got 1000000000.0",
+            "--seconds: expected a finite number of seconds > 0 and at most 604,800, got 1000000000.0",
         ),
         (["bench", "sim", "--periods", "0"], "--periods: expected an integer from 1 to 1,000,000"),
         (

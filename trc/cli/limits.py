@@ -11,7 +11,8 @@ from __future__ import annotations
 import argparse
 import math
 
-#: option -> (least, most, what it counts): integers unless the least is a float
+#: option -> (least, most, what it counts): integers from the least, unless the least is a float,
+#: which a number must then exceed
 LIMITS: dict[str, tuple[float, float, str]] = {
     "trials": (1, 100_000, "trials"),
     "seeds": (1, 1_000, "seeds"),
@@ -24,7 +25,7 @@ LIMITS: dict[str, tuple[float, float, str]] = {
     "ppo_envs": (1, 64, "environments"),
     "torch_threads": (1, 256, "threads"),
     "max_aborted": (1, 100_000, "trials"),
-    "seconds": (0.0, 604_800.0, "s"),  # a week
+    "seconds": (0.0, 604_800.0, "seconds"),  # a week
 }
 
 
@@ -37,9 +38,9 @@ def check_amounts(args: argparse.Namespace) -> None:
         for v in value if isinstance(value, list) else [value]:
             flag = "--" + dest.replace("_", "-")
             if isinstance(low, float):
-                if not (isinstance(v, int | float) and math.isfinite(v) and low <= v <= high):
+                if not (isinstance(v, int | float) and math.isfinite(v) and low < v <= high):
                     raise ValueError(
-                        f"{flag}: expected a number from {low:g} to {high:,g} [{unit}], got {v!r}"
+                        f"{flag}: expected a finite number of {unit} > {low:g} and at most {high:,g}, got {v!r}"
                     )
             elif isinstance(v, bool) or not isinstance(v, int) or not low <= v <= high:
                 raise ValueError(f"{flag}: expected an integer from {low:,} to {high:,} ({unit}), got {v!r}")
