@@ -5,13 +5,45 @@ from __future__ import annotations
 
 import json
 import os
+import site
 import subprocess
 import sys
+import sysconfig
 from pathlib import Path
 
 import pytest
 
 ROOT = Path(__file__).resolve().parent.parent
+
+#: Whether an interpreter's setuptools builds this project's wheel offline: the version the build
+#: system asks for, and a ``bdist_wheel`` (setuptools' own from 70.1, or the ``wheel`` package's).
+CAN_BUILD = """
+import importlib.util as util, setuptools
+assert tuple(int(p) for p in setuptools.__version__.split(".")[:2]) >= (68, 0)
+assert util.find_spec("setuptools.command.bdist_wheel") or util.find_spec("wheel.bdist_wheel")
+"""
+
+
+def running_site_dirs() -> list[str]:
+    """The site directories of the environment running the tests, where its dependencies are.
+
+    A venv's own (and its base interpreter's with ``--system-site-packages``), a conda env's, the
+    system Python's, the user's; ``python -m venv --system-site-packages`` would give the *base*
+    interpreter's alone, which inside a venv or a conda env lacks what the install command put there.
+    """
+    dirs = [*site.getsitepackages(), sysconfig.get_path("purelib"), sysconfig.get_path("platlib")]
+    if site.ENABLE_USER_SITE:
+        dirs.append(site.getusersitepackages())
+    return [d for d in dict.fromkeys(dirs) if os.path.isdir(d)]
+
+
+def wheel_builder() -> str:
+    """An interpreter that builds the wheel without build isolation (so without the network):
+    this one, or the one its venv was made from."""
+    for python in dict.fromkeys([sys.executable, getattr(sys, "_base_executable", sys.executable)]):
+        if subprocess.run([python, "-c", CAN_BUILD], capture_output=True, timeout=60).returncode == 0:
+            return python
+    pytest.skip("no setuptools >= 70.1 (or setuptools >= 68 with wheel) to build the wheel offline")
 
 
 @pytest.mark.slow
@@ -20,7 +52,7 @@ def test_a_wheel_runs_the_quick_start_from_an_empty_directory(tmp_path: Path) ->
     empty.mkdir()
     build = subprocess.run(
         [
-            sys.executable,
+            wheel_builder(),
             "-m",
             "pip",
             "wheel",
@@ -37,11 +69,18 @@ def test_a_wheel_runs_the_quick_start_from_an_empty_directory(tmp_path: Path) ->
     )
     assert build.returncode == 0, build.stderr
     (wheel,) = dist.glob("trc-*.whl")
-    # the dependencies as this machine has them; trc itself only from the wheel
-    subprocess.run(
-        [sys.executable, "-m", "venv", "--system-site-packages", str(venv)], check=True, timeout=120
-    )
+    # the dependencies as the environment running the tests has them, through a .pth file of
+    # site directories after the venv's own; trc itself only from the wheel
+    subprocess.run([sys.executable, "-m", "venv", str(venv)], check=True, timeout=120)
     python = venv / "bin" / "python"
+    purelib = subprocess.run(
+        [str(python), "-c", "import sysconfig; print(sysconfig.get_path('purelib'))"],
+        capture_output=True,
+        text=True,
+        check=True,
+    ).stdout.strip()
+    lines = [f"import site; site.addsitedir({d!r})" for d in running_site_dirs()]
+    (Path(purelib) / "trc_test_dependencies.pth").write_text("\n".join(lines) + "\n")
     install = subprocess.run(
         [str(python), "-m", "pip", "install", "--no-deps", "--ignore-installed", "-q", str(wheel)],
         capture_output=True,
