@@ -184,6 +184,7 @@ class CanRobot(Robot):
         start = secrets.randbelow(256) if first_seq is None else first_seq
         self._seq = (start - 1) % 256
         self._heartbeats = 0
+        self._answered = False  # whether the controller answered the last request
         self._ticks: np.ndarray | None = None
         self._on_close = on_close
         self._idle = idle
@@ -273,6 +274,7 @@ class CanRobot(Robot):
             now = time.monotonic()
             if now >= deadline:
                 self.counters["timeouts"] += 1
+                self._answered = False
                 # The stop is a request of its own: with a fresh sequence number, or a
                 # controller that did answer would take the next request for a repeat. It is
                 # held too, so a read without a new command does not drive on.
@@ -326,7 +328,24 @@ class CanRobot(Robot):
                     )
                 reading = assembler.reading(self._ticks)
                 self._ticks = reading.encoder_ticks.copy()
+                self._answered = True
                 return reading
+
+    def _await_answer(self, seq: int, wait: float) -> None:
+        """Take in (and so log) the period frames answering request ``seq``, for at most ``wait``
+        [s]: a request sent without waiting for its reading, as the stop on closing."""
+        assembler = PeriodAssembler(self.codec, seq)
+        deadline = time.monotonic() + wait
+        while not assembler.complete and (left := deadline - time.monotonic()) > 0:
+            msg = self._recv(left)
+            if msg is None:
+                return
+            try:
+                decoded = self.codec.decode(msg)
+            except ProtocolError:
+                continue
+            if decoded is not None:
+                assembler.add(*decoded)  # only the period frames tagged seq count
 
     def _next_seq(self) -> int:
         self._seq = (self._seq + 1) % 256
@@ -352,7 +371,11 @@ class CanRobot(Robot):
 
     def _close(self) -> None:
         with contextlib.suppress(Exception):
-            self._send(self.codec.drive(self._next_seq(), STOP))
+            stop = self._next_seq()
+            self._send(self.codec.drive(stop, STOP))
+            if self._log is not None and self._answered:
+                # the controller runs the stop as a period: its answer belongs in the log too
+                self._await_answer(stop, self.spec.control_period_s + self.retry_s)
         if self._log is not None:
             self._log.close()
         if self._own_bus:

@@ -614,9 +614,59 @@ def test_logged_run_replays_to_the_live_estimate(tmp_path: Path, suffix: str) ->
         for k in range(6):
             est.update(robot.step(Command(0.3, 0.05 * k)))
     path = replay_file(log)
-    assert len(path) == 7 and {p["trial"] for p in path} == {1}
-    assert path[-1]["x"] == pytest.approx(est.pose.x, abs=1e-9)
-    assert path[-1]["y"] == pytest.approx(est.pose.y, abs=1e-9)
+    assert len(path) == 8 and {p["trial"] for p in path} == {1}  # and the stop commanded on closing
+    assert path[6]["x"] == pytest.approx(est.pose.x, abs=1e-9)
+    assert path[6]["y"] == pytest.approx(est.pose.y, abs=1e-9)
+
+
+def test_a_log_of_the_bus_keeps_two_host_connections_apart(tmp_path: Path) -> None:
+    """python-can's logger on the bus of one controller records every host connection of a run (its
+    training, then its evaluation), each numbering its requests from its own start: the second's
+    numbers, answered by the first a moment ago, are its own periods, not repeats."""
+    from trc.experiment.replay import replay_file
+    from trc.method.estimator import PoseEstimator
+
+    channel, log = virtual_channel(), tmp_path / "bus.asc"
+    listener, mock_bus = can.Bus(interface="virtual", channel=channel), can.Bus(interface="virtual", channel=channel)
+    logger = can.Logger(str(log))
+    notifier = can.Notifier(listener, [logger])
+    ends = []
+    try:
+        with MockController(OPEN, mock_bus):
+            for first_seq, turn in ((10, 0.1), (12, -0.2)):  # the second's numbers are the first's
+                with CanRobot(interface="virtual", channel=channel, first_seq=first_seq) as robot:
+                    est = PoseEstimator(robot.spec)
+                    est.reset(OPEN.home, robot.reset(OPEN.home))
+                    for _ in range(6):
+                        est.update(robot.step(Command(0.3, turn)))
+                    ends.append(est.pose)
+            time.sleep(0.2)  # the logger's thread has written the last answer
+    finally:
+        notifier.stop()
+        logger.stop()
+        listener.shutdown()
+        mock_bus.shutdown()
+    path = replay_file(log)
+    # each: the relocation, 6 periods and the one of the stop it commands on closing
+    assert [p["trial"] for p in path] == [1] * 8 + [2] * 8
+    assert [p["connection"] for p in path] == [1] * 8 + [2] * 8
+    for trial, end in zip((1, 2), ends, strict=True):
+        last = [p for p in path if p["trial"] == trial][6]
+        assert (last["x"], last["y"]) == (pytest.approx(end.x, abs=1e-9), pytest.approx(end.y, abs=1e-9))
+
+
+def test_a_log_holds_the_answer_to_the_stop_a_closing_host_commands(tmp_path: Path) -> None:
+    log = tmp_path / "run.asc"
+    with can_robot(OPEN, robot_kwargs={"log": log}) as robot:
+        robot.reset(OPEN.home)
+        robot.step(Command(0.3, 0.0))
+    from trc.experiment.replay import read_log
+
+    frames = [d for d in (CODEC.decode(m) for m in read_log(log).messages) if d is not None]
+    stop = max(i for i, (name, _) in enumerate(frames) if name == "DRIVE_CMD")
+    assert frames[stop][1]["speed"] == 0.0 and frames[stop][1]["turn_rate"] == 0.0
+    answer = [name for name, sig in frames[stop + 1 :] if sig["seq"] == frames[stop][1]["seq"]]
+    assert sorted(answer) == sorted(CODEC.period_frames)  # all 8 of the period that runs the stop
 
 
 def wait_for_banner(

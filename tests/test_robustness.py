@@ -124,7 +124,7 @@ def test_can_log_never_overwrites_a_recording(tmp_path: Path, capsys: pytest.Cap
     assert f"recording the CAN traffic in {numbered}" in capsys.readouterr().err
     from trc.experiment.replay import replay_file
 
-    assert len(replay_file(numbered)) == 3  # home and two periods
+    assert len(replay_file(numbered)) == 4  # home, two periods and the stop commanded on closing
 
 
 def test_resume_checks_the_worlds_content_and_the_settings(tmp_path: Path) -> None:
@@ -590,6 +590,24 @@ def test_a_damaged_relocation_is_not_joined_onto_the_trial_before() -> None:
         "trial 2: its relocation request is damaged, so its start is unknown: its 6 periods are left out"
     ]
     assert max(p["x"] for p in unknown) < 3.0  # nothing of the second trial's driving added to the first
+
+
+def test_a_log_of_two_hosts_at_once_is_refused_with_one_line(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """Where the controller reports two hosts' requests interleaving, their periods cannot be told
+    apart: the replay refuses the log rather than merge them."""
+    messages, readings = recorded_run(6)
+    messages += CODEC.period(8, readings[-1], State.DRIVING, Errors.SECOND_HOST, 0)
+    log = tmp_path / "two.asc"
+    writer = can.ASCWriter(str(log))
+    for k, msg in enumerate(messages):
+        msg.timestamp = 1000.0 + 0.01 * k
+        writer.on_message_received(msg)
+    writer.stop()
+    one_line_error(
+        capsys, ["replay", str(log)], f"{log}: the controller reports the requests of two hosts", "request 8"
+    )
 
 
 def test_random_bytes_named_as_a_log_are_one_line(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:

@@ -26,7 +26,10 @@ def run(args: argparse.Namespace) -> int:
     if log.skipped:
         print(f"note: {args.file}: {log.skipped} damaged lines skipped", file=sys.stderr)
     notes: list[str] = []
-    path = replay(log.messages, notes=notes)
+    try:
+        path = replay(log.messages, notes=notes)
+    except ValueError as exc:
+        raise ValueError(f"{args.file}: {exc}") from None
     for note in notes:
         print(f"note: {args.file}: {note}", file=sys.stderr)
     if args.json:
@@ -37,5 +40,9 @@ def run(args: argparse.Namespace) -> int:
             f"trial {p['trial']:3d}  t = {p['stamp']:8.2f} s  x = {p['x']:6.3f} m  y = {p['y']:6.3f} m  "
             f"heading {p['heading_deg']:7.1f} deg{'  bumped' if p['bumped'] else ''}"
         )
-    print(f"{len(path)} control periods in {len({p['trial'] for p in path})} trials")
+    connections = len({p["connection"] for p in path})
+    print(
+        f"{len(path)} control periods in {len({p['trial'] for p in path})} trials"
+        + (f", of {connections} host connections" if connections > 1 else "")
+    )
     return 0

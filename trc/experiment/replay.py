@@ -12,11 +12,12 @@ from typing import Any
 import can
 
 from hal import Pose, ProtocolError, RobotSpec
-from hal.protocol import Codec, PeriodAssembler
+from hal.protocol import Codec, Errors, PeriodAssembler
 from trc.method.estimator import PoseEstimator
 
 RECENT = 128  # a period's sequence number counts as answered for this many later periods
 OPEN_PERIODS = 8  # incomplete periods kept waiting for their missing frames
+REQUESTS = ("DRIVE_CMD", "SIM_SEED", "RESET_REQ")  # the host's frames that carry its request's number
 
 # python-can's readers of the text formats, by suffix; each line of these is one frame or a
 # header, comment or event line, so a damaged line can be skipped alone
@@ -33,6 +34,15 @@ def replay(
     at 256: a number counts as answered for the next ``RECENT`` periods only, so every period
     of a long log is replayed once.
 
+    A log of the bus (python-can's ``can.logger``) holds every host connection of a run, its
+    training and then its evaluation, each numbering its requests on from a start of its own (a
+    retry repeats a number): a request that neither repeats the last number nor follows it ends
+    what was answered under the numbers before, so a new connection's periods are never taken for
+    repeats of the last one's; where it is a relocation (a host starts with one), it starts a new
+    connection, which each record names (``connection``, from 1). A log in which the controller
+    reports two hosts' requests interleaving (``STATUS`` errors bit 3) cannot be told apart: a
+    ``ValueError``.
+
     A relocation whose frames are damaged is not joined onto the trial before it: where its first
     period never completes, the trial starts at the relocation's pose with its next period; where
     the request itself is lost but its ``RESET_ACK`` is there, the trial's pose is unknown and its
@@ -46,6 +56,8 @@ def replay(
     done: OrderedDict[int, None] = OrderedDict()  # the last RECENT answered, oldest first
     acks: set[int] = set()  # relocations answered whose request was not seen
     ticks = None
+    last_request: int | None = None  # the number of the host's last request
+    connection = 1
     trial = 0
     unknown = 0  # periods of a trial whose start is unknown, left out
     out: list[dict[str, Any]] = []
@@ -69,6 +81,22 @@ def replay(
             continue
         name, sig = decoded
         seq = int(sig.get("seq", -1))
+        if name in REQUESTS:
+            if last_request is not None and seq not in (last_request, (last_request + 1) % 256):
+                # numbered anew: what was answered before is no repeat of what comes now (a host's
+                # lost request does this too, harmlessly: it never goes back to earlier numbers)
+                done.clear()
+                if name != "DRIVE_CMD":  # a relocation: a new host connection starts with one
+                    connection += 1
+                    resets.clear()
+                    assemblers.clear()
+                    acks.clear()
+            last_request = seq
+        if name == "STATUS" and int(sig.get("errors", 0)) & Errors.SECOND_HOST:
+            raise ValueError(
+                f"the controller reports the requests of two hosts interleaving (request {seq}, STATUS "
+                "errors bit 3): their periods cannot be told apart, so the log is not replayed"
+            )
         if name == "RESET_REQ":
             resets[seq] = Pose(float(sig["x"]), float(sig["y"]), float(sig["heading"]))
             while len(resets) > OPEN_PERIODS:
@@ -126,7 +154,13 @@ def replay(
         else:
             estimator.update(reading)
         out.append(
-            {"trial": trial, "stamp": reading.stamp, **estimator.pose.as_dict(), "bumped": reading.bumped}
+            {
+                "connection": connection,
+                "trial": trial,
+                "stamp": reading.stamp,
+                **estimator.pose.as_dict(),
+                "bumped": reading.bumped,
+            }
         )
     note_unknown()
     return out
@@ -225,4 +259,7 @@ def replay_file(
     ``ValueError`` for a file that holds no frame of the protocol."""
     log = read_log(path)
     log.check(spec)
-    return replay(log.messages, spec, notes)
+    try:
+        return replay(log.messages, spec, notes)
+    except ValueError as exc:
+        raise ValueError(f"{path}: {exc}") from None
