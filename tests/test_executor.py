@@ -5,6 +5,8 @@ from __future__ import annotations
 import json
 import os
 import shutil
+import signal
+import threading
 import time
 from pathlib import Path
 
@@ -29,6 +31,29 @@ def test_local_results_come_in_the_jobs_order() -> None:
     jobs = [(1, 0.3), (2, 0.0), (3, 0.1)]  # the first finishes last
     out = LocalExecutor(2).map(slow_square, jobs, done=lambda k, r: finished.append(k))
     assert out == [1, 4, 9] and sorted(finished) == [0, 1, 2] and finished[-1] == 0
+
+
+def test_a_sigterm_while_the_workers_are_forked_is_held_back_till_after() -> None:
+    """Its handler would run in the fork's own hooks, where what it raises is dropped."""
+    from trc.experiment.sweep.executor import _sigterm_held
+
+    if threading.current_thread() is not threading.main_thread():
+        pytest.skip("signal handlers are the main thread's")
+    got: list[int] = []
+
+    def handler(signum: int, frame: object) -> None:
+        got.append(signum)
+
+    previous = signal.signal(signal.SIGTERM, handler)
+    try:
+        with _sigterm_held():
+            os.kill(os.getpid(), signal.SIGTERM)
+            time.sleep(0.05)
+            assert got == []
+        time.sleep(0.05)
+        assert got == [signal.SIGTERM] and signal.getsignal(signal.SIGTERM) is handler
+    finally:
+        signal.signal(signal.SIGTERM, previous)
 
 
 def square_or_fail(job: tuple[int, float]) -> int:

@@ -6,8 +6,11 @@ from __future__ import annotations
 import json
 import os
 import signal
+import contextlib
+import io
 import subprocess
 import sys
+import threading
 import time
 from pathlib import Path
 
@@ -99,6 +102,11 @@ def test_a_signal_ends_a_sweep_and_its_workers_within_5_s(
         assert workers, "the sweep runs its jobs in worker processes"
         sent = time.monotonic()
         proc.send_signal(sig)
+        if sig == signal.SIGTERM:  # as GNU timeout does: the process, then its group, while it stops
+            time.sleep(0.02)
+            for pid in (proc.pid, *workers):
+                with contextlib.suppress(ProcessLookupError):
+                    os.kill(pid, sig)
         proc.wait(timeout=10)
         took = time.monotonic() - sent
     finally:
@@ -106,8 +114,9 @@ def test_a_signal_ends_a_sweep_and_its_workers_within_5_s(
             proc.kill()
     err = proc.stderr.read() if proc.stderr else ""
     assert took < 5.0, took
-    assert proc.returncode == (130 if sig == signal.SIGINT else 143), err
+    assert proc.returncode in ((130,) if sig == signal.SIGINT else (143, -signal.SIGTERM)), err
     assert err.strip().splitlines()[-1] in ("error: interrupted", "error: terminated (SIGTERM)")
+    assert "Traceback" not in err
     wait_for(lambda: not any(alive(w) for w in workers), 5, "the workers to end")
     kept = sorted(p.name for p in (out / records).glob("seed_*.json"))
     assert 1 <= len(kept) < 6
@@ -150,3 +159,69 @@ def test_ctrl_c_ends_a_mock_controller_before_its_time(tmp_path: Path) -> None:
         if proc.poll() is None:
             proc.kill()
     assert took < 5.0 and proc.returncode in (0, 130)  # its summary, or "interrupted" if before serving
+
+
+class SignalsOnWrite(io.StringIO):
+    """A stderr that sends this process a SIGTERM on its first write: a second SIGTERM arriving
+    while the first one's message is printed."""
+
+    def __init__(self) -> None:
+        super().__init__()
+        self.sent = False
+
+    def write(self, text: str) -> int:
+        if not self.sent:
+            self.sent = True
+            os.kill(os.getpid(), signal.SIGTERM)
+            time.sleep(0.05)  # the handler runs here
+        return super().write(text)
+
+
+def test_a_second_sigterm_while_the_first_stops_the_command_changes_nothing(monkeypatch: pytest.MonkeyPatch) -> None:
+    if threading.current_thread() is not threading.main_thread():
+        pytest.skip("signal handlers are the main thread's")
+    import trc.cli.sense
+    from trc.cli import main
+
+    cleaned = []
+
+    def terminated(args: object) -> int:
+        try:
+            os.kill(os.getpid(), signal.SIGTERM)  # the first
+            time.sleep(5)
+        finally:  # the command stops (a sweep its workers): a second SIGTERM does not cut it short
+            os.kill(os.getpid(), signal.SIGTERM)
+            time.sleep(0.05)
+            cleaned.append(True)
+        return 0
+
+    monkeypatch.setattr(trc.cli.sense, "run", terminated)
+    err = SignalsOnWrite()
+    monkeypatch.setattr(sys, "stderr", err)
+    before = signal.getsignal(signal.SIGTERM)
+    assert main(["sense"]) == 143
+    assert cleaned == [True]
+    assert err.sent and err.getvalue() == "error: terminated (SIGTERM)\n"
+    assert signal.getsignal(signal.SIGTERM) is before
+
+
+def test_a_process_forked_before_its_own_handler_ends_on_sigterm_without_a_traceback() -> None:
+    """A sweep's worker inherits trc's handler until its start sets its own: a SIGTERM to the
+    group then (GNU ``timeout``) ends it as the default action would, not with a traceback."""
+    code = """if True:
+        import os, signal, time
+        from trc.cli import _Terminate
+        signal.signal(signal.SIGTERM, _Terminate())
+        pid = os.fork()
+        if pid == 0:
+            os.kill(os.getpid(), signal.SIGTERM)
+            time.sleep(2)
+            os._exit(0)
+        _, status = os.waitpid(pid, 0)
+        print(os.WIFSIGNALED(status) and os.WTERMSIG(status) == signal.SIGTERM)
+    """
+    done = subprocess.run(
+        [sys.executable, "-c", code], cwd=ROOT, env=ENV, capture_output=True, text=True, timeout=60
+    )
+    assert done.returncode == 0 and done.stdout == "True\n", done.stdout + done.stderr
+    assert "Traceback" not in done.stderr

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import argparse
 import importlib
+import os
 import signal
 import sys
 import threading
@@ -56,24 +57,66 @@ class Terminated(BaseException):
     """SIGTERM arrived: the command stops as on Ctrl-C (a sweep ends its workers), status 143."""
 
 
-def _terminate(signum: int, frame: Any) -> None:
-    raise Terminated
+class _Terminate:
+    """The SIGTERM handler of one command: it raises ``Terminated``, except while a ``Terminated``
+    unwinds already. A second SIGTERM (GNU ``timeout`` signals the process, then its group)
+    arrives while the first one's stops the command: raised again, it would cut short the
+    stopping of a sweep's workers, or the message, and end in a traceback; the command is
+    stopping, so it is let pass. Once the command has ended (``armed`` false), none raises. A
+    process forked from this one before it set a handler of its own ends as SIGTERM's default
+    would have it, without a traceback."""
+
+    def __init__(self) -> None:
+        self.armed = True
+        self.pid = os.getpid()
+
+    def __call__(self, signum: int, frame: Any) -> None:
+        if os.getpid() != self.pid:
+            signal.signal(signum, signal.SIG_DFL)
+            os.kill(os.getpid(), signum)
+            return
+        if self.armed and not _stopping():
+            raise Terminated
+
+
+def _stopping() -> bool:
+    """Whether a ``Terminated`` is being handled (an ``except`` or ``finally`` it runs, or an
+    exception raised while it does)."""
+    exc, seen = sys.exc_info()[1], 0
+    while exc is not None and seen < 100:
+        if isinstance(exc, Terminated):
+            return True
+        exc, seen = exc.__context__, seen + 1
+    return False
 
 
 def main(argv: Sequence[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
+    terminate = _Terminate()
     previous = None
     if threading.current_thread() is threading.main_thread():
-        previous = signal.signal(signal.SIGTERM, _terminate)
+        previous = signal.signal(signal.SIGTERM, terminate)
+    try:
+        try:
+            return _run(args)
+        finally:
+            terminate.armed = False  # a SIGTERM from here on no longer interrupts
+    except Terminated:  # raised anywhere up to there, in the reporting of an error too
+        print("error: terminated (SIGTERM)", file=sys.stderr)
+        return 143
+    finally:
+        if previous is not None:
+            signal.signal(signal.SIGTERM, previous)
+
+
+def _run(args: argparse.Namespace) -> int:
+    """The subcommand, its errors reported as one line (``--debug``: raised)."""
     try:
         return int(args.func(args))
     except KeyboardInterrupt:
         print("error: interrupted", file=sys.stderr)
         return 130
-    except Terminated:
-        print("error: terminated (SIGTERM)", file=sys.stderr)
-        return 143
     except (HalError, ValueError, OSError) as exc:
         if args.debug:
             raise
@@ -87,9 +130,6 @@ def main(argv: Sequence[str] | None = None) -> int:
             file=sys.stderr,
         )
         return 3
-    finally:
-        if previous is not None:
-            signal.signal(signal.SIGTERM, previous)
 
 
 def _one_line(exc: BaseException) -> str:

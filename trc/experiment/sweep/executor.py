@@ -17,8 +17,9 @@ from __future__ import annotations
 import contextlib
 import os
 import signal
+import threading
 import time
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterator, Sequence
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from enum import StrEnum
 from pathlib import Path
@@ -115,7 +116,8 @@ class LocalExecutor(Executor):
             pool_size, initializer=_start_worker, initargs=(self.initializer, self.initargs)
         )
         try:
-            futures = {pool.submit(fn, job): k for k, job in enumerate(jobs)}
+            with _sigterm_held():  # the workers start (are forked) here
+                futures = {pool.submit(fn, job): k for k, job in enumerate(jobs)}
             for future in as_completed(futures):
                 try:
                     result = future.result()
@@ -128,6 +130,25 @@ class LocalExecutor(Executor):
             raise
         pool.shutdown(wait=True)
         return failed
+
+
+@contextlib.contextmanager
+def _sigterm_held() -> Iterator[None]:
+    """A SIGTERM held back while the pool forks its workers, and given to this process's handler
+    on leaving. Arriving during a fork, the handler (trc.cli's) would run in the fork's own hooks
+    (logging's lock release), where the exception it raises is printed and dropped: the sweep
+    would run on. Only the main thread handles signals; elsewhere nothing is held."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    arrived: list[int] = []
+    previous = signal.signal(signal.SIGTERM, lambda signum, frame: arrived.append(signum))
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGTERM, previous)
+        if arrived:
+            signal.raise_signal(signal.SIGTERM)
 
 
 def _start_worker(initializer: Callable[..., object] | None, initargs: tuple[Any, ...]) -> None:
