@@ -447,6 +447,75 @@ def test_a_world_file_that_is_not_utf8_names_the_file(
     one_line_error(capsys, ["sense", "--world", str(bad)], "latin1.toml: expected UTF-8 text, got byte 0xf6")
 
 
+def world_text(arena: tuple[float, float], boxes: int = 0) -> str:
+    """A world of ``arena`` [m], home at (1, 1), the goal 4 m ahead, and ``boxes`` small boxes in
+    rows 3 m apart."""
+    lines = ['name = "made"', f"[arena]\nsize = [{arena[0]}, {arena[1]}]", "[home]\npose = [1.0, 1.0, 0.0]"]
+    lines.append("[goal]\nposition = [5.0, 1.0]\nradius = 0.4")
+    for k in range(boxes):
+        x, y = 4.0 + 3.0 * (k % 10), 4.0 + 3.0 * (k // 10)
+        lines.append(f'[[obstacles]]\nshape = "box"\ncenter = [{x}, {y}]\nsize = [0.6, 0.6]\nyaw = 20.0')
+    return "\n".join(lines) + "\n"
+
+
+@pytest.mark.parametrize(
+    ("argv", "what"),
+    [
+        (["train", "--bias", "map"], "arena 100000 x 100000 m: the map bias's grid would have 1e+12 cells of 0.1 m"),
+        (["train"], "arena 100000 x 100000 m: the learner's failure counts over 1e+10 cells of 1 m"),
+        (["bias", "--bias", "map"], "arena 100000 x 100000 m: the map bias's grid would have 1e+12 cells"),
+    ],
+    ids=["map", "learner", "bias-alone"],
+)
+def test_an_arena_too_big_for_the_memory_is_one_line_before_anything_is_made(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], argv: list[str], what: str
+) -> None:
+    """A 100 km arena: the map's cells, the learner's counts, known before a byte of them is
+    made, and refused at once (they asked for 931 GiB and 74.5 GiB)."""
+    world = tmp_path / "huge.toml"
+    world.write_text(world_text((100_000.0, 100_000.0)))
+    out = [] if argv[0] == "bias" else ["--trials", "1", "--no-figures", "--out", str(tmp_path / "run")]
+    err = one_line_error(capsys, [*argv, "--world", str(world), *out], f"{world}: {what}", "of memory here")
+    assert "TB, more than the" in err
+    assert not (tmp_path / "run" / "trials.csv").exists()
+
+
+def test_a_visibility_graph_too_big_for_the_memory_is_one_line(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """The shortest path's graph grows with the square of the obstacles' corners (1,000 boxes
+    asked for some 30 GB): its size, known before it is made, refused where it cannot fit (here a
+    machine of 10 MB)."""
+    from trc.method import memory
+
+    world = tmp_path / "boxes.toml"
+    world.write_text(world_text((40.0, 40.0), boxes=30))
+    monkeypatch.setattr(memory, "memory_limit", lambda: 10_000_000)
+    one_line_error(
+        capsys,
+        ["worlds", "describe", str(world)],
+        f"{world}: the shortest path's visibility graph would test",
+        "pairs of the 1080 corners of the grown obstacles",
+        "more than the 10 MB of memory here",
+    )
+
+
+def test_the_memory_a_process_may_have_is_the_least_of_its_limits(monkeypatch: pytest.MonkeyPatch) -> None:
+    import resource
+
+    from trc.method import memory
+
+    physical = os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES")
+    assert memory.memory_limit() is not None and memory.memory_limit() <= physical  # type: ignore[operator]
+    monkeypatch.setattr(resource, "getrlimit", lambda which: (123_000_000, resource.RLIM_INFINITY))
+    assert memory.memory_limit() == 123_000_000  # ulimit -v
+    memory.check_fits(100e6, "fits")
+    with pytest.raises(memory.TooBig, match="^too much: about 124 MB, more than the 123 MB of memory here$"):
+        memory.check_fits(124e6, "too much")
+    with pytest.raises(memory.TooBig):
+        memory.check_fits(math.nan, "unknown")
+
+
 @pytest.mark.parametrize(
     "pose",
     [["20", "4", "0"], ["-1", "4", "0"], ["nan", "4", "0"], ["1", "inf", "0"], ["1", "4", "nan"]],

@@ -27,6 +27,7 @@ from trc.method.controller import Controller, Trial
 from trc.method.estimator import EstimatorConfig, PoseEstimator
 from trc.method.geometry import goal_angle, goal_distance
 from trc.method.learner.config import LearnerConfig
+from trc.method.memory import TooBig
 from trc.method.observation import Observation
 from trc.method.regions import region_depths, region_masks
 from trc.method.trainer import (
@@ -116,7 +117,10 @@ class Agent:
     def make_bias(self, cfg: BiasConfig = DEFAULT_BIAS) -> Bias:
         """The bias ``cfg`` asks for, for this robot and this task (``trc.method.bias.make_bias``:
         the paper's, or the one its map's settings make)."""
-        return make_bias(cfg, self.robot.spec, self.world.arena, self.world.goal)
+        try:
+            return make_bias(cfg, self.robot.spec, self.world.arena, self.world.goal)
+        except TooBig as exc:
+            raise TooBig(f"{self.world.path or self.world.name}: {exc}") from None
 
     def observe(self, reading: Reading, pose: Pose) -> Observation:
         return Observation(

@@ -48,6 +48,7 @@ from shapely.ops import nearest_points
 
 from hal import Pose, World
 from hal.world import ROBOT_CLEARANCE_M, Obstacle
+from trc.method.memory import check_fits
 
 Array = npt.NDArray[np.float64]
 Point2 = tuple[float, float]
@@ -55,6 +56,10 @@ Point2 = tuple[float, float]
 ARC_SEGMENTS = 8  # polygon segments per quarter circle of a grown obstacle [1]
 GOAL_SAMPLES = 72  # points round the goal disc's edge, for ends the nearest point cannot see [1]
 _TOUCH_M = 1e-7  # the free space is grown by this before a segment is tested against it [m]
+# the peak memory of the visibility graph's making per pair of corners [B]: the pairs' indices
+# and directions, the tangency tests', the segments tested and the edges kept; measured on
+# worlds of 100 and 200 boxes (137 bytes a pair, docs/worlds.md)
+GRAPH_BYTES_PER_PAIR = 150
 
 
 @dataclass(frozen=True)
@@ -201,6 +206,12 @@ class Planner:
     def graph(self) -> nx.Graph:
         """Edges between mutually visible reflex vertices, tangent at both ends, by length."""
         v, n = self.vertices, len(self.vertices)
+        pairs = n * (n - 1) / 2
+        check_fits(
+            pairs * GRAPH_BYTES_PER_PAIR,
+            f"{self.world.path or self.world.name}: the shortest path's visibility graph would test "
+            f"{pairs:.3g} pairs of the {n} corners of the grown obstacles ({GRAPH_BYTES_PER_PAIR} B each)",
+        )
         g = nx.Graph()
         g.add_nodes_from(range(n))
         if n < 2:

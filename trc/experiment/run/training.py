@@ -58,6 +58,7 @@ from trc.method.agent import Agent, check_limits
 from trc.method.bias import Bias, make_bias
 from trc.method.learner.learner import Learner
 from trc.method.map.bias import MapBias
+from trc.method.memory import TooBig
 from trc.method.observation import Observation
 from trc.method.trainer import Outcome, f1_obstacles, f2_goal
 
@@ -78,11 +79,14 @@ def make_learner(
     def terms(obs: Observation) -> float:
         return f1_obstacles(obs.depths, obs.bumped, trainer) + f2_goal(obs.theta, trainer)
 
-    if bias is None and not cfg.no_bias:
-        bias = make_bias(cfg.bias, spec or RobotSpec.from_urdf(), world.arena, world.goal)
-    return Learner(
-        cfg.learner, world.arena, None if cfg.no_bias else bias, terms, np.random.default_rng(cfg.seed)
-    )
+    try:
+        if bias is None and not cfg.no_bias:
+            bias = make_bias(cfg.bias, spec or RobotSpec.from_urdf(), world.arena, world.goal)
+        return Learner(
+            cfg.learner, world.arena, None if cfg.no_bias else bias, terms, np.random.default_rng(cfg.seed)
+        )
+    except TooBig as exc:
+        raise TooBig(f"{world.path or world.name}: {exc}") from None
 
 
 @dataclass

@@ -71,7 +71,8 @@ from trc.method.learner.rules import (
     utility_update,
     weight_update,
 )
-from trc.method.learner.search import make_search
+from trc.method.learner.search import make_search, search_bytes
+from trc.method.memory import check_fits
 from trc.method.observation import Array, Indices, Observation
 from trc.method.trainer import Outcome
 
@@ -107,6 +108,18 @@ class Step:
     cell: tuple[int, int] = (0, 0)  # the count cell of the estimated position (count_gain)
 
 
+def count_cells(cfg: LearnerConfig, arena: tuple[float, float]) -> float:
+    """How many cells the failure counts have over ``arena`` [m] (``count_grid``'s, about), known
+    for any arena before anything is made."""
+    return max(1.0, arena[0] / cfg.count_cell_m + 1) * max(1.0, arena[1] / cfg.count_cell_m + 1)
+
+
+def learner_bytes(cfg: LearnerConfig, arena: tuple[float, float]) -> float:
+    """The memory [B] a ``Learner`` needs for ``arena`` [m] beyond its network: its failure
+    counts (8 bytes a cell of ``count_cell_m``) and its search's arrays (``search_bytes``)."""
+    return 8.0 * count_cells(cfg, arena) + search_bytes(cfg, arena)
+
+
 class Learner:
     """The growing RBF actor-critic, as a ``trc.method.controller.Controller``.
 
@@ -128,6 +141,12 @@ class Learner:
         trainer_terms: Callable[[Observation], float],
         rng: np.random.Generator,
     ) -> None:
+        check_fits(
+            learner_bytes(cfg, arena),
+            f"arena {arena[0]:g} x {arena[1]:g} m: the learner's failure counts over "
+            f"{count_cells(cfg, arena):.3g} cells of {cfg.count_cell_m:g} m and its search (exploration "
+            f"{cfg.exploration!r})",
+        )
         self.cfg = cfg
         self.arena = arena
         self.bias = bias

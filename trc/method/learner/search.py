@@ -105,6 +105,18 @@ class FieldSearch:
     LATTICE_STEPS = 20  # lattice points per field length [1]
     MARGIN_M = 1.0  # the lattice's reach beyond the arena [m]
 
+    @classmethod
+    def bytes_needed(cls, arena: tuple[float, float], length_m: float) -> float:
+        """The peak [B] of the arrays ``__init__`` makes for ``arena`` [m], before it makes
+        them: the lattice's Gaussians along x and y (lattice points x anchors, 8 bytes each),
+        the larger one three times while it is normalized and transposed."""
+        step = length_m / cls.LATTICE_STEPS
+        along = [
+            ((side + 2 * cls.MARGIN_M) / step + 1) * (side / length_m + 1) for side in arena
+        ]  # lattice points x anchors, along x and along y
+        big, small = max(along), min(along)
+        return 8.0 * max(3 * big + small, 2 * (big + small))
+
     def __init__(self, arena: tuple[float, float], length_m: float) -> None:
         self.xs, self.ys = field_axes(arena, length_m)
         self.length_m = length_m
@@ -193,6 +205,16 @@ SEARCH_MAKERS: dict[str, Callable[[SearchSettings, tuple[float, float]], Search]
     "held": lambda cfg, arena: HeldSearch(cfg.hold_max_periods),
 }
 SEARCHES = tuple(SEARCH_MAKERS)  # LearnerConfig.exploration
+#: The memory [B] a search needs for the arena, where it grows with it (the others: nothing).
+SEARCH_BYTES: dict[str, Callable[[SearchSettings, tuple[float, float]], float]] = {
+    "field": lambda cfg, arena: FieldSearch.bytes_needed(arena, cfg.field_length_m),
+}
+
+
+def search_bytes(cfg: SearchSettings, arena: tuple[float, float]) -> float:
+    """The memory [B] the search ``cfg.exploration`` names needs for ``arena`` [m]."""
+    estimate = SEARCH_BYTES.get(cfg.exploration)
+    return 0.0 if estimate is None else estimate(cfg, arena)
 
 
 def make_search(cfg: SearchSettings, arena: tuple[float, float]) -> Search:

@@ -19,12 +19,19 @@ import numpy as np
 from hal import Pose, RobotSpec
 from trc.method.bias import BiasConfig, bias_turn_rate, reads_recorded_map
 from trc.method.geometry import goal_angle
-from trc.method.map.grid import OccupancyGrid, check_positive, check_within
+from trc.method.map.grid import GridGeometry, OccupancyGrid, check_positive, check_within
 from trc.method.map.passage import PASSAGES, Passage
 from trc.method.map.planner import GridGraph, Plan, PlannerConfig, cell_costs, outdated, update_costs
+from trc.method.memory import check_fits
 from trc.method.observation import Observation
 
 REPLAN_GAIN_M = 0.5  # a passage found open is searched through where it may save this much [m]
+# The peak memory of a map bias per cell of its grid [B]: the log odds, the planner's graph (8
+# edges a cell, their ends, lengths and weights), the costs and a search's distances and steps,
+# and 8 bytes per sonar of the update's scratch; measured on 50 m and 100 m arenas (620 bytes a
+# cell with the TRC's 15 sonars, docs/map.md)
+MAP_BYTES_PER_CELL = 520
+MAP_BYTES_PER_CELL_AND_SONAR = 8
 
 
 @reads_recorded_map
@@ -68,6 +75,13 @@ class MapBias:
         if not isinstance(cfg.map, MapConfig):
             got = "none" if cfg.map is None else type(cfg.map).__name__
             raise ValueError(f"MapBias: expected a BiasConfig with a map (BiasConfig.map), got {got}")
+        cells = GridGeometry.cells_covering(arena, cfg.map)
+        per_cell = MAP_BYTES_PER_CELL + MAP_BYTES_PER_CELL_AND_SONAR * spec.n_sonars
+        check_fits(
+            cells * per_cell,
+            f"arena {arena[0]:g} x {arena[1]:g} m: the map bias's grid would have {cells:.3g} cells of "
+            f"{cfg.map.cell_m:g} m ({per_cell} bytes each for the map and its plans)",
+        )
         self.cfg, self.goal = cfg, (float(goal[0]), float(goal[1]))
         self.map_cfg: MapConfig = cfg.map
         self.grid = OccupancyGrid(spec, arena, cfg.map)

@@ -90,6 +90,13 @@ class GridGeometry:
     cell_m: float
     shape: tuple[int, int]  # (ny, nx)
 
+    @staticmethod
+    def cells_covering(arena: tuple[float, float], cfg: GridConfig) -> float:
+        """How many cells ``covering`` gives (about), as a float: known for any arena, however
+        large, before anything is made."""
+        nx, ny = ((side + 2 * cfg.margin_m) / cfg.cell_m + 1 for side in arena)
+        return nx * ny
+
     @classmethod
     def covering(cls, arena: tuple[float, float], cfg: GridConfig) -> GridGeometry:
         """The grid over the arena [0, W] x [0, H] and ``cfg.margin_m`` around it."""
