@@ -240,6 +240,11 @@ def recorded_path(path: str | Path, base: str | Path | None = None) -> str:
     return str(resolved)
 
 
+#: The largest world file read [bytes]: some 50,000 obstacles, far more than any world here
+#: (the suite's are 2 kB); a file that goes on (``/dev/zero``) is refused, not read to the end.
+MAX_WORLD_BYTES = 4_000_000
+
+
 def load_world(path: str | Path) -> World:
     """Read and validate the world file at ``path``; a path that names no file but a shipped
     world (``shipped_world``: ``paper``, ``suite/suite_04_u_trap``) is that world's file."""
@@ -249,7 +254,10 @@ def load_world(path: str | Path) -> World:
     r = _Reader(path)
     try:
         with path.open("rb") as fh:
-            data = tomllib.load(fh)
+            raw = fh.read(MAX_WORLD_BYTES + 1)  # never more: /dev/zero, a pipe that does not end
+        if len(raw) > MAX_WORLD_BYTES:
+            raise WorldError(f"{path}: expected a world file of at most {MAX_WORLD_BYTES:,} bytes, got more")
+        data = tomllib.loads(raw.decode("utf-8"))
     except FileNotFoundError:
         raise WorldError(f"{path}: no such world file") from None
     except IsADirectoryError:

@@ -447,6 +447,27 @@ def test_a_world_file_that_is_not_utf8_names_the_file(
     one_line_error(capsys, ["sense", "--world", str(bad)], "latin1.toml: expected UTF-8 text, got byte 0xf6")
 
 
+def test_a_world_file_that_goes_on_is_refused_not_read_to_the_end(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """``/dev/zero`` was read until memory ran out; a file of more than the limit is refused,
+    naming it; a world through a pipe (``<(...)``) is read as a file is."""
+    from hal.world import MAX_WORLD_BYTES
+
+    if Path("/dev/zero").exists():
+        one_line_error(capsys, ["sense", "--world", "/dev/zero"], "/dev/zero: expected a world file of at most")
+    long = tmp_path / "long.toml"
+    long.write_text(OPEN_PATH.read_text() + "#" * MAX_WORLD_BYTES)
+    one_line_error(capsys, ["sense", "--world", str(long)], f"{long}: expected a world file of at most 4,000,000 bytes")
+    read, write = os.pipe()
+    os.write(write, OPEN_PATH.read_bytes())
+    os.close(write)
+    try:
+        assert load_world(f"/dev/fd/{read}").digest() == OPEN.digest()
+    finally:
+        os.close(read)
+
+
 def world_text(arena: tuple[float, float], boxes: int = 0) -> str:
     """A world of ``arena`` [m], home at (1, 1), the goal 4 m ahead, and ``boxes`` small boxes in
     rows 3 m apart."""
