@@ -358,6 +358,63 @@ def test_the_map_bias_is_the_run_s_through_every_command(tmp_path: Path, capsys)
             assert (json.loads(record.read_text())["settings"]["bias"]["map"] is not None) == expected
 
 
+def rewrite_map(run: Path, map_of: object) -> None:
+    """The run's checkpoint with its map replaced by ``map_of(map)`` (``None``: no map), the
+    network's SHA-256 in learner.json brought up to match, as a careful hand would."""
+    import hashlib
+    import io
+
+    meta_path = run / checkpoint.META
+    meta = json.loads(meta_path.read_text())
+    npz = run / meta["npz"]
+    with np.load(npz) as arrays:
+        kept = {k: np.array(arrays[k]) for k in arrays.files}
+    new = map_of(kept.pop("map"))  # type: ignore[operator]
+    if new is not None:
+        kept["map"] = new
+    buf = io.BytesIO()
+    np.savez(buf, **kept)
+    npz.write_bytes(buf.getvalue())
+    meta["npz_sha256"] = hashlib.sha256(buf.getvalue()).hexdigest()
+    meta_path.write_text(json.dumps(meta))
+
+
+def poisoned(value: float) -> object:
+    def put(m: np.ndarray) -> np.ndarray:
+        m = m.copy()
+        m[3, 4] = value
+        return m
+
+    return put
+
+
+@pytest.mark.parametrize(
+    ("map_of", "expected"),
+    [
+        (poisoned(math.nan), "map: expected finite log odds, got nan at row 3, column 4"),
+        (poisoned(math.inf), "map: expected finite log odds, got inf at row 3, column 4"),
+        (poisoned(1e300), "map: expected log odds within +-4 (GridConfig.l_bound), got 1e+300 at row 3, column 4"),
+        (lambda m: m[:-1], "map: expected a grid of shape"),
+        (lambda m: None, "map: missing, though the run's bias plans on a map"),
+    ],
+    ids=["nan", "inf", "1e300", "shape", "none"],
+)
+def test_a_map_run_s_checkpoint_whose_map_is_no_map_is_one_line(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], map_of: object, expected: str
+) -> None:
+    """What the map holds is checked as the network's fields are: finite log odds within the
+    evidence clamp, on the grid's shape, and there at all; not resumed, trained on and saved again."""
+    world = str(WORLDS_DIR / "open.toml")
+    run = tmp_path / "t"
+    assert main(["train", "--world", world, "--bias", "map", "--trials", "1", "--no-figures", "--out", str(run)]) == 0
+    rewrite_map(run, map_of)
+    capsys.readouterr()
+    assert main(["train", "--world", world, "--resume", str(run), "--trials", "2", "--no-figures"]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("error: ") and err.count("\n") == 1 and expected in err, err
+    assert json.loads((run / checkpoint.META).read_text())["trials_done"] == 1  # nothing trained on
+
+
 def test_the_map_bias_runs_unchanged_over_can(tmp_path: Path) -> None:
     """The map needs only the readings and the estimate: over the CAN bus (a mock controller on
     python-can's virtual bus) the map bias trains and keeps its map in the checkpoint as in the

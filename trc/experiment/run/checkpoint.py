@@ -222,10 +222,18 @@ def restore(directory: str | Path, learner: Learner) -> dict[str, Any]:
             f"{npz}: fail_counts: expected the arena's {cells} cells of {cfg.count_cell_m:g} m, "
             f"got shape {fields['fail_counts'].shape}"
         )
-    if saved_map is not None and learner.bias_map is not None and saved_map.shape != learner.bias_map.shape:
-        raise CheckpointError(
-            f"{npz}: map: expected a grid of shape {learner.bias_map.shape}, got {saved_map.shape}"
-        )
+    if learner.bias_map is not None:  # a bias on the map: its map is checked as the network is
+        recorded = meta.get("bias")
+        if saved_map is None and isinstance(recorded, dict) and recorded.get("map") is not None:
+            raise CheckpointError(
+                f"{npz}: map: missing, though the run's bias plans on a map ({META}: bias.map): a map "
+                "run resumes with the map it made"
+            )  # (a run of another bias is refused by the settings' check)
+        if saved_map is not None:
+            try:
+                learner.check_bias_map(saved_map)
+            except ValueError as exc:
+                raise CheckpointError(f"{npz}: map: {exc}") from None
     if best_path is not None and best_path.size and (best_path.min() < 0 or best_path.max() >= n):
         raise CheckpointError(
             f"{npz}: best_path: expected indices of the {n} neurons, got {best_path.tolist()[:5]}"

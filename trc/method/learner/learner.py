@@ -240,6 +240,14 @@ class Learner:
             raise ValueError("Learner.bias_map: this learner's bias keeps no map")
         grid.load(value)
 
+    def check_bias_map(self, value: Array) -> None:
+        """A one-line ``ValueError`` where ``value`` is no map this learner's bias could hold (its
+        grid's shape, finite log odds within its evidence clamp)."""
+        grid = getattr(self.bias, "grid", None)
+        if grid is None:
+            raise ValueError("this learner's bias keeps no map")
+        grid.check(value)
+
     def goal_trials_of(self, j: int) -> int:
         """The trials that reached the goal with neuron ``j`` on their path."""
         return int(self.net.goal_trials[j])

@@ -319,13 +319,34 @@ class OccupancyGrid:
         self._changes = []
         return out
 
-    def load(self, logodds: Array) -> None:
-        """Replace the grid (a resumed run's map); a ``ValueError`` for another shape."""
-        logodds = np.asarray(logodds, dtype=float)
+    def check(self, logodds: Array) -> None:
+        """A one-line ``ValueError`` where ``logodds`` is no map this grid could hold: another
+        shape, a value that is not finite, or one beyond the evidence clamp (``l_bound``)."""
         if logodds.shape != self.geometry.shape:
             raise ValueError(
-                f"OccupancyGrid.load: expected a grid of shape {self.geometry.shape}, got {logodds.shape}"
+                f"expected a grid of shape {self.geometry.shape} (the arena's cells of {self.cfg.cell_m:g} m "
+                f"and {self.cfg.margin_m:g} m beyond), got {logodds.shape}"
             )
+        bad = ~np.isfinite(logodds)
+        if bad.any():
+            iy, ix = (int(i) for i in np.argwhere(bad)[0])
+            raise ValueError(f"expected finite log odds, got {logodds[iy, ix]} at row {iy}, column {ix}")
+        over = np.abs(logodds) > self.cfg.l_bound
+        if over.any():
+            iy, ix = (int(i) for i in np.argwhere(over)[0])
+            raise ValueError(
+                f"expected log odds within +-{self.cfg.l_bound:g} (GridConfig.l_bound), got "
+                f"{logodds[iy, ix]:g} at row {iy}, column {ix}"
+            )
+
+    def load(self, logodds: Array) -> None:
+        """Replace the grid (a resumed run's map); a ``ValueError`` for what it could not hold
+        (``check``)."""
+        logodds = np.asarray(logodds, dtype=float)
+        try:
+            self.check(logodds)
+        except ValueError as exc:
+            raise ValueError(f"OccupancyGrid.load: {exc}") from None
         self.logodds = logodds.copy()
         self.version += 1
         self._changes = None
