@@ -127,6 +127,34 @@ def test_can_log_never_overwrites_a_recording(tmp_path: Path, capsys: pytest.Cap
     assert len(replay_file(numbered)) == 4  # home, two periods and the stop commanded on closing
 
 
+def test_a_resume_without_trials_goes_on_to_the_run_s_own(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """A `--trials 3` run stopped after 2 (as by a kill) resumes to 3, not to the default 50;
+    `--trials` given on resuming sets the length anew; a checkpoint that does not record it (an
+    older trc) goes on to 50 with a note."""
+    import argparse
+
+    from trc.cli.train import run_trials
+
+    out = tmp_path / "run"
+    train(OPEN, out, TrainConfig(trials=3, seed=1), sim_factory(), until=lambda rows: len(rows) >= 2)
+    assert len(read_rows(out / CSV)) == 2
+    assert json.loads((out / checkpoint.META).read_text())["trials"] == 3
+    base = ["train", "--world", str(OPEN_PATH), "--seed", "1", "--no-figures"]
+    assert main([*base, "--resume", str(out)]) == 0
+    assert len(read_rows(out / CSV)) == 3
+    assert main([*base, "--resume", str(out), "--trials", "4"]) == 0
+    assert len(read_rows(out / CSV)) == 4 and json.loads((out / checkpoint.META).read_text())["trials"] == 4
+    meta = json.loads((out / checkpoint.META).read_text())
+    del meta["trials"]
+    (out / checkpoint.META).write_text(json.dumps(meta))
+    capsys.readouterr()
+    assert run_trials(argparse.Namespace(trials=None, resume=str(out)), out) == 50
+    assert "does not record the run's --trials: training on to 50" in capsys.readouterr().err
+    assert run_trials(argparse.Namespace(trials=None, resume=False), out) == 50
+
+
 def test_resume_checks_the_worlds_content_and_the_settings(tmp_path: Path) -> None:
     world_file = tmp_path / "open.toml"
     shutil.copy(OPEN_PATH, world_file)

@@ -14,11 +14,18 @@ from trc.cli.backends import add_backend_arguments, add_run_arguments, robot_fac
 from trc.cli.output import fmt_efficiency, fmt_length, metres, print_json
 from trc.method.bias import BiasConfig
 
+DEFAULT_TRIALS = 50  # the paper's experiment
+
 
 def register(sub: Any) -> None:
     parser = sub.add_parser("train", help="train the learner; trials.csv, checkpoint, Figures 5-7")
     add_world_argument(parser)
-    parser.add_argument("--trials", type=int, default=50, help="trials in all (default 50)")
+    parser.add_argument(
+        "--trials",
+        type=int,
+        default=None,
+        help=f"trials in all (default {DEFAULT_TRIALS}; with --resume, the run's own --trials)",
+    )
     parser.add_argument("--seed", type=int, default=0, help="seed of the run (default 0)")
     parser.add_argument("--out", type=Path, help="run directory (default runs/train)")
     parser.add_argument(
@@ -75,16 +82,40 @@ def run_dir(args: argparse.Namespace) -> Path:
     return args.out if args.out is not None else Path("runs/train")
 
 
-def run_bias(out: Path, default: BiasConfig) -> BiasConfig:
-    """The bias of the run in ``out`` (its checkpoint's), or ``default`` where there is no run
-    to read it from (a damaged one is refused by the resume itself)."""
+def recorded_run(out: Path) -> Any:
+    """What the checkpoint in ``out`` says of its run (a ``RunInfo``), or ``None`` where there is
+    no run to read it from (a damaged one is refused by the resume itself)."""
     from trc.experiment.run import checkpoint
     from trc.experiment.run.info import RunInfo
 
     try:
-        return RunInfo.from_meta(checkpoint.read_meta(out), out / checkpoint.META).bias
+        return RunInfo.from_meta(checkpoint.read_meta(out), out / checkpoint.META)
     except checkpoint.CheckpointError:
-        return default
+        return None
+
+
+def run_bias(out: Path, default: BiasConfig) -> BiasConfig:
+    """The bias of the run in ``out`` (its checkpoint's), or ``default`` where there is no run."""
+    run = recorded_run(out)
+    return default if run is None else run.bias
+
+
+def run_trials(args: argparse.Namespace, out: Path) -> int:
+    """How many trials the run in ``out`` is to have in all: ``--trials``; without it, a resumed
+    run's own (a note where its checkpoint, of an older trc, does not record them), else 50."""
+    if args.trials is not None or not args.resume:
+        return DEFAULT_TRIALS if args.trials is None else int(args.trials)
+    run = recorded_run(out)
+    if run is None:
+        return DEFAULT_TRIALS
+    if run.trials is None:
+        print(
+            f"note: {out}: its checkpoint does not record the run's --trials: training on to "
+            f"{DEFAULT_TRIALS} (--trials N chooses)",
+            file=sys.stderr,
+        )
+        return DEFAULT_TRIALS
+    return int(run.trials)
 
 
 def run(args: argparse.Namespace) -> int:
@@ -94,8 +125,10 @@ def run(args: argparse.Namespace) -> int:
     from trc.experiment.run.training import train
 
     world = load_world(args.world)
+    where = run_dir(args)
+    args.trials = run_trials(args, where)  # a resumed run goes on to its own length
     cfg = train_config_of(args, seed=args.seed, max_aborted=args.max_aborted)
-    out = prepare_run_dir(run_dir(args))
+    out = prepare_run_dir(where)
     if args.resume and args.bias is None:  # a resumed run goes on with its own bias
         cfg = dataclasses.replace(cfg, bias=run_bias(out, cfg.bias))
     factory = robot_factory(args, gui=args.gui)

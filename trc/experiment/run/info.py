@@ -30,6 +30,7 @@ def run_meta(world: World, cfg: TrainConfig, rows: int) -> dict[str, Any]:
         "seed": cfg.seed,
         "no_bias": cfg.no_bias,
         "trials_recorded": rows,
+        "trials": cfg.trials,  # the run's length, that a resume without --trials goes on to
         "trainer": dataclasses.asdict(cfg.trainer),
         "bias": dataclasses.asdict(cfg.bias),
         "noise": cfg.noise.value,
@@ -56,6 +57,7 @@ class RunInfo:
     sim: SimConfig = (
         UNRECORDED_SIM  # the physics of the simulated robot (``UNRECORDED_SIM`` where unrecorded)
     )
+    trials: int | None = None  # the run's length (``--trials``); ``None`` where unrecorded
 
     @classmethod
     def from_meta(cls, meta: dict[str, Any], where: str | Path) -> RunInfo:
@@ -95,7 +97,10 @@ class RunInfo:
             noise=noise,
             noise_seed=req(meta, "noise_seed", "int", where),
             sim=sim,
+            trials=req(meta, "trials", "int", where) if "trials" in meta else None,
         )
+        if info.trials is not None and info.trials < 1:
+            raise checkpoint.CheckpointError(f"{where}: trials: expected an integer >= 1, got {info.trials}")
         if info.trials_done > info.trials_recorded:
             raise checkpoint.CheckpointError(
                 f"{where}: trials_done: expected at most trials_recorded ({info.trials_recorded}), "
