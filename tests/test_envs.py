@@ -287,6 +287,33 @@ def test_reset_options_and_bad_input() -> None:
         GoalReachingEnv(PAPER, noise="loud")
 
 
+def test_an_action_that_is_no_number_a_speed_beyond_the_robot_and_a_closed_render_are_refused() -> None:
+    """``step("0.5")`` was taken as 0.5; ``speed_mps=100`` was clamped to the robot's 0.5 m/s
+    without a word; ``render`` after ``close`` raised PyBullet's own error where ``reset`` and
+    ``step`` raise ``RobotClosedError``."""
+    from hal import RobotClosedError
+
+    env = GoalReachingEnv(PAPER, render_mode="rgb_array")
+    env.reset(seed=0)
+    for bad in ("0.5", ["0.5"], np.array(["0.5"]), True, np.array([True]), None, object()):
+        with pytest.raises(ValueError, match="step: action: expected one finite number in \\[-1, 1\\]"):
+            env.step(bad)  # type: ignore[arg-type]
+    env.step(0.5)  # a plain number is one
+    env.step([np.float32(-0.5)])
+    env.close()
+    with pytest.raises(RobotClosedError, match="the robot is closed"):
+        env.step(np.zeros(1, dtype=np.float32))
+    with pytest.raises(RobotClosedError, match="the robot is closed"):
+        env.render()
+    with pytest.raises(RobotClosedError, match="the robot is closed"):
+        env.reset(seed=0)
+    with pytest.raises(ValueError, match=r"speed_mps: expected more than 0 and at most the robot's 0.5 m/s"):
+        GoalReachingEnv(PAPER, speed_mps=100.0)
+    at_the_limit = GoalReachingEnv(PAPER, speed_mps=0.5)
+    assert at_the_limit.agent.config.speed_mps == 0.5
+    at_the_limit.close()
+
+
 def test_a_zero_correction_drives_exactly_the_bias_path() -> None:
     env = ResidualBias(GoalReachingEnv(PAPER))
     env.reset(seed=0)

@@ -110,8 +110,13 @@ class GoalReachingEnv(gym.Env[npt.NDArray[np.float32], npt.NDArray[np.float32]])
         if backend == hal.Backend.SIM:
             options.setdefault("world", self.world)
             options.setdefault("noise", noise.noise())
+        config = AgentConfig(speed_mps=speed_mps)
         self.robot: Robot = hal.make_robot(backend, **options)
-        self.agent = Agent(self.robot, self.world, trainer=trainer, config=AgentConfig(speed_mps=speed_mps))
+        try:  # the speed is checked against the robot's limit, which only the robot knows
+            self.agent = Agent(self.robot, self.world, trainer=trainer, config=config)
+        except BaseException:
+            self.robot.close()
+            raise
         spec = self.robot.spec
         self.metadata = {**self.metadata, "render_fps": 1.0 / spec.control_period_s}
         self.turn_rate_limit = spec.max_turn_rate_rps  # [rad/s]
@@ -162,7 +167,7 @@ class GoalReachingEnv(gym.Env[npt.NDArray[np.float32], npt.NDArray[np.float32]])
         episode = self.episode
         if episode is None or episode.outcome.terminal:
             raise RuntimeError("GoalReachingEnv.step: the episode has ended (or not begun): call reset")
-        a = np.asarray(action, dtype=np.float64).reshape(-1)
+        a = np.asarray(action if _is_number(action) else np.nan, dtype=np.float64).reshape(-1)
         if a.shape != (1,) or not math.isfinite(a[0]):
             raise ValueError(f"step: action: expected one finite number in [-1, 1], got {action!r}")
         fraction = min(max(float(a[0]), -1.0), 1.0)
@@ -190,6 +195,8 @@ class GoalReachingEnv(gym.Env[npt.NDArray[np.float32], npt.NDArray[np.float32]])
     def render(self) -> npt.NDArray[np.uint8] | None:
         if self.render_mode != "rgb_array":
             return None
+        if self.robot.closed:  # as reset and step say it, not the simulator's own error
+            raise hal.RobotClosedError(f"{type(self.robot).__name__}: the robot is closed")
         from trc.worlds.drawing import draw_path, draw_robot, plt, world_axes
 
         fig, ax = world_axes(self.world, size=5.0)
@@ -231,6 +238,18 @@ class GoalReachingEnv(gym.Env[npt.NDArray[np.float32], npt.NDArray[np.float32]])
             "shortest_path_m": shortest if math.isfinite(shortest) else None,
             "path_efficiency": path_efficiency(shortest, trial.path_length_m, reached=reached),
         }
+
+
+def _is_number(action: object) -> bool:
+    """Whether ``action`` is numbers (a real number, or an array or a sequence of them): a
+    string such as "0.5", a bool or an object is not, though numpy would read some of them as one."""
+    if isinstance(action, bool | str | bytes):
+        return False
+    try:
+        kind = np.asarray(action).dtype.kind
+    except (TypeError, ValueError):
+        return False
+    return kind in "fiu"
 
 
 def _start_of(value: Sequence[float] | None, world: World) -> Pose:

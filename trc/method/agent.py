@@ -107,10 +107,15 @@ class Agent:
         config: AgentConfig | None = None,
     ) -> None:
         check_limits(robot.spec, trainer)
+        self.config = config or AgentConfig()
+        if not self.config.speed_mps <= robot.spec.max_speed_mps:  # the robot would clamp it unsaid
+            raise ValueError(
+                f"AgentConfig.speed_mps: expected more than 0 and at most the robot's "
+                f"{robot.spec.max_speed_mps:g} m/s (RobotSpec.max_speed_mps), got {self.config.speed_mps!r}"
+            )
         self.robot = robot
         self.world = world
         self.trainer = trainer
-        self.config = config or AgentConfig()
         self.estimator = PoseEstimator(robot.spec, estimator)
         self._masks = region_masks(robot.spec)
 
