@@ -128,13 +128,30 @@ def test_the_figure_marks_the_bias_per_seed(tmp_path: Path) -> None:
         figure(RECORDS, tmp_path / "f.png", "t")
     finally:
         monkey.undo()
-    ax = kept[0].axes[0]
+    fig = kept[0]
+    ax = fig.axes[0]
     labels = [t.get_text() for t in ax.get_legend().get_texts()]
     assert "bias alone did not reach the goal (at 0)" in labels
     assert "learner did not reach the goal (at 0)" in labels
     marks = [line for line in ax.lines if line.get_xdata().size and line.get_color() == "0.45"]
     assert len(marks) == len(RECORDS)  # one per seed, not one per world
-    plt.close(kept[0])
+    drawn = sorted(
+        (round(float(m.get_xdata()[0]), 2), float(m.get_ydata()[0]), m.get_marker())
+        for m in ax.lines
+        if m.get_xdata().size
+    )
+    index = {"a": 0, "b": 1, "c": 2}
+    expected = []
+    for r in RECORDS:
+        i, b, g = index[r["world"]], r["bias_efficiency"], r["greedy_efficiency"]
+        expected.append((round(i - 0.15, 2), b if b is not None else 0.0, "s" if b is not None else "x"))
+        expected.append((round(i + 0.15, 2), g if g is not None else 0.0, "o" if g is not None else "x"))
+    assert drawn == sorted(expected)  # every seed's mark where its record says, failures at 0
+    # the legend lies outside the axes: it hides none of the marks (the crosses at 0 in the corner)
+    fig.canvas.draw()
+    legend, axes = ax.get_legend().get_window_extent(), ax.get_window_extent()
+    assert not legend.overlaps(axes), (legend, axes)
+    plt.close(fig)
 
 
 def test_a_small_benchmark_runs_and_writes_its_files(tmp_path: Path) -> None:

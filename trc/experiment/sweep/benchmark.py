@@ -275,7 +275,8 @@ def figure(records: Sequence[dict[str, Any]], out: Path, title: str) -> Path:
     ax.set_ylim(-0.05, 1.1)
     ax.set_ylabel("path efficiency (shortest / driven)")
     ax.set_title(title, fontsize=9)
-    ax.legend(fontsize=7, loc="lower left")
+    # beside the axes, where it hides no mark (inside, a corner held the crosses of failures at 0)
+    ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0), borderaxespad=0.0)
     ax.grid(axis="y", alpha=0.3)
     return save_figure(fig, out)
 
