@@ -44,6 +44,7 @@ from trc.method.map.planner import (
     outdated,
     update_costs,
 )
+from trc.method.observation import Observation
 from trc.method.regions import region_depths, region_masks
 from trc.method.trainer import TrainerConfig
 
@@ -320,17 +321,53 @@ def test_resume_keeps_the_map_byte_for_byte(tmp_path: Path, paper_world) -> None
         )
 
 
-def test_trc_bias_and_train_draw_the_map(tmp_path: Path, capsys) -> None:
-    world = str(WORLDS_DIR / "suite" / "suite_04_u_trap.toml")
+def test_trc_bias_and_train_draw_the_map(tmp_path: Path, capsys, monkeypatch: pytest.MonkeyPatch) -> None:
+    """The map figure of ``trc bias`` and ``trc train`` is drawn from the run's own map: its
+    occupancy probabilities where the grid lies, every trial's estimated path, and the plan from
+    home on that map; and written."""
+    from trc.experiment.run import figures as plotting
+
+    drawn: list[tuple[MapBias, list, object]] = []  # (the bias, its trials, the figure) per map figure
+    real_map_figure, real_save = plotting.map_figure, plotting.save_figure
+    saved: dict[str, object] = {}
+
+    def map_figure(world, bias, trials, out, title=""):  # type: ignore[no-untyped-def]
+        path = real_map_figure(world, bias, trials, out, title)
+        drawn.append((bias, list(trials), saved[str(out)]))
+        return path
+
+    def save_figure(fig, out):  # type: ignore[no-untyped-def]
+        saved[str(out)] = fig  # its artists stay readable once it is closed
+        return real_save(fig, out)
+
+    monkeypatch.setattr(plotting, "map_figure", map_figure)
+    monkeypatch.setattr(plotting, "save_figure", save_figure)
+    world_path = WORLDS_DIR / "suite" / "suite_04_u_trap.toml"
+    world = load_world(world_path)
     assert (
-        main(["bias", "--world", world, "--bias", "map", "--trials", "2", "--out", str(tmp_path / "b")]) == 0
+        main(["bias", "--world", str(world_path), "--bias", "map", "--trials", "2", "--out", str(tmp_path / "b")])
+        == 0
     )
-    assert (tmp_path / "b" / "map.png").stat().st_size > 10_000
     capsys.readouterr()
     assert main(["train", "--bias", "map", "--trials", "2", "--out", str(tmp_path / "t"), "--json"]) == 0
     figures = json.loads(capsys.readouterr().out)["figures"]
     assert Path(figures["map"]) == tmp_path / "t" / "figures" / "map.png"
-    assert Path(figures["map"]).stat().st_size > 10_000
+    assert len(drawn) == 2
+    for (bias, trials, fig), png in zip(drawn, [tmp_path / "b" / "map.png", Path(figures["map"])], strict=True):
+        assert png.read_bytes()[:4] == b"\x89PNG"
+        assert isinstance(bias, MapBias) and len(trials) >= 1
+        ax = fig.axes[0]  # type: ignore[union-attr]
+        (image,) = ax.get_images()
+        expected = 1.0 - 1.0 / (1.0 + np.exp(bias.grid.logodds))
+        assert np.array_equal(np.asarray(image.get_array()), expected)
+        assert expected.min() < 0.2 and expected.max() > 0.8  # a map that saw free space and walls
+        assert tuple(image.get_extent()) == tuple(bias.grid.geometry.extent())
+        lines = [np.column_stack([line.get_xdata(), line.get_ydata()]) for line in ax.lines]
+        for trial in trials:  # every trial's estimated path, as it was driven
+            assert any(np.array_equal(line, trial.estimated_path[:, :2]) for line in lines)
+        home = (world if png.parent.name == "b" else load_world("paper")).home  # train's default world
+        plan = bias.plan().path((home.x, home.y))
+        assert any(np.array_equal(line, plan) for line in lines)  # the plan from home, on this map
 
 
 def test_the_map_bias_is_the_run_s_through_every_command(tmp_path: Path, capsys) -> None:
@@ -470,6 +507,94 @@ def test_each_passage_gives_the_rules_their_depths_and_settings() -> None:
     closed_plan = Plan(geo, (3.55, 2.05), cell_costs(blocked, CFG), GridGraph(geo.shape))
     assert ClearWay(cfg, 0.5, lambda p: closed_plan)(blind, waypoint) == (blind.depths, cfg)
     assert set(PASSAGES) == {"none", "corridor", "clear"}
+
+
+#: Four sonars for hand computation: two at (0.3, 0) looking ahead, two at (0, 0.2) looking left.
+FOUR = dataclasses.replace(
+    RobotSpec.from_urdf(),
+    sonars=(
+        SonarSpec("sonar_front_0", Region.FRONT, 0.3, 0.0, 0.2, 0.0),
+        SonarSpec("sonar_front_1", Region.FRONT, 0.3, 0.0, 0.2, 0.0),
+        SonarSpec("sonar_left_0", Region.LEFT, 0.0, 0.2, 0.2, math.pi / 2),
+        SonarSpec("sonar_left_1", Region.LEFT, 0.0, 0.2, 0.2, math.pi / 2),
+    ),
+)
+
+
+@pytest.mark.parametrize(
+    ("pose", "ranges", "waypoint", "expected"),
+    [
+        # ahead on the way (1.3, 0): kept; a time-out stays one; left at (0, 1.2), 1.2 m off the
+        # way: nothing there; left at (0, 0.4), 0.4 m off its start: kept (near the robot)
+        (Pose(0.0, 0.0, 0.0), [1.0, 2.0, 1.0, 0.2], (2.0, 0.0), [1.0, 2.0, 2.0, 0.2]),
+        # ahead beyond the waypoint (2.2, 0), 1.2 m past its end: nothing there; (1.2, 0), 0.2 m
+        # past it: kept; left at (0, 0.5), 0.5 m off: nothing there, at (0, 0.4): kept
+        (Pose(0.0, 0.0, 0.0), [1.9, 0.9, 0.3, 0.2], (1.0, 0.0), [2.0, 0.9, 2.0, 0.2]),
+        # turned to face +y at (1, 1): the front sonars look along the way to (1, 3), (1, 2.3) and
+        # (1, 2.8) on it; the left ones look along -x from (0.8, 1), (-0.2, 1) 1.2 m off, and
+        # (0.4, 1) 0.6 m off: both nothing there
+        (Pose(1.0, 1.0, math.pi / 2), [1.0, 1.5, 1.0, 0.4], (1.0, 3.0), [1.0, 1.5, 2.0, 2.0]),
+        # a waypoint at the robot: the way is its centre, an echo within the half width of it kept
+        (Pose(0.0, 0.0, 0.0), [0.1, 0.5, 0.2, 1.0], (0.0, 0.0), [0.1, 2.0, 0.2, 2.0]),
+    ],
+    ids=["ahead-and-left", "beyond-the-waypoint", "turned", "at-the-waypoint"],
+)
+def test_the_corridor_keeps_only_the_echoes_near_the_way(
+    pose: Pose, ranges: list[float], waypoint: tuple[float, float], expected: list[float]
+) -> None:
+    got = corridor_ranges(FOUR, pose, np.array(ranges), waypoint, 0.45)
+    assert got.tolist() == pytest.approx(expected)
+    assert ranges == pytest.approx(list(ranges))  # the readings themselves are left as they are
+
+
+def test_the_way_is_clear_only_beyond_every_obstacle_s_margins() -> None:
+    """``Plan.clear_between`` (the ``clear`` passage's test of the way): clear only where every
+    cell of the way costs 1, which one obstacle's cell at (1.05, 2.05) makes of the cells within
+    1.0 m of it (its margin 0.35 m, its inflation to 1.0 m)."""
+    geo = GridGeometry((0.0, 0.0), 0.1, (40, 40))
+    occupied = np.zeros(geo.shape, dtype=bool)
+    occupied[20, 10] = True
+    plan = Plan(geo, (3.55, 3.55), cell_costs(occupied, CFG), GridGraph(geo.shape))
+    along = Pose(0.55, 2.05, 0.0)
+    assert not plan.clear_between(along, (1.55, 2.05))  # through the obstacle
+    assert not plan.clear_between(Pose(0.55, 2.85, 0.0), (1.55, 2.85))  # 0.8 m off: in its inflation
+    assert plan.clear_between(Pose(0.55, 3.15, 0.0), (1.55, 3.15))  # 1.1 m off: clear
+    assert not plan.clear_between(along, (0.05, 2.05))  # away from it, but starting 0.5 m off it
+    assert not plan.clear_between(Pose(0.55, 0.55, 0.0), (1.55, 3.55))  # the diagonal passes 0.6 m off
+    assert plan.clear_between(Pose(2.55, 0.55, 0.0), (3.55, 3.55))  # one farther east: 1.8 m off
+    assert plan.clear_between(Pose(3.0, 3.0, 0.0), (9.0, 9.0))  # the part outside the grid is not read
+
+
+def test_the_map_bias_s_corridor_drops_the_echoes_of_a_passage_s_sides(tmp_path: Path) -> None:
+    """The default passage with a reading the simulator gives: in a corridor 2.1 m wide, its walls
+    0.8 m and 1.3 m from the robot's centre, every echo is of a side, off the way to the waypoint
+    by more than 0.45 m, so the rules steer with nothing pressing (all five depths at the 2 m
+    time-out), towards the waypoint, not away from the nearer wall as the sensed depths would."""
+    world_path = tmp_path / "corridor.toml"
+    world_path.write_text(
+        'name = "corridor"\n[arena]\nsize = [10.0, 8.0]\n[home]\npose = [2.5, 4.0, 0.0]\n'
+        "[goal]\nposition = [9.0, 4.0]\nradius = 0.4\n"
+        '[[obstacles]]\nshape = "box"\ncenter = [4.5, 5.3]\nsize = [5.0, 0.2]\n'
+        '[[obstacles]]\nshape = "box"\ncenter = [4.5, 3.1]\nsize = [5.0, 0.2]\n'
+    )
+    world = load_world(world_path)
+    spec = RobotSpec.from_urdf()
+    with SimRobot(world) as robot:
+        reading = robot.reset(world.home)
+    sensed = region_depths(reading.sonar_ranges, region_masks(spec))
+    assert sensed[0] < 0.6 and sensed[4] < 1.0  # the walls' echoes, both sides
+    obs = Observation(sensed, world.home, theta=0.0, goal_distance=6.1, bumped=False, reading=reading)
+    bias = MapBias(bias_config("map"), spec, world.arena, world.goal)
+    assert bias.map_cfg.passage == "corridor"  # the default
+    bias.begin(obs)
+    waypoint = bias.waypoint(world.home)
+    assert 3.0 < waypoint[0] < 4.0 and 4.0 <= waypoint[1] < 4.4  # ahead, to the corridor's middle
+    depths, cfg = bias.passage(obs, waypoint)
+    assert depths.tolist() == [spec.sonar_max_range_m] * 5
+    theta = math.atan2(waypoint[1] - world.home.y, waypoint[0] - world.home.x)
+    turn = bias(obs)
+    assert turn == pytest.approx(float(bias_turn_rate(np.full(5, spec.sonar_max_range_m), theta, cfg)))
+    assert turn < float(bias_turn_rate(sensed, theta, cfg)) - 0.05  # less of a swerve from the wall
 
 
 @pytest.mark.parametrize("passage", ["none", "corridor", "clear"])
