@@ -40,7 +40,8 @@ def check_amounts(args: argparse.Namespace) -> None:
             if isinstance(low, float):
                 if not (isinstance(v, int | float) and math.isfinite(v) and low < v <= high):
                     raise ValueError(
-                        f"{flag}: expected a finite number of {unit} > {low:g} and at most {high:,g}, got {v!r}"
+                        f"{flag}: expected a finite number of {unit} > {low:g} and at most {high:,g}, "
+                        f"got {v!r}"
                     )
             elif isinstance(v, bool) or not isinstance(v, int) or not low <= v <= high:
                 raise ValueError(f"{flag}: expected an integer from {low:,} to {high:,} ({unit}), got {v!r}")
