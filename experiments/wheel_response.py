@@ -2,7 +2,7 @@
 
 Usage::
 
-    python experiments/wheel_response.py --out runs/wheel_response
+    python experiments/wheel_response.py --out runs/wheel_response   # fit on seeds 0-2, judged on 3-5
 
 The dynamic simulator (the default physics, or ``--physics-hz`` / ``--solver-iterations``) drives
 the robot in an empty arena through command sequences like a training run's: runs from a relocation at
@@ -221,8 +221,8 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--physics-hz", type=float, default=SimConfig().physics_hz)
     parser.add_argument("--solver-iterations", type=int, default=SimConfig().solver_iterations)
     parser.add_argument("--periods", type=int, default=200, help="control periods of each sequence")
-    parser.add_argument("--fit-seeds", type=int, nargs="+", default=[0])
-    parser.add_argument("--judge-seeds", type=int, nargs="+", default=[1, 2])
+    parser.add_argument("--fit-seeds", type=int, nargs="+", default=[0, 1, 2])
+    parser.add_argument("--judge-seeds", type=int, nargs="+", default=[3, 4, 5])
     parser.add_argument("--out", type=Path, default=Path("runs/wheel_response"))
     args = parser.parse_args(argv)
     config = SimConfig(physics_hz=args.physics_hz, solver_iterations=args.solver_iterations)

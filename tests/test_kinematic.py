@@ -191,38 +191,85 @@ def test_physics_that_cannot_be_is_one_line_and_writes_nothing(
     assert not out.exists()
 
 
-def test_an_unknown_mode_is_refused_by_its_choices(capsys: pytest.CaptureFixture[str]) -> None:
+def test_an_unknown_mode_is_refused_by_its_choices_in_one_line(capsys: pytest.CaptureFixture[str]) -> None:
     from trc.cli import main
 
     with pytest.raises(SystemExit) as exit_info:
         main(["sense", "--physics", "stage"])
     assert exit_info.value.code == 2
-    assert "--physics: invalid PhysicsMode value: 'stage'" in capsys.readouterr().err
+    err = capsys.readouterr().err
+    assert err == (
+        "trc sense: error: argument --physics: expected one of dynamic, kinematic, got 'stage' "
+        "(usage: trc sense --help)\n"
+    )
 
 
 def test_a_kinematic_run_records_its_mode_and_resumes_only_in_it(
-    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch
 ) -> None:
-    """``trc train --physics kinematic`` records the mode; resumed under the dynamic mode it is
-    refused with one line naming the mode, its files as they were; resumed in its own mode it goes
-    on; ``trc evaluate`` drives it in its own mode."""
+    """``trc train --physics kinematic --sonar specular`` records the simulation; resumed under the
+    dynamic mode it is refused with one line naming the mode, its files as they were; resumed
+    without a word of the physics it goes on in its own, as with ``--physics kinematic``; ``trc
+    evaluate`` drives it in its own simulation, every figure of it."""
     import json
 
+    import trc.cli.backends
     from trc.cli import main
 
+    made: list[SimConfig] = []
+    factory = trc.cli.backends.sim_factory
+    monkeypatch.setattr(trc.cli.backends, "sim_factory", lambda sim, *a, **k: made.append(sim) or factory(sim, *a, **k))
     out = tmp_path / "run"
     base = ["train", "--trials", "2", "--out", str(out), "--no-figures", "--json"]
-    assert main([*base, "--physics", "kinematic"]) == 0
+    assert main([*base, "--physics", "kinematic", "--sonar", "specular"]) == 0
     meta = json.loads((out / "learner.json").read_text())
-    assert meta["sim"]["mode"] == "kinematic"
+    assert meta["sim"]["mode"] == "kinematic" and meta["sim"]["sonar"]["mode"] == "specular"
+    recorded = made[-1]
     files = {p.name: p.read_bytes() for p in out.rglob("*") if p.is_file()}
     capsys.readouterr()
-    assert main([*base[:2], "3", *base[3:], "--resume"]) == 2
+    assert main([*base[:2], "3", *base[3:], "--resume", "--physics", "dynamic"]) == 2
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and "learner.json: sim:" in err and "mode: 'kinematic'" in err, err
     assert {p.name: p.read_bytes() for p in out.rglob("*") if p.is_file()} == files
-    assert main([*base[:2], "3", *base[3:], "--resume", "--physics", "kinematic"]) == 0
-    assert json.loads(capsys.readouterr().out)["trials"] == 3
+    assert main([*base[:2], "3", *base[3:], "--resume"]) == 0
+    assert json.loads(capsys.readouterr().out)["trials"] == 3 and made[-1] == recorded
+    assert main([*base[:2], "4", *base[3:], "--resume", "--physics", "kinematic"]) == 0
+    assert json.loads(capsys.readouterr().out)["trials"] == 4 and made[-1] == recorded
+    made.clear()
     assert main(["evaluate", str(out), "--json"]) == 0
+    assert made and all(sim == recorded for sim in made)
     evaluated = json.loads(capsys.readouterr().out)[0]
     assert evaluated["outcome"] in {"goal", "collision", "virtual_collision", "step_limit"}
+
+
+def test_the_flags_of_a_simulation_name_its_mode_rate_and_sonar() -> None:
+    from hal.simconfig import SonarMode, SonarModel
+    from trc.experiment.run.robots import sim_flags
+
+    kinematic = SimConfig(mode=PhysicsMode.KINEMATIC)
+    specular = dataclasses.replace(kinematic, sonar=SonarModel(mode=SonarMode.SPECULAR))
+    assert sim_flags(kinematic, SimConfig()) == ["--physics", "kinematic"]
+    assert sim_flags(specular, SimConfig()) == ["--physics", "kinematic", "--sonar", "specular"]
+    assert sim_flags(specular, kinematic) == ["--sonar", "specular"]
+    assert sim_flags(SimConfig(), SimConfig()) == []
+    assert sim_flags(SimConfig()) == [
+        "--physics", "dynamic", "--physics-hz", "120", "--solver-iterations", "20", "--sonar", "ideal"
+    ]
+
+
+@pytest.mark.parametrize(
+    ("argv", "mode"),
+    [
+        (["benchmark", "--worlds", "suite"], PhysicsMode.KINEMATIC),
+        (["compare", "--world", "paper"], PhysicsMode.KINEMATIC),
+        (["train"], PhysicsMode.DYNAMIC),
+        (["reproduce"], PhysicsMode.DYNAMIC),
+        (["sense"], PhysicsMode.DYNAMIC),
+        (["benchmark", "--worlds", "suite", "--physics", "dynamic"], PhysicsMode.DYNAMIC),
+    ],
+)
+def test_the_sweeps_over_many_worlds_default_to_the_kinematic_mode(argv: list[str], mode: PhysicsMode) -> None:
+    from trc.cli import build_parser
+    from trc.cli.backends import sim_of
+
+    assert sim_of(build_parser().parse_args(argv)).mode is mode

@@ -210,8 +210,13 @@ def _drive(robot: SimRobot, pose: Pose, seed: int | None = None) -> list[tuple[o
 
 @pytest.mark.parametrize(
     "config",
-    [SimConfig(), SimConfig(physics_hz=240.0, solver_iterations=50), SimConfig(solver_iterations=5)],
-    ids=["default", "240-50", "120-5"],
+    [
+        SimConfig(),
+        SimConfig(physics_hz=240.0, solver_iterations=50),
+        SimConfig(solver_iterations=5),
+        SimConfig(mode=PhysicsMode.KINEMATIC),
+    ],
+    ids=["default", "240-50", "120-5", "kinematic"],
 )
 def test_a_relocation_restores_the_scene_a_fresh_build_gives(paper_world: World, config: SimConfig) -> None:
     """Relocating to the pose built at last restores the state saved after the build and settles

@@ -43,7 +43,7 @@ class DynamicMotion:
         self._settle_steps = int(round(SETTLE_S * self.config.physics_hz))
         self._holding = False  # the wheels are held where they stood (a stop, once they stand)
         self._settled: tuple[Pose, int] | None = None  # the last pose built at, and its saved state
-        self._reach_m = 0.0  # a bound of any point of the robot's distance from its origin [m]
+        self.reach_m = 0.0  # a bound of any point of the robot's distance from its origin [m]
 
     # -- the scene ----------------------------------------------------------------------------------
     def configure(self) -> None:
@@ -68,7 +68,7 @@ class DynamicMotion:
         """After a fresh build at ``pose``: the scene saved as built, before the solver has
         warm-start impulses of its own (a saved state does not hold them all), then settled."""
         robot = self.robot
-        self._reach_m = body_radius(robot.client, robot.body_id, robot.wheel_joints, (pose.x, pose.y))
+        self.reach_m = body_radius(robot.client, robot.body_id, robot.wheel_joints, (pose.x, pose.y))
         self._holding = False
         self.drive(Command(0.0, 0.0))
         self._settled = (pose, p.saveState(physicsClientId=self.robot.client))
@@ -148,7 +148,7 @@ class DynamicMotion:
             spec = robot.spec
             speed = max(spec.max_speed_mps, float(np.hypot(lin[0], lin[1])))
             turn = max(spec.max_turn_rate_rps, abs(ang[2]))
-            reach = (speed + turn * self._reach_m) * self.period_s + REACH_MARGIN_M
+            reach = (speed + turn * self.reach_m) * self.period_s + REACH_MARGIN_M
             near = [
                 k for k in near if p.getClosestPoints(bodyA=body, bodyB=k, distance=reach, physicsClientId=c)
             ]

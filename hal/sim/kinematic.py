@@ -113,7 +113,7 @@ class KinematicMotion:
         self._angles = np.zeros(2)  # the wheels' angles [rad]
         self._near: list[int] | None = None  # what the robot may touch where it stands
         self._touching: list[Any] | None = None  # what it touches where it stands, once known
-        self._reach_m = 0.0  # the farthest point of the robot from its base frame's origin [m]
+        self.reach_m = 0.0  # the farthest point of the robot from its base frame's origin [m]
         self.touched_in_period = False
 
     # -- the scene ----------------------------------------------------------------------------------
@@ -126,7 +126,7 @@ class KinematicMotion:
     def placed(self, pose: Pose) -> None:
         self._put(Pose(0.0, 0.0, 0.0))
         robot = self.robot
-        self._reach_m = body_radius(robot.client, robot.body_id, robot.wheel_joints, (0.0, 0.0))
+        self.reach_m = body_radius(robot.client, robot.body_id, robot.wheel_joints, (0.0, 0.0))
         self.relocate(pose)
 
     def relocate(self, pose: Pose) -> bool:
@@ -161,7 +161,7 @@ class KinematicMotion:
         (v, w), v0, w0 = self._target, self._v, self._w
         turn_lag = cfg.speed_lag_s if v != self._last_speed else cfg.turn_lag_s
         self._last_speed = v
-        bound = (max(abs(v0), abs(v)) + max(abs(w0), abs(w)) * self._reach_m) * period
+        bound = (max(abs(v0), abs(v)) + max(abs(w0), abs(w)) * self.reach_m) * period
         near = robot.near_obstacles()
         n = steps_for(bound, cfg.collision_step_m) if near else FREE_STEPS
         ds, dth = increments(v0, w0, v, w, cfg.speed_lag_s, turn_lag, period, n)
@@ -177,7 +177,7 @@ class KinematicMotion:
             return None
         margin = cfg.contact_margin_m
         moved = list(
-            itertools.accumulate(abs(a) + abs(b) * self._reach_m for a, b in zip(ds, dth, strict=True))
+            itertools.accumulate(abs(a) + abs(b) * self.reach_m for a, b in zip(ds, dth, strict=True))
         )
         total = moved[-1]  # a bound of any point's motion by each step's end [m]
         clearance = self._clearance(self._points(total + margin))

@@ -39,6 +39,7 @@ class Motion(Protocol):
 
     floor: bool  # whether the scene needs a floor
     period_s: float  # the time a control period moves the robot for [s]
+    reach_m: float  # a bound of any point of the robot's distance from its origin, from its build [m]
 
     def configure(self) -> None: ...  # the client's settings, after it is reset
     def forget(self) -> None: ...  # before the client is reset
@@ -179,10 +180,11 @@ class SimRobot(Robot):
 
     def near_obstacles(self) -> list[int]:
         """The obstacles and walls the robot may touch within the next period: those less than its
-        clearance and a period at its top speed from it (the truth's distance, which only the
-        simulator has)."""
+        clearance (the farther of the TRC's and its collision shapes' reach) and a period at its
+        top speed from it (the truth's distance, which only the simulator has)."""
         pose = self.true_pose()
-        reach = ROBOT_CLEARANCE_M + self.spec.max_speed_mps * self.spec.control_period_s + 0.05
+        radius = max(ROBOT_CLEARANCE_M, self.motion.reach_m)
+        reach = radius + self.spec.max_speed_mps * self.spec.control_period_s + 0.05
         x, y = pose.x, pose.y
         ax, ay = self.world.arena
         walls = (y, ay - y, x, ax - x)  # the order build_walls builds them in

@@ -17,7 +17,7 @@ import signal
 import sys
 import threading
 from collections.abc import Sequence
-from typing import Any
+from typing import Any, NoReturn
 
 from hal import HalError
 from trc.cli.limits import check_amounts
@@ -39,10 +39,16 @@ SUBCOMMANDS = (
 )
 
 
+class Parser(argparse.ArgumentParser):
+    """argparse's parser, whose usage errors are one line naming the option and where the usage is
+    (``--help``), not the whole usage before it."""
+
+    def error(self, message: str) -> NoReturn:
+        self.exit(2, f"{self.prog}: error: {message} (usage: {self.prog} --help)\n")
+
+
 def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(
-        prog="trc", description="Learning by Biasing on a simulated or real TRC mobile robot."
-    )
+    parser = Parser(prog="trc", description="Learning by Biasing on a simulated or real TRC mobile robot.")
     parser.add_argument("--debug", action="store_true", help="show tracebacks on errors")
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
     for name in SUBCOMMANDS:

@@ -144,4 +144,13 @@ def add_choice_argument(
     group: Any, flag: str, choices: type[StrEnum], default: StrEnum | None, help: str
 ) -> None:
     """``flag`` taking one of the string enum ``choices`` (``default``: one of them or ``None``)."""
-    group.add_argument(flag, type=choices, choices=list(choices), default=default, help=help)
+
+    def choice(text: str) -> StrEnum:
+        try:
+            return choices(text)
+        except ValueError:
+            names = ", ".join(str(c) for c in choices)
+            raise argparse.ArgumentTypeError(f"expected one of {names}, got {text!r}") from None
+
+    choice.__name__ = choices.__name__
+    group.add_argument(flag, type=choice, choices=list(choices), default=default, help=help)

@@ -152,10 +152,11 @@ def sim_of(args: argparse.Namespace, run: SimConfig | None = None) -> SimConfig:
         raise ValueError(text.replace("SimConfig.solver_iterations", "--solver-iterations")) from None
 
 
-def robot_factory(args: argparse.Namespace, gui: bool = False) -> RobotFactory:
-    """A function making the robot the arguments ask for, in a given world."""
+def robot_factory(args: argparse.Namespace, gui: bool = False, sim: SimConfig | None = None) -> RobotFactory:
+    """A function making the robot the arguments ask for, in a given world: simulated with ``sim``
+    (a run's own, ``sim_of``'s with it), else with what the arguments ask for."""
     noise, noise_seed = noise_of(args)
-    sim = sim_of(args)
+    sim = sim_of(args) if sim is None else sim
     if getattr(args, "backend", Backend.SIM) == Backend.SIM:
         return sim_factory(sim, noise, noise_seed, gui=gui)
 

@@ -52,7 +52,7 @@ def run(args: argparse.Namespace) -> int:
         args.physics_hz, args.solver_iterations = sim.physics_hz, sim.solver_iterations
     run = dataclasses.replace(cfg, noise=args.noise, noise_seed=args.noise_seed, sim=sim)
     records = []
-    for ev in evaluate(world, learner, robot_factory(args), run):
+    for ev in evaluate(world, learner, robot_factory(args, sim=sim), run):
         rec = record(ev.start, ev.pose, ev.greedy, world)
         bias = record(ev.start, ev.pose, ev.bias, world)
         rec["bias_outcome"] = bias["outcome"]

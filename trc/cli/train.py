@@ -10,7 +10,7 @@ from typing import Any
 
 from hal import World, load_world
 from trc.cli.arguments import add_json_argument, add_world_argument
-from trc.cli.backends import add_backend_arguments, add_run_arguments, robot_factory, train_config_of
+from trc.cli.backends import add_backend_arguments, add_run_arguments, robot_factory, sim_of, train_config_of
 from trc.cli.output import fmt_efficiency, fmt_length, metres, print_json
 from trc.method.bias import BiasConfig
 
@@ -131,7 +131,9 @@ def run(args: argparse.Namespace) -> int:
     out = prepare_run_dir(where)
     if args.resume and args.bias is None:  # a resumed run goes on with its own bias
         cfg = dataclasses.replace(cfg, bias=run_bias(out, cfg.bias))
-    factory = robot_factory(args, gui=args.gui)
+    if args.resume and (recorded := recorded_run(out)) is not None:  # and its own physics
+        cfg = dataclasses.replace(cfg, sim=sim_of(args, recorded.sim))
+    factory = robot_factory(args, gui=args.gui, sim=cfg.sim)
     with run_lock(out):  # held over the trials, the evaluation and the figures
         result = train(
             world, out, cfg, factory, resume=bool(args.resume), progress=None if args.json else sys.stderr

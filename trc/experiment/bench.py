@@ -235,13 +235,16 @@ def bench_run(
     periods = sum(r.steps for r in result.rows)
     return {
         "world": world.name,
-        "physics_hz": (sim or SimConfig()).physics_hz,
+        "physics": (sim or SimConfig()).describe(),
+        "physics_hz": None if (sim or SimConfig()).kinematic else (sim or SimConfig()).physics_hz,
         "trials": trials,
         "control_periods": periods,
         "wall_s": wall,
         "physics_s": physics,
         "physics_share": physics / wall,
-        "target_wall_s": 60.0,
+        # a 50-trial run on paper.toml: 1.7 s of trials in the kinematic mode (3,300 periods at
+        # 2,000 a second), a minute in the dynamic one
+        "target_wall_s": 1.7 if (sim or SimConfig()).kinematic else 60.0,
     }
 
 
@@ -299,7 +302,8 @@ def bench_trials(
     steps = [r.steps for r in result.rows]
     return {
         "world": world.name,
-        "physics_hz": config.physics_hz,
+        "physics": config.describe(),
+        "physics_hz": None if config.kinematic else config.physics_hz,
         "trials": trials,
         "wall_s": wall,
         "first_window_s_per_trial": float(first.mean()),
@@ -371,6 +375,7 @@ def bench_env(
     per_episode = steps["loop"] // (episodes * rounds)
     return {
         "world": world.name,
+        "physics": (sim or SimConfig()).describe(),
         "episodes_per_round": episodes,
         "steps_per_episode": per_episode,
         "same_steps": steps["env"] == steps["loop"],
@@ -464,6 +469,7 @@ def bench_map(
     fuzzy_s, map_s = (min(col) for col in zip(*per_round, strict=True))
     return {
         "world": world.name,
+        "physics": (sim or SimConfig()).describe(),
         "cells": int(grid.logodds.size),
         "map_update_us": update_us,
         "plan_search_ms": search_ms,

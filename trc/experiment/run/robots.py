@@ -40,13 +40,17 @@ def sim_factory(
 def sim_flags(sim: SimConfig, default: SimConfig | None = None) -> list[str]:
     """The command-line flags that select the physics ``sim`` where it is not ``default``'s (all of
     them with ``default`` ``None``): ``--physics`` and, for the dynamic mode, ``--physics-hz`` and
-    ``--solver-iterations``."""
+    ``--solver-iterations``; ``--sonar`` where the sonar's model differs."""
     if default is not None and sim.physics() == default.physics():
         return []
-    flags = ["--physics", str(sim.mode)]
+    flags = []
+    if default is None or sim.mode != default.mode or not sim.kinematic:
+        flags = ["--physics", str(sim.mode)]
     if not sim.kinematic:
         if default is None or sim.physics_hz != default.physics_hz:
             flags += ["--physics-hz", f"{sim.physics_hz:g}"]
         if default is None or sim.solver_iterations != default.solver_iterations:
             flags += ["--solver-iterations", str(sim.solver_iterations)]
+    if default is None or sim.sonar.mode != default.sonar.mode:
+        flags += ["--sonar", str(sim.sonar.mode)]
     return flags
