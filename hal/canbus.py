@@ -60,7 +60,9 @@ def open_bus(
             if not config.get("channel"):
                 config["channel"] = UDP_LOCAL_GROUP
             if importlib.util.find_spec("msgpack") is None:
-                raise ImportError('udp_multicast needs msgpack: pip install -e ".[can-udp]"')
+                raise ImportError(
+                    'udp_multicast needs msgpack (in trc\'s directory: pip install ".[can-udp]")'
+                )
         return can.Bus(**config)
     except (can.CanError, OSError, ValueError, ImportError) as exc:
         raise CanBusError(f"cannot open the CAN bus {given or '(python-can configuration)'}: {exc}") from None

@@ -116,3 +116,31 @@ def test_a_fixed_budget_records_every_episode_past_its_first_steady_success(unti
     stop = 20 if until_steady else 30
     assert budget.steady == 20 and len(budget.records) == stop == sum(budget.successes)
     assert going.index(False) == stop - 1
+
+
+@pytest.mark.parametrize("algo", ["ppo", "sac", "td3"])
+def test_the_tuned_settings_reach_the_model_that_learns(algo: str) -> None:
+    """The table's tuned figures are the model's: its discount, learning rate and what each
+    algorithm's search changed, not the zoo's or SB3's defaults."""
+    from stable_baselines3.common.vec_env import DummyVecEnv
+
+    from trc.baselines.hyperparams import TUNED_CHANGES, ZOO, params
+    from trc.baselines.sb3 import _build, make_env
+
+    cfg = BaselineConfig(algo, 2, trainer=TrainerConfig(max_steps=20))
+    env = DummyVecEnv([lambda: make_env(WORLDS_DIR / "open.toml", False, 0.0, cfg.trainer)])
+    model, env = _build(cfg, env)
+    try:
+        tuned = params(algo, "tuned")
+        assert model.gamma == tuned["gamma"] == TUNED_CHANGES[algo]["gamma"] != ZOO[algo].get("gamma", 0.99)
+        assert model.learning_rate == tuned["learning_rate"]
+        if algo == "ppo":
+            assert model.n_steps == tuned["n_steps"] and model.batch_size == tuned["batch_size"]
+            assert model.ent_coef == tuned["ent_coef"]
+        elif algo == "sac":
+            assert model.ent_coef == tuned["ent_coef"] and model.train_freq.frequency == tuned["train_freq"]
+            assert model.use_sde == tuned["policy_kwargs"]["use_sde"]
+        else:
+            assert model.action_noise._sigma[0] == pytest.approx(tuned["noise_std"])
+    finally:
+        env.close()

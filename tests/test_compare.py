@@ -281,12 +281,32 @@ def test_cli_bad_input_is_one_line(capsys: pytest.CaptureFixture[str], tmp_path:
     assert "error: --address: expected only with --executor ray" in capsys.readouterr().err
 
 
-def test_the_figure_draws_every_method(tmp_path: Path) -> None:
+def test_the_figure_draws_every_method_in_each_world_it_ran(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    """One panel per world; in it a line per method that ran there, the mean of its seeds' success
+    curves; the legend counts each method's runs and worlds."""
+    import trc.experiment.run.figures
     from trc.experiment.compare.figure import figure
 
-    figure(RECORDS, ["biasing", "ppo"], tmp_path / "f.png", "t")
+    records = [*RECORDS[:6], {**RECORDS[6], "successes": [0] * 50}]
+    drawn = {}
+    save = trc.experiment.run.figures.save_figure
+
+    def keep(fig, path):
+        drawn["fig"] = fig
+        return save(fig, path)
+
+    monkeypatch.setattr(trc.experiment.run.figures, "save_figure", keep)
+    figure(records, ["biasing", "ppo"], tmp_path / "f.png", "t")
     assert (tmp_path / "f.png").stat().st_size > 1000
-    assert np.isfinite(success_curve(RECORDS[0]["successes"])).all()
+    fig = drawn["fig"]
+    panels = {ax.get_title(): ax for ax in fig.axes if ax.get_visible() and ax.get_title()}
+    assert set(panels) == {"a", "b"}
+    assert len(panels["a"].get_lines()) == 2 and len(panels["b"].get_lines()) == 1
+    biasing_a, ppo_a = panels["a"].get_lines()
+    mean = np.mean([success_curve(r["successes"]) for r in records[:3]], axis=0)
+    assert np.allclose(biasing_a.get_ydata(), mean) and np.all(ppo_a.get_ydata() == 0.0)
+    (legend,) = fig.legends
+    assert [t.get_text() for t in legend.get_texts()] == ["biasing (6 runs, 2 worlds)", "ppo (1 runs, 1 world)"]
 
 
 def played(method: str, seed: int, letters: str, steps: int = 10, budget: int | None = None) -> dict:
@@ -412,7 +432,12 @@ def test_only_methods_that_cannot_run_here_is_an_error_not_empty_tables(
 ) -> None:
     from trc.baselines import sb3
 
-    reason = 'stable_baselines3 and torch not installed (pip install "trc[baselines]"; in a checkout, ...)'
+    import importlib.util
+
+    with monkeypatch.context() as m:  # what it says where neither is installed
+        m.setattr(importlib.util, "find_spec", lambda name, *a: None)
+        reason = sb3.available()
+    assert reason == 'stable_baselines3 and torch not installed (in trc\'s directory: pip install ".[baselines]")'
     monkeypatch.setattr(sb3, "available", lambda: reason)
     argv = [
         "compare",

@@ -22,7 +22,7 @@ exactly here; PyTorch does not promise bit-identical results across thread count
 machines (its CPU kernels may sum in another order), so a run on another machine may differ in
 the last bits and, through the trials, in its outcomes.
 
-Needs the extra ``baselines`` (``pip install -e ".[baselines]"``).
+Needs the extra ``baselines`` (in trc's directory: ``pip install ".[baselines]"``).
 """
 
 from __future__ import annotations
@@ -343,7 +343,7 @@ def available() -> str | None:
 
     missing = [m for m in ("stable_baselines3", "torch") if importlib.util.find_spec(m) is None]
     if missing:
-        how = 'pip install "trc[baselines]"; in a checkout, pip install -e ".[baselines]"'
+        how = 'in trc\'s directory: pip install ".[baselines]"'
         return f"{' and '.join(missing)} not installed ({how})"
     return None
 

@@ -82,7 +82,7 @@ def add_executor_arguments(parser: argparse.ArgumentParser) -> None:
         choices=("local", "ray"),
         default="local",
         help="local: processes on this machine (default, --workers of them); ray: tasks on a Ray "
-        'cluster (pip install -e ".[cluster]")',
+        'cluster (in trc\'s directory: pip install ".[cluster]")',
     )
     group.add_argument(
         "--address",

@@ -73,7 +73,7 @@ class MockProcess:
         start_timeout_s: float = 30.0,
     ) -> None:
         if importlib.util.find_spec("msgpack") is None:
-            raise RuntimeError('udp_multicast needs msgpack (pip install -e ".[can-udp]")')
+            raise RuntimeError('udp_multicast needs msgpack (in trc\'s directory: pip install ".[can-udp]")')
         self.group, self.port, self.log = group, port, log
         self._err = log.open("w")
         self.proc = subprocess.Popen(

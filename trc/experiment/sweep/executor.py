@@ -177,7 +177,7 @@ def _stop(pool: ProcessPoolExecutor, grace_s: float = 2.0) -> None:
 
 
 class RayExecutor(Executor):
-    """Jobs as Ray tasks, one CPU each (``pip install -e ".[cluster]"``).
+    """Jobs as Ray tasks, one CPU each (in trc's directory: ``pip install ".[cluster]"``).
 
     Args:
         address: ``None`` starts a Ray instance on this machine (``num_cpus`` of them, default
@@ -196,7 +196,7 @@ class RayExecutor(Executor):
             import ray
         except ImportError:
             raise ValueError(
-                '--executor ray: expected Ray to be installed (pip install -e ".[cluster]")'
+                '--executor ray: expected Ray to be installed (in trc\'s directory: pip install ".[cluster]")'
             ) from None
         self._ray = ray
         self.address = address
