@@ -407,6 +407,10 @@ def test_the_ratios_are_the_medians_quotient_and_the_numpy_bootstrap_runs_for_un
         ),
         (["--until-success", "--cap", "5"], "compare: --cap: expected at least --trials (2) and at least 20"),
         (["--cap", "300"], "compare: --cap: the cap of --until-success, given without it"),
+        (
+            ["--trials", "200", "--budget-factor", "1000"],
+            "compare: --trials x --budget-factor: expected at most 100,000 episodes a run, got 200 x 1000 = 200,000",
+        ),
     ],
 )
 def test_flags_that_contradict_each_other_are_one_line(

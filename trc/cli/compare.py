@@ -81,6 +81,9 @@ def register(sub: Any) -> None:
     parser.set_defaults(func=run)
 
 
+MOST_EPISODES = 100_000  # the most episodes one run of the comparison may be given (--cap's limit)
+
+
 def run(args: argparse.Namespace) -> int:
     from trc.cli.worlds import world_files
     from trc.envs.steady import STEADY_WINDOW
@@ -99,7 +102,13 @@ def run(args: argparse.Namespace) -> int:
             "compare: --budget-factor: runs until the first steady success have one budget for every "
             "method, --cap; give one or the other"
         )
-    cap = args.cap if args.cap is not None else 100 * args.trials
+    cap = args.cap if args.cap is not None else min(100 * args.trials, MOST_EPISODES)
+    factor = max(args.budget_factor or [20])
+    if not args.until_success and args.trials * factor > MOST_EPISODES:
+        raise ValueError(
+            f"compare: --trials x --budget-factor: expected at most {MOST_EPISODES:,} episodes a run, got "
+            f"{args.trials} x {factor} = {args.trials * factor:,}"
+        )
     if cap < max(args.trials, STEADY_WINDOW):
         raise ValueError(
             f"compare: --cap: expected at least --trials ({args.trials}) and at least {STEADY_WINDOW} "
