@@ -124,3 +124,19 @@ def test_a_wheel_runs_the_quick_start_from_an_empty_directory(tmp_path: Path) ->
     assert (empty / "runs" / "train" / "trials.csv").exists()
     suite = run("bias", "--world", "suite/suite_04_u_trap", "--json")  # a shipped world by its name
     assert suite.returncode == 0, suite.stderr
+
+
+def test_the_running_environment_s_site_directories_hold_its_dependencies() -> None:
+    """Where the tests run from (a venv, a conda env, the system Python), the directories the
+    wheel's venv is given hold every dependency the install command put there: the venv's own
+    site-packages inside a venv, not its base interpreter's."""
+    import importlib
+
+    dirs = {Path(d).resolve() for d in running_site_dirs()}
+    for name in ("filterpy", "pybullet", "can", "numpy"):
+        module = importlib.import_module(name)
+        where = Path(module.__file__).resolve().parent
+        home = where.parent if (where / "__init__.py").exists() else where
+        assert home in dirs, (name, home, dirs)
+    if sys.prefix != sys.base_prefix:  # inside a venv: its own site-packages first among them
+        assert Path(running_site_dirs()[0]).resolve().is_relative_to(Path(sys.prefix).resolve())
