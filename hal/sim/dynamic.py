@@ -12,17 +12,14 @@ rebuild costs milliseconds.
 from __future__ import annotations
 
 import math
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 import numpy as np
 import numpy.typing as npt
 import pybullet as p
 
-from hal.sim.scene import body_radius, wheel_rates
+from hal.sim.scene import Body, body_radius, wheel_rates
 from hal.types import Command, Pose
-
-if TYPE_CHECKING:
-    from hal.sim.robot import SimRobot
 
 SETTLE_S = 0.25  # physics time a relocated robot is left to settle, wheels stopped [s]
 STANDING_RPS = 0.05  # a stopped wheel turning slower than this is held where it stands [rad/s]
@@ -34,7 +31,7 @@ class DynamicMotion:
 
     floor = True  # the robot stands on the floor on its wheels and casters
 
-    def __init__(self, robot: SimRobot) -> None:
+    def __init__(self, robot: Body) -> None:
         self.robot = robot
         self.config = robot.config
         self.substeps = self.config.substeps(robot.spec.control_period_s)

@@ -27,17 +27,14 @@ from __future__ import annotations
 
 import itertools
 import math
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 import numpy as np
 import numpy.typing as npt
 import pybullet as p
 
-from hal.sim.scene import body_radius, wheel_rates
+from hal.sim.scene import Body, body_radius, wheel_rates
 from hal.types import Command, Pose
-
-if TYPE_CHECKING:
-    from hal.sim.robot import SimRobot
 
 FREE_STEPS = 4  # arcs a period is integrated in where nothing is within reach [1]
 PUSH_ITERATIONS = 4  # push-outs of a penetration per step at most [1]
@@ -100,7 +97,7 @@ class KinematicMotion:
     floor = False  # nothing stands on anything: the floor would only be one more body for the rays
     conservative = True  # skip the checks that cannot find a contact (else check at every step)
 
-    def __init__(self, robot: SimRobot) -> None:
+    def __init__(self, robot: Body) -> None:
         self.robot = robot
         self.config = robot.config
         self.period_s = robot.spec.control_period_s

@@ -92,7 +92,7 @@ class SimRobot(Robot):
             + tuple(float(c + s / 2 + margin) for c, s in zip(b.center, b.size, strict=True))
             for b in self.spec.bumpers
         ]
-        self._ray_length = float(np.linalg.norm(self.ray_to[0] - self.ray_from[0]))
+        self.ray_length = float(np.linalg.norm(self.ray_to[0] - self.ray_from[0]))
         self._rng = np.random.default_rng(seed)
         self._draw_calibration()
         with captured_output(fds=(1,)):  # dropped: the GUI's OpenGL report
@@ -130,8 +130,8 @@ class SimRobot(Robot):
         self.com_offset = scene.com_offset
         self.wheel_joints = scene.wheel_joints
         # PyBullet's base frame is the base's centre of mass: cast rays from there.
-        self._ray_from_com = self.ray_from - self.com_offset
-        self._ray_to_com = self.ray_to - self.com_offset
+        self.ray_from_com = self.ray_from - self.com_offset
+        self.ray_to_com = self.ray_to - self.com_offset
         self._com = tuple(float(v) for v in self.com_offset)
         self._specular = None if self.config.sonar.ideal else SpecularSonar(self, self.config.sonar)
         self.motion.placed(pose)
@@ -204,8 +204,8 @@ class SimRobot(Robot):
     def cast_rays(self) -> list[Any]:
         """One ``rayTestBatch`` of all sonar rays, in the base frame."""
         return p.rayTestBatch(  # type: ignore[no-any-return]
-            self._ray_from_com,
-            self._ray_to_com,
+            self.ray_from_com,
+            self.ray_to_com,
             parentObjectUniqueId=self.body_id,
             parentLinkIndex=-1,
             physicsClientId=self.client,
@@ -215,7 +215,7 @@ class SimRobot(Robot):
         """(n_sonars, rays_per_sonar) ranges [m] of every ray, the time-out range for no hit."""
         # PyBullet's hit fraction of a ray that hits nothing is 1: the time-out range
         frac = np.array([h[2] for h in self.cast_rays()])
-        r = frac * self._ray_length + RAY_START_OFFSET_M
+        r = frac * self.ray_length + RAY_START_OFFSET_M
         return r.reshape(self.spec.n_sonars, self.config.rays_per_sonar)
 
     def contacts(self) -> tuple[npt.NDArray[np.bool_], bool]:

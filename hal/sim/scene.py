@@ -10,6 +10,7 @@ import tempfile
 import warnings
 from collections.abc import Iterator
 from dataclasses import dataclass
+from typing import Any, Protocol
 
 import numpy as np
 import numpy.typing as npt
@@ -19,6 +20,33 @@ from hal.simconfig import SimConfig
 from hal.spec import RobotSpec
 from hal.types import Command, Pose
 from hal.world import WALL_HEIGHT_M, WALL_THICKNESS_M, World
+
+
+class Body(Protocol):
+    """What the motions (``hal.sim.dynamic``, ``hal.sim.kinematic``) and the specular sonar
+    (``hal.sim.sonar``) read of the simulated robot (``hal.sim.robot.SimRobot``): its client, its
+    body and scene, and the contact and ray queries it makes."""
+
+    client: int
+    body_id: int
+    wheel_joints: list[int]
+    com_offset: npt.NDArray[np.float64]  # the base's centre of mass in its frame [m]
+    obstacle_set: frozenset[int]
+    config: SimConfig
+    world: World
+    ray_from: npt.NDArray[np.float64]  # every sonar ray's start and end in the base frame [m]
+    ray_to: npt.NDArray[np.float64]
+    ray_from_com: npt.NDArray[np.float64]  # the same from the centre of mass [m]
+    ray_length: float  # a ray's length [m]
+
+    @property
+    def spec(self) -> RobotSpec: ...
+    @property
+    def command(self) -> Command: ...
+
+    def near_obstacles(self) -> list[int]: ...  # the obstacles within the next period's reach
+    def cast_rays(self) -> list[Any]: ...  # rayTestBatch's answer for every sonar ray
+    def classify(self, touches: list[Any]) -> npt.NDArray[np.bool_]: ...  # contacts -> bumpers
 
 RAY_START_OFFSET_M = 0.001  # rays start this far outside the sensor face [m]
 

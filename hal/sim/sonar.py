@@ -19,17 +19,13 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 from enum import IntEnum
-from typing import TYPE_CHECKING
 
 import numpy as np
 import numpy.typing as npt
 import pybullet as p
 
-from hal.sim.scene import RAY_START_OFFSET_M
+from hal.sim.scene import RAY_START_OFFSET_M, Body
 from hal.simconfig import SonarModel
-
-if TYPE_CHECKING:
-    from hal.sim.robot import SimRobot
 
 Array = npt.NDArray[np.float64]
 
@@ -87,7 +83,7 @@ class SonarTrace:
 class SpecularSonar:
     """The specular model for one simulated robot (module docstring)."""
 
-    def __init__(self, robot: SimRobot, model: SonarModel) -> None:
+    def __init__(self, robot: Body, model: SonarModel) -> None:
         self.robot = robot
         self.model = model
         spec = robot.spec
@@ -125,9 +121,9 @@ class SpecularSonar:
         com = np.array(com_t)
         rot = np.array(p.getMatrixFromQuaternion(orn)).reshape(3, 3)
         dirs = self._dirs_base @ rot.T
-        starts = robot._ray_from_com @ rot.T + com
-        dist = frac * robot._ray_length + RAY_START_OFFSET_M
-        ends = np.where(hit[:, None], pos, starts + dirs * robot._ray_length)
+        starts = robot.ray_from_com @ rot.T + com
+        dist = frac * robot.ray_length + RAY_START_OFFSET_M
+        ends = np.where(hit[:, None], pos, starts + dirs * robot.ray_length)
         echo = hit & (incidence_cosines(dirs, normal) >= self.cos_critical)
         fate = np.where(echo, RayFate.ECHO, np.where(hit, RayFate.AWAY, RayFate.NOTHING)).astype(int)
         heard = np.where(echo, dist, np.inf)
