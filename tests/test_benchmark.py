@@ -63,7 +63,7 @@ def test_aggregation_splits_the_worlds_the_bias_reaches() -> None:
 def test_the_table_has_the_groups_and_a_row_per_world() -> None:
     text = markdown(summarize(RECORDS), RECORDS, "t")
     assert "reaches the goal from home in 0.67 of the worlds" in text
-    assert "| runs with steady success (>= 90% over the last 20 trials) | 0.75 | 0.50 | 0.67 |" in text
+    assert "| runs steady at the end (>= 90% of the last 20 trials at the goal) | 0.75 | 0.50 | 0.67 |" in text
     rows = [line for line in text.splitlines() if line.startswith("| a |") or line.startswith("| c |")]
     assert rows[0] == "| a | posts | 8.00 | goal 2/2 | 0.80 | 3.0 | 1/2 | 0.93 | 0.00 | 2/2 | 0.88 |"
     assert rows[1].startswith("| c | posts | 8.00 | goal 0/2 | - | 30.0 | 1/2 |")
@@ -233,3 +233,15 @@ def test_the_first_success_over_all_runs_counts_a_never_run_at_its_trials() -> N
     assert agg["first_success_all"] == {"median": 50.0, "bound": True, "cut": 2, "runs": 3}
     agg = aggregate([{**r, "first_success": 3} for r in runs[:2]] + runs[2:])
     assert agg["first_success_all"] == {"median": 3.0, "bound": False, "cut": 1, "runs": 3}
+
+
+def test_steady_at_the_end_is_the_steady_success_rule_on_a_run_s_last_trials() -> None:
+    """One word, one rule: the benchmark's runs "steady at the end" are those whose late trials
+    make a steady success as the comparison's rule has it (``trc.envs.steady``)."""
+    from trc.envs.steady import STEADY_WINDOW, is_steady
+    from trc.experiment.sweep.benchmark import CONSISTENT, LAST
+
+    assert LAST == STEADY_WINDOW
+    for successes in ([1] * 18 + [0] * 2, [1] * 17 + [0] * 3, [0] * 30 + [1] * 20, [1, 0] * 20):
+        late = sum(successes[-LAST:]) / LAST
+        assert (late >= CONSISTENT) == is_steady(successes)

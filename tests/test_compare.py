@@ -218,7 +218,7 @@ def test_a_tiny_comparison_writes_its_files_and_resumes(tmp_path: Path) -> None:
         compare([twin], tmp_path, seeds=1, trials=2, chosen=chosen, executor=LocalExecutor(1))
 
 
-def test_steady_now_after_each_episode_first_holds_at_steady_at() -> None:
+def test_is_steady_after_each_episode_first_holds_at_first_steady() -> None:
     from trc.envs.steady import first_steady, is_steady
 
     for script in ([0] * 7 + [1] * 40, [1, 0] * 5 + [1] * 30, [0, 1] * 30, [1] * 19):

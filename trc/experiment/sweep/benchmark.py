@@ -40,9 +40,9 @@ from trc.experiment.sweep.reproduce import learner_changes
 from trc.worlds.difficulty import difficulty
 from trc.worlds.generate import kind_of
 
-# a run succeeds consistently with at least this share of goals over its late trials (the tables'
-# "steady success", their key "steady"; the comparison's steady success is another rule:
-# trc.envs.steady)
+# a run is steady at its end where its late trials are a steady success (trc.envs.steady's one
+# rule, a window of them with this share at the goal): the tables' key "steady"; the comparison
+# counts the trials to the first such window
 CONSISTENT = STEADY_SHARE
 LAST = LATE_TRIALS  # a run's late trials, which its late figures are taken over
 
@@ -180,7 +180,7 @@ def aggregate_rows(last: int = LAST) -> tuple[tuple[str, str, int], ...]:
     return (
         ("worlds", "worlds", 0),
         ("runs", "runs (worlds x seeds)", 0),
-        ("steady", f"runs with steady success (>= {CONSISTENT:.0%} over the last {last} trials)", 2),
+        ("steady", f"runs steady at the end (>= {CONSISTENT:.0%} of the last {last} trials at the goal)", 2),
         ("ever_reached", "runs that ever reached the goal", 2),
         (
             "first_success_all",
@@ -224,7 +224,7 @@ def markdown(summary: dict[str, Any], records: Sequence[dict[str, Any]], title: 
         "Per world (over its seeds: medians, and how many seeds of all; bias alone: the seeds on "
         "which it reached the goal from home; efficiency = shortest / driven path length):",
         "",
-        "| world | kind | shortest [m] | bias alone | bias efficiency | first success | steady runs "
+        "| world | kind | shortest [m] | bias alone | bias efficiency | first success | steady at the end "
         f"| success last {last} | bias calls last {last} | greedy reached | greedy efficiency |",
         "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |",
     ]
