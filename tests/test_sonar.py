@@ -119,3 +119,27 @@ def test_the_model_is_a_setting_recorded_with_the_physics() -> None:
         SonarModel(critical_angle_deg=120.0)
     with pytest.raises(ValueError, match="SonarModel.mode: expected one of ideal, specular, got 'fuzzy'"):
         SonarModel(mode="fuzzy")  # type: ignore[arg-type]
+
+
+def test_a_reading_that_follows_only_what_could_be_nearer_reads_as_the_whole_trace() -> None:
+    """The reading (``SpecularSonar.ranges``) follows only the second legs and corners that could
+    come before a sonar's nearest direct echo; it equals the whole trace's at every pose of a walk
+    through boxes, cylinders and concave corners."""
+    from hal import WORLDS_DIR, load_world
+
+    rng = np.random.default_rng(5)
+    for world in (BOX_WORLD, load_world(WORLDS_DIR / "paper.toml"), load_world(WORLDS_DIR / "bias_trap.toml")):
+        with robot(world, PhysicsMode.KINEMATIC) as r:
+            specular = r._specular
+            assert specular is not None
+            checked = 0
+            for _ in range(60):
+                x, y = rng.uniform(0.5, world.arena[0] - 0.5), rng.uniform(0.5, world.arena[1] - 0.5)
+                pose = Pose(x, y, rng.uniform(-math.pi, math.pi))
+                if world.start_problem(pose) is not None:
+                    continue
+                r.reset(pose)
+                whole = specular.trace()
+                assert np.array_equal(specular.ranges(), whole.ranges), pose
+                checked += int((whole.fate == RayFate.BOUNCE).any() or bool(whole.edges))
+            assert checked > 5  # bounces and corners among the poses

@@ -106,16 +106,21 @@ class SpecularSonar:
 
     def ranges(self) -> Array:
         """Each sonar's reading [m]: its nearest echo, the time-out where it hears none."""
-        return self.trace().ranges
+        return self.trace(whole=False).ranges
 
-    def trace(self) -> SonarTrace:
+    def trace(self, whole: bool = True) -> SonarTrace:
+        """Every ray of the reading followed (``whole``), or (not ``whole``) only the second legs
+        and the corners that could be heard before a sonar's nearest direct echo: a bounce's path
+        is at least its first leg, a corner's range its own, so the readings are the same (a test
+        checks it) and a reading costs less."""
         robot, model = self.robot, self.model
         hits = robot.cast_rays()
         n, k, reach = len(hits), self.k, self.max_range
-        frac = np.array([h[2] for h in hits])
-        hit = np.array([h[0] >= 0 for h in hits])
-        pos = np.array([h[3] for h in hits], dtype=float)
-        normal = np.array([h[4] for h in hits], dtype=float)
+        ids, _, frac_t, pos_t, normal_t = zip(*hits, strict=True)
+        hit = np.asarray(ids) >= 0
+        frac = np.asarray(frac_t, dtype=float)
+        pos = np.asarray(pos_t, dtype=float)
+        normal = np.asarray(normal_t, dtype=float)
         c = robot.client
         com_t, orn = p.getBasePositionAndOrientation(robot.body_id, physicsClientId=c)
         com = np.array(com_t)
@@ -127,31 +132,38 @@ class SpecularSonar:
         echo = hit & (incidence_cosines(dirs, normal) >= self.cos_critical)
         fate = np.where(echo, RayFate.ECHO, np.where(hit, RayFate.AWAY, RayFate.NOTHING)).astype(int)
         heard = np.where(echo, dist, np.inf)
+        direct = heard.reshape(-1, k).min(axis=1)  # each sonar's nearest direct echo [m]
+        bound = np.full(n, np.inf) if whole else np.repeat(direct, k)  # what a second leg must beat
         bounce_end = np.full((n, 3), np.nan)
         # the second batch: the reflected rays, then a ray to each corner and cylinder in a beam
-        away = np.flatnonzero(hit & ~echo & (dist < reach)) if model.bounce else np.zeros(0, dtype=int)
+        sent = hit & ~echo & (dist < reach) & (dist < bound)
+        away = np.flatnonzero(sent) if model.bounce else np.zeros(0, dtype=int)
         origins = pos[away] + SURFACE_LIFT_M * normal[away]
         mirrored = reflect(dirs[away], normal[away])
         batch_from, batch_to = [origins], [origins + mirrored * reach]
-        targets = self._targets(rot, com) if model.edges else []
-        if targets:
-            z = starts[::k, 2]
-            sonar = np.array([t[0] for t in targets])
-            frm = np.column_stack([self._sensor_positions(rot, com)[sonar], z[sonar]])
-            point = np.column_stack([np.array([t[1] for t in targets]), z[sonar]])
+        t_sonar, t_point, t_range = self._targets(rot, com) if model.edges else (np.zeros(0, int),) * 3
+        if not whole:  # a corner no nearer than the sonar's direct echo is not its reading
+            keep = t_range < direct[t_sonar]
+            t_sonar, t_point, t_range = t_sonar[keep], t_point[keep], t_range[keep]
+        if len(t_sonar):
+            z = starts[::k, 2][t_sonar]
+            frm = np.column_stack([self._sensor_positions(rot, com)[t_sonar], z])
+            point = np.column_stack([t_point, z])
             unit = (point - frm) / np.linalg.norm(point - frm, axis=1, keepdims=True)
             batch_from.append(frm)
             batch_to.append(point - SHORT_OF_TARGET_M * unit)
         ranges = np.full(robot.spec.n_sonars, np.inf)
         edges: list[tuple[int, tuple[float, float]]] = []
-        if len(away) or targets:
+        if len(away) or len(t_sonar):
             second = p.rayTestBatch(np.concatenate(batch_from), np.concatenate(batch_to), physicsClientId=c)
             m = len(away)
+            ids2, _, frac2, where_t, normal2_t = zip(*second, strict=True)
+            met_all = np.asarray(ids2) >= 0
             if m:
-                met = np.array([h[0] >= 0 for h in second[:m]])
-                leg = np.array([h[2] for h in second[:m]]) * reach
-                where = np.array([h[3] for h in second[:m]], dtype=float)
-                normal2 = np.array([h[4] for h in second[:m]], dtype=float)
+                met = met_all[:m]
+                leg = np.asarray(frac2[:m], dtype=float) * reach
+                where = np.asarray(where_t[:m], dtype=float)
+                normal2 = np.asarray(normal2_t[:m], dtype=float)
                 bounce_end[away] = np.where(met[:, None], where, origins + mirrored * reach)
                 # the second surface echoes it back the way it came, or sends it on to the sonar
                 # itself (two surfaces meeting in a concave corner return it from any side)
@@ -167,10 +179,10 @@ class SpecularSonar:
                 heard_now = back <= reach
                 fate[away[heard_now]] = RayFate.BOUNCE
                 heard[away] = np.where(heard_now, back, np.inf)
-            for j, (i, xy, range_m) in enumerate(targets):
-                if second[m + j][0] < 0:  # nothing between the sonar and it
-                    edges.append((i, xy))
-                    ranges[i] = min(ranges[i], range_m)
+            clear = ~met_all[m:]  # nothing between the sonar and the corner
+            np.minimum.at(ranges, t_sonar[clear], t_range[clear])
+            heard_edges = zip(t_sonar[clear], t_point[clear], strict=True)
+            edges = [(int(i), (float(x), float(y))) for i, (x, y) in heard_edges]
         ranges = np.minimum(ranges, heard.reshape(-1, k).min(axis=1))
         ranges = np.where(np.isfinite(ranges), ranges, reach)
         return SonarTrace(
@@ -182,24 +194,28 @@ class SpecularSonar:
         local = self._sensors_base - self.robot.com_offset
         return (local @ rot.T + com)[:, :2]
 
-    def _targets(self, rot: Array, com: Array) -> list[tuple[int, tuple[float, float], float]]:
-        """(sonar, point, range) of every convex corner and cylinder side facing a sonar that the
-        sonar's beam holds within the time-out."""
+    def _targets(self, rot: Array, com: Array) -> tuple[npt.NDArray[np.int_], Array, Array]:
+        """Every convex corner and cylinder side facing a sonar that the sonar's beam holds within
+        the time-out: the sonar (m,), the point (m, 2) [m] and its range (m,) [m]."""
         sensors = self._sensor_positions(rot, com)
         axes = self._axes_base @ rot[:2, :2].T
         half, n = self.robot.spec.sonar_cone_half_angle, len(sensors)
-        out: list[tuple[int, tuple[float, float], float]] = []
+        sonars, points, ranges = [np.zeros(0, dtype=int)], [np.zeros((0, 2))], [np.zeros(0)]
         if len(self._corners):
-            points = np.broadcast_to(self._corners, (n, *self._corners.shape))
-            for i, j in zip(*np.nonzero(in_beam(sensors, axes, points, half, self.max_range)), strict=True):
-                x, y = self._corners[j]
-                out.append((int(i), (float(x), float(y)), math.hypot(x - sensors[i, 0], y - sensors[i, 1])))
+            corners = np.broadcast_to(self._corners, (n, *self._corners.shape))
+            i, j = np.nonzero(in_beam(sensors, axes, corners, half, self.max_range))
+            xy = self._corners[j]
+            sonars.append(i)
+            points.append(xy)
+            ranges.append(np.hypot(xy[:, 0] - sensors[i, 0], xy[:, 1] - sensors[i, 1]))
         if len(self._cylinders):
             centres, radii = self._cylinders[:, :2], self._cylinders[:, 2]
             offset = sensors[:, None, :] - centres[None, :, :]  # (n, c, 2)
             d = np.hypot(offset[..., 0], offset[..., 1])
             near = centres + offset * (radii / np.maximum(d, 1e-12))[..., None]  # the side facing each
             held = in_beam(sensors, axes, near, half, self.max_range) & (d > radii)
-            for i, j in zip(*np.nonzero(held), strict=True):
-                out.append((int(i), (float(near[i, j, 0]), float(near[i, j, 1])), float(d[i, j] - radii[j])))
-        return out
+            i, j = np.nonzero(held)
+            sonars.append(i)
+            points.append(near[i, j])
+            ranges.append(d[i, j] - radii[j])
+        return np.concatenate(sonars), np.concatenate(points), np.concatenate(ranges)
