@@ -5,7 +5,8 @@ Usage::
     trc benchmark --worlds suite --seeds 3 --out runs/sonar/ideal_fuzzy
     trc benchmark --worlds suite --seeds 3 --sonar specular --out runs/sonar/specular_fuzzy
     (and the same with --bias map: runs/sonar/ideal_map, runs/sonar/specular_map)
-    python experiments/sonar_transfer.py --runs runs/sonar --out docs/sonar
+    (and the four again on the shipped worlds: --worlds hal/worlds/*.toml --out runs/sonar_shipped/...)
+    python experiments/sonar_transfer.py --runs runs/sonar runs/sonar_shipped --out docs/sonar
 
 For each bias (the paper's fuzzy one and the map bias), from two benchmarks of the same worlds and
 seeds, one trained with the ideal sonar and one with the specular one (``hal.simconfig.SonarModel``):
@@ -16,9 +17,10 @@ seeds, one trained with the ideal sonar and one with the specular one (``hal.sim
   directory of the first benchmark restored and evaluated;
 - (c) trained and evaluated with the specular sonar (the second benchmark's own figures).
 
-Beside each: the bias alone from home (the benchmark's run of it, with that sonar) and, for the map
-bias, whether it reached the goal by trial 3 (its first three trials of the specular benchmark's
-runs). Figures: the bias alone reaching the goal, the trial of the first success, the steady runs
+Beside each: the bias alone from home (the benchmark's run of it, with that sonar: (b)'s with the
+specular sonar, as (c)'s) and the worlds where the bias alone reaches the goal by its third trial
+from home (the map kept from trial to trial, ``trc bias --trials 3``), with each sonar.
+Figures: the bias alone reaching the goal, the trial of the first success, the steady runs
 (>= 0.9 over the last 20 trials), the greedy run's success and efficiency, the trials that ended in
 a collision (bumper) over the run. Writes ``OUT/transfer.md`` and ``OUT/transfer.json``.
 """
@@ -34,7 +36,7 @@ from pathlib import Path
 from typing import Any
 
 from hal import load_world
-from hal.simconfig import SonarMode, SonarModel
+from hal.simconfig import SimConfig, SonarMode, SonarModel
 from trc.experiment.atomic import write_text
 from trc.experiment.run import checkpoint
 from trc.experiment.run.evaluation import evaluate, record
@@ -61,9 +63,14 @@ def collisions(run_dir: Path) -> int:
     return sum(r.outcome == "collision" for r in read_rows(run_dir / CSV))
 
 
-def bias_by_trial(run_dir: Path, trials: int = 3) -> int:
-    """Whether the run's first ``trials`` trials reached the goal at least once (1) or not (0)."""
-    return int(any(r.outcome == "goal" for r in read_rows(run_dir / CSV)[:trials]))
+def bias_by_trial(world_file: str, bias: str, sim: SimConfig, trials: int = 3) -> int:
+    """Whether the bias alone reaches the goal from home within ``trials`` trials in ``world_file``
+    (a bias on the map keeps its map from trial to trial): 1 or 0."""
+    from trc.cli.bias import bias_runs
+    from trc.method.map.biases import bias_config
+
+    records, _, _ = bias_runs(load_world(world_file), trials, False, sim, bias_config(bias))
+    return int(any(r["outcome"] == "goal" for r in records))
 
 
 def evaluate_with(run_dir: Path, sonar: SonarModel) -> dict[str, Any]:
@@ -80,14 +87,19 @@ def evaluate_with(run_dir: Path, sonar: SonarModel) -> dict[str, Any]:
     return record(runs[0].start, runs[0].pose, runs[0].greedy, world)
 
 
-def figures(records: list[dict[str, Any]], greedy: list[dict[str, Any]] | None = None) -> dict[str, Any]:
-    """A group of runs' figures; ``greedy``: their greedy runs as evaluated otherwise (b)."""
+def figures(
+    records: list[dict[str, Any]],
+    greedy: list[dict[str, Any]] | None = None,
+    bias_alone: list[dict[str, Any]] | None = None,
+) -> dict[str, Any]:
+    """A group of runs' figures; ``greedy``: their greedy runs as evaluated otherwise (b), and
+    ``bias_alone``: the records whose bias-alone runs were driven as those were."""
     pairs = list(zip(records, greedy or records, strict=True))
     reached = [(g["outcome"] if greedy else r["greedy_outcome"]) == "goal" for r, g in pairs]
     effs = [g["path_efficiency"] if greedy else r["greedy_efficiency"] for r, g in pairs]
     return {
         "runs": len(records),
-        "bias_reaches": sum(r["bias_outcome"] == "goal" for r in records),
+        "bias_reaches": sum(r["bias_outcome"] == "goal" for r in (bias_alone or records)),
         "first_success": median([r["first_success"] for r in records]),
         "never": sum(r["first_success"] is None for r in records),
         "steady": sum(r["success_last"] >= STEADY for r in records),
@@ -100,28 +112,41 @@ def figures(records: list[dict[str, Any]], greedy: list[dict[str, Any]] | None =
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument(
-        "--runs", type=Path, default=Path("runs/sonar"), help="the directory of the four benchmarks"
+        "--runs",
+        type=Path,
+        nargs="+",
+        default=[Path("runs/sonar")],
+        help="directories of the four benchmarks each (ideal_fuzzy, ideal_map, specular_fuzzy, specular_map)",
     )
     parser.add_argument("--out", type=Path, default=Path("docs/sonar"))
     args = parser.parse_args(argv)
     specular = SonarModel(mode=SonarMode.SPECULAR)
     table: dict[str, Any] = {}
-    for bias in ("fuzzy", "map"):
-        ideal, real = records_of(args.runs / f"ideal_{bias}"), records_of(args.runs / f"specular_{bias}")
-        for group in (ideal, real):
-            for r in group:
-                r["collisions"] = collisions(r["run_path"])
-        transferred = []
-        for k, r in enumerate(ideal):
-            transferred.append(evaluate_with(r["run_path"], specular))
-            print(f"{bias}: (b) {k + 1}/{len(ideal)}", file=sys.stderr)
-        table[bias] = {
-            "a": figures(ideal),
-            "b": figures(ideal, transferred),
-            "c": figures(real),
-            "bias_by_trial_3": sum(bias_by_trial(r["run_path"]) for r in real) if bias == "map" else None,
-            "worlds": len({r["world"] for r in ideal}),
-        }
+    for runs in args.runs:
+        for bias in ("fuzzy", "map"):
+            ideal, real = records_of(runs / f"ideal_{bias}"), records_of(runs / f"specular_{bias}")
+            for group in (ideal, real):
+                for r in group:
+                    r["collisions"] = collisions(r["run_path"])
+            transferred = []
+            for k, r in enumerate(ideal):
+                transferred.append(evaluate_with(r["run_path"], specular))
+                print(f"{runs.name} {bias}: (b) {k + 1}/{len(ideal)}", file=sys.stderr)
+            sim = RunInfo.from_meta(
+                checkpoint.read_meta(ideal[0]["run_path"]), ideal[0]["run_path"] / checkpoint.META
+            ).sim
+            files = {r["world"]: r["path"] for r in ideal}
+            by_trial = {
+                name: sum(bias_by_trial(f, bias, dataclasses.replace(sim, sonar=m)) for f in files.values())
+                for name, m in (("ideal", SonarModel()), ("specular", specular))
+            }
+            table[f"{runs.name} {bias}"] = {
+                "a": figures(ideal),
+                "b": figures(ideal, transferred, real),
+                "c": figures(real),
+                "bias_by_trial_3": by_trial,
+                "worlds": len(files),
+            }
     args.out.mkdir(parents=True, exist_ok=True)
     write_text(args.out / "transfer.json", json.dumps(table, indent=1) + "\n")
     lines = [
@@ -129,21 +154,33 @@ def main(argv: list[str] | None = None) -> int:
         "",
         "(a) trained and evaluated with the ideal sonar; (b) trained with the ideal sonar, its learner "
         "driven greedily from home with the specular sonar; (c) trained and evaluated with the specular "
-        "sonar. The committed suite, 3 seeds, 50 trials, the kinematic mode.",
+        "sonar. 3 seeds, 50 trials, the kinematic mode; the bias alone from home with the sonar the "
+        "greedy run has.",
         "",
-        "| bias | case | runs | bias alone reaches the goal | first success (median) (never) | steady runs "
-        "| greedy run reaches the goal | greedy efficiency (median) | collisions per run (median) |",
+        "| worlds, bias | case | runs | bias alone reaches the goal | first success (median) (never) "
+        "| steady at the end | greedy run reaches the goal | greedy efficiency (median) "
+        "| collisions per run (median) |",
         "| --- | --- | --- | --- | --- | --- | --- | --- | --- |",
     ]
-    for bias, t in table.items():
+    for name, t in table.items():
         for case in ("a", "b", "c"):
             f = t[case]
             same = case == "b"  # (b) trains as (a): its training figures are (a)'s
             lines.append(
-                f"| {bias} | ({case}) | {f['runs']} | {f['bias_reaches']} "
+                f"| {name} | ({case}) | {f['runs']} | {f['bias_reaches']} "
                 f"| {fmt(f['first_success'], 1)} ({f['never']}) | {f['steady']}{' (as a)' if same else ''} "
                 f"| {f['greedy_reached']} | {fmt(f['greedy_efficiency'])} | {fmt(f['collisions'], 1)} |"
             )
+    lines += [
+        "",
+        "The bias alone by its third trial from home (a bias on the map keeps its map), worlds of all:",
+        "",
+        "| worlds, bias | ideal sonar | specular sonar |",
+        "| --- | --- | --- |",
+    ]
+    for name, t in table.items():
+        b = t["bias_by_trial_3"]
+        lines.append(f"| {name} | {b['ideal']}/{t['worlds']} | {b['specular']}/{t['worlds']} |")
     write_text(args.out / "transfer.md", "\n".join(lines) + "\n")
     print("\n".join(lines))
     return 0
