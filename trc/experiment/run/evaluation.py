@@ -17,7 +17,6 @@ from trc.method.agent import Agent
 from trc.method.bias import DEFAULT_BIAS, BiasConfig
 from trc.method.controller import BiasController, Trial
 from trc.method.learner.learner import Learner
-from trc.method.map.bias import MapBias
 from trc.method.trainer import Outcome
 
 
@@ -46,8 +45,9 @@ def bias_trial(
     the map starts from ``bias_map`` (a learner's, ``Learner.bias_map``) where given, else from an
     empty map."""
     bias = agent.make_bias(cfg)
-    if bias_map is not None and isinstance(bias, MapBias):
-        bias.grid.load(bias_map)
+    grid = getattr(bias, "grid", None)  # a bias on the robot's own map (trc.method.map.bias.MapBias)
+    if bias_map is not None and grid is not None:
+        grid.load(bias_map)
     return agent.run_trial(BiasController(cfg, bias), start, seed=seed)
 
 

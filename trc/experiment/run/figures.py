@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -10,10 +11,12 @@ from hal import World
 from trc.experiment.atomic import atomic_path
 from trc.experiment.run.files import TrialRow, success
 from trc.method.controller import Trial
-from trc.method.map.bias import MapBias
 from trc.method.trainer import Outcome
 from trc.worlds.drawing import Figure, draw_path, draw_robot, draw_shortest, plt, world_axes
 from trc.worlds.planning import path_efficiency
+
+if TYPE_CHECKING:  # drawn only where a run planned on the map
+    from trc.method.map.bias import MapBias
 
 
 def save_figure(fig: Figure, path: str | Path) -> Path:

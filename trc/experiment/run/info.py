@@ -9,7 +9,6 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-import trc.method.map.bias  # noqa: F401  (registers MapConfig, which BiasConfig reads a recorded map into)
 from hal import NoiseLevel, SimConfig, World
 from hal.world import recorded_path
 from trc.experiment.run import checkpoint
@@ -68,6 +67,8 @@ class RunInfo:
             trainer = TrainerConfig(**trainer_fields)
         except (TypeError, ValueError) as exc:
             raise checkpoint.CheckpointError(f"{where}: trainer: {exc}") from None
+        if isinstance(bias_fields.get("map"), dict):  # registers MapConfig, which reads it, where needed
+            import trc.method.map.bias  # noqa: F401
         try:
             bias = BiasConfig(**bias_fields)
         except (TypeError, ValueError) as exc:

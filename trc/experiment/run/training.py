@@ -57,7 +57,6 @@ from trc.experiment.run.lock import run_lock
 from trc.method.agent import Agent, check_limits
 from trc.method.bias import Bias, make_bias
 from trc.method.learner.learner import Learner
-from trc.method.map.bias import MapBias
 from trc.method.memory import TooBig
 from trc.method.observation import Observation
 from trc.method.trainer import Outcome, f1_obstacles, f2_goal
@@ -182,7 +181,8 @@ def _run_trials(
         with robot_factory(world) as robot:
             agent = Agent(robot, world, trainer=cfg.trainer)
             check_limits(robot.spec, bias=cfg.bias, learner=cfg.learner)
-            if isinstance(learner.bias, MapBias) and learner.bias.grid.spec.sonars != robot.spec.sonars:
+            grid = getattr(learner.bias, "grid", None)  # a bias on the robot's own map
+            if grid is not None and grid.spec.sonars != robot.spec.sonars:
                 raise ValueError(
                     f"{out}: the map's sonars are not the robot's: pass the robot's spec to make_learner"
                 )
