@@ -128,7 +128,9 @@ def test_a_reading_that_follows_only_what_could_be_nearer_reads_as_the_whole_tra
     from hal import WORLDS_DIR, load_world
 
     rng = np.random.default_rng(5)
-    for world in (BOX_WORLD, load_world(WORLDS_DIR / "paper.toml"), load_world(WORLDS_DIR / "bias_trap.toml")):
+    yawed = [load_world(WORLDS_DIR / "suite" / f"suite_{k:02d}_{kind}.toml") for k, kind in ((1, "boxes"), (3, "staggered"))]
+    assert any(o.yaw for w in yawed for o in w.obstacles)  # boxes turned: corners off 90 degrees
+    for world in (BOX_WORLD, load_world(WORLDS_DIR / "paper.toml"), load_world(WORLDS_DIR / "bias_trap.toml"), *yawed):
         with robot(world, PhysicsMode.KINEMATIC) as r:
             specular = r._specular
             assert specular is not None
@@ -143,3 +145,20 @@ def test_a_reading_that_follows_only_what_could_be_nearer_reads_as_the_whole_tra
                 assert np.array_equal(specular.ranges(), whole.ranges), pose
                 checked += int((whole.fate == RayFate.BOUNCE).any() or bool(whole.edges))
             assert checked > 5  # bounces and corners among the poses
+
+
+def test_a_box_s_corner_against_another_obstacle_or_a_wall_is_part_of_a_face() -> None:
+    """Two boxes side by side make one face: the corners they share, and a corner against the
+    arena's wall, are no convex corners that echo from any angle."""
+    world = small_world(
+        "touching",
+        (10.0, 10.0),
+        Pose(2.0, 2.0, 0.0),
+        (9.0, 9.0),
+        Obstacle("box", (5.0, 5.0), (1.0, 1.0)),
+        Obstacle("box", (6.0, 5.0), (1.0, 1.0)),  # its west face on the first's east face
+        Obstacle("box", (0.5, 8.0), (1.0, 1.0)),  # against the west wall
+    )
+    with robot(world, PhysicsMode.KINEMATIC) as r:
+        corners = {(round(x, 3), round(y, 3)) for x, y in r._specular._corners}  # type: ignore[union-attr]
+    assert corners == {(4.5, 4.5), (4.5, 5.5), (6.5, 4.5), (6.5, 5.5), (1.0, 7.5), (1.0, 8.5)}

@@ -31,6 +31,7 @@ Array = npt.NDArray[np.float64]
 
 SURFACE_LIFT_M = 1e-4  # a reflected ray starts this far off the surface it left [m]
 SHORT_OF_TARGET_M = 0.01  # a ray to a corner or a cylinder ends this far before it [m]
+CORNER_CLEAR_M = 0.01  # a box's corner this near another obstacle or a wall is part of a face [m]
 
 
 class RayFate(IntEnum):
@@ -96,9 +97,16 @@ class SpecularSonar:
         self._axes_base = np.array([(math.cos(s.yaw), math.sin(s.yaw)) for s in spec.sonars])
         corners: list[tuple[float, float]] = []
         cylinders: list[tuple[float, float, float]] = []
-        for o in robot.world.obstacles:
-            if o.shape == "box":
-                corners += o.footprint()
+        obstacles = robot.world.obstacles
+        ax, ay = robot.world.arena
+        for k, o in enumerate(obstacles):
+            if o.shape == "box":  # a corner against another obstacle or a wall is no convex corner
+                corners += [
+                    (x, y)
+                    for x, y in o.footprint()
+                    if min(x, y, ax - x, ay - y) > CORNER_CLEAR_M
+                    and all(q.distance(x, y) > CORNER_CLEAR_M for j, q in enumerate(obstacles) if j != k)
+                ]
             else:
                 cylinders.append((o.center[0], o.center[1], o.radius))
         self._corners = np.array(corners, dtype=float).reshape(-1, 2)
@@ -151,14 +159,16 @@ class SpecularSonar:
             point = np.column_stack([t_point, z])
             unit = (point - frm) / np.linalg.norm(point - frm, axis=1, keepdims=True)
             batch_from.append(frm)
-            batch_to.append(point - SHORT_OF_TARGET_M * unit)
+            short = np.minimum(SHORT_OF_TARGET_M, t_range / 2)[:, None]  # a corner nearer than 1 cm too
+            batch_to.append(point - short * unit)
         ranges = np.full(robot.spec.n_sonars, np.inf)
         edges: list[tuple[int, tuple[float, float]]] = []
         if len(away) or len(t_sonar):
             second = p.rayTestBatch(np.concatenate(batch_from), np.concatenate(batch_to), physicsClientId=c)
             m = len(away)
             ids2, _, frac2, where_t, normal2_t = zip(*second, strict=True)
-            met_all = np.asarray(ids2) >= 0
+            # the robot's own body sends nothing back (its sonars are in its front panel)
+            met_all = (np.asarray(ids2) >= 0) & (np.asarray(ids2) != robot.body_id)
             if m:
                 met = met_all[:m]
                 leg = np.asarray(frac2[:m], dtype=float) * reach
@@ -169,12 +179,13 @@ class SpecularSonar:
                 # itself (two surfaces meeting in a concave corner return it from any side)
                 straight = met & (incidence_cosines(mirrored, normal2) >= self.cos_critical)
                 onward = reflect(mirrored, normal2)
-                home = starts[away] - where
+                home = starts[away] - RAY_START_OFFSET_M * dirs[away] - where  # to the sonar itself
                 home_m = np.linalg.norm(home, axis=1)
                 returning = np.einsum("ij,ij->i", onward, home)  # the last leg, to abreast of the sonar
                 corner = met & ~straight & (returning >= self.cos_critical * home_m)
+                # the pulse's path out, across and home, halved: never nearer than its first leg
                 back = np.where(
-                    straight, dist[away] + leg, np.where(corner, (dist[away] + leg + returning) / 2, np.inf)
+                    straight, dist[away] + leg, np.where(corner, (dist[away] + leg + home_m) / 2, np.inf)
                 )
                 heard_now = back <= reach
                 fate[away[heard_now]] = RayFate.BOUNCE
