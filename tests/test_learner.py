@@ -168,6 +168,24 @@ def test_error_driven_split() -> None:
     assert learner.bias_calls == 2 and learner.net.prototypes[1] == 0.1  # the bias's action there
 
 
+def test_after_a_split_the_next_situation_is_won_by_the_nearest_neuron_there_is() -> None:
+    """The neuron split off at x(t) is nearer x(t+1) than the winner found before the split: it
+    acts at t+1 and eq. 13 moves its centre, not the old neuron's (which the split left alone)."""
+    learner = make_learner()
+    learner.begin(obs())
+    learner.net.move(0, learner.net.centres[0] + 0.01)  # d(x(t), c_0) = 9e-4, within Σ
+    old_centre = learner.net.centres[0].copy()
+    learner.act(obs())
+    # x(t+1): x' 0.005 further; d to c_0 8.25e-4, to the split neuron at x(t) 2.5e-5
+    learner.feedback(-3.0, obs(x=1.05), Outcome.RUNNING)  # delta = -3 - 0.06 + 0.2 = -2.86 < Δ
+    assert learner.net.size == 2 and learner._current == 1
+    learner.act(obs(x=1.05))
+    assert learner._steps[-1].neuron == 1
+    learner.feedback(-0.1, obs(x=1.1), Outcome.RUNNING)
+    assert np.array_equal(learner.net.centres[0], old_centre)
+    assert not np.array_equal(learner.net.centres[1], learner.situation_of(obs()))  # eq. 13 moved it
+
+
 def test_no_split_at_the_centre_of_the_winner_itself() -> None:
     """The neuron made for this very situation has it as its centre: a split would only copy it
     (argmin keeps the older, the copy never wins) and cost a bias call; u_j is updated instead."""

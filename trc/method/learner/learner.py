@@ -27,7 +27,10 @@ Open points, decided (see the parameters' comments for values):
 - An error-driven split adds a neuron at the previous situation with the bias component's
   action there, and the move is the new neuron's from then on (prototype replacement, the goal
   trials of each neuron and the count cells see it, not the neuron split from); every call of
-  the bias component counts as an intervention. A situation that is the winner's own centre (a
+  the bias component counts as an intervention. The next situation's winner is the nearest of
+  the neurons there are after the split: where the new neuron is nearer it than the winner found
+  before the split, the new one acts and learns there (it used to be the old neuron, whose centre
+  eq. 13 then pulled into the region just split off it). A situation that is the winner's own centre (a
   neuron made in this very step) is not split off it, which would only copy the neuron: its
   utility is updated instead.
 - The eligibility of eqs. 11-12 is taken for the draw the robot drove, s = a - p_j with a
@@ -184,6 +187,12 @@ class Learner:
             j = self._add(x, obs)
         return j
 
+    def _nearer(self, x: Array, i: int, k: int) -> int:
+        """Of neurons ``i`` and ``k``, the one whose centre is nearer ``x`` (eq. 7; ``i`` where
+        they are as near): the winner of ``x`` once ``k`` was added after ``i`` had won it."""
+        c = self.net.centres
+        return k if float(((c[k] - x) ** 2).sum()) < float(((c[i] - x) ** 2).sum()) else i
+
     def _draw(self, mu: float, sigma: float, obs: Observation) -> float:
         """s ~ N(mu, sigma) of eq. 6, as mu + sigma z with z standard normal from the search
         (``LearnerConfig.exploration``, ``trc.method.learner.search``); nothing is drawn with sigma = 0."""
@@ -297,7 +306,10 @@ class Learner:
             assert self._obs is not None
             # error driven: split the situation off neuron j; the move is the new neuron's from now
             # on (its prototype replaced, its goal trials counted, as the path's other neurons')
-            self._steps[-1].neuron = self._add(self._x, self._obs)
+            split = self._add(self._x, self._obs)
+            self._steps[-1].neuron = split
+            if i >= 0:  # the next situation's winner among the neurons there are now (eq. 7)
+                i = self._nearer(x_next, i, split)
         else:
             net.utilities[j] = utility_update(u_j, delta, cfg)
             if ACTOR_UPDATES[cfg.actor_update].learns(delta):
