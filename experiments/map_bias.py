@@ -34,8 +34,8 @@ import numpy as np
 
 from hal import World, load_world
 from hal.sim import SimConfig, SimRobot
-from trc.experiment.sweep.executor import LocalExecutor
 from trc.experiment.progress import Progress
+from trc.experiment.sweep.executor import LocalExecutor
 from trc.method.agent import Agent
 from trc.method.bias import BiasConfig
 from trc.method.controller import BiasController
@@ -79,7 +79,7 @@ def run_world(job: dict[str, Any]) -> dict[str, Any]:
     cfg = BiasConfig(map=MapConfig(**job["settings"]))
     shortest = shortest_path(world, world.home).length_m
     trials = []
-    with SimRobot(world, config=SimConfig()) as robot:
+    with SimRobot(world, config=SimConfig(mode=job.get("physics", "dynamic"))) as robot:
         agent = Agent(robot, world)
         bias = TrueMapBias(cfg, agent) if job["map"] == "true" else agent.make_bias(cfg)
         controller = BiasController(cfg, bias)
@@ -152,6 +152,9 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--maps", nargs="+", default=["own", "true"], choices=["own", "true"])
     parser.add_argument("--settings", nargs="+", default=["{}"], help="JSON objects of MapConfig fields")
     parser.add_argument("--workers", type=int, default=2)
+    parser.add_argument(
+        "--physics", choices=["dynamic", "kinematic"], default="dynamic", help="the simulation's mode"
+    )
     parser.add_argument("--out", type=Path, default=Path("runs/map_bias"))
     args = parser.parse_args(argv)
     names = {f.name for f in dataclasses.fields(MapConfig)}
@@ -163,9 +166,13 @@ def main(argv: list[str] | None = None) -> int:
     args.out.mkdir(parents=True, exist_ok=True)
     store = args.out / "records.jsonl"
     records = [json.loads(line) for line in store.read_text().splitlines()] if store.exists() else []
-    done = {(r["world"], r["map"], json.dumps(r["settings"], sort_keys=True), r["trials"]) for r in records}
+    done = {
+        (r["world"], r["map"], json.dumps(r["settings"], sort_keys=True), r["trials"], r.get("physics"))
+        for r in records
+    }
     jobs = [
         {"world": str(w), "map": m, "settings": s, "trials": args.trials if m == "own" else 1}
+        | ({"physics": args.physics} if args.physics != "dynamic" else {})
         for s in settings
         for m in args.maps
         for w in worlds_of(args.worlds)
@@ -173,7 +180,8 @@ def main(argv: list[str] | None = None) -> int:
     jobs = [
         j
         for j in jobs
-        if (j["world"], j["map"], json.dumps(j["settings"], sort_keys=True), j["trials"]) not in done
+        if (j["world"], j["map"], json.dumps(j["settings"], sort_keys=True), j["trials"], j.get("physics"))
+        not in done
     ]
     bar = Progress(len(jobs), "world", stream=sys.stderr)
     ex = LocalExecutor(args.workers)

@@ -30,8 +30,8 @@ from trc.experiment.atomic import write_bytes, write_text
 from trc.method.learner.config import LearnerConfig
 from trc.method.learner.learner import Learner
 from trc.method.learner.network import Network, count_grid
-from trc.method.learner.rules import N_INPUTS
 from trc.method.learner.search import make_search
+from trc.method.learner.situations import situation_size
 
 FORMAT_VERSION = 3  # 3: the network under a content name that learner.json names; world's SHA-256
 META = "learner.json"
@@ -211,9 +211,11 @@ def restore(directory: str | Path, learner: Learner) -> dict[str, Any]:
         raise CheckpointError(f"{npz}: damaged: {exc}") from None
     if fields["centres"].shape[0] != n:
         raise CheckpointError(f"{npz}: expected {n} neurons, got {fields['centres'].shape[0]}")
-    if fields["centres"].ndim != 2 or fields["centres"].shape[1] != N_INPUTS:
+    inputs = situation_size(cfg.situation)
+    if fields["centres"].ndim != 2 or fields["centres"].shape[1] != inputs:
         raise CheckpointError(
-            f"{npz}: centres: expected {N_INPUTS} inputs per neuron (eq. 3, the heading as cos and sin), "
+            f"{npz}: centres: expected {inputs} inputs per neuron (eq. 3, the heading as cos and sin"
+            f"{'' if cfg.situation == 'paper' else ', the bearing of the plan as cos and sin'}), "
             f"got shape {fields['centres'].shape}"
         )
     cells = count_grid(learner.arena, cfg.count_cell_m)
@@ -241,6 +243,7 @@ def restore(directory: str | Path, learner: Learner) -> dict[str, Any]:
     )
     learner.cfg, learner.net, learner.trial = cfg, net, trials
     learner.search = make_search(cfg, learner.arena)  # the search of eq. 6 that cfg names
+    learner.situation = learner.situation_for(cfg)  # and the situation of eq. 3
     learner.r_max = -math.inf if r_max_value is None else float(r_max_value)
     learner.goals, learner.first_goal = goals, first_goal
     learner.fail_counts = fields["fail_counts"]

@@ -12,6 +12,7 @@ from trc.method.learner.actor import ACTOR_UPDATES
 from trc.method.learner.anneal import ANNEALS
 from trc.method.learner.replacement import REPLACEMENTS
 from trc.method.learner.search import SEARCHES
+from trc.method.learner.situations import SITUATIONS
 
 MAX_HOLD_PERIODS = 10_000  # a hold longer than any trial is no hold [control periods]
 # lengths whose scale a learner can use at all: a depth scale of 1e-300 m makes every distance of
@@ -26,6 +27,7 @@ _BOUNDS: dict[str, tuple[float, float, str]] = {
     "f_slope": (0.0, 1e3, ""),
     "failure_utility": (-1e6, 0.0, ""),
     "delta_split": (-1e6, 0.0, ""),
+    "plan_weight": (0.0, 100.0, ""),
 }
 
 
@@ -68,6 +70,11 @@ class LearnerConfig:
     replacement: str = "last"
     max_turn_rate_rps: float = math.pi / 9  # actions are clipped to +- this [rad/s]
     depth_scale_m: float = 6.0  # D' = D / this in the situation of eq. 3 [m]
+    # what the learner sees (``learner.situations``): "paper", eq. 3; or "plan", eq. 3 and the
+    # bearing psi of where the bias steers (its waypoint on the robot's own map), so that a plan the
+    # map changed makes a novel situation and the bias is asked
+    situation: str = "paper"
+    plan_weight: float = 0.5  # k: psi enters as (cos psi, sin psi) k / pi with situation "plan" [1]
 
     def __post_init__(self) -> None:
         for f in dataclasses.fields(self):
@@ -75,7 +82,7 @@ class LearnerConfig:
             if f.name in ("backup", "imitate"):
                 if not isinstance(value, bool):
                     raise ValueError(f"LearnerConfig.{f.name}: expected true or false, got {value!r}")
-            elif f.name in ("anneal", "exploration", "actor_update", "replacement"):
+            elif f.name in ("anneal", "exploration", "actor_update", "replacement", "situation"):
                 if not isinstance(value, str):
                     raise ValueError(f"LearnerConfig.{f.name}: expected a string, got {value!r}")
             elif isinstance(value, bool) or not isinstance(value, int | float) or not math.isfinite(value):
@@ -103,6 +110,7 @@ class LearnerConfig:
         _check_choice("actor_update", self.actor_update, ACTOR_UPDATES)
         _check_choice("replacement", self.replacement, REPLACEMENTS)
         _check_choice("anneal", self.anneal, ANNEALS)
+        _check_choice("situation", self.situation, SITUATIONS)
         if not self.failure_utility <= 0:
             raise ValueError(f"LearnerConfig.failure_utility: expected <= 0, got {self.failure_utility!r}")
         if not (self.sigma_inherit == 0 or self.sigma_inherit > self.sigma_width):

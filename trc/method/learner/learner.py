@@ -59,22 +59,22 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from hal import Pose
 from trc.method.learner.actor import ACTOR_UPDATES
 from trc.method.learner.anneal import ANNEAL_SCHEDULES, Anneal
 from trc.method.learner.config import LearnerConfig
 from trc.method.learner.network import Network, count_grid
 from trc.method.learner.replacement import REPLACEMENTS
 from trc.method.learner.rules import (
-    N_INPUTS,
     SEARCH_FLOOR_RPS,
     eligibility,
     search_width,
-    situation,
     td_error,
     utility_update,
     weight_update,
 )
 from trc.method.learner.search import make_search
+from trc.method.learner.situations import SITUATIONS, Situation
 from trc.method.observation import Array, Indices, Observation
 from trc.method.trainer import Outcome
 
@@ -138,7 +138,8 @@ class Learner:
         self._begin: Callable[[Observation], None] | None = getattr(bias, "begin", None)
         self.trainer_terms = trainer_terms
         self.rng = rng
-        self.net = Network()
+        self.situation: Situation = self.situation_for(cfg)
+        self.net = Network.empty(self.situation.size)
         self.trial = 0  # n, trials begun so far
         self.goals = 0  # trials that reached the goal
         self.first_goal: int | None = None  # n of the first trial that reached it
@@ -149,16 +150,26 @@ class Learner:
         self.bias_calls = 0
         self._steps: list[Step] = []
         self._current = -1  # winner for the current situation
-        self._x = np.zeros(N_INPUTS)
+        self._x = np.zeros(self.situation.size)
         self._obs: Observation | None = None
         self._s = self._mu = self._sigma = 0.0
         self._greedy_bias = 0.0  # the bias's action for a novel situation in greedy mode
         self.search = make_search(cfg, arena)
 
     # -- helpers -----------------------------------------------------------------------------
+    def situation_for(self, cfg: LearnerConfig) -> Situation:
+        """The situation ``cfg`` names (``trc.method.learner.situations``), on this learner's arena
+        and bias."""
+        return SITUATIONS[cfg.situation](self.arena, cfg, getattr(self.bias, "waypoint", None))
+
     def situation_of(self, obs: Observation) -> Array:
-        p = obs.pose
-        return situation(obs.depths, p.theta, p.x, p.y, self.arena, self.cfg.depth_scale_m)
+        return self.situation(obs)
+
+    def waypoint(self, pose: Pose) -> tuple[float, float] | None:
+        """Where the bias steers from ``pose`` [m], where it plans (a bias on the robot's own map);
+        else ``None``."""
+        waypoint = getattr(self.bias, "waypoint", None)
+        return None if waypoint is None else waypoint(pose)  # type: ignore[no-any-return]
 
     def _ask_bias(self, obs: Observation) -> float:
         self.bias_calls += 1

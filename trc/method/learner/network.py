@@ -12,9 +12,9 @@ from trc.method.learner.rules import N_INPUTS
 from trc.method.observation import Array
 
 
-def _centres(capacity: int) -> Array:
-    """Room for ``capacity`` centres, column-major (``Network``)."""
-    return np.zeros((capacity, N_INPUTS), order="F")
+def _centres(capacity: int, n_inputs: int = N_INPUTS) -> Array:
+    """Room for ``capacity`` centres of ``n_inputs`` numbers, column-major (``Network``)."""
+    return np.zeros((capacity, n_inputs), order="F")
 
 
 @dataclass
@@ -38,11 +38,12 @@ class Network:
     def from_arrays(
         cls, centres: Array, prototypes: Array, utilities: Array, weights: Array, goal_trials: Array
     ) -> Network:
-        """A network holding the given neurons (as saved in a checkpoint)."""
+        """A network holding the given neurons (as saved in a checkpoint; the situation's size is
+        the centres')."""
         n = len(prototypes)
         capacity = max(64, 1 << max(n - 1, 0).bit_length())
         net = cls(
-            _centres(capacity),
+            _centres(capacity, np.shape(centres)[1]),
             np.zeros(capacity),
             np.zeros(capacity),
             np.zeros(capacity),
@@ -62,11 +63,21 @@ class Network:
             net.sq_norms[j] = float(c @ c)
         return net
 
+    @classmethod
+    def empty(cls, n_inputs: int = N_INPUTS) -> Network:
+        """A network of no neurons for situations of ``n_inputs`` numbers."""
+        return cls(centres=_centres(64, n_inputs))
+
+    @property
+    def n_inputs(self) -> int:
+        """The numbers of a situation (of a centre)."""
+        return int(self.centres.shape[1])
+
     def add(self, c: Array, p: float, u: float) -> int:
         """A new neuron (c, p, u, w = 0); its index."""
         if self.size == len(self.prototypes):
             grow = len(self.prototypes)
-            centres = _centres(2 * grow)
+            centres = _centres(2 * grow, self.n_inputs)
             centres[:grow] = self.centres
             self.centres = centres
             for name in ("prototypes", "utilities", "weights", "sq_norms", "goal_trials"):

@@ -3,11 +3,14 @@
 from __future__ import annotations
 
 import math
+from typing import TYPE_CHECKING
 
 import numpy as np
 
-from trc.method.learner.config import LearnerConfig
 from trc.method.observation import Array
+
+if TYPE_CHECKING:  # the config names the situations, which build on these rules
+    from trc.method.learner.config import LearnerConfig
 
 N_INPUTS = 9  # eq. 3: five depths, the heading as cos and sin, x, y
 

@@ -74,7 +74,8 @@ class MapBias:
         self._graph = GridGraph(self.grid.geometry.shape)
         self._plan: Plan | None = None
         self._checked = -1  # the map's version the plan was last checked against
-        self._cost = np.zeros(0)  # the cell costs of the map at that version
+        # the cell costs of the map at that version, one array per clearance (``clearances``)
+        self._costs: list[np.ndarray] = []
         self.replans = 0  # searches made
         self.passage: Passage = PASSAGES[self.map_cfg.passage](cfg, spec, self.map_cfg, self.plan)
 
@@ -93,22 +94,42 @@ class MapBias:
         """The plan on the map as it is now. Searched again only where the map's obstacles
         changed in a way that matters from ``pose`` (``trc.method.map.planner.outdated``: an
         obstacle on the path ahead, or a passage found open that could shorten it); without
-        ``pose``, at every change."""
+        ``pose``, at every change. A search keeps the widest of the clearances
+        (``PlannerConfig.clearances``) whose path from ``pose`` is not squeezed through a grown
+        margin (``Plan.squeezed``), the last where each is."""
         grid, cfg = self.grid, self.map_cfg
+        clearances = cfg.clearances
         if self._checked != grid.version or self._plan is None:
             self._checked = grid.version
             changed = grid.take_changes()
-            if changed is None or self._plan is None:
-                self._cost = cell_costs(grid.occupied(), cfg)
+            if changed is None or self._plan is None or not self._costs:
+                occupied = grid.occupied()
+                self._costs = [cell_costs(occupied, cfg, c) for c in clearances]
             elif changed.size:
-                update_costs(self._cost, grid.occupied(), changed, cfg)
+                occupied = grid.occupied()
+                for cost, c in zip(self._costs, clearances, strict=True):
+                    update_costs(cost, occupied, changed, cfg, c)
+            level = 0 if self._plan is None else clearances.index(self._plan.clearance_m)
+            cost = self._costs[level]
             if self._plan is None or (
-                not np.array_equal(self._cost, self._plan.cost)
-                and (pose is None or outdated(self._plan, self._cost, (pose.x, pose.y), REPLAN_GAIN_M))
+                not np.array_equal(cost, self._plan.cost)
+                and (pose is None or outdated(self._plan, cost, (pose.x, pose.y), REPLAN_GAIN_M))
             ):
-                self._plan = Plan(grid.geometry, self.goal, self._cost.copy(), self._graph)
-                self.replans += 1
+                self._plan = self._search((pose.x, pose.y) if pose is not None else None)
         return self._plan
+
+    def _search(self, start: tuple[float, float] | None) -> Plan:
+        """A plan with the widest clearance whose path from ``start`` is not squeezed (with no
+        ``start``, the widest)."""
+        cfg, geometry = self.map_cfg, self.grid.geometry
+        plan = None
+        for cost, clearance in zip(self._costs, cfg.clearances, strict=True):
+            plan = Plan(geometry, self.goal, cost.copy(), self._graph, clearance)
+            self.replans += 1
+            if start is None or not plan.squeezed(start, cfg.grown_cost):
+                return plan
+        assert plan is not None
+        return plan
 
     def waypoint(self, pose: Pose) -> tuple[float, float]:
         """Where the bias steers from ``pose``: ``lookahead_m`` along the plan."""

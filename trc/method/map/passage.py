@@ -5,7 +5,8 @@ and settings for one control period.
 - ``"none"``: the avoidance as the paper has it, on the region depths the sonars give.
 - ``"corridor"`` (the default): only the echoes within ``corridor_m`` of the straight way to the
   waypoint press (``corridor_ranges``), so the sides of a passage the plan runs through do not
-  turn the robot away from it.
+  turn the robot away from it. Where the plan narrowed its clearance to pass (``PlannerConfig.
+  least_clearance_m``), the corridor narrows by as much: the avoidance matches the plan.
 - ``"clear"``: the avoidance's desirability d_a lowered to ``clear_d_a`` while the map shows that
   way clear of obstacles by the clearance.
 """
@@ -46,16 +47,34 @@ class AsSensed:
 
 class Corridor:
     """The region depths of only the echoes within ``half_width_m`` of the way to the waypoint
-    (``corridor_ranges``); as sensed where the observation keeps no reading."""
+    (``corridor_ranges``); as sensed where the observation keeps no reading. With ``plan`` (the
+    plan from a pose) and ``clearance_m`` (the clearance the plan keeps where it can), the half
+    width narrows by what the plan in use gave up of that clearance."""
 
-    def __init__(self, cfg: BiasConfig, spec: RobotSpec, half_width_m: float) -> None:
+    def __init__(
+        self,
+        cfg: BiasConfig,
+        spec: RobotSpec,
+        half_width_m: float,
+        plan: Callable[[Pose], Plan] | None = None,
+        clearance_m: float = 0.0,
+    ) -> None:
         self.cfg, self.spec, self.half_width_m = cfg, spec, half_width_m
+        self.plan, self.clearance_m = plan, clearance_m
         self._masks = region_masks(spec)
+
+    def half_width(self, pose: Pose) -> float:
+        """The corridor's half width at ``pose`` [m]."""
+        if self.plan is None:
+            return self.half_width_m
+        narrowed = self.clearance_m - self.plan(pose).clearance_m
+        return self.half_width_m - narrowed if narrowed > 0 else self.half_width_m
 
     def __call__(self, obs: Observation, waypoint: tuple[float, float]) -> tuple[Array, BiasConfig]:
         if obs.reading is None:
             return obs.depths, self.cfg
-        ranges = corridor_ranges(self.spec, obs.pose, obs.reading.sonar_ranges, waypoint, self.half_width_m)
+        half = self.half_width(obs.pose)
+        ranges = corridor_ranges(self.spec, obs.pose, obs.reading.sonar_ranges, waypoint, half)
         return region_depths(ranges, self._masks), self.cfg
 
 
@@ -81,12 +100,17 @@ class PassageSettings(Protocol):
     @property
     def clear_d_a(self) -> float: ...
 
+    @property
+    def clearance_m(self) -> float: ...
+
 
 #: The passages by name (``MapConfig.passage``), each made from the fuzzy settings, the robot's
 #: spec, the map bias's settings and its plan from a pose.
 PASSAGES: dict[str, Callable[[BiasConfig, RobotSpec, PassageSettings, Callable[[Pose], Plan]], Passage]] = {
     "none": lambda cfg, spec, settings, plan: AsSensed(cfg),
-    "corridor": lambda cfg, spec, settings, plan: Corridor(cfg, spec, settings.corridor_m),
+    "corridor": lambda cfg, spec, settings, plan: Corridor(
+        cfg, spec, settings.corridor_m, plan, settings.clearance_m
+    ),
     "clear": lambda cfg, spec, settings, plan: ClearWay(cfg, settings.clear_d_a, plan),
 }
 

@@ -5,7 +5,10 @@ The cost of a cell is 1 per metre where the map shows nothing, ``PlannerConfig.g
 ``BLOCKED_COST`` on the occupied cells themselves: finite everywhere, so a robot already inside a
 grown margin still has a way out, and a goal the map seems to close off still has a path, the
 cheapest through what was sensed least surely. Unknown cells are free (an optimistic planner:
-the robot finds out by driving there).
+the robot finds out by driving there). A clearance is measured from a cell's centre to the
+nearest **edge** of an occupied cell (the obstacle may lie anywhere in that cell, so its edge is
+the nearest the obstacle can be), and a diagonal step between two occupied cells, which would
+cross a wall one cell thick at a corner without touching it, costs as a step through one.
 
 The search is scipy's Dijkstra (``scipy.sparse.csgraph.dijkstra``) on the grid's 8-connected
 graph, run once from the goal at each change of the map's obstacles: its predecessors give
@@ -39,6 +42,9 @@ class PlannerConfig(GridConfig):
     """The planner's costs, on the grid of ``GridConfig``'s settings (its cells, its obstacles)."""
 
     clearance_m: float = 0.35  # obstacles grown by this for planning (half the robot's width + 5 cm) [m]
+    # where the plan with ``clearance_m`` finds no way that keeps it, the plan is made again with
+    # this one (the narrowest the robot passes: its half width), if that leaves a way [m]
+    least_clearance_m: float = 0.35
     grown_cost: float = 30.0  # cost per metre inside the grown margin, relative to free space's 1 [1]
     # beyond the clearance the cost falls from inflation_share x grown_cost to 1 at inflation_m
     # (quadratically; a path keeps to the middle of a passage and meets it straight on); 0: none
@@ -55,29 +61,56 @@ class PlannerConfig(GridConfig):
                 f"{self.inflation_m!r}, {self.inflation_share!r}"
             )
         check_within(self, ("clearance_m", 0.0, 5.0, "0 to 5 m"))
+        if not 0 <= self.least_clearance_m <= self.clearance_m:
+            raise ValueError(
+                f"{name}.least_clearance_m: expected 0 to clearance_m ({self.clearance_m:g} m), got "
+                f"{self.least_clearance_m!r}"
+            )
+
+    @property
+    def clearances(self) -> tuple[float, ...]:
+        """The clearances a plan is made with, widest first [m]."""
+        if self.least_clearance_m < self.clearance_m:
+            return (self.clearance_m, self.least_clearance_m)
+        return (self.clearance_m,)
 
 
-def cell_costs(occupied: npt.NDArray[np.bool_], cfg: PlannerConfig) -> Array:
-    """(ny, nx) cost per metre of each cell (see the module's docstring)."""
+def edge_distance(occupied: npt.NDArray[np.bool_], cell_m: float) -> Array:
+    """(ny, nx) distance [m] from each cell's centre to the nearest edge of an occupied cell: the
+    distance between the centres less half a cell (exact along the grid's axes, within 0.21 of a
+    cell diagonally); negative on the occupied cells themselves."""
+    return ndimage.distance_transform_edt(~occupied) * cell_m - 0.5 * cell_m  # type: ignore[no-any-return]
+
+
+def cell_costs(
+    occupied: npt.NDArray[np.bool_], cfg: PlannerConfig, clearance_m: float | None = None
+) -> Array:
+    """(ny, nx) cost per metre of each cell (see the module's docstring), the obstacles grown by
+    ``clearance_m`` (default ``cfg.clearance_m``) [m]."""
+    clearance = cfg.clearance_m if clearance_m is None else clearance_m
     cost = np.ones(occupied.shape)
     if not occupied.any():
         return cost
-    distance = ndimage.distance_transform_edt(~occupied) * cfg.cell_m  # to the nearest occupied cell
-    if cfg.inflation_m > cfg.clearance_m:  # beyond the clearance, a cost falling to 1 at inflation_m
-        band = (distance > cfg.clearance_m) & (distance < cfg.inflation_m)
-        fall = (cfg.inflation_m - distance[band]) / (cfg.inflation_m - cfg.clearance_m)
+    distance = edge_distance(occupied, cfg.cell_m)
+    if cfg.inflation_m > clearance:  # beyond the clearance, a cost falling to 1 at inflation_m
+        band = (distance > clearance) & (distance < cfg.inflation_m)
+        fall = (cfg.inflation_m - distance[band]) / (cfg.inflation_m - clearance)
         cost[band] = 1.0 + (cfg.grown_cost - 1.0) * cfg.inflation_share * fall**2
-    cost[distance <= cfg.clearance_m] = cfg.grown_cost
+    cost[distance <= clearance] = cfg.grown_cost
     cost[occupied] = BLOCKED_COST
     return cost
 
 
 def update_costs(
-    cost: Array, occupied: npt.NDArray[np.bool_], changed: Indices, cfg: PlannerConfig
+    cost: Array,
+    occupied: npt.NDArray[np.bool_],
+    changed: Indices,
+    cfg: PlannerConfig,
+    clearance_m: float | None = None,
 ) -> tuple[slice, slice]:
-    """``cost`` (``cell_costs``'s of an earlier map) brought up to ``occupied`` in place, where
-    the cells ``changed`` (flat indices) became or stopped being obstacles: only the window they
-    can affect is computed again; returns it (rows, columns)."""
+    """``cost`` (``cell_costs``'s of an earlier map, with ``clearance_m``) brought up to ``occupied``
+    in place, where the cells ``changed`` (flat indices) became or stopped being obstacles: only the
+    window they can affect is computed again; returns it (rows, columns)."""
     ny, nx = occupied.shape
     reach = math.ceil(max(cfg.clearance_m, cfg.inflation_m) / cfg.cell_m) + 1
     iy, ix = np.divmod(changed, nx)
@@ -85,7 +118,8 @@ def update_costs(
     x0, x1 = max(int(ix.min()) - reach, 0), min(int(ix.max()) + reach + 1, nx)
     # a cell's cost depends on the obstacles within reach of it: those of the window grown by reach
     wy0, wy1, wx0, wx1 = max(y0 - reach, 0), min(y1 + reach, ny), max(x0 - reach, 0), min(x1 + reach, nx)
-    cost[y0:y1, x0:x1] = cell_costs(occupied[wy0:wy1, wx0:wx1], cfg)[y0 - wy0 : y1 - wy0, x0 - wx0 : x1 - wx0]
+    window = cell_costs(occupied[wy0:wy1, wx0:wx1], cfg, clearance_m)
+    cost[y0:y1, x0:x1] = window[y0 - wy0 : y1 - wy0, x0 - wx0 : x1 - wx0]
     return slice(y0, y1), slice(x0, x1)
 
 
@@ -96,25 +130,43 @@ class GridGraph:
         ny, nx = shape
         index = np.arange(ny * nx).reshape(ny, nx)
         a_parts, b_parts, lengths = [], [], []
+        side_parts: list[tuple[Indices, Indices]] = []
         for dy, dx in _STEPS:
             a = index[0 : ny - dy, max(0, -dx) : nx - max(0, dx)]
             b = index[dy:ny, max(0, dx) : nx - max(0, -dx)]
             a_parts.append(a.ravel())
             b_parts.append(b.ravel())
             lengths.append(np.full(a.size, math.hypot(dy, dx)))
+            # a diagonal step's two side cells, the corners it passes between: (a's row, b's column)
+            # and (b's row, a's column); none (-1) for a step along an axis
+            if dy and dx:
+                a_row_b_column = index[0 : ny - dy, max(0, dx) : nx - max(0, -dx)]
+                b_row_a_column = index[dy:ny, max(0, -dx) : nx - max(0, dx)]
+                side_parts.append((a_row_b_column.ravel(), b_row_a_column.ravel()))
+            else:
+                side_parts.append((np.full(a.size, -1), np.full(a.size, -1)))
         a, b, length = np.concatenate(a_parts), np.concatenate(b_parts), np.concatenate(lengths)
+        s1, s2 = np.concatenate([p[0] for p in side_parts]), np.concatenate([p[1] for p in side_parts])
         rows, cols = np.concatenate([a, b]), np.concatenate([b, a])
         order = np.lexsort((cols, rows))
         self.shape = shape
         self._a, self._b = np.concatenate([a, b])[order], np.concatenate([b, a])[order]
         self._length = np.concatenate([length, length])[order]
+        side1, side2 = np.concatenate([s1, s1])[order], np.concatenate([s2, s2])[order]
+        self._diagonal = np.flatnonzero(side1 >= 0)  # the diagonal edges, and the cells beside them
+        self._side1, self._side2 = side1[self._diagonal], side2[self._diagonal]
         self._indices = cols[order]
         self._indptr = np.concatenate([[0], np.cumsum(np.bincount(rows, minlength=ny * nx))])
 
     def matrix(self, cost: Array, cell_m: float) -> csr_matrix:
-        """The graph with edge weights length x the mean cost of its two cells [m x 1]."""
+        """The graph with edge weights length x the mean cost of its two cells [m x 1]; a diagonal
+        step between two occupied cells (both of cost ``BLOCKED_COST``) costs as one through an
+        occupied cell."""
         flat = cost.reshape(-1)
         weights = self._length * cell_m * 0.5 * (flat[self._a] + flat[self._b])
+        d = self._diagonal
+        squeezed = d[(flat[self._side1] >= BLOCKED_COST) & (flat[self._side2] >= BLOCKED_COST)]
+        weights[squeezed] = np.maximum(weights[squeezed], self._length[squeezed] * cell_m * BLOCKED_COST)
         n = self.shape[0] * self.shape[1]
         return csr_matrix((weights, self._indices, self._indptr), shape=(n, n))
 
@@ -123,10 +175,16 @@ class Plan:
     """Cost to the goal of every cell and each cell's next step towards it, from one search."""
 
     def __init__(
-        self, geometry: GridGeometry, goal: tuple[float, float], cost: Array, graph: GridGraph
+        self,
+        geometry: GridGeometry,
+        goal: tuple[float, float],
+        cost: Array,
+        graph: GridGraph,
+        clearance_m: float = math.nan,
     ) -> None:
         self.geometry = geometry
         self.goal = goal
+        self.clearance_m = clearance_m  # the clearance its costs grew the obstacles by [m]
         self.goal_cell = geometry.cell_of(goal)
         dist, pred = dijkstra(
             graph.matrix(cost, geometry.cell_m), indices=self.goal_cell, return_predecessors=True
@@ -166,6 +224,13 @@ class Plan:
         if len(path) < cells:  # the path reached the goal's cell
             return self.goal
         return float(path[-1][0]), float(path[-1][1])
+
+    def squeezed(self, start: tuple[float, float], grown_cost: float) -> bool:
+        """Whether the path from ``start`` runs through a grown margin (a cell of ``grown_cost`` or
+        more) after it has left the one ``start`` may lie in: no way keeps the clearance."""
+        along = self.cost.reshape(-1)[np.array(self.path_cells(start))] >= grown_cost
+        left = np.flatnonzero(~along)
+        return bool(left.size and along[left[0] :].any())
 
     def clear_between(self, pose: Pose, point: tuple[float, float]) -> bool:
         """Whether the straight way from ``pose`` to ``point`` [m] crosses only cells of cost 1
