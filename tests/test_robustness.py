@@ -124,7 +124,35 @@ def test_can_log_never_overwrites_a_recording(tmp_path: Path, capsys: pytest.Cap
     assert f"recording the CAN traffic in {numbered}" in capsys.readouterr().err
     from trc.experiment.replay import replay_file
 
-    assert len(replay_file(numbered)) == 3  # home and two periods
+    assert len(replay_file(numbered)) == 4  # home, two periods and the stop commanded on closing
+
+
+def test_a_resume_without_trials_goes_on_to_the_run_s_own(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """A `--trials 3` run stopped after 2 (as by a kill) resumes to 3, not to the default 50;
+    `--trials` given on resuming sets the length anew; a checkpoint that does not record it (an
+    older trc) goes on to 50 with a note."""
+    import argparse
+
+    from trc.cli.train import run_trials
+
+    out = tmp_path / "run"
+    train(OPEN, out, TrainConfig(trials=3, seed=1), sim_factory(), until=lambda rows: len(rows) >= 2)
+    assert len(read_rows(out / CSV)) == 2
+    assert json.loads((out / checkpoint.META).read_text())["trials"] == 3
+    base = ["train", "--world", str(OPEN_PATH), "--seed", "1", "--no-figures"]
+    assert main([*base, "--resume", str(out)]) == 0
+    assert len(read_rows(out / CSV)) == 3
+    assert main([*base, "--resume", str(out), "--trials", "4"]) == 0
+    assert len(read_rows(out / CSV)) == 4 and json.loads((out / checkpoint.META).read_text())["trials"] == 4
+    meta = json.loads((out / checkpoint.META).read_text())
+    del meta["trials"]
+    (out / checkpoint.META).write_text(json.dumps(meta))
+    capsys.readouterr()
+    assert run_trials(argparse.Namespace(trials=None, resume=str(out)), out) == 50
+    assert "does not record the run's --trials: training on to 50" in capsys.readouterr().err
+    assert run_trials(argparse.Namespace(trials=None, resume=False), out) == 50
 
 
 def test_resume_checks_the_worlds_content_and_the_settings(tmp_path: Path) -> None:
@@ -447,6 +475,96 @@ def test_a_world_file_that_is_not_utf8_names_the_file(
     one_line_error(capsys, ["sense", "--world", str(bad)], "latin1.toml: expected UTF-8 text, got byte 0xf6")
 
 
+def test_a_world_file_that_goes_on_is_refused_not_read_to_the_end(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """``/dev/zero`` was read until memory ran out; a file of more than the limit is refused,
+    naming it; a world through a pipe (``<(...)``) is read as a file is."""
+    from hal.world import MAX_WORLD_BYTES
+
+    if Path("/dev/zero").exists():
+        one_line_error(capsys, ["sense", "--world", "/dev/zero"], "/dev/zero: expected a world file of at most")
+    long = tmp_path / "long.toml"
+    long.write_text(OPEN_PATH.read_text() + "#" * MAX_WORLD_BYTES)
+    one_line_error(capsys, ["sense", "--world", str(long)], f"{long}: expected a world file of at most 4,000,000 bytes")
+    read, write = os.pipe()
+    os.write(write, OPEN_PATH.read_bytes())
+    os.close(write)
+    try:
+        assert load_world(f"/dev/fd/{read}").digest() == OPEN.digest()
+    finally:
+        os.close(read)
+
+
+def world_text(arena: tuple[float, float], boxes: int = 0) -> str:
+    """A world of ``arena`` [m], home at (1, 1), the goal 4 m ahead, and ``boxes`` small boxes in
+    rows 3 m apart."""
+    lines = ['name = "made"', f"[arena]\nsize = [{arena[0]}, {arena[1]}]", "[home]\npose = [1.0, 1.0, 0.0]"]
+    lines.append("[goal]\nposition = [5.0, 1.0]\nradius = 0.4")
+    for k in range(boxes):
+        x, y = 4.0 + 3.0 * (k % 10), 4.0 + 3.0 * (k // 10)
+        lines.append(f'[[obstacles]]\nshape = "box"\ncenter = [{x}, {y}]\nsize = [0.6, 0.6]\nyaw = 20.0')
+    return "\n".join(lines) + "\n"
+
+
+@pytest.mark.parametrize(
+    ("argv", "what"),
+    [
+        (["train", "--bias", "map"], "arena 100000 x 100000 m: the map bias's grid would have 1e+12 cells of 0.1 m"),
+        (["train"], "arena 100000 x 100000 m: the learner's failure counts over 1e+10 cells of 1 m"),
+        (["bias", "--bias", "map"], "arena 100000 x 100000 m: the map bias's grid would have 1e+12 cells"),
+    ],
+    ids=["map", "learner", "bias-alone"],
+)
+def test_an_arena_too_big_for_the_memory_is_one_line_before_anything_is_made(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], argv: list[str], what: str
+) -> None:
+    """A 100 km arena: the map's cells, the learner's counts, known before a byte of them is
+    made, and refused at once (they asked for 931 GiB and 74.5 GiB)."""
+    world = tmp_path / "huge.toml"
+    world.write_text(world_text((100_000.0, 100_000.0)))
+    out = [] if argv[0] == "bias" else ["--trials", "1", "--no-figures", "--out", str(tmp_path / "run")]
+    err = one_line_error(capsys, [*argv, "--world", str(world), *out], f"{world}: {what}", "of memory here")
+    assert "TB, more than the" in err
+    assert not (tmp_path / "run" / "trials.csv").exists()
+
+
+def test_a_visibility_graph_too_big_for_the_memory_is_one_line(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """The shortest path's graph grows with the square of the obstacles' corners (1,000 boxes
+    asked for some 30 GB): its size, known before it is made, refused where it cannot fit (here a
+    machine of 10 MB)."""
+    from trc.method import memory
+
+    world = tmp_path / "boxes.toml"
+    world.write_text(world_text((40.0, 40.0), boxes=30))
+    monkeypatch.setattr(memory, "memory_limit", lambda: 10_000_000)
+    one_line_error(
+        capsys,
+        ["worlds", "describe", str(world)],
+        f"{world}: the shortest path's visibility graph would test",
+        "pairs of the 1080 corners of the grown obstacles",
+        "more than the 10 MB of memory here",
+    )
+
+
+def test_the_memory_a_process_may_have_is_the_least_of_its_limits(monkeypatch: pytest.MonkeyPatch) -> None:
+    import resource
+
+    from trc.method import memory
+
+    physical = os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES")
+    assert memory.memory_limit() is not None and memory.memory_limit() <= physical  # type: ignore[operator]
+    monkeypatch.setattr(resource, "getrlimit", lambda which: (123_000_000, resource.RLIM_INFINITY))
+    assert memory.memory_limit() == 123_000_000  # ulimit -v
+    memory.check_fits(100e6, "fits")
+    with pytest.raises(memory.TooBig, match="^too much: about 124 MB, more than the 123 MB of memory here$"):
+        memory.check_fits(124e6, "too much")
+    with pytest.raises(memory.TooBig):
+        memory.check_fits(math.nan, "unknown")
+
+
 @pytest.mark.parametrize(
     "pose",
     [["20", "4", "0"], ["-1", "4", "0"], ["nan", "4", "0"], ["1", "inf", "0"], ["1", "4", "nan"]],
@@ -590,6 +708,24 @@ def test_a_damaged_relocation_is_not_joined_onto_the_trial_before() -> None:
         "trial 2: its relocation request is damaged, so its start is unknown: its 6 periods are left out"
     ]
     assert max(p["x"] for p in unknown) < 3.0  # nothing of the second trial's driving added to the first
+
+
+def test_a_log_of_two_hosts_at_once_is_refused_with_one_line(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """Where the controller reports two hosts' requests interleaving, their periods cannot be told
+    apart: the replay refuses the log rather than merge them."""
+    messages, readings = recorded_run(6)
+    messages += CODEC.period(8, readings[-1], State.DRIVING, Errors.SECOND_HOST, 0)
+    log = tmp_path / "two.asc"
+    writer = can.ASCWriter(str(log))
+    for k, msg in enumerate(messages):
+        msg.timestamp = 1000.0 + 0.01 * k
+        writer.on_message_received(msg)
+    writer.stop()
+    one_line_error(
+        capsys, ["replay", str(log)], f"{log}: the controller reports the requests of two hosts", "request 8"
+    )
 
 
 def test_random_bytes_named_as_a_log_are_one_line(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:

@@ -27,6 +27,7 @@ from trc.method.controller import Controller, Trial
 from trc.method.estimator import EstimatorConfig, PoseEstimator
 from trc.method.geometry import goal_angle, goal_distance
 from trc.method.learner.config import LearnerConfig
+from trc.method.memory import TooBig
 from trc.method.observation import Observation
 from trc.method.regions import region_depths, region_masks
 from trc.method.trainer import (
@@ -106,17 +107,25 @@ class Agent:
         config: AgentConfig | None = None,
     ) -> None:
         check_limits(robot.spec, trainer)
+        self.config = config or AgentConfig()
+        if not self.config.speed_mps <= robot.spec.max_speed_mps:  # the robot would clamp it unsaid
+            raise ValueError(
+                f"AgentConfig.speed_mps: expected more than 0 and at most the robot's "
+                f"{robot.spec.max_speed_mps:g} m/s (RobotSpec.max_speed_mps), got {self.config.speed_mps!r}"
+            )
         self.robot = robot
         self.world = world
         self.trainer = trainer
-        self.config = config or AgentConfig()
         self.estimator = PoseEstimator(robot.spec, estimator)
         self._masks = region_masks(robot.spec)
 
     def make_bias(self, cfg: BiasConfig = DEFAULT_BIAS) -> Bias:
         """The bias ``cfg`` asks for, for this robot and this task (``trc.method.bias.make_bias``:
         the paper's, or the one its map's settings make)."""
-        return make_bias(cfg, self.robot.spec, self.world.arena, self.world.goal)
+        try:
+            return make_bias(cfg, self.robot.spec, self.world.arena, self.world.goal)
+        except TooBig as exc:
+            raise TooBig(f"{self.world.path or self.world.name}: {exc}") from None
 
     def observe(self, reading: Reading, pose: Pose) -> Observation:
         return Observation(

@@ -9,7 +9,10 @@ change its mind. The update is on the estimated pose, never the true one.
 The inverse model of one sonar reading z (table 9.2 of the book, on a fan of sample points):
 
 - cells inside the cone nearer than z - alpha / 2 are free (``l_free``); a time-out reading
-  (z at the sonar's maximum range) frees its cone out to that range and marks nothing occupied;
+  (z at the sonar's maximum range) frees its cone out to ``timeout_free_m`` (the time-out's own
+  range by default) and marks nothing occupied: with a sonar that smooth walls met at a glancing
+  angle do not answer (``hal.simconfig.SonarModel``), a time-out is no evidence that the far part
+  of its cone is free;
 - cells at the arc, |r - z| <= alpha / 2, are occupied (``l_occupied``), but only within
   ``arc_half_angle_rad`` of the beam axis. A sonar answers with the nearest echo anywhere in its
   20 deg cone; marking the whole arc would close every gap narrower than the arc (0.7 m at 2 m)
@@ -50,10 +53,11 @@ class GridConfig:
     arc_depth_m: float = 0.1  # alpha: depth of the arc a reading marks occupied [m]
     arc_half_angle_rad: float = math.radians(3.0)  # the arc is marked within this of the beam axis [rad]
     occupied_above: float = 0.4  # a cell with log odds above this is an obstacle to the planner [1]
+    timeout_free_m: float = 2.0  # a time-out frees its cone out to this, at most to its range [m]
 
     def __post_init__(self) -> None:
         # the settings that extend these (PlannerConfig, MapConfig) name themselves in the messages
-        check_positive(self, ("cell_m", "l_occupied", "l_bumper", "l_bound", "arc_depth_m"))
+        check_positive(self, ("cell_m", "l_occupied", "l_bumper", "l_bound", "arc_depth_m", "timeout_free_m"))
         check_within(self, ("cell_m", 0.02, 1.0, "0.02 to 1 m"), ("margin_m", 0.0, 10.0, "0 to 10 m"))
         check_within(self, ("arc_half_angle_rad", 0.0, math.pi / 2, "0 to pi/2 rad"))
         name = type(self).__name__
@@ -89,6 +93,13 @@ class GridGeometry:
     origin: tuple[float, float]
     cell_m: float
     shape: tuple[int, int]  # (ny, nx)
+
+    @staticmethod
+    def cells_covering(arena: tuple[float, float], cfg: GridConfig) -> float:
+        """How many cells ``covering`` gives (about), as a float: known for any arena, however
+        large, before anything is made."""
+        nx, ny = ((side + 2 * cfg.margin_m) / cfg.cell_m + 1 for side in arena)
+        return nx * ny
 
     @classmethod
     def covering(cls, arena: tuple[float, float], cfg: GridConfig) -> GridGeometry:
@@ -189,7 +200,7 @@ def inverse_sonar(
     z = np.asarray(ranges, dtype=float)[fan_points.sonar]
     timeout = z >= z_max - 1e-9
     half = cfg.arc_depth_m / 2
-    free = fan_points.r < np.where(timeout, z_max, z - half)
+    free = fan_points.r < np.where(timeout, min(z_max, cfg.timeout_free_m), z - half)
     occupied = ~timeout & (np.abs(fan_points.r - z) <= half) & fan_points.on_axis
     return free, occupied
 
@@ -312,13 +323,34 @@ class OccupancyGrid:
         self._changes = []
         return out
 
-    def load(self, logodds: Array) -> None:
-        """Replace the grid (a resumed run's map); a ``ValueError`` for another shape."""
-        logodds = np.asarray(logodds, dtype=float)
+    def check(self, logodds: Array) -> None:
+        """A one-line ``ValueError`` where ``logodds`` is no map this grid could hold: another
+        shape, a value that is not finite, or one beyond the evidence clamp (``l_bound``)."""
         if logodds.shape != self.geometry.shape:
             raise ValueError(
-                f"OccupancyGrid.load: expected a grid of shape {self.geometry.shape}, got {logodds.shape}"
+                f"expected a grid of shape {self.geometry.shape} (the arena's cells of {self.cfg.cell_m:g} m "
+                f"and {self.cfg.margin_m:g} m beyond), got {logodds.shape}"
             )
+        bad = ~np.isfinite(logodds)
+        if bad.any():
+            iy, ix = (int(i) for i in np.argwhere(bad)[0])
+            raise ValueError(f"expected finite log odds, got {logodds[iy, ix]} at row {iy}, column {ix}")
+        over = np.abs(logodds) > self.cfg.l_bound
+        if over.any():
+            iy, ix = (int(i) for i in np.argwhere(over)[0])
+            raise ValueError(
+                f"expected log odds within +-{self.cfg.l_bound:g} (GridConfig.l_bound), got "
+                f"{logodds[iy, ix]:g} at row {iy}, column {ix}"
+            )
+
+    def load(self, logodds: Array) -> None:
+        """Replace the grid (a resumed run's map); a ``ValueError`` for what it could not hold
+        (``check``)."""
+        logodds = np.asarray(logodds, dtype=float)
+        try:
+            self.check(logodds)
+        except ValueError as exc:
+            raise ValueError(f"OccupancyGrid.load: {exc}") from None
         self.logodds = logodds.copy()
         self.version += 1
         self._changes = None
