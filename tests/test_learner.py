@@ -765,3 +765,52 @@ def test_the_actor_updates_and_the_replacements_are_small_objects_chosen_by_name
         LearnerConfig(actor_update="sometimes")
     with pytest.raises(ValueError, match="LearnerConfig.replacement: expected one of 'last', 'mean'"):
         LearnerConfig(replacement="first")
+
+
+class Waypointer:
+    """A bias that steers towards a waypoint the test moves, as the map bias does when its plan changes."""
+
+    def __init__(self) -> None:
+        self.point = (5.0, 4.0)
+
+    def __call__(self, o: object) -> float:
+        return 0.1
+
+    def waypoint(self, pose: Pose) -> tuple[float, float]:
+        return self.point
+
+
+def test_the_plan_situation_adds_the_waypoint_s_bearing_and_a_changed_plan_is_novel() -> None:
+    bias = Waypointer()
+    learner = Learner(
+        LearnerConfig(**{**PRESETS["paper"], "situation": "plan", "plan_weight": 0.5}),
+        (10.0, 8.0),
+        bias=bias,
+        trainer_terms=lambda o: -0.2,
+        rng=np.random.default_rng(0),
+    )
+    o = obs()  # at (1, 4) heading east: the waypoint (5, 4) lies at bearing 0
+    x = learner.situation_of(o)
+    assert x.shape == (N_INPUTS + 2,)
+    assert x[:N_INPUTS] == pytest.approx(situation(o.depths, 0.0, 1.0, 4.0, (10.0, 8.0), CFG.depth_scale_m))
+    assert x[N_INPUTS:] == pytest.approx([0.5 / math.pi, 0.0])
+    learner.begin(o)
+    learner.act(o)
+    learner.feedback(-0.1, obs(), Outcome.RUNNING)  # the same place and plan: the same neuron
+    assert learner.net.size == 1 and learner.bias_calls == 1
+    bias.point = (1.0, 8.0)  # the plan turned 90 degrees: (2 sin 45 deg 0.5 / pi)^2 = 0.05 > Σ
+    learner.act(obs())
+    learner.feedback(-0.1, obs(), Outcome.RUNNING)
+    assert learner.net.size == 2 and learner.bias_calls == 2
+    assert learner.net.centres[1, N_INPUTS:] == pytest.approx([0.0, 0.5 / math.pi])
+    # with the paper's situation a changed plan changes nothing the learner sees
+    paper = make_learner()
+    assert paper.situation_of(o).shape == (N_INPUTS,)
+
+
+def test_the_plan_situation_without_a_planning_bias_points_at_the_goal() -> None:
+    learner = make_learner(situation="plan")
+    x = learner.situation_of(obs(theta=0.5))  # the goal 0.5 rad left of the heading east
+    assert x[N_INPUTS:] == pytest.approx([0.5 / math.pi * math.cos(0.5), 0.5 / math.pi * math.sin(0.5)])
+    with pytest.raises(ValueError, match="situation"):
+        LearnerConfig(situation="map")

@@ -23,6 +23,7 @@ from trc.experiment.run.training import train
 from trc.method.agent import Agent
 from trc.method.bias import BiasConfig, FuzzyBias, bias_turn_rate, make_bias
 from trc.method.controller import BiasController
+from trc.method.learner.config import LearnerConfig
 from trc.method.map.bias import MapBias, MapConfig
 from trc.method.map.biases import bias_config
 from trc.method.map.grid import (
@@ -147,20 +148,22 @@ def test_the_fan_covers_each_cone_at_most_a_cell_apart() -> None:
     assert free.any() and occupied.any() and not (free & occupied).any()
 
 
-def test_cell_costs_grow_obstacles_by_the_clearance() -> None:
+def test_cell_costs_grow_obstacles_by_the_clearance_measured_to_the_cells_edge() -> None:
     occupied = np.zeros((20, 20), dtype=bool)
     occupied[10, 10] = True
     bare = MapConfig(margin_m=0.0, inflation_m=0.0)
     cost = cell_costs(occupied, bare)
     assert cost[10, 10] == BLOCKED_COST
-    assert cost[10, 13] == bare.grown_cost  # 0.30 m away, within 0.35 m
-    assert cost[10, 14] == 1.0 and cost[12, 12] == bare.grown_cost  # 0.40 m; 0.28 m diagonally
-    assert cost[13, 13] == 1.0  # 0.42 m
+    assert cost[10, 13] == bare.grown_cost and cost[10, 15] == 1.0  # 0.30 - 0.05 m; 0.50 - 0.05 m
+    # 0.36 m from the occupied cell's centre, 0.31 m from its edge: within the 0.35 m
+    assert cost[12, 13] == bare.grown_cost
+    assert cost[13, 13] == 1.0  # 0.42 - 0.05 = 0.37 m
     # with the inflation, beyond the clearance: 1 + (30 - 1) share ((inflation - d) / (inflation - 0.35))^2
     inflated = MapConfig(margin_m=0.0, inflation_m=1.0, inflation_share=0.3)
     cost = cell_costs(occupied, inflated)
-    assert cost[10, 14] == pytest.approx(1 + 29 * 0.3 * (0.6 / 0.65) ** 2)  # 0.40 m
-    assert cost[10, 13] == inflated.grown_cost and cost[10, 0] == 1.0  # 0.30 m; 1.0 m
+    assert cost[10, 15] == pytest.approx(1 + 29 * 0.3 * (0.55 / 0.65) ** 2)  # 0.45 m
+    assert cost[10, 13] == inflated.grown_cost and cost[0, 0] == 1.0  # 0.25 m; 1.36 m
+    assert cost[10, 0] == pytest.approx(1 + 29 * 0.3 * (0.05 / 0.65) ** 2)  # 0.95 m
 
 
 def test_the_cost_to_the_goal_on_an_empty_grid_is_the_octile_distance() -> None:
@@ -663,3 +666,69 @@ def test_a_time_out_frees_its_cone_only_as_far_as_it_is_trusted() -> None:
     assert grid.logodds[20][:14] == pytest.approx(np.full(14, CFG.l_free))
     with pytest.raises(ValueError, match="timeout_free_m: expected a finite number > 0"):
         dataclasses.replace(CFG, timeout_free_m=0.0)
+
+
+def test_a_diagonal_wall_one_cell_thick_is_not_crossed_between_its_cells() -> None:
+    geo = GridGeometry((0.0, 0.0), 0.1, (30, 30))
+    occupied = np.eye(30, dtype=bool)[::-1]  # a wall from (0, 3) m to (3, 0) m, cells touching at corners
+    bare = MapConfig(margin_m=0.0, clearance_m=0.0, least_clearance_m=0.0, inflation_m=0.0)
+    plan = Plan(geo, (2.55, 2.55), cell_costs(occupied, bare), GridGraph(geo.shape))
+    # the only ways are through the wall's cells or between two of them: both cost a blocked cell's
+    assert plan.cost_to_goal[2, 2] >= BLOCKED_COST * 0.1
+    open_grid = Plan(geo, (2.55, 2.55), cell_costs(np.zeros_like(occupied), bare), GridGraph(geo.shape))
+    assert open_grid.cost_to_goal[2, 2] == pytest.approx(23 * math.sqrt(2) * 0.1)
+    # an axis step between two occupied cells' sides is no squeeze: a wall with a gap of one cell
+    wall = np.zeros((30, 30), dtype=bool)
+    wall[15, :] = True
+    wall[15, 10] = False
+    through = Plan(geo, (1.05, 2.55), cell_costs(wall, bare), GridGraph(geo.shape))
+    assert through.cost_to_goal[5, 10] < 3.0  # straight up through the gap [m x 1]
+
+
+def test_the_plan_narrows_its_clearance_only_where_the_wide_one_leaves_no_way() -> None:
+    spec = RobotSpec.from_urdf()
+    narrow = MapConfig(margin_m=0.0, clearance_m=0.4, least_clearance_m=0.3)
+    assert narrow.clearances == (0.4, 0.3) and MapConfig().clearances == (0.35,)
+    assert MapConfig(clearance_m=0.2, least_clearance_m=0.35).clearances == (0.2,)
+    with pytest.raises(ValueError, match="least_clearance_m: expected 0 to 5 m"):
+        MapConfig(least_clearance_m=-0.1)
+    # openings of 7 and 21 cells in a wall one cell thick: 0.35 m and 1.05 m from the middle
+    # cell's centre to the sides' edges
+    for cells, clearance in ((7, 0.3), (21, 0.4)):
+        bias = MapBias(BiasConfig(map=narrow), spec, (6.0, 6.0), (2.95, 5.0))
+        geo = bias.grid.geometry
+        ys, xs = geo.centre(np.arange(geo.shape[0]), np.arange(geo.shape[1]))
+        row = np.abs(ys - 3.05) < 0.01  # the wall at y 3.0 ... 3.1 m
+        closed = (np.abs(xs - 2.95) > cells * 0.05)[None, :] & row[:, None]
+        bias.grid.load(np.where(closed, narrow.l_bound, 0.0))
+        plan = bias.plan(Pose(2.95, 1.0, math.pi / 2))
+        assert plan.clearance_m == clearance, cells
+        path = plan.path((2.95, 1.0))
+        crossing = path[np.abs(path[:, 1] - 3.05) < 0.01]
+        assert len(crossing) and np.all(np.abs(crossing[:, 0] - 2.95) < cells * 0.05), cells
+
+
+def test_the_corridor_narrows_by_what_the_plan_gave_up_of_its_clearance() -> None:
+    spec = RobotSpec.from_urdf()
+    plans = {0.35: SimpleNamespace(clearance_m=0.35), 0.3: SimpleNamespace(clearance_m=0.3)}
+    for kept, half in ((0.35, 0.45), (0.3, 0.4)):
+        corridor = Corridor(BiasConfig(), spec, 0.45, plan=lambda pose, k=kept: plans[k], clearance_m=0.35)
+        assert corridor.half_width(Pose(0.0, 0.0, 0.0)) == pytest.approx(half)
+
+
+def test_a_run_that_sees_the_plan_resumes_as_it_would_have_gone_on(tmp_path: Path, paper_world) -> None:
+    sees = dataclasses.replace(MAP_RUN, learner=LearnerConfig(situation="plan"))
+    whole = train(paper_world, tmp_path / "whole", sees, sim_factory())
+    train(paper_world, tmp_path / "split", dataclasses.replace(sees, trials=2), sim_factory())
+    resumed = train(paper_world, tmp_path / "split", sees, sim_factory(), resume=True)
+    assert whole.learner.net.n_inputs == 11 == resumed.learner.net.n_inputs
+    n = whole.learner.net.size
+    assert np.array_equal(whole.learner.net.centres[:n], resumed.learner.net.centres[:n])
+    # a checkpoint of nine inputs per neuron is no network of the plan's situation
+    train(paper_world, tmp_path / "paper", dataclasses.replace(MAP_RUN, trials=1), sim_factory())
+    meta = tmp_path / "paper" / checkpoint.META
+    doc = json.loads(meta.read_text())
+    doc["learner"]["situation"] = "plan"
+    meta.write_text(json.dumps(doc))
+    with pytest.raises(checkpoint.CheckpointError, match="expected 11 inputs per neuron"):
+        train(paper_world, tmp_path / "paper", sees, sim_factory(), resume=True)

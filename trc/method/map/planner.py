@@ -43,7 +43,7 @@ class PlannerConfig(GridConfig):
 
     clearance_m: float = 0.35  # obstacles grown by this for planning (half the robot's width + 5 cm) [m]
     # where the plan with ``clearance_m`` finds no way that keeps it, the plan is made again with
-    # this one (the narrowest the robot passes: its half width), if that leaves a way [m]
+    # this one (the narrowest the robot passes: its half width) if it is the narrower [m]
     least_clearance_m: float = 0.35
     grown_cost: float = 30.0  # cost per metre inside the grown margin, relative to free space's 1 [1]
     # beyond the clearance the cost falls from inflation_share x grown_cost to 1 at inflation_m
@@ -61,11 +61,7 @@ class PlannerConfig(GridConfig):
                 f"{self.inflation_m!r}, {self.inflation_share!r}"
             )
         check_within(self, ("clearance_m", 0.0, 5.0, "0 to 5 m"))
-        if not 0 <= self.least_clearance_m <= self.clearance_m:
-            raise ValueError(
-                f"{name}.least_clearance_m: expected 0 to clearance_m ({self.clearance_m:g} m), got "
-                f"{self.least_clearance_m!r}"
-            )
+        check_within(self, ("least_clearance_m", 0.0, 5.0, "0 to 5 m"))
 
     @property
     def clearances(self) -> tuple[float, ...]:
