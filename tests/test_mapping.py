@@ -732,3 +732,29 @@ def test_a_run_that_sees_the_plan_resumes_as_it_would_have_gone_on(tmp_path: Pat
     meta.write_text(json.dumps(doc))
     with pytest.raises(checkpoint.CheckpointError, match="expected 11 inputs per neuron"):
         train(paper_world, tmp_path / "paper", sees, sim_factory(), resume=True)
+
+
+def test_the_map_s_settings_are_changed_by_map_and_kept_by_the_run(tmp_path: Path, capsys) -> None:
+    """``--map`` changes MapConfig fields of ``--bias map``; the run records them, the benchmark's
+    title and document name them; with the paper's bias, a field that is none, or no object, it is
+    one line."""
+    world = str(WORLDS_DIR / "open.toml")
+    run = tmp_path / "t"
+    flags = ["--bias", "map", "--map", '{"least_clearance_m": 0.3}']
+    assert main(["train", "--world", world, *flags, "--trials", "1", "--no-figures", "--out", str(run)]) == 0
+    assert json.loads((run / "learner.json").read_text())["bias"]["map"]["least_clearance_m"] == 0.3
+    out = tmp_path / "bench"
+    command = ["benchmark", "--worlds", world, "--seeds", "1", "--trials", "1", "--workers", "1"]
+    assert main([*command, *flags, "--out", str(out), "--json"]) == 0
+    document = json.loads((out / "benchmark.json").read_text())
+    assert document["bias"] == "map" and document["map_changes"] == {"least_clearance_m": 0.3}
+    assert "`--bias map` with `--map '{\"least_clearance_m\": 0.3}'`" in document["title"]
+    capsys.readouterr()
+    for bad, message in (
+        (["--map", '{"cell_m": 0.1}'], "--map: the map's settings need a bias with a map (--bias map)"),
+        (["--bias", "map", "--map", '{"cells": 1}'], "--map: cells: expected one of arc_depth_m,"),
+        (["--bias", "map", "--map", "0.3"], "--map: expected a JSON object of MapConfig fields, got '0.3'"),
+    ):
+        assert main(["train", "--world", world, *bad, "--trials", "1", "--out", str(tmp_path / "x")]) == 2
+        err = capsys.readouterr().err
+        assert err.startswith(f"error: {message}") and err.count("\n") == 1, err

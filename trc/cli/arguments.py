@@ -70,6 +70,13 @@ def add_bias_argument(parser: argparse.ArgumentParser) -> None:
         help="the bias component: fuzzy (the paper's, default; a resumed run's own) or map (its goal "
         "input from a path planned on the robot's own sonar map)",
     )
+    parser.add_argument(
+        "--map",
+        default=None,
+        metavar="JSON",
+        help="with --bias map: MapConfig fields changed from the defaults (docs/map.md), "
+        'e.g. \'{"least_clearance_m": 0.3}\'',
+    )
 
 
 def add_executor_arguments(parser: argparse.ArgumentParser) -> None:

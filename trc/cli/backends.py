@@ -219,7 +219,7 @@ def train_config_of(args: argparse.Namespace, **fields: Any) -> Any:
     return TrainConfig(
         trials=args.trials,
         no_bias=args.no_bias,
-        bias=bias_config(args.bias or "fuzzy"),
+        bias=bias_config(args.bias or "fuzzy", map_changes=args.map),
         learner=learner_config(args.learner),
         noise=noise,
         noise_seed=noise_seed,

@@ -77,7 +77,7 @@ def run(args: argparse.Namespace) -> int:
 
     world = load_world(args.world)
     records, runs, bias = bias_runs(
-        world, args.trials, args.starts, sim_of(args), bias_config(args.bias or "fuzzy")
+        world, args.trials, args.starts, sim_of(args), bias_config(args.bias or "fuzzy", map_changes=args.map)
     )
     if args.out:
         paths = [plot_bias(world, runs, args.out)]

@@ -125,7 +125,7 @@ def run(args: argparse.Namespace) -> int:
                 ppo_envs=args.ppo_envs,
                 torch_threads=args.torch_threads,
                 sim=sim_of(args),
-                bias=bias_config(args.bias or "fuzzy"),
+                bias=bias_config(args.bias or "fuzzy", map_changes=args.map),
                 settings=args.settings,
                 until_steady=args.until_success,
                 cap=cap,

@@ -37,6 +37,7 @@ from trc.experiment.sweep.naming import run_names
 from trc.experiment.sweep.placement import RunPlace, relative_run_dirs
 from trc.experiment.sweep.records import RECORDS, run_recorded
 from trc.experiment.sweep.reproduce import learner_changes
+from trc.method.map.biases import bias_name, map_settings_changed
 from trc.worlds.difficulty import difficulty
 from trc.worlds.generate import kind_of
 
@@ -350,8 +351,12 @@ def benchmark(
     wall = time.perf_counter() - start
     summary = summarize(records)
     changes = learner_changes(cfg.learner)
+    bias = bias_name(cfg.bias)
+    map_changes = {} if cfg.bias.map is None else map_settings_changed(cfg.bias.map)
     setting = (
         (" with `--no-bias`" if cfg.no_bias else "")
+        + (f" with `--bias {bias}`" if bias != "fuzzy" and not cfg.no_bias else "")
+        + (f" with `--map '{json.dumps(map_changes)}'`" if map_changes and not cfg.no_bias else "")
         + (f" with `--learner '{json.dumps(changes)}'`" if changes else "")
         + (f" with `--noise {cfg.noise.value}`" if cfg.noise.value != "none" else "")
         + (f" with `{' '.join(flags)}`" if (flags := sim_flags(cfg.sim, SimConfig())) else "")
@@ -365,6 +370,8 @@ def benchmark(
         "trials": cfg.trials,
         "seeds": list(range(first_seed, first_seed + seeds)),
         "learner_changes": changes,
+        "bias": bias,
+        "map_changes": map_changes,
         "no_bias": cfg.no_bias,
         "noise": cfg.noise.value,
         "sim": cfg.sim.physics(),

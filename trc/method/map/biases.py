@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+import dataclasses
+import json
+
 from trc.method.bias import BiasConfig
 from trc.method.map.bias import MapConfig
 
@@ -9,12 +12,42 @@ from trc.method.map.bias import MapConfig
 BIASES: dict[str, BiasConfig] = {"fuzzy": BiasConfig(), "map": BiasConfig(map=MapConfig())}
 
 
-def bias_config(name: str, where: str = "--bias") -> BiasConfig:
-    """The ``BiasConfig`` named ``name``; a ``ValueError`` naming the choices otherwise."""
+def bias_config(name: str, where: str = "--bias", map_changes: str | None = None) -> BiasConfig:
+    """The ``BiasConfig`` named ``name``, its map's settings changed by ``map_changes`` (a JSON
+    object of ``MapConfig`` fields, ``--map``; only for a bias with a map); a ``ValueError`` naming
+    the choices or the field otherwise."""
     try:
-        return BIASES[name]
+        cfg = BIASES[name]
     except KeyError:
         raise ValueError(f"{where}: expected one of {', '.join(BIASES)}, got {name!r}") from None
+    if map_changes is None:
+        return cfg
+    if cfg.map is None:
+        raise ValueError(f"--map: the map's settings need a bias with a map (--bias map), got --bias {name}")
+    try:
+        changes = json.loads(map_changes)
+    except json.JSONDecodeError:
+        changes = None
+    if not isinstance(changes, dict):
+        raise ValueError(f"--map: expected a JSON object of MapConfig fields, got {map_changes!r}")
+    names = {f.name for f in dataclasses.fields(MapConfig)}
+    unknown = sorted(set(changes) - names)
+    if unknown:
+        raise ValueError(f"--map: {unknown[0]}: expected one of {', '.join(sorted(names))}")
+    try:
+        return dataclasses.replace(cfg, map=dataclasses.replace(cfg.map, **changes))
+    except (TypeError, ValueError) as exc:
+        raise ValueError(f"--map: {exc}") from None
+
+
+def map_settings_changed(cfg: MapConfig) -> dict[str, object]:
+    """The fields of ``cfg`` that differ from ``MapConfig``'s defaults (what ``--map`` gave)."""
+    default = MapConfig()
+    return {
+        f.name: getattr(cfg, f.name)
+        for f in dataclasses.fields(MapConfig)
+        if getattr(cfg, f.name) != getattr(default, f.name)
+    }
 
 
 def bias_name(cfg: BiasConfig) -> str:
