@@ -6,45 +6,10 @@ critic) and a weight w_j (the mean of the actor's Gaussian search around p_j). E
 is a small pure function named after its equation; ``Learner`` holds the state and plays the
 ``trc.method.controller.Controller`` protocol.
 
-Open points, decided (see the parameters' comments for values):
-
-- Σ is compared with the squared distance of eq. 7, over inputs normalized as depth / 6 m
-  (``depth_scale_m``), heading as the point (cos theta, sin theta) / pi, position / arena size.
-  The heading is eq. 3's theta' taken on the circle: two headings a small angle apart are as far
-  apart as they would be as theta / pi, and +-180 deg are one direction (as theta / pi they would
-  be 2 apart, two distant situations for a robot heading west). So the situation has nine
-  numbers, eq. 3's eight with theta' in two.
-- f(u) falls as the utility rises (Gullapalli's SRV): f(u) = 1 / (1 + exp(k (u - u_0))), so a
-  neuron that expects little punishment searches little.
-- The characteristic eligibility is (s - mu) / sigma (Williams' (s - mu) / sigma^2 blows up as
-  annealing shrinks sigma).
-- After a collision or at the goal the next state's utility is 0. A trial cut off at the step
-  limit bootstraps from the utility of the state it stopped in (the winner's, or where that state
-  is novel the trainer's terms a new neuron would start with), adding no neuron and asking no
-  bias for a state no action follows. With a failure utility (``failure_utility`` < 0) the step
-  limit is a failure as a crash is: u_fail charged to the last neuron, as the count cells count
-  it a failed trial.
-- An error-driven split adds a neuron at the previous situation with the bias component's
-  action there, and the move is the new neuron's from then on (prototype replacement, the goal
-  trials of each neuron and the count cells see it, not the neuron split from); every call of
-  the bias component counts as an intervention. The next situation's winner is the nearest of
-  the neurons there are after the split: where the new neuron is nearer it than the winner found
-  before the split, the new one acts and learns there (it used to be the old neuron, whose centre
-  eq. 13 then pulled into the region just split off it). A situation that is the winner's own centre (a
-  neuron made in this very step) is not split off it, which would only copy the neuron: its
-  utility is updated instead.
-- The eligibility of eqs. 11-12 is taken for the draw the robot drove, s = a - p_j with a
-  clipped to the turn-rate limit, so REINFORCE credits the action that earned the
-  reinforcement.
-- The back-up along a successful trajectory is a backward sweep of the same TD rule, off by
-  default.
-- Prototypes replaced by the actual actions along a trajectory whose R beats R_max get w = 0;
-  a neuron that won several moves of the trajectory takes its last move's action
-  (``replacement``, ``trc.method.learner.replacement``: or their mean).
-- The search (``exploration = "field"``, ``trc.method.learner.search``): every draw of eq. 6 is
-  s ~ N(w_j, sigma), its standard normal read from one smooth random field over the arena drawn
-  once per trial, so a trial tries one alternative route. The paper draws s afresh every move
-  (``exploration = "step"``, the preset ``paper``).
+The open points of the paper as this learner decides them (the situation's scales and the heading
+on the circle, f(u), the eligibility, the step limit, the split and its winner, the back-up, the
+prototype replacement, the search) are in ``docs/learner.md``, "The paper's open points, decided";
+each parameter's comment gives its value.
 
 How the defaults were measured, and what the options off by default did, is in
 ``docs/learner.md``.
@@ -63,7 +28,7 @@ from hal import Pose
 from trc.method.learner.actor import ACTOR_UPDATES
 from trc.method.learner.anneal import ANNEAL_SCHEDULES, Anneal
 from trc.method.learner.config import LearnerConfig
-from trc.method.learner.network import Network, count_grid
+from trc.method.learner.network import Network, count_cells, count_grid, learner_bytes
 from trc.method.learner.replacement import REPLACEMENTS
 from trc.method.learner.rules import (
     SEARCH_FLOOR_RPS,
@@ -73,7 +38,7 @@ from trc.method.learner.rules import (
     utility_update,
     weight_update,
 )
-from trc.method.learner.search import make_search, search_bytes
+from trc.method.learner.search import make_search
 from trc.method.learner.situations import SITUATIONS, Situation
 from trc.method.memory import check_fits
 from trc.method.observation import Array, Indices, Observation
@@ -109,18 +74,6 @@ class Step:
     action: float  # the actual (clipped) turn rate a = p_j + s [rad/s]
     r: float = 0.0  # the reinforcement the move earned
     cell: tuple[int, int] = (0, 0)  # the count cell of the estimated position (count_gain)
-
-
-def count_cells(cfg: LearnerConfig, arena: tuple[float, float]) -> float:
-    """How many cells the failure counts have over ``arena`` [m] (``count_grid``'s, about), known
-    for any arena before anything is made."""
-    return max(1.0, arena[0] / cfg.count_cell_m + 1) * max(1.0, arena[1] / cfg.count_cell_m + 1)
-
-
-def learner_bytes(cfg: LearnerConfig, arena: tuple[float, float]) -> float:
-    """The memory [B] a ``Learner`` needs for ``arena`` [m] beyond its network: its failure
-    counts (8 bytes a cell of ``count_cell_m``) and its search's arrays (``search_bytes``)."""
-    return 8.0 * count_cells(cfg, arena) + search_bytes(cfg, arena)
 
 
 class Learner:

@@ -5,11 +5,16 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from trc.method.learner.rules import N_INPUTS
+from trc.method.learner.search import search_bytes
 from trc.method.observation import Array
+
+if TYPE_CHECKING:
+    from trc.method.learner.config import LearnerConfig
 
 
 def _centres(capacity: int, n_inputs: int = N_INPUTS) -> Array:
@@ -128,3 +133,15 @@ class Network:
 def count_grid(arena: tuple[float, float], cell_m: float) -> tuple[int, int]:
     """Cells along x and y of the arena [m] in squares of ``cell_m`` [m]."""
     return max(1, math.ceil(arena[0] / cell_m)), max(1, math.ceil(arena[1] / cell_m))
+
+
+def count_cells(cfg: LearnerConfig, arena: tuple[float, float]) -> float:
+    """How many cells the failure counts have over ``arena`` [m] (``count_grid``'s, about), known
+    for any arena before anything is made."""
+    return max(1.0, arena[0] / cfg.count_cell_m + 1) * max(1.0, arena[1] / cfg.count_cell_m + 1)
+
+
+def learner_bytes(cfg: LearnerConfig, arena: tuple[float, float]) -> float:
+    """The memory [B] a ``Learner`` needs for ``arena`` [m] beyond its network: its failure
+    counts (8 bytes a cell of ``count_cell_m``) and its search's arrays (``search_bytes``)."""
+    return 8.0 * count_cells(cfg, arena) + search_bytes(cfg, arena)
