@@ -671,7 +671,7 @@ def test_a_time_out_frees_its_cone_only_as_far_as_it_is_trusted() -> None:
 def test_a_diagonal_wall_one_cell_thick_is_not_crossed_between_its_cells() -> None:
     geo = GridGeometry((0.0, 0.0), 0.1, (30, 30))
     occupied = np.eye(30, dtype=bool)[::-1]  # a wall from (0, 3) m to (3, 0) m, cells touching at corners
-    bare = MapConfig(margin_m=0.0, clearance_m=0.0, least_clearance_m=0.0, inflation_m=0.0)
+    bare = MapConfig(margin_m=0.0, clearance_m=0.0, inflation_m=0.0)
     plan = Plan(geo, (2.55, 2.55), cell_costs(occupied, bare), GridGraph(geo.shape))
     # the only ways are through the wall's cells or between two of them: both cost a blocked cell's
     assert plan.cost_to_goal[2, 2] >= BLOCKED_COST * 0.1
@@ -689,9 +689,12 @@ def test_the_plan_narrows_its_clearance_only_where_the_wide_one_leaves_no_way() 
     spec = RobotSpec.from_urdf()
     narrow = MapConfig(margin_m=0.0, clearance_m=0.4, least_clearance_m=0.3)
     assert narrow.clearances == (0.4, 0.3) and MapConfig().clearances == (0.35,)
-    assert MapConfig(clearance_m=0.2, least_clearance_m=0.35).clearances == (0.2,)
-    with pytest.raises(ValueError, match="least_clearance_m: expected 0 to 5 m"):
-        MapConfig(least_clearance_m=-0.1)
+    assert MapConfig(clearance_m=0.45).clearances == (0.45,)  # never narrowed unless asked
+    for bad in (-0.1, 0.4):
+        with pytest.raises(ValueError, match=r"least_clearance_m: expected 0 to clearance_m \(0.35 m\) or none"):
+            MapConfig(least_clearance_m=bad)
+    with pytest.raises(ValueError, match="corridor_m: expected more than what the narrower plan gives up"):
+        MapConfig(clearance_m=0.9, least_clearance_m=0.3)  # the corridor would be 0.45 - 0.6 m wide
     # openings of 7 and 21 cells in a wall one cell thick: 0.35 m and 1.05 m from the middle
     # cell's centre to the sides' edges
     for cells, clearance in ((7, 0.3), (21, 0.4)):
@@ -751,7 +754,11 @@ def test_the_map_s_settings_are_changed_by_map_and_kept_by_the_run(tmp_path: Pat
     assert "`--bias map` with `--map '{\"least_clearance_m\": 0.3}'`" in document["title"]
     capsys.readouterr()
     for bad, message in (
-        (["--map", '{"cell_m": 0.1}'], "--map: the map's settings need a bias with a map (--bias map)"),
+        (["--map", '{"cell_m": 0.1}'], "--map: the map's settings need a bias with a map: expected --bias map"),
+        (
+            ["--bias", "fuzzy", "--map", '{"cell_m": 0.1}'],
+            "--map: the map's settings need a bias with a map: expected --bias map with it, got --bias fuzzy",
+        ),
         (["--bias", "map", "--map", '{"cells": 1}'], "--map: cells: expected one of arc_depth_m,"),
         (["--bias", "map", "--map", "0.3"], "--map: expected a JSON object of MapConfig fields, got '0.3'"),
     ):

@@ -216,6 +216,8 @@ def train_config_of(args: argparse.Namespace, **fields: Any) -> Any:
     from trc.method.map.biases import bias_config
 
     noise, noise_seed = noise_of(args)
+    if getattr(args, "map", None) is not None and args.bias is None:
+        raise ValueError("--map: the map's settings need a bias with a map: expected --bias map with it")
     return TrainConfig(
         trials=args.trials,
         no_bias=args.no_bias,

@@ -86,7 +86,11 @@ def bias_of(method: Method, options: RunOptions) -> BiasConfig:
     """The bias ``method`` learns with: its own, or the comparison's."""
     from trc.method.map.biases import bias_config
 
-    return options.bias if method.bias is None else bias_config(method.bias)
+    if method.bias is None:
+        return options.bias
+    own = bias_config(method.bias)
+    # the comparison's map settings (--map) where the method's bias has a map as well
+    return own if own.map is None or options.bias.map is None else options.bias
 
 
 @dataclass(frozen=True)

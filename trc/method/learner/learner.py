@@ -24,7 +24,6 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from hal import Pose
 from trc.method.learner.actor import ACTOR_UPDATES
 from trc.method.learner.anneal import ANNEAL_SCHEDULES, Anneal
 from trc.method.learner.config import LearnerConfig
@@ -137,11 +136,6 @@ class Learner:
     def situation_of(self, obs: Observation) -> Array:
         return self.situation(obs)
 
-    def waypoint(self, pose: Pose) -> tuple[float, float] | None:
-        """Where the bias steers from ``pose`` [m], where it plans (a bias on the robot's own map);
-        else ``None``."""
-        waypoint = getattr(self.bias, "waypoint", None)
-        return None if waypoint is None else waypoint(pose)  # type: ignore[no-any-return]
 
     def _ask_bias(self, obs: Observation) -> float:
         self.bias_calls += 1

@@ -56,6 +56,12 @@ class MapConfig(PlannerConfig):
             raise ValueError(f"MapConfig.passage: expected one of {expected}, got {self.passage!r}")
         if not 0 < self.corridor_m <= 5:
             raise ValueError(f"MapConfig.corridor_m: expected more than 0 to 5 m, got {self.corridor_m!r}")
+        narrowed = self.clearance_m - min(self.clearances)  # what the corridor gives up with the plan
+        if not self.corridor_m > narrowed:
+            raise ValueError(
+                f"MapConfig.corridor_m: expected more than what the narrower plan gives up of the "
+                f"clearance ({narrowed:g} m: clearance_m less least_clearance_m), got {self.corridor_m!r}"
+            )
         check_within(self, ("clear_d_a", 0.0, 1.0, "0 to 1"))
 
     def make_bias(

@@ -23,7 +23,10 @@ def bias_config(name: str, where: str = "--bias", map_changes: str | None = None
     if map_changes is None:
         return cfg
     if cfg.map is None:
-        raise ValueError(f"--map: the map's settings need a bias with a map (--bias map), got --bias {name}")
+        raise ValueError(
+            "--map: the map's settings need a bias with a map: expected --bias map with it, "
+            f"got --bias {name}"
+        )
     try:
         changes = json.loads(map_changes)
     except json.JSONDecodeError:

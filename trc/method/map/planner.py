@@ -43,8 +43,8 @@ class PlannerConfig(GridConfig):
 
     clearance_m: float = 0.35  # obstacles grown by this for planning (half the robot's width + 5 cm) [m]
     # where the plan with ``clearance_m`` finds no way that keeps it, the plan is made again with
-    # this one (the narrowest the robot passes: its half width) if it is the narrower [m]
-    least_clearance_m: float = 0.35
+    # this narrower one (e.g. 0.3, the robot's half width); None: clearance_m, never narrowed [m]
+    least_clearance_m: float | None = None
     grown_cost: float = 30.0  # cost per metre inside the grown margin, relative to free space's 1 [1]
     # beyond the clearance the cost falls from inflation_share x grown_cost to 1 at inflation_m
     # (quadratically; a path keeps to the middle of a passage and meets it straight on); 0: none
@@ -61,13 +61,21 @@ class PlannerConfig(GridConfig):
                 f"{self.inflation_m!r}, {self.inflation_share!r}"
             )
         check_within(self, ("clearance_m", 0.0, 5.0, "0 to 5 m"))
-        check_within(self, ("least_clearance_m", 0.0, 5.0, "0 to 5 m"))
+        least = self.least_clearance_m
+        if least is not None and not (
+            isinstance(least, int | float) and not isinstance(least, bool) and 0 <= least <= self.clearance_m
+        ):
+            raise ValueError(
+                f"{name}.least_clearance_m: expected 0 to clearance_m ({self.clearance_m:g} m) or none, "
+                f"got {least!r}"
+            )
 
     @property
     def clearances(self) -> tuple[float, ...]:
         """The clearances a plan is made with, widest first [m]."""
-        if self.least_clearance_m < self.clearance_m:
-            return (self.clearance_m, self.least_clearance_m)
+        least = self.least_clearance_m
+        if least is not None and least < self.clearance_m:
+            return (self.clearance_m, float(least))
         return (self.clearance_m,)
 
 
@@ -223,10 +231,11 @@ class Plan:
 
     def squeezed(self, start: tuple[float, float], grown_cost: float) -> bool:
         """Whether the path from ``start`` runs through a grown margin (a cell of ``grown_cost`` or
-        more) after it has left the one ``start`` may lie in: no way keeps the clearance."""
+        more) between the margins ``start`` and the goal may lie in: no way keeps the clearance
+        (a goal near a wall is no squeeze)."""
         along = self.cost.reshape(-1)[np.array(self.path_cells(start))] >= grown_cost
-        left = np.flatnonzero(~along)
-        return bool(left.size and along[left[0] :].any())
+        free = np.flatnonzero(~along)
+        return bool(free.size and along[free[0] : free[-1] + 1].any())
 
     def clear_between(self, pose: Pose, point: tuple[float, float]) -> bool:
         """Whether the straight way from ``pose`` to ``point`` [m] crosses only cells of cost 1
