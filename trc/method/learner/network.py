@@ -5,16 +5,21 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from trc.method.learner.rules import N_INPUTS
+from trc.method.learner.search import search_bytes
 from trc.method.observation import Array
 
+if TYPE_CHECKING:
+    from trc.method.learner.config import LearnerConfig
 
-def _centres(capacity: int) -> Array:
-    """Room for ``capacity`` centres, column-major (``Network``)."""
-    return np.zeros((capacity, N_INPUTS), order="F")
+
+def _centres(capacity: int, n_inputs: int = N_INPUTS) -> Array:
+    """Room for ``capacity`` centres of ``n_inputs`` numbers, column-major (``Network``)."""
+    return np.zeros((capacity, n_inputs), order="F")
 
 
 @dataclass
@@ -38,11 +43,12 @@ class Network:
     def from_arrays(
         cls, centres: Array, prototypes: Array, utilities: Array, weights: Array, goal_trials: Array
     ) -> Network:
-        """A network holding the given neurons (as saved in a checkpoint)."""
+        """A network holding the given neurons (as saved in a checkpoint; the situation's size is
+        the centres')."""
         n = len(prototypes)
         capacity = max(64, 1 << max(n - 1, 0).bit_length())
         net = cls(
-            _centres(capacity),
+            _centres(capacity, np.shape(centres)[1]),
             np.zeros(capacity),
             np.zeros(capacity),
             np.zeros(capacity),
@@ -62,11 +68,21 @@ class Network:
             net.sq_norms[j] = float(c @ c)
         return net
 
+    @classmethod
+    def empty(cls, n_inputs: int = N_INPUTS) -> Network:
+        """A network of no neurons for situations of ``n_inputs`` numbers."""
+        return cls(centres=_centres(64, n_inputs))
+
+    @property
+    def n_inputs(self) -> int:
+        """The numbers of a situation (of a centre)."""
+        return int(self.centres.shape[1])
+
     def add(self, c: Array, p: float, u: float) -> int:
         """A new neuron (c, p, u, w = 0); its index."""
         if self.size == len(self.prototypes):
             grow = len(self.prototypes)
-            centres = _centres(2 * grow)
+            centres = _centres(2 * grow, self.n_inputs)
             centres[:grow] = self.centres
             self.centres = centres
             for name in ("prototypes", "utilities", "weights", "sq_norms", "goal_trials"):
@@ -117,3 +133,15 @@ class Network:
 def count_grid(arena: tuple[float, float], cell_m: float) -> tuple[int, int]:
     """Cells along x and y of the arena [m] in squares of ``cell_m`` [m]."""
     return max(1, math.ceil(arena[0] / cell_m)), max(1, math.ceil(arena[1] / cell_m))
+
+
+def count_cells(cfg: LearnerConfig, arena: tuple[float, float]) -> float:
+    """How many cells the failure counts have over ``arena`` [m] (``count_grid``'s, about), known
+    for any arena before anything is made."""
+    return max(1.0, arena[0] / cfg.count_cell_m + 1) * max(1.0, arena[1] / cfg.count_cell_m + 1)
+
+
+def learner_bytes(cfg: LearnerConfig, arena: tuple[float, float]) -> float:
+    """The memory [B] a ``Learner`` needs for ``arena`` [m] beyond its network: its failure
+    counts (8 bytes a cell of ``count_cell_m``) and its search's arrays (``search_bytes``)."""
+    return 8.0 * count_cells(cfg, arena) + search_bytes(cfg, arena)
