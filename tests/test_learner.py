@@ -808,9 +808,10 @@ def test_the_plan_situation_adds_the_waypoint_s_bearing_and_a_changed_plan_is_no
     assert paper.situation_of(o).shape == (N_INPUTS,)
 
 
-def test_the_plan_situation_without_a_planning_bias_points_at_the_goal() -> None:
-    learner = make_learner(situation="plan")
-    x = learner.situation_of(obs(theta=0.5))  # the goal 0.5 rad left of the heading east
-    assert x[N_INPUTS:] == pytest.approx([0.5 / math.pi * math.cos(0.5), 0.5 / math.pi * math.sin(0.5)])
+def test_the_plan_situation_without_a_planning_bias_is_eq3() -> None:
+    plan, paper = make_learner(situation="plan"), make_learner()
+    o = obs(theta=0.5)
+    assert plan.situation_of(o) == pytest.approx(paper.situation_of(o))
+    assert plan.situation_of(o).shape == (N_INPUTS,)
     with pytest.raises(ValueError, match="situation"):
         LearnerConfig(situation="map")

@@ -30,6 +30,7 @@ from trc.experiment.atomic import write_bytes, write_text
 from trc.method.learner.config import LearnerConfig
 from trc.method.learner.learner import Learner
 from trc.method.learner.network import Network, count_grid
+from trc.method.learner.rules import N_INPUTS
 from trc.method.learner.search import make_search
 from trc.method.learner.situations import situation_size
 
@@ -211,11 +212,11 @@ def restore(directory: str | Path, learner: Learner) -> dict[str, Any]:
         raise CheckpointError(f"{npz}: damaged: {exc}") from None
     if fields["centres"].shape[0] != n:
         raise CheckpointError(f"{npz}: expected {n} neurons, got {fields['centres'].shape[0]}")
-    inputs = situation_size(cfg.situation)
+    inputs = situation_size(cfg.situation, getattr(learner.bias, "waypoint", None) is not None)
     if fields["centres"].ndim != 2 or fields["centres"].shape[1] != inputs:
         raise CheckpointError(
             f"{npz}: centres: expected {inputs} inputs per neuron (eq. 3, the heading as cos and sin"
-            f"{'' if cfg.situation == 'paper' else ', the bearing of the plan as cos and sin'}), "
+            f"{'' if inputs == N_INPUTS else ', the bearing of the plan as cos and sin'}), "
             f"got shape {fields['centres'].shape}"
         )
     cells = count_grid(learner.arena, cfg.count_cell_m)

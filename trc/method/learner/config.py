@@ -70,9 +70,9 @@ class LearnerConfig:
     replacement: str = "last"
     max_turn_rate_rps: float = math.pi / 9  # actions are clipped to +- this [rad/s]
     depth_scale_m: float = 6.0  # D' = D / this in the situation of eq. 3 [m]
-    # what the learner sees (``learner.situations``): "paper", eq. 3; or "plan", eq. 3 and the
-    # bearing psi of where the bias steers (its waypoint on the robot's own map), so that a plan the
-    # map changed makes a novel situation and the bias is asked
+    # what the learner sees (``learner.situations``): "paper", eq. 3; or "plan", eq. 3 and, where the
+    # bias plans (its waypoint on the robot's own map), the bearing psi of where it steers, so that a
+    # plan the map changed makes a novel situation and the bias is asked
     situation: str = "paper"
     plan_weight: float = 0.5  # k: psi enters as (cos psi, sin psi) k / pi with situation "plan" [1]
 

@@ -8,9 +8,10 @@ object chosen by name, which makes the situation vector of an observation.
   own map (``trc.method.map.bias.MapBias``, anything with ``waypoint(pose)``) psi points at its
   waypoint, so a plan the map has changed makes a novel situation where the depths, the heading
   and the position are as they were, and the bias is asked there (eq. 7, the distance-driven
-  neuron). With a bias that plans nothing, psi points at the goal (the heading plus the goal's
-  angle), a function of the position. The bearing, not the angle from the heading: turning the
-  robot changes the heading, which eq. 3 has already; the bearing changes where the plan does.
+  neuron). With a bias that plans nothing (the paper's) it is eq. 3 alone, nine numbers: the
+  goal's bearing would be a function of the position. The bearing, not the angle from the
+  heading: turning the robot changes the heading, which eq. 3 has already; the bearing changes
+  where the plan does.
   A weight of 0.5 makes a change of the bearing of about 25 degrees novel by itself at Σ = 0.005
   ((2 sin(psi / 2) 0.5 / pi)^2 = Σ), and a plan turned round (180 degrees) 20 Σ away.
 """
@@ -52,21 +53,19 @@ class PaperSituation:
 
 
 class PlanSituation:
-    """Eq. 3 and the bearing psi of the bias's waypoint (``waypoint``; where it is ``None``, of the
-    goal) as (cos psi, sin psi) ``weight`` / pi."""
+    """Eq. 3 and the bearing psi of the bias's waypoint (``waypoint``) as (cos psi, sin psi)
+    ``weight`` / pi."""
 
     size = N_INPUTS + 2
 
     def __init__(
-        self, arena: tuple[float, float], depth_scale_m: float, weight: float, waypoint: Waypoint | None
+        self, arena: tuple[float, float], depth_scale_m: float, weight: float, waypoint: Waypoint
     ) -> None:
         self.arena, self.depth_scale_m, self.weight, self.waypoint = arena, depth_scale_m, weight, waypoint
 
     def bearing(self, obs: Observation) -> float:
         """psi [rad]: the bearing from the estimated position to where the bias steers."""
         p = obs.pose
-        if self.waypoint is None:
-            return p.theta + obs.theta
         wx, wy = self.waypoint(p)
         return math.atan2(wy - p.y, wx - p.x)
 
@@ -92,13 +91,19 @@ class SituationSettings(Protocol):
 #: learner's settings and the bias's waypoint from a pose (``None`` for a bias that plans nothing).
 SITUATIONS: dict[str, Callable[[tuple[float, float], SituationSettings, Waypoint | None], Situation]] = {
     "paper": lambda arena, cfg, waypoint: PaperSituation(arena, cfg.depth_scale_m),
-    "plan": lambda arena, cfg, waypoint: PlanSituation(arena, cfg.depth_scale_m, cfg.plan_weight, waypoint),
+    "plan": lambda arena, cfg, waypoint: (
+        PaperSituation(arena, cfg.depth_scale_m)
+        if waypoint is None
+        else PlanSituation(arena, cfg.depth_scale_m, cfg.plan_weight, waypoint)
+    ),
 }
 
 
-def situation_size(name: str) -> int:
-    """The numbers of the situation ``name`` (a checkpoint's centres have as many)."""
-    return SITUATIONS[name]((1.0, 1.0), _Sizing(), None).size
+def situation_size(name: str, plans: bool) -> int:
+    """The numbers of the situation ``name`` for a bias that ``plans`` (has a waypoint) or not (a
+    checkpoint's centres have as many)."""
+    waypoint = (lambda pose: (0.0, 0.0)) if plans else None
+    return SITUATIONS[name]((1.0, 1.0), _Sizing(), waypoint).size
 
 
 class _Sizing:
