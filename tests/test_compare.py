@@ -466,3 +466,22 @@ def test_a_median_leaves_out_none_and_nan_wherever_they_stand() -> None:
     for values in ([1.0, nan, 3.0], [nan, 1.0, 3.0], [1.0, 3.0, nan], [None, 3.0, nan, 1.0]):
         assert median(values) == 2.0
     assert median([nan, None]) is None
+
+
+def test_a_comparison_resumed_after_the_tuned_figures_changed_is_refused(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """A baseline's record keeps a digest of the hyperparameters its settings' name stood for; when
+    the tuned figures change, the records are refused rather than mixed with runs of the new."""
+    pytest.importorskip("stable_baselines3")
+    from trc.baselines import hyperparams
+
+    world = WORLDS_DIR / "open.toml"
+    chosen = methods(["sac"], [1])
+    doc = compare([world], tmp_path, seeds=1, trials=2, chosen=chosen, executor=LocalExecutor(1))
+    (record,) = doc["records"]
+    assert len(record["hyperparameters"]) == 16
+    assert compare([world], tmp_path, seeds=1, trials=2, chosen=chosen, executor=LocalExecutor(1))["jobs_run"] == 0
+    monkeypatch.setitem(hyperparams.TUNED_CHANGES, "sac", {**hyperparams.TUNED_CHANGES["sac"], "gamma": 0.99})
+    with pytest.raises(ValueError, match="hyperparameters: the record has '[0-9a-f]{16}', this comparison '"):
+        compare([world], tmp_path, seeds=1, trials=2, chosen=chosen, executor=LocalExecutor(1))

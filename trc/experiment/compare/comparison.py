@@ -37,7 +37,7 @@ from hal.world import recorded_path
 from trc.envs.steady import first_steady
 from trc.experiment.atomic import write_text
 from trc.experiment.compare.figure import figure
-from trc.experiment.compare.methods import Method, RunOptions, bias_of, method_named, methods
+from trc.experiment.compare.methods import Method, RunOptions, SB3Method, bias_of, method_named, methods
 from trc.experiment.compare.report import markdown
 from trc.experiment.compare.summary import ratios, summarize
 from trc.experiment.progress import Progress
@@ -165,6 +165,8 @@ def compare(
             expected["world_sha256"] = digests[r["world"]]
         if "updates" in r:  # an RL baseline's: its hyperparameters and its reward
             expected.update(settings=options.settings, reward="navigation")
+            if isinstance(named, SB3Method):
+                expected["hyperparameters"] = named.hyperparameters(options)
         # records made before these were recorded: the 240 Hz physics, the paper's bias, a fixed
         # budget, and for the RL baselines SB3's defaults on the paper's reward
         legacy = {
@@ -173,6 +175,7 @@ def compare(
             "until_steady": False,
             "settings": "sb3",
             "reward": "paper",
+            "hyperparameters": "unrecorded",
         }
         check_record(path, {**legacy, **r}, expected, "this comparison")
     chosen = list(chosen if chosen is not None else methods())

@@ -210,6 +210,12 @@ class SB3Method:
 
         return available()
 
+    def hyperparameters(self, options: RunOptions) -> str:
+        """``settings_digest`` of the hyperparameters its runs are made with under ``options``."""
+        from trc.baselines.sb3 import BaselineConfig
+
+        return settings_digest(BaselineConfig(self.algo, 1, settings=options.settings).algorithm_params())
+
     def run(self, world: World, seed: int, trials: int, run_dir: Path, options: RunOptions) -> dict[str, Any]:
         from trc.baselines.sb3 import BaselineConfig, run_baseline
 
@@ -241,8 +247,19 @@ class SB3Method:
             "shortest_m": g["shortest_path_m"],
             "reward": self.reward,
             "settings": options.settings,
+            # the figures the settings' name stood for when the run was made
+            "hyperparameters": self.hyperparameters(options),
             "steps_per_s": result.env_steps / result.train_s if result.train_s > 0 else None,
         }
+
+
+def settings_digest(params: dict[str, Any]) -> str:
+    """A short SHA-256 of an algorithm's hyperparameters (a record's ``hyperparameters``): a
+    comparison resumed after the tuned figures changed is refused, not mixed with the new."""
+    import hashlib
+    import json
+
+    return hashlib.sha256(json.dumps(params, sort_keys=True, default=str).encode()).hexdigest()[:16]
 
 
 LEARNERS: tuple[Method, ...] = (
