@@ -728,7 +728,8 @@ def test_a_run_that_sees_the_plan_resumes_as_it_would_have_gone_on(tmp_path: Pat
     n = whole.learner.net.size
     assert np.array_equal(whole.learner.net.centres[:n], resumed.learner.net.centres[:n])
     # a checkpoint of nine inputs per neuron is no network of the plan's situation
-    train(paper_world, tmp_path / "paper", dataclasses.replace(MAP_RUN, trials=1), sim_factory())
+    eq3 = dataclasses.replace(MAP_RUN, trials=1, learner=LearnerConfig(situation="paper"))
+    train(paper_world, tmp_path / "paper", eq3, sim_factory())
     meta = tmp_path / "paper" / checkpoint.META
     doc = json.loads(meta.read_text())
     doc["learner"]["situation"] = "plan"
@@ -765,3 +766,26 @@ def test_the_map_s_settings_are_changed_by_map_and_kept_by_the_run(tmp_path: Pat
         assert main(["train", "--world", world, *bad, "--trials", "1", "--out", str(tmp_path / "x")]) == 2
         err = capsys.readouterr().err
         assert err.startswith(f"error: {message}") and err.count("\n") == 1, err
+
+
+def test_a_run_from_before_the_plan_s_situation_resumes_with_eq3_s(tmp_path: Path, capsys) -> None:
+    """A map run recorded before ``LearnerConfig.situation`` existed saw eq. 3 alone; resumed
+    without ``--learner`` it goes on so (the run's own learner settings), though the default is now
+    the plan's situation; with another ``--learner`` it is refused with one line."""
+    world = str(WORLDS_DIR / "open.toml")
+    run = tmp_path / "old"
+    base = ["train", "--world", world, "--bias", "map", "--no-figures", "--out", str(run)]
+    assert main([*base, "--trials", "1", "--learner", '{"situation": "paper"}']) == 0
+    meta = run / "learner.json"
+    doc = json.loads(meta.read_text())
+    del doc["learner"]["situation"], doc["learner"]["plan_weight"]  # as a run of before
+    meta.write_text(json.dumps(doc))
+    assert LearnerConfig().situation == "plan"
+    assert main(["train", "--world", world, "--resume", str(run), "--trials", "2", "--no-figures"]) == 0
+    assert json.loads(meta.read_text())["learner"]["situation"] == "paper"
+    assert json.loads(meta.read_text())["trials_done"] == 2
+    capsys.readouterr()
+    argv = ["train", "--world", world, "--resume", str(run), "--trials", "3", "--no-figures"]
+    assert main([*argv, "--learner", '{"situation": "plan"}']) == 2
+    err = capsys.readouterr().err
+    assert "learner: the run has {situation: 'paper'}, resumed with {situation: 'plan'}" in err, err

@@ -100,6 +100,19 @@ def run_bias(out: Path, default: BiasConfig) -> BiasConfig:
     return default if run is None else run.bias
 
 
+def run_learner(out: Path, default: Any) -> Any:
+    """The learner's settings of the run in ``out`` (its checkpoint's; a field it predates as it
+    was then), or ``default`` where there is none to read."""
+    from trc.experiment.run import checkpoint
+    from trc.method.learner.config import UNRECORDED_LEARNER, LearnerConfig
+
+    try:
+        fields = checkpoint.read_meta(out).get("learner")
+        return default if not isinstance(fields, dict) else LearnerConfig(**{**UNRECORDED_LEARNER, **fields})
+    except (checkpoint.CheckpointError, TypeError, ValueError):
+        return default  # a damaged run is refused by the resume itself
+
+
 def run_trials(args: argparse.Namespace, out: Path) -> int:
     """How many trials the run in ``out`` is to have in all: ``--trials``; without it, a resumed
     run's own (a note where its checkpoint, of an older trc, does not record them), else 50."""
@@ -133,6 +146,8 @@ def run(args: argparse.Namespace) -> int:
         cfg = dataclasses.replace(cfg, bias=run_bias(out, cfg.bias))
     if args.resume and (recorded := recorded_run(out)) is not None:  # and its own physics
         cfg = dataclasses.replace(cfg, sim=sim_of(args, recorded.sim))
+        if args.learner == "{}":  # and its own learner's settings, where --learner says none
+            cfg = dataclasses.replace(cfg, learner=run_learner(out, cfg.learner))
     factory = robot_factory(args, gui=args.gui, sim=cfg.sim)
     with run_lock(out):  # held over the trials, the evaluation and the figures
         result = train(

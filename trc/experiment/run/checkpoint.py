@@ -27,7 +27,7 @@ from typing import Any
 import numpy as np
 
 from trc.experiment.atomic import write_bytes, write_text
-from trc.method.learner.config import LearnerConfig
+from trc.method.learner.config import UNRECORDED_LEARNER, LearnerConfig
 from trc.method.learner.learner import Learner
 from trc.method.learner.network import Network, count_grid
 from trc.method.learner.rules import N_INPUTS
@@ -192,7 +192,7 @@ def restore(directory: str | Path, learner: Learner) -> dict[str, Any]:
     if hashlib.sha256(data).hexdigest() != meta.get("npz_sha256"):
         raise CheckpointError(f"{npz}: damaged or not the one {META} describes (checksum differs)")
     where = directory / META
-    learner_fields = require(meta, "learner", "dict", where)
+    learner_fields = {**UNRECORDED_LEARNER, **require(meta, "learner", "dict", where)}
     n = require(meta, "neurons", "int", where)
     trials = require(meta, "trials_done", "int", where)
     goals = require(meta, "goal_trials", "int", where)

@@ -14,7 +14,7 @@ from hal.world import recorded_path
 from trc.experiment.run import checkpoint
 from trc.experiment.run.config import TrainConfig
 from trc.method.bias import BiasConfig
-from trc.method.learner.config import LearnerConfig
+from trc.method.learner.config import UNRECORDED_LEARNER, LearnerConfig
 from trc.method.trainer import TrainerConfig
 
 #: The physics of a run whose checkpoint names none (format 3 without "sim"): 240 Hz, 50 iterations.
@@ -158,7 +158,7 @@ def check_same_run(
         )
         raise ValueError(f"{meta_path}: world: {what}")
     for key, have_dict, want_dict in (
-        ("learner", meta.get("learner"), dataclasses.asdict(cfg.learner)),
+        ("learner", {**UNRECORDED_LEARNER, **(meta.get("learner") or {})}, dataclasses.asdict(cfg.learner)),
         ("trainer", dataclasses.asdict(run.trainer), dataclasses.asdict(cfg.trainer)),
         ("bias", dataclasses.asdict(run.bias), dataclasses.asdict(cfg.bias)),
         ("sim", run.sim.physics(), cfg.sim.physics()),

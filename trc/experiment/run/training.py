@@ -138,9 +138,10 @@ def train(
                     f"{meta_path}: missing, though {' and '.join(present)} hold a run: its checkpoint is "
                     "lost, so it cannot be resumed (move the files away to start afresh)"
                 )
-            meta = checkpoint.restore(out, learner)
+            meta = checkpoint.read_meta(out)  # the run's settings checked before its network is read
             run = RunInfo.from_meta(meta, meta_path)
             check_same_run(meta_path, meta, run, world, cfg)
+            meta = checkpoint.restore(out, learner)
             rows = resumed_rows(out / CSV, run.trials_recorded)
             check_trajectories(out, run.trials_recorded)
         else:

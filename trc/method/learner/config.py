@@ -31,6 +31,10 @@ _BOUNDS: dict[str, tuple[float, float, str]] = {
 }
 
 
+#: What a run recorded before a field existed had of it: the situation was eq. 3's alone.
+UNRECORDED_LEARNER: dict[str, object] = {"situation": "paper", "plan_weight": 0.5}
+
+
 @dataclass(frozen=True)
 class LearnerConfig:
     """Parameters of the learner, with the paper's symbols."""
@@ -73,7 +77,7 @@ class LearnerConfig:
     # what the learner sees (``learner.situations``): "paper", eq. 3; or "plan", eq. 3 and, where the
     # bias plans (its waypoint on the robot's own map), the bearing psi of where it steers, so that a
     # plan the map changed makes a novel situation and the bias is asked
-    situation: str = "paper"
+    situation: str = "plan"
     plan_weight: float = 0.5  # k: psi enters as (cos psi, sin psi) k / pi with situation "plan" [1]
 
     def __post_init__(self) -> None:
