@@ -6,7 +6,8 @@ Usage::
     trc benchmark --worlds suite --seeds 3 --sonar specular --out runs/sonar/specular_fuzzy
     (and the same with --bias map: runs/sonar/ideal_map, runs/sonar/specular_map)
     (and the four again on the shipped worlds: --worlds hal/worlds/*.toml --out runs/sonar_shipped/...)
-    python experiments/sonar_transfer.py --runs runs/sonar runs/sonar_shipped --out docs/sonar
+    python experiments/sonar_transfer.py --runs runs/sonar runs/sonar_shipped \\
+        --labels suite "shipped worlds" --out docs/sonar
 
 For each bias (the paper's fuzzy one and the map bias), from two benchmarks of the same worlds and
 seeds, one trained with the ideal sonar and one with the specular one (``hal.simconfig.SonarModel``):
@@ -118,11 +119,15 @@ def main(argv: list[str] | None = None) -> int:
         default=[Path("runs/sonar")],
         help="directories of the four benchmarks each (ideal_fuzzy, ideal_map, specular_fuzzy, specular_map)",
     )
+    parser.add_argument("--labels", nargs="+", help="a name for each of --runs (default: its directory)")
     parser.add_argument("--out", type=Path, default=Path("docs/sonar"))
     args = parser.parse_args(argv)
+    labels = args.labels or [r.name for r in args.runs]
+    if len(labels) != len(args.runs):
+        parser.error(f"--labels: expected one for each of the {len(args.runs)} --runs, got {len(labels)}")
     specular = SonarModel(mode=SonarMode.SPECULAR)
     table: dict[str, Any] = {}
-    for runs in args.runs:
+    for runs, label in zip(args.runs, labels, strict=True):
         for bias in ("fuzzy", "map"):
             ideal, real = records_of(runs / f"ideal_{bias}"), records_of(runs / f"specular_{bias}")
             for group in (ideal, real):
@@ -140,7 +145,7 @@ def main(argv: list[str] | None = None) -> int:
                 name: sum(bias_by_trial(f, bias, dataclasses.replace(sim, sonar=m)) for f in files.values())
                 for name, m in (("ideal", SonarModel()), ("specular", specular))
             }
-            table[f"{runs.name} {bias}"] = {
+            table[f"{label}, {bias}"] = {
                 "a": figures(ideal),
                 "b": figures(ideal, transferred, real),
                 "c": figures(real),
