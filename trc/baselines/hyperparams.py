@@ -75,14 +75,17 @@ TUNED_CHANGES: dict[str, dict[str, Any]] = {
         "n_steps": 8,
         "policy_kwargs": {"log_std_init": -1.0499930129585047, "ortho_init": False},
     },
-    # trial 2 of 3: mean success 0.33 (the zoo's: 0.23)
+    # trial 13 of 16 of the wider search: mean success 0.70, greedy efficiency 0.83 (the zoo's:
+    # 0.22, 0.47); docs/compare/tuning.md
     "sac": {
-        "learning_rate": 0.0006903521707993515,
-        "gamma": 0.95,
-        "ent_coef": 0.01,
-        "train_freq": 1,
-        "gradient_steps": 1,
-        "policy_kwargs": {"log_std_init": -1.2023066358833425, "net_arch": [64, 64], "use_sde": True},
+        "learning_rate": 0.002629884320020926,
+        "gamma": 0.99,
+        "ent_coef": "auto",
+        "train_freq": 8,
+        "gradient_steps": 8,
+        "batch_size": 256,
+        "tau": 0.02,
+        "policy_kwargs": {"log_std_init": -0.6192256436031175, "net_arch": [64, 64], "use_sde": True},
     },
     # trial 1 of 3: mean success 0.16, greedy efficiency 0.49 (the zoo's: 0.17, greedy runs fail)
     "td3": {"gamma": 0.95, "learning_rate": 0.0006466422717414558, "noise_std": 0.3625523267576155},
