@@ -482,6 +482,7 @@ def test_a_comparison_resumed_after_the_tuned_figures_changed_is_refused(
     (record,) = doc["records"]
     assert len(record["hyperparameters"]) == 16
     assert compare([world], tmp_path, seeds=1, trials=2, chosen=chosen, executor=LocalExecutor(1))["jobs_run"] == 0
-    monkeypatch.setitem(hyperparams.TUNED_CHANGES, "sac", {**hyperparams.TUNED_CHANGES["sac"], "gamma": 0.99})
+    changed = {**hyperparams.TUNED_CHANGES["sac"], "gamma": 0.5 + hyperparams.TUNED_CHANGES["sac"]["gamma"] / 2}
+    monkeypatch.setitem(hyperparams.TUNED_CHANGES, "sac", changed)
     with pytest.raises(ValueError, match="hyperparameters: the record has '[0-9a-f]{16}', this comparison '"):
         compare([world], tmp_path, seeds=1, trials=2, chosen=chosen, executor=LocalExecutor(1))
