@@ -136,7 +136,11 @@ def test_train_with_a_learner_variant_and_resume(tmp_path: Path, capsys: pytest.
     meta = json.loads((out / "learner.json").read_text())
     assert meta["learner"]["exploration"] == "correlated" and meta["learner"]["anneal"] == "success"
     assert run_json(capsys, *base, "--trials", "2", "--resume")["trials"] == 2
-    assert main(["train", "--world", OPEN, "--out", str(out), "--trials", "3", "--resume"]) == 2
+    # without --learner the run goes on with its own; with another, it is refused in one line
+    again = ["train", "--world", OPEN, "--out", str(out), "--no-figures", "--trials", "3", "--resume"]
+    assert run_json(capsys, *again)["trials"] == 3
+    assert json.loads((out / "learner.json").read_text())["learner"]["exploration"] == "correlated"
+    assert main([*again[:-2], "4", "--resume", "--learner", '{"exploration": "field"}']) == 2
     err = capsys.readouterr().err
     assert "learner.json: learner: the run has" in err and err.count("\n") == 1
     assert main(["train", "--learner", '{"rho": 1.5}', "--out", str(tmp_path / "other")]) == 2
