@@ -49,11 +49,17 @@ def learner_config(text: str, where: str = "--learner") -> LearnerConfig:
     preset = changes.pop("preset", None)
     if preset is not None and (not isinstance(preset, str) or preset not in PRESETS):
         raise ValueError(f"{where}: preset: expected one of {', '.join(PRESETS)}, got {preset!r}")
-    names = {f.name for f in dataclasses.fields(LearnerConfig)}
-    unknown = sorted(set(changes) - names)
-    if unknown:
-        raise ValueError(f"{where}: {unknown[0]}: expected one of {', '.join(sorted(names))}")
+    check_fields(LearnerConfig, changes, where)
     try:
         return LearnerConfig(**{**(PRESETS[preset] if preset is not None else {}), **changes})
     except (TypeError, ValueError) as exc:
         raise ValueError(f"{where}: {exc}") from None
+
+
+def check_fields(config: type, changes: dict[str, Any], where: str) -> None:
+    """A one-line ``ValueError`` naming ``where`` and the first of ``changes`` that is no field of
+    the dataclass ``config``, with the fields it has."""
+    names = {f.name for f in dataclasses.fields(config)}
+    unknown = sorted(set(changes) - names)
+    if unknown:
+        raise ValueError(f"{where}: {unknown[0]}: expected one of {', '.join(sorted(names))}")

@@ -6,6 +6,7 @@ import dataclasses
 import json
 
 from trc.method.bias import BiasConfig
+from trc.method.learner.presets import check_fields
 from trc.method.map.bias import MapConfig
 
 #: The biases by the name ``--bias`` gives them: the paper's, and the same on the robot's own map.
@@ -33,10 +34,7 @@ def bias_config(name: str, where: str = "--bias", map_changes: str | None = None
         changes = None
     if not isinstance(changes, dict):
         raise ValueError(f"--map: expected a JSON object of MapConfig fields, got {map_changes!r}")
-    names = {f.name for f in dataclasses.fields(MapConfig)}
-    unknown = sorted(set(changes) - names)
-    if unknown:
-        raise ValueError(f"--map: {unknown[0]}: expected one of {', '.join(sorted(names))}")
+    check_fields(MapConfig, changes, "--map")
     try:
         return dataclasses.replace(cfg, map=dataclasses.replace(cfg.map, **changes))
     except (TypeError, ValueError) as exc:
