@@ -649,7 +649,7 @@ def test_each_part_of_the_map_s_settings_names_itself_in_its_errors(settings, fi
 
 
 def test_the_map_bias_s_settings_are_one_record_of_fields_as_a_run_keeps_them() -> None:
-    extra = {"lookahead_m": 1.0, "passage": "corridor", "corridor_m": 0.45, "clear_d_a": 0.5}
+    extra = {"lookahead_m": 1.0, "passage": "corridor", "corridor_m": 0.3, "clear_d_a": 0.5}
     assert dataclasses.asdict(MapConfig()) == {**dataclasses.asdict(PlannerConfig()), **extra}
 
 
