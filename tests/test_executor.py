@@ -231,7 +231,11 @@ def test_a_sweep_through_the_ray_client(tmp_path: Path) -> None:
     import tempfile
     import time
 
-    gcs, client, workers = _free_port(), _free_port(), _free_port()
+    workers = _free_port()
+    gcs, client = _free_port(), _free_port()
+    while gcs in range(workers, workers + 51) or client in range(workers, workers + 51) or gcs == client:
+        gcs, client = _free_port(), _free_port()  # none of Ray's own ports among its workers'
+
     short = tempfile.mkdtemp(prefix="ray", dir="/tmp")  # Ray's socket paths must stay short
     head = subprocess.Popen(
         [
