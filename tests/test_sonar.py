@@ -150,15 +150,9 @@ def test_a_reading_that_follows_only_what_could_be_nearer_reads_as_the_whole_tra
 def test_a_box_s_corner_against_another_obstacle_or_a_wall_is_part_of_a_face() -> None:
     """Two boxes side by side make one face: the corners they share, and a corner against the
     arena's wall, are no convex corners that echo from any angle."""
-    world = small_world(
-        "touching",
-        (10.0, 10.0),
-        Pose(2.0, 2.0, 0.0),
-        (9.0, 9.0),
-        Obstacle("box", (5.0, 5.0), (1.0, 1.0)),
-        Obstacle("box", (6.0, 5.0), (1.0, 1.0)),  # its west face on the first's east face
-        Obstacle("box", (0.5, 8.0), (1.0, 1.0)),  # against the west wall
-    )
+    # the second box's west face on the first's east face; the third against the west wall
+    boxes = [Obstacle("box", centre, (1.0, 1.0)) for centre in ((5.0, 5.0), (6.0, 5.0), (0.5, 8.0))]
+    world = small_world("touching", (10.0, 10.0), Pose(2.0, 2.0, 0.0), (9.0, 9.0), *boxes)
     with robot(world, PhysicsMode.KINEMATIC) as r:
         corners = {(round(x, 3), round(y, 3)) for x, y in r._specular._corners}  # type: ignore[union-attr]
     assert corners == {(4.5, 4.5), (4.5, 5.5), (6.5, 4.5), (6.5, 5.5), (1.0, 7.5), (1.0, 8.5)}

@@ -20,7 +20,7 @@ from hal import Pose, RobotSpec
 from trc.method.bias import BiasConfig, bias_turn_rate, reads_recorded_map
 from trc.method.geometry import goal_angle
 from trc.method.map.grid import GridGeometry, OccupancyGrid, check_positive, check_within
-from trc.method.map.passage import PASSAGES, Passage
+from trc.method.map.passage import PASSAGES, Passage, PassageSettings
 from trc.method.map.planner import GridGraph, Plan, PlannerConfig, cell_costs, outdated, update_costs
 from trc.method.memory import check_fits
 from trc.method.observation import Observation
@@ -97,7 +97,8 @@ class MapBias:
         # the cell costs of the map at that version, one array per clearance (``clearances``)
         self._costs: list[np.ndarray] = []
         self.replans = 0  # searches made
-        self.passage: Passage = PASSAGES[self.map_cfg.passage](cfg, spec, self.map_cfg, self.plan)
+        widths = PassageSettings(self.map_cfg.corridor_m, self.map_cfg.clear_d_a, self.map_cfg.clearance_m)
+        self.passage: Passage = PASSAGES[self.map_cfg.passage](cfg, spec, widths, self.plan)
 
     def begin(self, obs: Observation) -> None:
         """A trial starts: its first reading goes into the map, and the plan is made afresh when

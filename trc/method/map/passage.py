@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import dataclasses
 from collections.abc import Callable
+from dataclasses import dataclass
 from typing import Protocol
 
 import numpy as np
@@ -91,17 +92,13 @@ class ClearWay:
         return obs.depths, self._clear_cfg if clear else self.cfg
 
 
-class PassageSettings(Protocol):
-    """What the passages read of the map bias's settings (``trc.method.map.bias.MapConfig``)."""
+@dataclass(frozen=True)
+class PassageSettings:
+    """What the passages read of the map bias's settings (``trc.method.map.bias.MapConfig``) [m]."""
 
-    @property
-    def corridor_m(self) -> float: ...
-
-    @property
-    def clear_d_a(self) -> float: ...
-
-    @property
-    def clearance_m(self) -> float: ...
+    corridor_m: float
+    clear_d_a: float
+    clearance_m: float
 
 
 #: The passages by name (``MapConfig.passage``), each made from the fuzzy settings, the robot's
