@@ -581,6 +581,15 @@ SPEC = RobotSpec.from_urdf()
 CODEC = Codec(SPEC)
 
 
+def write_asc(log: Path, messages: list[can.Message]) -> None:
+    """``messages`` as python-can's ASC log at ``log``, 10 ms apart."""
+    writer = can.ASCWriter(str(log))
+    for k, msg in enumerate(messages):
+        msg.timestamp = 1000.0 + 0.01 * k
+        writer.on_message_received(msg)
+    writer.stop()
+
+
 def recorded_run(periods: int) -> tuple[list[can.Message], list[Reading]]:
     """The frames a controller sends for a relocation and ``periods`` periods of driving
     (sequence numbers wrapping at 256), with every tenth period answered twice."""
@@ -624,11 +633,7 @@ def test_replay_skips_a_damaged_line_of_an_asc_log(
 ) -> None:
     messages, _ = recorded_run(20)
     log = tmp_path / "run.asc"
-    writer = can.ASCWriter(str(log))
-    for k, msg in enumerate(messages):
-        msg.timestamp = 1000.0 + 0.01 * k
-        writer.on_message_received(msg)
-    writer.stop()
+    write_asc(log, messages)
     lines = log.read_text().splitlines(keepends=True)
     frame = next(i for i, line in enumerate(lines) if " Rx " in line and i > len(lines) // 2)
     fields = lines[frame].split()
@@ -718,11 +723,7 @@ def test_a_log_of_two_hosts_at_once_is_refused_with_one_line(
     messages, readings = recorded_run(6)
     messages += CODEC.period(8, readings[-1], State.DRIVING, Errors.SECOND_HOST, 0)
     log = tmp_path / "two.asc"
-    writer = can.ASCWriter(str(log))
-    for k, msg in enumerate(messages):
-        msg.timestamp = 1000.0 + 0.01 * k
-        writer.on_message_received(msg)
-    writer.stop()
+    write_asc(log, messages)
     one_line_error(
         capsys, ["replay", str(log)], f"{log}: the controller reports the requests of two hosts", "request 8"
     )
