@@ -135,7 +135,7 @@ def test_a_resume_without_trials_goes_on_to_the_run_s_own(
     older trc) goes on to 50 with a note."""
     import argparse
 
-    from trc.cli.train import run_trials
+    from trc.cli.train import recorded_run as run_of, run_trials
 
     out = tmp_path / "run"
     train(OPEN, out, TrainConfig(trials=3, seed=1), sim_factory(), until=lambda rows: len(rows) >= 2)
@@ -150,9 +150,9 @@ def test_a_resume_without_trials_goes_on_to_the_run_s_own(
     del meta["trials"]
     (out / checkpoint.META).write_text(json.dumps(meta))
     capsys.readouterr()
-    assert run_trials(argparse.Namespace(trials=None, resume=str(out)), out) == 50
+    assert run_trials(argparse.Namespace(trials=None, resume=str(out)), out, run_of(out)) == 50
     assert "does not record the run's --trials: training on to 50" in capsys.readouterr().err
-    assert run_trials(argparse.Namespace(trials=None, resume=False), out) == 50
+    assert run_trials(argparse.Namespace(trials=None, resume=False), out, None) == 50
 
 
 def test_resume_checks_the_worlds_content_and_the_settings(tmp_path: Path) -> None:

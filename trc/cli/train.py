@@ -12,7 +12,6 @@ from hal import World, load_world
 from trc.cli.arguments import add_json_argument, add_world_argument
 from trc.cli.backends import add_backend_arguments, add_run_arguments, robot_factory, sim_of, train_config_of
 from trc.cli.output import fmt_efficiency, fmt_length, metres, print_json
-from trc.method.bias import BiasConfig
 
 DEFAULT_TRIALS = 50  # the paper's experiment
 
@@ -94,12 +93,6 @@ def recorded_run(out: Path) -> Any:
         return None
 
 
-def run_bias(out: Path, default: BiasConfig) -> BiasConfig:
-    """The bias of the run in ``out`` (its checkpoint's), or ``default`` where there is no run."""
-    run = recorded_run(out)
-    return default if run is None else run.bias
-
-
 def run_learner(out: Path, default: Any) -> Any:
     """The learner's settings of the run in ``out`` (its checkpoint's; a field it predates as it
     was then), or ``default`` where there is none to read."""
@@ -113,12 +106,12 @@ def run_learner(out: Path, default: Any) -> Any:
         return default  # a damaged run is refused by the resume itself
 
 
-def run_trials(args: argparse.Namespace, out: Path) -> int:
-    """How many trials the run in ``out`` is to have in all: ``--trials``; without it, a resumed
-    run's own (a note where its checkpoint, of an older trc, does not record them), else 50."""
+def run_trials(args: argparse.Namespace, out: Path, run: Any) -> int:
+    """How many trials the run in ``out`` (``run``: what its checkpoint says, ``recorded_run``) is
+    to have in all: ``--trials``; without it, a resumed run's own (a note where its checkpoint, of
+    an older trc, does not record them), else 50."""
     if args.trials is not None or not args.resume:
         return DEFAULT_TRIALS if args.trials is None else int(args.trials)
-    run = recorded_run(out)
     if run is None:
         return DEFAULT_TRIALS
     if run.trials is None:
@@ -139,12 +132,13 @@ def run(args: argparse.Namespace) -> int:
 
     world = load_world(args.world)
     where = run_dir(args)
-    args.trials = run_trials(args, where)  # a resumed run goes on to its own length
+    recorded = recorded_run(where) if args.resume else None  # what its checkpoint says, read once
+    args.trials = run_trials(args, where, recorded)  # a resumed run goes on to its own length
     cfg = train_config_of(args, seed=args.seed, max_aborted=args.max_aborted)
     out = prepare_run_dir(where)
-    if args.resume and args.bias is None:  # a resumed run goes on with its own bias
-        cfg = dataclasses.replace(cfg, bias=run_bias(out, cfg.bias))
-    if args.resume and (recorded := recorded_run(out)) is not None:  # and its own physics
+    if recorded is not None:  # a resumed run goes on with its own bias and physics
+        if args.bias is None:
+            cfg = dataclasses.replace(cfg, bias=recorded.bias)
         cfg = dataclasses.replace(cfg, sim=sim_of(args, recorded.sim))
         if args.learner == "{}":  # and its own learner's settings, where --learner says none
             cfg = dataclasses.replace(cfg, learner=run_learner(out, cfg.learner))

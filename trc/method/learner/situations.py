@@ -1,19 +1,18 @@
 """What the learner sees (eq. 3's situation, ``LearnerConfig.situation``): each alternative a small
 object chosen by name, which makes the situation vector of an observation.
 
-- ``"paper"`` (the default): eq. 3, the five depths / ``depth_scale_m``, the heading as
+- ``"paper"``: eq. 3, the five depths / ``depth_scale_m``, the heading as
   (cos theta, sin theta) / pi and the position / the arena's size (``rules.situation``): nine numbers.
-- ``"plan"``: eq. 3 and the direction the bias steers towards, its bearing psi in the world's frame
-  as (cos psi, sin psi) ``plan_weight`` / pi: eleven numbers. With a bias that plans on the robot's
-  own map (``trc.method.map.bias.MapBias``, anything with ``waypoint(pose)``) psi points at its
-  waypoint, so a plan the map has changed makes a novel situation where the depths, the heading
-  and the position are as they were, and the bias is asked there (eq. 7, the distance-driven
-  neuron). With a bias that plans nothing (the paper's) it is eq. 3 alone, nine numbers: the
-  goal's bearing would be a function of the position. The bearing, not the angle from the
-  heading: turning the robot changes the heading, which eq. 3 has already; the bearing changes
-  where the plan does.
-  A weight of 0.5 makes a change of the bearing of about 25 degrees novel by itself at Σ = 0.005
-  ((2 sin(psi / 2) 0.5 / pi)^2 = Σ), and a plan turned round (180 degrees) 20 Σ away.
+- ``"plan"`` (the default): eq. 3 and the direction the bias steers towards, its bearing psi in the
+  world's frame as (cos psi, sin psi) ``plan_weight`` / pi: eleven numbers. With a bias that plans
+  on the robot's own map (``trc.method.map.bias.MapBias``, anything with ``waypoint(pose)``) psi
+  points at its waypoint, so a plan the map has changed makes a novel situation where the depths,
+  the heading and the position are as they were, and the bias is asked there (eq. 7, the distance-
+  driven neuron). With a bias that plans nothing (the paper's) it is eq. 3 alone, nine numbers: the
+  goal's bearing would be a function of the position. The bearing, not the angle from the heading:
+  turning the robot changes the heading, which eq. 3 has already; the bearing changes where the plan
+  does. A weight of 0.5 makes a change of the bearing of about 25 degrees novel by itself at Σ =
+  0.005 ((2 sin(psi / 2) 0.5 / pi)^2 = Σ), and a plan turned round (180 degrees) 20 Σ away.
 """
 
 from __future__ import annotations
@@ -61,7 +60,8 @@ class PlanSituation:
     def __init__(
         self, arena: tuple[float, float], depth_scale_m: float, weight: float, waypoint: Waypoint
     ) -> None:
-        self.arena, self.depth_scale_m, self.weight, self.waypoint = arena, depth_scale_m, weight, waypoint
+        self.eq3 = PaperSituation(arena, depth_scale_m)
+        self.weight, self.waypoint = weight, waypoint
 
     def bearing(self, obs: Observation) -> float:
         """psi [rad]: the bearing from the estimated position to where the bias steers."""
@@ -70,11 +70,9 @@ class PlanSituation:
         return math.atan2(wy - p.y, wx - p.x)
 
     def __call__(self, obs: Observation) -> Array:
-        p = obs.pose
-        eq3 = situation(obs.depths, p.theta, p.x, p.y, self.arena, self.depth_scale_m)
         psi = self.bearing(obs)
         k = self.weight / math.pi
-        return np.concatenate([eq3, (k * math.cos(psi), k * math.sin(psi))])
+        return np.concatenate([self.eq3(obs), (k * math.cos(psi), k * math.sin(psi))])
 
 
 class SituationSettings(Protocol):
