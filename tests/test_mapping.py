@@ -649,7 +649,7 @@ def test_each_part_of_the_map_s_settings_names_itself_in_its_errors(settings, fi
 
 
 def test_the_map_bias_s_settings_are_one_record_of_fields_as_a_run_keeps_them() -> None:
-    extra = {"lookahead_m": 1.0, "passage": "corridor", "corridor_m": 0.3, "clear_d_a": 0.5}
+    extra = {"lookahead_m": 1.0, "passage": "corridor", "corridor_m": 0.45, "clear_d_a": 0.5}
     assert dataclasses.asdict(MapConfig()) == {**dataclasses.asdict(PlannerConfig()), **extra}
 
 
@@ -770,8 +770,7 @@ def test_the_map_s_settings_are_changed_by_map_and_kept_by_the_run(tmp_path: Pat
 
 def test_a_run_from_before_the_plan_s_situation_resumes_with_eq3_s(tmp_path: Path, capsys) -> None:
     """A map run recorded before ``LearnerConfig.situation`` existed saw eq. 3 alone; resumed
-    without ``--learner`` it goes on so (the run's own learner settings), though the default is now
-    the plan's situation; with another ``--learner`` it is refused with one line."""
+    without ``--learner`` it goes on so (the run's own learner settings); with another ``--learner`` it is refused with one line."""
     world = str(WORLDS_DIR / "open.toml")
     run = tmp_path / "old"
     base = ["train", "--world", world, "--bias", "map", "--no-figures", "--out", str(run)]
@@ -780,7 +779,6 @@ def test_a_run_from_before_the_plan_s_situation_resumes_with_eq3_s(tmp_path: Pat
     doc = json.loads(meta.read_text())
     del doc["learner"]["situation"], doc["learner"]["plan_weight"]  # as a run of before
     meta.write_text(json.dumps(doc))
-    assert LearnerConfig().situation == "plan"
     assert main(["train", "--world", world, "--resume", str(run), "--trials", "2", "--no-figures"]) == 0
     assert json.loads(meta.read_text())["learner"]["situation"] == "paper"
     assert json.loads(meta.read_text())["trials_done"] == 2

@@ -77,7 +77,7 @@ class LearnerConfig:
     # what the learner sees (``learner.situations``): "paper", eq. 3; or "plan", eq. 3 and, where the
     # bias plans (its waypoint on the robot's own map), the bearing psi of where it steers, so that a
     # plan the map changed makes a novel situation and the bias is asked
-    situation: str = "plan"
+    situation: str = "paper"
     plan_weight: float = 0.5  # k: psi enters as (cos psi, sin psi) k / pi with situation "plan" [1]
 
     def __post_init__(self) -> None:
