@@ -70,15 +70,15 @@ def wait_for(predicate, within_s: float, what: str) -> None:  # type: ignore[no-
 @pytest.mark.parametrize(
     ("command", "records", "sig"),
     [
-        (["benchmark", "--worlds", OPEN, "--seeds", "6", "--trials", "3"], "records/open", signal.SIGINT),
-        (["benchmark", "--worlds", OPEN, "--seeds", "6", "--trials", "3"], "records/open", signal.SIGTERM),
+        (["benchmark", "--worlds", OPEN, "--seeds", "24", "--trials", "3"], "records/open", signal.SIGINT),
+        (["benchmark", "--worlds", OPEN, "--seeds", "24", "--trials", "3"], "records/open", signal.SIGTERM),
         (
-            ["compare", "--world", OPEN, "--methods", "biasing", "--seeds", "6", "--trials", "4"],
+            ["compare", "--world", OPEN, "--methods", "biasing", "--seeds", "24", "--trials", "4"],
             "records/biasing/open",
             signal.SIGINT,
         ),
         (
-            ["compare", "--world", OPEN, "--methods", "biasing", "--seeds", "6", "--trials", "4"],
+            ["compare", "--world", OPEN, "--methods", "biasing", "--seeds", "24", "--trials", "4"],
             "records/biasing/open",
             signal.SIGTERM,
         ),
@@ -124,7 +124,7 @@ def test_a_signal_ends_a_sweep_and_its_workers_within_5_s(
         [sys.executable, "-m", "trc", *args], cwd=ROOT, env=ENV, capture_output=True, text=True, timeout=300
     )
     assert again.returncode == 0, again.stderr
-    assert json.loads(again.stdout)["jobs_run"] == 6 - len(
+    assert json.loads(again.stdout)["jobs_run"] == int(command[command.index("--seeds") + 1]) - len(
         kept
     )  # the rerun resumes: the kept are not run again
 
