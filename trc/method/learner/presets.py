@@ -12,7 +12,6 @@ from trc.method.learner.config import LearnerConfig
 PRESETS: dict[str, dict[str, Any]] = {
     # the paper's search: a fresh draw of s every move, and the settings measured with it
     "paper": {
-        "situation": "paper",
         "exploration": "step",
         "t_decay": 0.93,
         "f_center": -1.0,
