@@ -311,6 +311,7 @@ def test_no_controller_stops_the_run_with_one_line_keeping_what_was_written(
     from trc.experiment.run.config import TrainConfig
     from trc.experiment.run.files import read_rows
     from trc.experiment.run.training import make_learner
+    from trc.method.map.biases import BIASES
 
     out = tmp_path / "run"
     base = ["train", "--world", str(PAPER.path), "--seed", "2", "--out", str(out), "--no-figures", "--json"]
@@ -331,7 +332,7 @@ def test_no_controller_stops_the_run_with_one_line_keeping_what_was_written(
     assert [(r.steps, r.bias_calls, r.neurons) for r in rows[2:]] == [(0, 0, rows[1].neurons)] * 2
     assert (rows[2].path_length_m, rows[2].final_error_m) == (None, None)  # no truth over CAN
     assert checkpoint.npz_path(out).read_bytes() == npz  # the aborted trials taught nothing
-    learner = make_learner(PAPER, TrainConfig(seed=2))
+    learner = make_learner(PAPER, TrainConfig(seed=2, bias=BIASES["map"]))  # ``trc train``'s bias
     meta = checkpoint.restore(out, learner)
     assert meta["trials_recorded"] == 4 and learner.trial == 2
     # resumed with the controller still gone: the aborted trials before count, so one more stops it

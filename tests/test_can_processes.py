@@ -92,7 +92,7 @@ def test_lockstep_training_across_processes_equals_the_simulator(
     controllers.append(controller(udp, tmp_path / "controller.log", "--lockstep"))
     host = subprocess.run(
         [sys.executable, "-m", "trc", "train", "--world", str(PAPER.path), "--trials", "3", "--seed", "0"]
-        + ["--out", str(tmp_path / "can"), "--no-figures", "--json"]
+        + ["--bias", "fuzzy", "--out", str(tmp_path / "can"), "--no-figures", "--json"]  # TrainConfig's
         + ["--backend", "can", "--interface", "udp_multicast"],
         cwd=ROOT,
         env=udp_environment(udp["channel"], udp["port"]),

@@ -169,9 +169,9 @@ def test_methods_by_name_and_bad_input() -> None:
         m.name: m.bias for m in methods(["bias", "bias-map", "biasing", "biasing-map", "residual-sac"], [1])
     }
     assert maps == {
-        "bias": None,
+        "bias": "fuzzy",
         "bias-map": "map",
-        "biasing": None,
+        "biasing": "fuzzy",
         "biasing-map": "map",
         "residual-sac": "fuzzy",
     }

@@ -61,6 +61,7 @@ def readme_commands() -> list[str]:
 #: commands use what earlier ones wrote: the run directory, the suite, the CAN log).
 BUDGETS: dict[str, str] = {
     "trc train": "trc train --trials 2",
+    "trc train --bias fuzzy --learner paper": "trc train --bias fuzzy --learner paper --trials 2 --out runs/paper",
     "trc sense --pose 2 4 0": "trc sense --pose 2 4 0",
     "trc drive --turn-rate 10 --seconds 20 --noise realistic": "trc drive --turn-rate 10 --seconds 2 --noise realistic",
     "trc show --world bias_trap --shortest --out bias_trap.png": "trc show --world bias_trap --shortest --out bias_trap.png",

@@ -25,7 +25,7 @@ from trc.method.bias import BiasConfig, FuzzyBias, bias_turn_rate, make_bias
 from trc.method.controller import BiasController
 from trc.method.learner.config import LearnerConfig
 from trc.method.map.bias import MapBias, MapConfig
-from trc.method.map.biases import bias_config
+from trc.method.map.biases import BIASES, DEFAULT_BIAS_NAME, bias_config
 from trc.method.map.grid import (
     GridConfig,
     GridGeometry,
@@ -93,12 +93,16 @@ def test_a_reading_frees_its_cone_and_marks_its_arc_on_the_axis() -> None:
     assert grid.logodds[23, 5] == 0.0  # 0.25 m off the axis at 0.55 m: 24 deg, outside the cone
 
 
-def test_a_time_out_frees_the_cone_to_the_maximum_range_and_marks_nothing() -> None:
-    grid = grid_at_row()
+def test_a_time_out_frees_the_cone_to_timeout_free_m_and_marks_nothing() -> None:
+    grid = grid_at_row()  # the default: 0.5 m, cells 0-4 (sample points 0.05 ... 0.45 m)
     grid.update(AXIS, [ONE_SONAR.sonar_max_range_m], [])
     row = grid.logodds[20]
-    assert row[:20] == pytest.approx(np.full(20, CFG.l_free)) and not row[20:].any()
+    assert CFG.timeout_free_m == 0.5
+    assert row[:5] == pytest.approx(np.full(5, CFG.l_free)) and not row[5:].any()
     assert (grid.logodds <= 0).all()
+    whole = OccupancyGrid(ONE_SONAR, (4.0, 4.0), dataclasses.replace(CFG, timeout_free_m=2.0))
+    whole.update(AXIS, [ONE_SONAR.sonar_max_range_m], [])  # the time-out's own range: the whole cone
+    assert whole.logodds[20, :20] == pytest.approx(np.full(20, CFG.l_free)) and not whole.logodds[20, 20:].any()
 
 
 def test_repeated_readings_add_their_log_odds_up_to_the_bound() -> None:
@@ -113,7 +117,7 @@ def test_repeated_readings_add_their_log_odds_up_to_the_bound() -> None:
 
 
 def test_the_version_counts_only_changes_of_what_the_planner_sees() -> None:
-    grid = grid_at_row()
+    grid = OccupancyGrid(ONE_SONAR, (4.0, 4.0), dataclasses.replace(CFG, timeout_free_m=2.0))
     grid.update(AXIS, [2.0], [])  # free cells only: no obstacle appears
     assert grid.version == 0 and grid.take_changes().size == 0
     grid.update(AXIS, [1.02], [])  # the arc's cell, seen free once, rises to l_free + l_occupied
@@ -252,16 +256,20 @@ size = [3.5, 0.2]
 """
 
 
-def test_a_1m_gap_stays_open_after_the_robot_drove_past_it(tmp_path: Path) -> None:
+@pytest.mark.parametrize("timeout_free_m", [None, 2.0])
+def test_a_1m_gap_stays_open_after_the_robot_drove_past_it(tmp_path: Path, timeout_free_m) -> None:
     """The robot drives along the wall 1.1 m from it, past the gap; its cones' edges touch the
-    gap's sides from many angles, yet the gap's cells end free and the plan from below the wall
-    to the goal above it runs through the gap's middle."""
+    gap's sides from many angles, yet no cell of the gap ends an obstacle. Where a time-out frees
+    its whole cone (the sonars looking through the gap time out), the gap and what lies beyond it
+    are free, and the plan from below the wall to the goal above it runs through the gap's middle;
+    by default (0.5 m) beyond the gap is unknown, as the wall's far end is."""
     path = tmp_path / "gap.toml"
     path.write_text(GAP_WORLD)
     world = load_world(path)
+    changes = None if timeout_free_m is None else json.dumps({"timeout_free_m": timeout_free_m})
     with SimRobot(world) as robot:
         agent = Agent(robot, world)
-        bias = agent.make_bias(bias_config("map"))
+        bias = agent.make_bias(bias_config("map", map_changes=changes))
         assert isinstance(bias, MapBias)
         episode = agent.begin()
         bias.observe(episode.obs)
@@ -270,9 +278,13 @@ def test_a_1m_gap_stays_open_after_the_robot_drove_past_it(tmp_path: Path) -> No
             bias.observe(episode.obs)
     grid = bias.grid
     iy, ix, _ = grid.geometry.cells(np.arange(3.65, 4.4, 0.1), np.full(8, 3.0))
-    assert (grid.logodds[iy, ix] < 0).all()  # the gap, 0.15 m in from its sides: free
+    assert not grid.occupied()[iy, ix].any()  # the gap, 0.15 m in from its sides: no obstacle
+    if timeout_free_m is not None:
+        assert (grid.logodds[iy, ix] < 0).all()  # and free
     iy, ix, _ = grid.geometry.cells(np.arange(1.55, 3.3, 0.1), np.full(18, 2.95))
     assert grid.occupied()[iy, ix].mean() > 0.8  # the wall's face seen as an obstacle
+    if timeout_free_m is None:
+        return
     route = bias.plan().path((4.0, 1.5))
     crossing = route[np.abs(route[:, 1] - 3.0) < 0.15]
     assert len(crossing) and (np.abs(crossing[:, 0] - 4.0) < 0.3).all()
@@ -295,7 +307,8 @@ def test_the_paper_bias_is_the_default_and_needs_no_map() -> None:
         bias_config("maps")
     with pytest.raises(ValueError, match="Agent.make_bias"):
         BiasController(bias_config("map"))
-    assert BiasConfig(map={"cell_m": 0.2}).map == MapConfig(cell_m=0.2)  # as metadata holds it
+    # as metadata holds it (a record without timeout_free_m freed a time-out's whole cone)
+    assert BiasConfig(map={"cell_m": 0.2}).map == MapConfig(cell_m=0.2, timeout_free_m=2.0)
     with pytest.raises(ValueError, match="MapConfig.cell_m: expected 0.02 to 1 m"):
         MapConfig(cell_m=5.0)
 
@@ -649,8 +662,16 @@ def test_each_part_of_the_map_s_settings_names_itself_in_its_errors(settings, fi
 
 
 def test_the_map_bias_s_settings_are_one_record_of_fields_as_a_run_keeps_them() -> None:
-    extra = {"lookahead_m": 1.0, "passage": "corridor", "corridor_m": 0.45, "clear_d_a": 0.5}
+    extra = {"lookahead_m": 1.0, "passage": "corridor", "corridor_m": 0.3, "clear_d_a": 0.5}
     assert dataclasses.asdict(MapConfig()) == {**dataclasses.asdict(PlannerConfig()), **extra}
+
+
+def test_a_map_run_recorded_before_timeout_free_m_reads_as_it_ran() -> None:
+    """A run's record without the field freed a time-out's whole cone (2 m); one with it keeps its own."""
+    recorded = dataclasses.asdict(MapConfig())
+    del recorded["timeout_free_m"]
+    assert BiasConfig(map=recorded).map.timeout_free_m == 2.0
+    assert BiasConfig(map=dataclasses.asdict(MapConfig())).map == MapConfig()
 
 
 def test_a_time_out_frees_its_cone_only_as_far_as_it_is_trusted() -> None:
@@ -755,7 +776,6 @@ def test_the_map_s_settings_are_changed_by_map_and_kept_by_the_run(tmp_path: Pat
     assert "`--bias map` with `--map '{\"least_clearance_m\": 0.3}'`" in document["title"]
     capsys.readouterr()
     for bad, message in (
-        (["--map", '{"cell_m": 0.1}'], "--map: the map's settings need a bias with a map: expected --bias map"),
         (
             ["--bias", "fuzzy", "--map", '{"cell_m": 0.1}'],
             "--map: the map's settings need a bias with a map: expected --bias map with it, got --bias fuzzy",
@@ -787,3 +807,30 @@ def test_a_run_from_before_the_plan_s_situation_resumes_with_eq3_s(tmp_path: Pat
     assert main([*argv, "--learner", '{"situation": "plan"}']) == 2
     err = capsys.readouterr().err
     assert "learner: the run has {situation: 'paper'}, resumed with {situation: 'plan'}" in err, err
+
+
+@pytest.mark.parametrize(
+    ("argv", "bias"),
+    [
+        (["train"], "map"),
+        (["benchmark", "--worlds", "suite"], "map"),
+        (["reproduce"], "map"),
+        (["train", "--bias", "fuzzy"], "fuzzy"),
+        (["reproduce", "--bias", "fuzzy", "--learner", "paper"], "fuzzy"),
+    ],
+)
+def test_every_command_that_trains_defaults_to_the_map_bias_and_the_plan_s_situation(argv, bias) -> None:
+    """One default everywhere: the map bias, the learner seeing the plan; ``--bias fuzzy
+    --learner paper`` is the paper's method (eq. 3's situation, the paper's bias)."""
+    from trc.cli import build_parser
+    from trc.cli.backends import train_config_of
+
+    args = build_parser().parse_args(argv)
+    args.trials = args.trials or 1  # ``trc train``'s default is the run's own length, or 50
+    cfg = train_config_of(args)
+    assert cfg.bias == BIASES[bias]
+    assert cfg.learner.situation == ("paper" if "paper" in argv else "plan")
+    if bias == "map":
+        assert (cfg.bias.map.corridor_m, cfg.bias.map.timeout_free_m) == (0.3, 0.5)
+    args = build_parser().parse_args(["bias"])
+    assert args.bias is None and DEFAULT_BIAS_NAME == "map"  # ``trc bias`` takes the same default

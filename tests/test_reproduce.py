@@ -82,6 +82,9 @@ def test_the_table_names_a_learner_variant() -> None:
     s["learner_changes"], s["no_bias"] = learner_changes(learner_config("paper")), False
     title = markdown(load_world(WORLDS_DIR / "open.toml"), s).splitlines()[0]
     assert title == "# Reproduction on `open` (1 seeds, medians), with `--learner paper`"
+    s["bias"] = "fuzzy"  # a summary names its bias (one made before it did, nothing)
+    title = markdown(load_world(WORLDS_DIR / "open.toml"), s).splitlines()[0]
+    assert title == "# Reproduction on `open` (1 seeds, medians) with `--bias fuzzy`, with `--learner paper`"
 
 
 def test_the_table_names_held_out_seeds() -> None:

@@ -511,7 +511,7 @@ def world_text(arena: tuple[float, float], boxes: int = 0) -> str:
     ("argv", "what"),
     [
         (["train", "--bias", "map"], "arena 100000 x 100000 m: the map bias's grid would have 1e+12 cells of 0.1 m"),
-        (["train"], "arena 100000 x 100000 m: the learner's failure counts over 1e+10 cells of 1 m"),
+        (["train", "--bias", "fuzzy"], "arena 100000 x 100000 m: the learner's failure counts over 1e+10 cells of 1 m"),
         (["bias", "--bias", "map"], "arena 100000 x 100000 m: the map bias's grid would have 1e+12 cells"),
     ],
     ids=["map", "learner", "bias-alone"],

@@ -119,7 +119,7 @@ def test_a_wheel_runs_the_quick_start_from_an_empty_directory(tmp_path: Path) ->
     train = run("train", "--trials", "2", "--json")
     assert train.returncode == 0, train.stderr
     figures = json.loads(train.stdout)["figures"]
-    assert sorted(figures) == ["learning", "starts", "trajectory"]
+    assert sorted(figures) == ["learning", "map", "starts", "trajectory"]  # the map bias's map too
     assert all((empty / path).read_bytes()[:4] == b"\x89PNG" for path in figures.values())
     assert (empty / "runs" / "train" / "trials.csv").exists()
     suite = run("bias", "--world", "suite/suite_04_u_trap", "--json")  # a shipped world by its name

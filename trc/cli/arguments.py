@@ -63,18 +63,25 @@ def add_learner_argument(parser: argparse.ArgumentParser) -> None:
 
 
 def add_bias_argument(parser: argparse.ArgumentParser) -> None:
+    """``--bias fuzzy|map`` (default map; a resumed run's own) and ``--map JSON``."""
     parser.add_argument(
         "--bias",
         choices=("fuzzy", "map"),
         default=None,
-        help="the bias component: fuzzy (the paper's, default; a resumed run's own) or map (its goal "
-        "input from a path planned on the robot's own sonar map)",
+        help="the bias component: map (default; a resumed run's own: the paper's fuzzy rules, their "
+        "goal input from a path planned on the robot's own sonar map) or fuzzy (the paper's; with "
+        "--learner paper, the paper's method)",
     )
+    add_map_argument(parser)
+
+
+def add_map_argument(parser: argparse.ArgumentParser) -> None:
+    """``--map JSON``: the map bias's settings changed from the defaults."""
     parser.add_argument(
         "--map",
         default=None,
         metavar="JSON",
-        help="with --bias map: MapConfig fields changed from the defaults (docs/map.md), "
+        help="for a bias on the map: MapConfig fields changed from the defaults (docs/map.md), "
         'e.g. \'{"least_clearance_m": 0.3}\'',
     )
 

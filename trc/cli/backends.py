@@ -214,15 +214,13 @@ def train_config_of(args: argparse.Namespace, **fields: Any) -> Any:
     ``fields`` besides (``seed``, ``max_aborted``)."""
     from trc.experiment.run.config import TrainConfig
     from trc.method.learner.presets import learner_config
-    from trc.method.map.biases import bias_config
+    from trc.method.map.biases import DEFAULT_BIAS_NAME, bias_config
 
     noise, noise_seed = noise_of(args)
-    if getattr(args, "map", None) is not None and args.bias is None:
-        raise ValueError("--map: the map's settings need a bias with a map: expected --bias map with it")
     return TrainConfig(
         trials=args.trials,
         no_bias=args.no_bias,
-        bias=bias_config(args.bias or "fuzzy", map_changes=args.map),
+        bias=bias_config(args.bias or DEFAULT_BIAS_NAME, map_changes=args.map),
         learner=learner_config(args.learner),
         noise=noise,
         noise_seed=noise_seed,

@@ -73,12 +73,11 @@ def plot_bias(world: World, runs: list[Any], out: Path) -> Path:
 
 def run(args: argparse.Namespace) -> int:
     from trc.method.map.bias import MapBias
-    from trc.method.map.biases import bias_config
+    from trc.method.map.biases import DEFAULT_BIAS_NAME, bias_config
 
     world = load_world(args.world)
-    records, runs, bias = bias_runs(
-        world, args.trials, args.starts, sim_of(args), bias_config(args.bias or "fuzzy", map_changes=args.map)
-    )
+    cfg = bias_config(args.bias or DEFAULT_BIAS_NAME, map_changes=args.map)
+    records, runs, bias = bias_runs(world, args.trials, args.starts, sim_of(args), cfg)
     if args.out:
         paths = [plot_bias(world, runs, args.out)]
         if isinstance(bias, MapBias):

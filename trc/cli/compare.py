@@ -9,9 +9,9 @@ from typing import Any
 
 from hal.simconfig import PhysicsMode
 from trc.cli.arguments import (
-    add_bias_argument,
     add_executor_arguments,
     add_json_argument,
+    add_map_argument,
     add_seed_arguments,
     add_worlds_argument,
     check_seed_arguments,
@@ -74,7 +74,7 @@ def register(sub: Any) -> None:
         "--torch-threads", type=int, default=1, help="torch's CPU threads per run (default 1)"
     )
     parser.add_argument("--out", type=Path, default=Path("runs/compare"), help="output directory")
-    add_bias_argument(parser)
+    add_map_argument(parser)  # every method names its bias (``trc.experiment.compare.methods``)
     add_sim_arguments(parser, mode=PhysicsMode.KINEMATIC)  # the default judged in docs/physics.md
     add_executor_arguments(parser)
     add_json_argument(parser)
@@ -134,7 +134,7 @@ def run(args: argparse.Namespace) -> int:
                 ppo_envs=args.ppo_envs,
                 torch_threads=args.torch_threads,
                 sim=sim_of(args),
-                bias=bias_config(args.bias or "fuzzy", map_changes=args.map),
+                bias=bias_config("map", map_changes=args.map),
                 settings=args.settings,
                 until_steady=args.until_success,
                 cap=cap,

@@ -159,15 +159,21 @@ class MapSettings(Protocol):
 
 
 T = TypeVar("T")
-_recorded_map: list[Callable[..., Any]] = []  # the class of ``reads_recorded_map``
+# the class of ``reads_recorded_map``, and what a run recorded before a field existed had of it
+_recorded_map: list[tuple[Callable[..., Any], dict[str, Any]]] = []
 
 
-def reads_recorded_map(settings: type[T]) -> type[T]:
-    """Class decorator: ``settings`` is what a ``BiasConfig.map`` given as a run's metadata holds
-    it (a dict of fields) is read into (``trc.method.map.bias.MapConfig`` registers itself, as
-    ``trc.envs`` registers its environment with Gymnasium)."""
-    _recorded_map[:] = [settings]
-    return settings
+def reads_recorded_map(unrecorded: dict[str, Any]) -> Callable[[type[T]], type[T]]:
+    """Class decorator: the class is what a ``BiasConfig.map`` given as a run's metadata holds it
+    (a dict of fields) is read into, a field the record lacks taken from ``unrecorded`` before the
+    class's default (``trc.method.map.bias.MapConfig`` registers itself, as ``trc.envs`` registers
+    its environment with Gymnasium)."""
+
+    def register(settings: type[T]) -> type[T]:
+        _recorded_map[:] = [(settings, dict(unrecorded))]
+        return settings
+
+    return register
 
 
 @dataclass(frozen=True)
@@ -191,7 +197,8 @@ class BiasConfig:
             if not _recorded_map:
                 raise ValueError("BiasConfig.map: a recorded map, but no map's settings to read it into")
             try:
-                object.__setattr__(self, "map", _recorded_map[0](**self.map))
+                settings, unrecorded = _recorded_map[0]
+                object.__setattr__(self, "map", settings(**{**unrecorded, **self.map}))
             except TypeError as exc:
                 raise ValueError(f"BiasConfig.map: {exc}") from None
         elif self.map is not None and not isinstance(self.map, MapSettings):

@@ -54,7 +54,7 @@ class RunOptions:
     ppo_envs: int = 1  # PPO's environments, each in a process of its own above 1
     torch_threads: int = 1  # torch's CPU threads per job
     sim: SimConfig = field(default_factory=SimConfig)  # the simulation's physics, for every method
-    # the bias of the bias alone and of the learner's runs (``--bias``; residual SAC keeps the paper's)
+    # the bias of a method that names none, and the map's settings (``--map``) of those on the map
     bias: BiasConfig = field(default_factory=BiasConfig)
     settings: str = "tuned"  # the RL baselines' hyperparameters (``trc.baselines.hyperparams``)
     until_steady: bool = False  # train to the first steady success, ``cap`` trials at most
@@ -262,12 +262,13 @@ def settings_digest(params: dict[str, Any]) -> str:
     return hashlib.sha256(json.dumps(params, sort_keys=True, default=str).encode()).hexdigest()[:16]
 
 
+#: Each names its bias: the paper's fuzzy bias, or the same on the robot's own map ("-map").
 LEARNERS: tuple[Method, ...] = (
-    BiasAlone(),
+    BiasAlone(bias="fuzzy"),
     BiasAlone("bias-map", bias="map"),
-    LearnerMethod("learner-no-bias", no_bias=True),
-    LearnerMethod("biasing"),
-    LearnerMethod("biasing-paper", preset="paper"),
+    LearnerMethod("learner-no-bias", no_bias=True, bias="fuzzy"),
+    LearnerMethod("biasing", bias="fuzzy"),
+    LearnerMethod("biasing-paper", preset="paper", bias="fuzzy"),
     LearnerMethod("biasing-map", bias="map"),
 )
 METHOD_NAMES = (

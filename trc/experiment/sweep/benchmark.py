@@ -355,7 +355,7 @@ def benchmark(
     map_changes = {} if cfg.bias.map is None else map_settings_changed(cfg.bias.map)
     setting = (
         (" with `--no-bias`" if cfg.no_bias else "")
-        + (f" with `--bias {bias}`" if bias != "fuzzy" and not cfg.no_bias else "")
+        + (f" with `--bias {bias}`" if not cfg.no_bias else "")
         + (f" with `--map '{json.dumps(map_changes)}'`" if map_changes and not cfg.no_bias else "")
         + (f" with `--learner '{json.dumps(changes)}'`" if changes else "")
         + (f" with `--noise {cfg.noise.value}`" if cfg.noise.value != "none" else "")

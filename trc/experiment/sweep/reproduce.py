@@ -184,7 +184,8 @@ def markdown(world: World, summary: dict[str, Any]) -> str:
     trials = f"{window[0]}-{window[1]}"
     numbers = [m["seed"] for m in s["per_seed"]]
     seeds = f"{k} seeds" if numbers == list(range(k)) else f"{k} seeds, {min(numbers)}-{max(numbers)}"
-    setting = " with `--no-bias`" if s.get("no_bias") else ""
+    named = f" with `--bias {s['bias']}`" if "bias" in s else ""  # a summary made before it named none
+    setting = " with `--no-bias`" if s.get("no_bias") else named
     if s.get("noise", "none") != "none":
         setting += f", with `--noise {s['noise']}`"
     sim = s.get("sim")
@@ -287,6 +288,7 @@ def reproduce(
     summary = summarize(results)
     summary["learner_changes"] = learner_changes(base.learner)
     summary["no_bias"] = base.no_bias
+    summary["bias"] = "fuzzy" if base.bias.map is None else "map"
     summary["noise"] = base.noise.value
     summary["sim"] = base.sim.physics()
     summary["jobs_run"] = ran

@@ -74,10 +74,11 @@ class LearnerConfig:
     replacement: str = "last"
     max_turn_rate_rps: float = math.pi / 9  # actions are clipped to +- this [rad/s]
     depth_scale_m: float = 6.0  # D' = D / this in the situation of eq. 3 [m]
-    # what the learner sees (``learner.situations``): "paper", eq. 3; or "plan", eq. 3 and, where the
-    # bias plans (its waypoint on the robot's own map), the bearing psi of where it steers, so that a
-    # plan the map changed makes a novel situation and the bias is asked
-    situation: str = "paper"
+    # what the learner sees (``learner.situations``): "paper", eq. 3; or "plan" (default), eq. 3 and,
+    # where the bias plans (its waypoint on the robot's own map), the bearing psi of where it steers,
+    # so that a plan the map changed makes a novel situation and the bias is asked; with the paper's
+    # bias "plan" is eq. 3 itself
+    situation: str = "plan"
     plan_weight: float = 0.5  # k: psi enters as (cos psi, sin psi) k / pi with situation "plan" [1]
 
     def __post_init__(self) -> None:

@@ -18,6 +18,7 @@ PRESETS: dict[str, dict[str, Any]] = {
         "depth_scale_m": 2.0,
         "beta_r": 0.05,
         "beta_p": 0.01,
+        "situation": "paper",
     },
     # for worlds the bias cannot pass: search wide until the first goal, then cool faster; a
     # longer horizon, and a crash's TD error charged to the neuron before it rather than split

@@ -34,7 +34,11 @@ MAP_BYTES_PER_CELL = 520
 MAP_BYTES_PER_CELL_AND_SONAR = 8
 
 
-@reads_recorded_map
+#: What a map run recorded before a field existed had of it: a time-out freed its whole cone.
+UNRECORDED_MAP: dict[str, object] = {"timeout_free_m": 2.0}
+
+
+@reads_recorded_map(UNRECORDED_MAP)
 @dataclass(frozen=True)
 class MapConfig(PlannerConfig):
     """The map bias's settings: the map's and the planner's (``GridConfig``, ``PlannerConfig``),
@@ -45,7 +49,7 @@ class MapConfig(PlannerConfig):
     # "none" (the fuzzy avoidance as it is), "corridor" (only echoes within ``corridor_m`` of the
     # way to the waypoint press), "clear" (d_a lowered to ``clear_d_a`` while that way is clear)
     passage: str = "corridor"
-    corridor_m: float = 0.45  # half width of the way to the waypoint whose echoes press [m]
+    corridor_m: float = 0.3  # half width of the way to the waypoint whose echoes press [m]
     clear_d_a: float = 0.5  # d_a while the way to the waypoint is clear on the map (eq. 2) [1]
 
     def __post_init__(self) -> None:

@@ -11,6 +11,9 @@ from trc.method.map.bias import MapConfig
 
 #: The biases by the name ``--bias`` gives them: the paper's, and the same on the robot's own map.
 BIASES: dict[str, BiasConfig] = {"fuzzy": BiasConfig(), "map": BiasConfig(map=MapConfig())}
+#: The bias of every command that runs one, where ``--bias`` names none (a resumed run keeps its own):
+#: the map bias, judged in docs/map.md; ``--bias fuzzy --learner paper`` is the paper's method.
+DEFAULT_BIAS_NAME = "map"
 
 
 def bias_config(name: str, where: str = "--bias", map_changes: str | None = None) -> BiasConfig:

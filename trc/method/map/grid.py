@@ -9,10 +9,10 @@ change its mind. The update is on the estimated pose, never the true one.
 The inverse model of one sonar reading z (table 9.2 of the book, on a fan of sample points):
 
 - cells inside the cone nearer than z - alpha / 2 are free (``l_free``); a time-out reading
-  (z at the sonar's maximum range) frees its cone out to ``timeout_free_m`` (the time-out's own
-  range by default) and marks nothing occupied: with a sonar that smooth walls met at a glancing
-  angle do not answer (``hal.simconfig.SonarModel``), a time-out is no evidence that the far part
-  of its cone is free;
+  (z at the sonar's maximum range) frees its cone out to ``timeout_free_m`` (0.5 m by default;
+  the time-out's own range, 2 m, frees the whole cone) and marks nothing occupied: with a sonar
+  that smooth walls met at a glancing angle do not answer (``hal.simconfig.SonarModel``), a
+  time-out is no evidence that the far part of its cone is free;
 - cells at the arc, |r - z| <= alpha / 2, are occupied (``l_occupied``), but only within
   ``arc_half_angle_rad`` of the beam axis. A sonar answers with the nearest echo anywhere in its
   20 deg cone; marking the whole arc would close every gap narrower than the arc (0.7 m at 2 m)
@@ -53,7 +53,9 @@ class GridConfig:
     arc_depth_m: float = 0.1  # alpha: depth of the arc a reading marks occupied [m]
     arc_half_angle_rad: float = math.radians(3.0)  # the arc is marked within this of the beam axis [rad]
     occupied_above: float = 0.4  # a cell with log odds above this is an obstacle to the planner [1]
-    timeout_free_m: float = 2.0  # a time-out frees its cone out to this, at most to its range [m]
+    # a time-out frees its cone out to this, at most to its range [m]: a Polaroid-type sonar's
+    # time-out is no evidence of free space beyond it (a smooth wall met obliquely sends no echo)
+    timeout_free_m: float = 0.5
 
     def __post_init__(self) -> None:
         # the settings that extend these (PlannerConfig, MapConfig) name themselves in the messages
