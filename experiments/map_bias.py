@@ -166,12 +166,20 @@ def main(argv: list[str] | None = None) -> int:
     args.out.mkdir(parents=True, exist_ok=True)
     store = args.out / "records.jsonl"
     records = [json.loads(line) for line in store.read_text().splitlines()] if store.exists() else []
+    # a record is reused only for the same whole settings (``map_config``): the changes alone
+    # ("settings") meant other figures before the defaults changed
     done = {
-        (r["world"], r["map"], json.dumps(r["settings"], sort_keys=True), r["trials"], r.get("physics"))
+        (r["world"], r["map"], json.dumps(r.get("map_config"), sort_keys=True), r["trials"], r.get("physics"))
         for r in records
     }
     jobs = [
-        {"world": str(w), "map": m, "settings": s, "trials": args.trials if m == "own" else 1}
+        {
+            "world": str(w),
+            "map": m,
+            "settings": s,
+            "map_config": dataclasses.asdict(MapConfig(**s)),
+            "trials": args.trials if m == "own" else 1,
+        }
         | ({"physics": args.physics} if args.physics != "dynamic" else {})
         for s in settings
         for m in args.maps
@@ -180,7 +188,7 @@ def main(argv: list[str] | None = None) -> int:
     jobs = [
         j
         for j in jobs
-        if (j["world"], j["map"], json.dumps(j["settings"], sort_keys=True), j["trials"], j.get("physics"))
+        if (j["world"], j["map"], json.dumps(j["map_config"], sort_keys=True), j["trials"], j.get("physics"))
         not in done
     ]
     bar = Progress(len(jobs), "world", stream=sys.stderr)

@@ -2,8 +2,8 @@
 
 Usage::
 
-    trc benchmark --worlds suite --seeds 3 --out runs/sonar/ideal_fuzzy
-    trc benchmark --worlds suite --seeds 3 --sonar specular --out runs/sonar/specular_fuzzy
+    trc benchmark --worlds suite --seeds 3 --bias fuzzy --keep-runs --out runs/sonar/ideal_fuzzy
+    trc benchmark --worlds suite --seeds 3 --bias fuzzy --sonar specular --out runs/sonar/specular_fuzzy
     (and the same with --bias map: runs/sonar/ideal_map, runs/sonar/specular_map)
     (and the four again on the shipped worlds: --worlds hal/worlds/*.toml --out runs/sonar_shipped/...)
     python experiments/sonar_transfer.py --runs runs/sonar runs/sonar_shipped \\

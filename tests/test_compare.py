@@ -486,3 +486,29 @@ def test_a_comparison_resumed_after_the_tuned_figures_changed_is_refused(
     monkeypatch.setitem(hyperparams.TUNED_CHANGES, "sac", changed)
     with pytest.raises(ValueError, match="hyperparameters: the record has '[0-9a-f]{16}', this comparison '"):
         compare([world], tmp_path, seeds=1, trials=2, chosen=chosen, executor=LocalExecutor(1))
+
+
+def test_a_map_method_s_records_keep_its_settings_and_a_baseline_names_the_paper_s_bias(tmp_path: Path) -> None:
+    """A record keeps its bias's whole settings: a comparison with other map settings (``--map``),
+    or a record made before they were kept (the map's defaults were others then), is refused; an
+    RL baseline uses no bias and its records name the paper's, as they always did."""
+    from trc.experiment.compare.methods import SB3Method, bias_of
+    from trc.method.map.biases import BIASES, bias_config
+    from trc.method.bias import BiasConfig
+
+    assert bias_of(SB3Method("ppo"), RunOptions(bias=BIASES["map"])) == BiasConfig()
+    assert bias_of(SB3Method("sac", residual=True, bias="fuzzy"), RunOptions(bias=BIASES["map"])) == BiasConfig()
+    world = WORLDS_DIR / "open.toml"
+    chosen = methods(["bias-map"], [1])
+    doc = compare([world], tmp_path, seeds=1, trials=1, chosen=chosen, executor=LocalExecutor(1))
+    (record,) = doc["records"]
+    assert record["bias"] == "map" and record["bias_settings"]["map"]["corridor_m"] == 0.3
+    wider = RunOptions(bias=bias_config("map", map_changes='{"corridor_m": 0.45}'))
+    with pytest.raises(ValueError, match="bias_settings: the record has"):
+        compare([world], tmp_path, seeds=1, trials=1, chosen=chosen, executor=LocalExecutor(1), options=wider)
+    (path,) = tmp_path.glob("records/bias-map/*/seed_0.json")
+    kept = json.loads(path.read_text())
+    del kept["bias_settings"]  # the record as one made before the settings were kept
+    path.write_text(json.dumps(kept))
+    with pytest.raises(ValueError, match="bias_settings: the record has 'unrecorded'"):
+        compare([world], tmp_path, seeds=1, trials=1, chosen=chosen, executor=LocalExecutor(1))

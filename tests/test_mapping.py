@@ -301,7 +301,7 @@ def test_the_map_bias_steers_the_fuzzy_rules_to_the_waypoint(paper_world) -> Non
     assert fuzzy(obs) == float(bias_turn_rate(obs.depths, 0.0, BiasConfig()))
 
 
-def test_the_paper_bias_is_the_default_and_needs_no_map() -> None:
+def test_the_paper_bias_needs_no_map_and_is_the_library_s_default() -> None:
     assert bias_config("fuzzy") == BiasConfig() and BiasConfig().map is None
     with pytest.raises(ValueError, match="--bias: expected one of fuzzy, map, got 'maps'"):
         bias_config("maps")
@@ -834,3 +834,22 @@ def test_every_command_that_trains_defaults_to_the_map_bias_and_the_plan_s_situa
         assert (cfg.bias.map.corridor_m, cfg.bias.map.timeout_free_m) == (0.3, 0.5)
     args = build_parser().parse_args(["bias"])
     assert args.bias is None and DEFAULT_BIAS_NAME == "map"  # ``trc bias`` takes the same default
+
+
+def test_map_alone_on_a_resume_asks_for_the_map_bias_with_those_settings(tmp_path: Path, capsys) -> None:
+    """``--map`` without ``--bias`` names the map bias (the default) with its settings, on a fresh
+    run as on a resumed one: a resumed run whose bias differs is refused with one line, not
+    resumed with ``--map`` dropped."""
+    world = str(WORLDS_DIR / "open.toml")
+    for bias in ("fuzzy", "map"):
+        run = tmp_path / bias
+        base = ["train", "--world", world, "--no-figures", "--out", str(run)]
+        assert main([*base, "--trials", "1", "--bias", bias, "--physics", "kinematic"]) == 0
+        capsys.readouterr()
+        assert main([*base, "--trials", "2", "--resume", "--map", '{"corridor_m": 0.45}']) == 2
+        err = capsys.readouterr().err
+        assert err.startswith("error: ") and "bias" in err and err.count("\n") == 1, err
+    fresh = tmp_path / "fresh"
+    flags = ["--trials", "1", "--no-figures", "--physics", "kinematic", "--map", '{"corridor_m": 0.45}']
+    assert main(["train", "--world", world, *flags, "--out", str(fresh)]) == 0
+    assert json.loads((fresh / "learner.json").read_text())["bias"]["map"]["corridor_m"] == 0.45

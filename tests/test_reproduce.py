@@ -85,6 +85,9 @@ def test_the_table_names_a_learner_variant() -> None:
     s["bias"] = "fuzzy"  # a summary names its bias (one made before it did, nothing)
     title = markdown(load_world(WORLDS_DIR / "open.toml"), s).splitlines()[0]
     assert title == "# Reproduction on `open` (1 seeds, medians) with `--bias fuzzy`, with `--learner paper`"
+    s["bias"], s["map_changes"] = "map", {"corridor_m": 0.45}  # and the map's settings changed
+    title = markdown(load_world(WORLDS_DIR / "open.toml"), s).splitlines()[0]
+    assert title.startswith("# Reproduction on `open` (1 seeds, medians) with `--bias map` with `--map '{\"corridor_m\": 0.45}'`")
 
 
 def test_the_table_names_held_out_seeds() -> None:

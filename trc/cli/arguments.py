@@ -68,9 +68,9 @@ def add_bias_argument(parser: argparse.ArgumentParser) -> None:
         "--bias",
         choices=("fuzzy", "map"),
         default=None,
-        help="the bias component: map (default; a resumed run's own: the paper's fuzzy rules, their "
-        "goal input from a path planned on the robot's own sonar map) or fuzzy (the paper's; with "
-        "--learner paper, the paper's method)",
+        help="the bias component: map (the default: the paper's fuzzy rules, their goal input from a "
+        "path planned on the robot's own sonar map) or fuzzy (the paper's; with --learner paper, "
+        "the paper's method); a resumed run keeps its own",
     )
     add_map_argument(parser)
 

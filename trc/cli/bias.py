@@ -1,4 +1,5 @@
-"""``trc bias``: drive with the bias component alone (the paper's Figure 3)."""
+"""``trc bias``: drive with the bias component alone (the map bias by default; ``--bias fuzzy``
+the paper's, its Figure 3)."""
 
 from __future__ import annotations
 
@@ -18,7 +19,7 @@ def register(sub: Any) -> None:
     add_world_argument(parser)
     parser.add_argument("--trials", type=int, default=1, help="runs from each start (default 1)")
     parser.add_argument("--starts", action="store_true", help="also from every start of the world")
-    parser.add_argument("--out", type=Path, help="directory for bias.png (and map.png with --bias map)")
+    parser.add_argument("--out", type=Path, help="directory for bias.png (and map.png with the map bias)")
     add_bias_argument(parser)
     add_sim_arguments(parser)
     add_json_argument(parser)

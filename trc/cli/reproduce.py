@@ -1,4 +1,5 @@
-"""``trc reproduce``: the paper's experiment over K seeds, and a table beside the paper's figures."""
+"""``trc reproduce``: the paper's experiment over K seeds (with the default bias, the map bias;
+``--bias fuzzy --learner paper``: the paper's method), and a table beside the paper's figures."""
 
 from __future__ import annotations
 

@@ -137,7 +137,7 @@ def run(args: argparse.Namespace) -> int:
     cfg = train_config_of(args, seed=args.seed, max_aborted=args.max_aborted)
     out = prepare_run_dir(where)
     if recorded is not None:  # a resumed run goes on with its own bias and physics
-        if args.bias is None:
+        if args.bias is None and args.map is None:  # (--map alone asks for the map bias with it)
             cfg = dataclasses.replace(cfg, bias=recorded.bias)
         cfg = dataclasses.replace(cfg, sim=sim_of(args, recorded.sim))
         if args.learner == "{}":  # and its own learner's settings, where --learner says none

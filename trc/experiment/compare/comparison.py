@@ -1,10 +1,11 @@
 """``trc compare``: learning by biasing beside what one would use instead, on the same worlds.
 
 Each method is a small object behind one protocol (``Method``): the bias component alone, the
-learner without the bias (zero prototypes), learning by biasing with the defaults and with the
-preset ``paper``, PPO and SAC from stable-baselines3 with the same number of trials (episodes)
-and with ``factor`` times as many, and residual SAC (a correction to the bias's turn rate). A
-trial of an RL baseline is one episode from home, counted exactly.
+learner without the bias (zero prototypes), learning by biasing with the paper's bias (the
+learner's defaults, and the preset ``paper``) and with the map bias, PPO, SAC and TD3 from
+stable-baselines3 with the same number of trials (episodes) and with ``factor`` times as many,
+and residual SAC (a correction to the bias's turn rate). A trial of an RL baseline is one episode
+from home, counted exactly.
 
 Every (method, world, seed) is one job and one record, written atomically to
 ``OUT/records/<method>/<world>/seed_<k>.json`` as it finishes (``<world>`` the world's name as
@@ -25,6 +26,7 @@ efficiency, 0 where the greedy run fails).
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import time
 from collections.abc import Sequence
@@ -47,6 +49,7 @@ from trc.experiment.sweep.executor import Executor, LocalExecutor
 from trc.experiment.sweep.naming import run_names, safe
 from trc.experiment.sweep.placement import RunPlace, relative_run_dirs, unpack
 from trc.experiment.sweep.records import RECORDS, check_record, read_record, write_record
+from trc.method.bias import BiasConfig
 from trc.method.map.biases import bias_name
 
 RECORD_FORMAT = 1
@@ -94,6 +97,7 @@ def run_job(job: CompareJob) -> tuple[dict[str, Any], bytes | None]:
         "trials": job.trials,
         "sim": job.options.sim.physics(),
         "bias": bias_name(bias_of(job.method, job.options)),
+        "bias_settings": dataclasses.asdict(bias_of(job.method, job.options)),
         "budget": budget,
         "until_steady": job.options.until_steady,
         "first_success": first,
@@ -153,10 +157,12 @@ def compare(
     for r in existing:
         path = record_path(out, r["method"], safe(r["world"]), r["seed"])
         named = method_named(r["method"])
+        bias = options.bias if named is None else bias_of(named, options)
         expected: dict[str, Any] = {
             "trials": trials,
             "sim": options.sim.physics(),
-            "bias": bias_name(options.bias if named is None else bias_of(named, options)),
+            "bias": bias_name(bias),
+            "bias_settings": dataclasses.asdict(bias),
             "until_steady": options.until_steady,
         }
         if options.until_steady:
@@ -169,9 +175,12 @@ def compare(
                 expected["hyperparameters"] = named.hyperparameters(options)
         # records made before these were recorded: the 240 Hz physics, the paper's bias, a fixed
         # budget, and for the RL baselines SB3's defaults on the paper's reward
+        # (the paper's bias has not changed; a map's settings unrecorded were other defaults)
+        paper_bias = dataclasses.asdict(BiasConfig())
         legacy = {
             "sim": UNRECORDED_SIM.physics(),
             "bias": "fuzzy",
+            "bias_settings": paper_bias if r.get("bias", "fuzzy") == "fuzzy" else "unrecorded",
             "until_steady": False,
             "settings": "sb3",
             "reward": "paper",

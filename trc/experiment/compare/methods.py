@@ -1,7 +1,7 @@
 """The methods a comparison sets side by side, each a small object behind one protocol
-(``Method``): the bias component alone, the learner with and without the bias, learning by
-biasing with the defaults and with the preset ``paper`` (all with the paper's trainer as their
-reward), the bias alone and learning by biasing with the robot's own map as the bias
+(``Method``): the paper's bias component alone, the learner with and without it, learning by
+biasing with the paper's bias (the learner's defaults, and the preset ``paper``; all with the
+paper's trainer as their reward), the bias alone and learning by biasing with the robot's own map as the bias
 (``bias-map``, ``biasing-map``), PPO, SAC and TD3 from stable-baselines3 and residual SAC (a
 correction to the bias's turn rate) with the same number of trials (episodes) and with ``factor``
 times as many, each RL method with the navigation reward and observation and tuned
@@ -54,7 +54,7 @@ class RunOptions:
     ppo_envs: int = 1  # PPO's environments, each in a process of its own above 1
     torch_threads: int = 1  # torch's CPU threads per job
     sim: SimConfig = field(default_factory=SimConfig)  # the simulation's physics, for every method
-    # the bias of a method that names none, and the map's settings (``--map``) of those on the map
+    # the map's settings (``--map``) of the methods on the map (``bias_of``; each names its bias)
     bias: BiasConfig = field(default_factory=BiasConfig)
     settings: str = "tuned"  # the RL baselines' hyperparameters (``trc.baselines.hyperparams``)
     until_steady: bool = False  # train to the first steady success, ``cap`` trials at most
@@ -83,11 +83,12 @@ def trials_of(outcomes: Sequence[str], steps: Sequence[int]) -> dict[str, Any]:
 
 
 def bias_of(method: Method, options: RunOptions) -> BiasConfig:
-    """The bias ``method`` learns with: its own, or the comparison's."""
+    """The bias ``method`` learns with: its own (the paper's for one that uses none, the RL
+    baselines, as their records name it), its map's settings the comparison's (``--map``)."""
     from trc.method.map.biases import bias_config
 
     if method.bias is None:
-        return options.bias
+        return BiasConfig()
     own = bias_config(method.bias)
     # the comparison's map settings (--map) where the method's bias has a map as well
     return own if own.map is None or options.bias.map is None else options.bias

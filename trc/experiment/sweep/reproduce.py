@@ -22,6 +22,7 @@ from trc.experiment.sweep.placement import RunPlace
 from trc.experiment.sweep.records import RECORDS, run_recorded
 from trc.method.learner.config import LearnerConfig
 from trc.method.learner.presets import PRESETS
+from trc.method.map.biases import bias_name, map_settings_changed
 
 SHORTER = 0.99  # a greedy path counts as shorter than the bias's below this fraction of it
 
@@ -185,6 +186,8 @@ def markdown(world: World, summary: dict[str, Any]) -> str:
     numbers = [m["seed"] for m in s["per_seed"]]
     seeds = f"{k} seeds" if numbers == list(range(k)) else f"{k} seeds, {min(numbers)}-{max(numbers)}"
     named = f" with `--bias {s['bias']}`" if "bias" in s else ""  # a summary made before it named none
+    if s.get("map_changes"):
+        named += f" with `--map '{json.dumps(s['map_changes'])}'`"
     setting = " with `--no-bias`" if s.get("no_bias") else named
     if s.get("noise", "none") != "none":
         setting += f", with `--noise {s['noise']}`"
@@ -288,7 +291,9 @@ def reproduce(
     summary = summarize(results)
     summary["learner_changes"] = learner_changes(base.learner)
     summary["no_bias"] = base.no_bias
-    summary["bias"] = "fuzzy" if base.bias.map is None else "map"
+    summary["bias"] = bias_name(base.bias)
+    if base.bias.map is not None:
+        summary["map_changes"] = map_settings_changed(base.bias.map)
     summary["noise"] = base.noise.value
     summary["sim"] = base.sim.physics()
     summary["jobs_run"] = ran

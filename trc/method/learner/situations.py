@@ -1,9 +1,9 @@
 """What the learner sees (eq. 3's situation, ``LearnerConfig.situation``): each alternative a small
 object chosen by name, which makes the situation vector of an observation.
 
-- ``"paper"`` (the default): eq. 3, the five depths / ``depth_scale_m``, the heading as
+- ``"paper"`` (the preset ``paper``'s): eq. 3, the five depths / ``depth_scale_m``, the heading as
   (cos theta, sin theta) / pi and the position / the arena's size (``rules.situation``): nine numbers.
-- ``"plan"``: eq. 3 and the direction the bias steers towards, its bearing psi in the
+- ``"plan"`` (the default): eq. 3 and the direction the bias steers towards, its bearing psi in the
   world's frame as (cos psi, sin psi) ``plan_weight`` / pi: eleven numbers. With a bias that plans
   on the robot's own map (``trc.method.map.bias.MapBias``, anything with ``waypoint(pose)``) psi
   points at its waypoint, so a plan the map has changed makes a novel situation where the depths,
