@@ -15,7 +15,8 @@ seeds, one trained with the ideal sonar and one with the specular one (``hal.sim
 - (a) trained and evaluated with the ideal sonar (the first benchmark's own figures);
 - (b) trained with the ideal sonar, its learner then run greedily from home with the specular sonar
   (what happens when a network trained in the simulator meets the robot's sonar): each run
-  directory of the first benchmark restored and evaluated;
+  directory of the first benchmark restored and evaluated (a map bias with the map it made in
+  training: the network and that map meet the sonar);
 - (c) trained and evaluated with the specular sonar (the second benchmark's own figures).
 
 Beside each: the bias alone from home (the benchmark's run of it, with that sonar: (b)'s with the
@@ -158,9 +159,10 @@ def main(argv: list[str] | None = None) -> int:
         "# What learning keeps with the specular sonar",
         "",
         "(a) trained and evaluated with the ideal sonar; (b) trained with the ideal sonar, its learner "
-        "driven greedily from home with the specular sonar; (c) trained and evaluated with the specular "
-        "sonar. 3 seeds, 50 trials, the kinematic mode; the bias alone from home with the sonar the "
-        "greedy run has.",
+        "driven greedily from home with the specular sonar (a map bias with the map it made in "
+        "training); (c) trained and evaluated with the specular sonar. 3 seeds, 50 trials, the "
+        "kinematic mode; the bias alone from home with the sonar the greedy run has (with a map "
+        "bias, the map of the run of (c)).",
         "",
         "| worlds, bias | case | runs | bias alone reaches the goal | first success (median) (never) "
         "| steady at the end | greedy run reaches the goal | greedy efficiency (median) "

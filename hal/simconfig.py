@@ -68,12 +68,15 @@ class SonarModel:
     The critical angle: a smooth plane returns a Polaroid transducer's pulse only where the
     plane's normal lies within the transducer's main lobe, whose first null at 49.4 kHz (a
     piston of 19 mm radius) is 12.7 degrees off its axis (Kuc and Siegel 1987); Leonard and
-    Durrant-Whyte (1992) see smooth walls from within about 15 degrees of their normal. The
-    default is 15 degrees per ray.
+    Durrant-Whyte (1992) see smooth walls from within about 15 degrees of their normal. Those are
+    the beam's: the wall is heard while its normal lies within the beam. The angle here is each
+    ray's, and a sonar's rays span its 20 degree beam (5 degrees apart with five), so the default,
+    5 degrees per ray, hears a smooth wall until the sonar's axis is 15 degrees off its normal,
+    from the ray nearest the normal (a range within 1 % of the perpendicular distance).
     """
 
     mode: SonarMode = SonarMode.IDEAL
-    critical_angle_deg: float = 15.0  # beyond it a smooth surface sends a ray away [deg]
+    critical_angle_deg: float = 5.0  # beyond it a smooth surface sends a ray away [deg] (per ray)
     bounce: bool = True  # follow a ray sent away once, to a second surface that echoes it
     edges: bool = True  # convex corners and cylinders echo from any angle
 

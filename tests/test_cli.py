@@ -58,6 +58,11 @@ def test_show_writes_a_png(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -
     out = tmp_path / "w.png"
     assert main(["show", "--world", OPEN, "--out", str(out)]) == 0
     assert out.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    capsys.readouterr()
+    assert main(["show", "--world", OPEN, "--out", str(tmp_path / "s.png"), "--sonar", "specular"]) == 2
+    err = capsys.readouterr().err  # the rays as cast do not depend on the sonar: one line says where
+    assert err.startswith("error: --sonar: trc show draws the rays as cast") and "trc sense --out" in err
+    assert err.count("\n") == 1 and not (tmp_path / "s.png").exists()
 
 
 def test_show_shortest_draws_every_grown_obstacle(

@@ -67,7 +67,46 @@ def test_a_wall_met_head_on_echoes_and_at_60_degrees_does_not(open_world: World,
         assert set(trace.fate[i * k : (i + 1) * k]) == {RayFate.AWAY}
 
 
-def test_a_concave_corner_answers_from_any_side(open_world: World, mode: PhysicsMode) -> None:
+def test_a_smooth_wall_is_heard_while_its_normal_lies_within_15_degrees_of_the_beam(
+    open_world: World, mode: PhysicsMode
+) -> None:
+    """The sources' 15 degrees are the beam's: 5 degrees per ray over a fan 5 degrees apart hears
+    the west wall 1.2 m away until the sonar's axis is 15 degrees off its normal, at nearly the
+    perpendicular distance, and not beyond; a ray's own 15 degrees would hear it out to 25."""
+    with robot(open_world, mode) as specular:
+        for off, want in ((0.0, 1.2), (8.0, 1.2), (14.0, 1.2), (16.0, 2.0), (20.0, 2.0)):
+            reading = front(specular, Pose(1.5, 4.0, math.pi - math.radians(off)))
+            assert reading == pytest.approx(want, rel=0.012), off
+    with robot(open_world, mode, SonarModel(mode=SonarMode.SPECULAR, critical_angle_deg=15.0)) as wide:
+        assert front(wide, Pose(1.5, 4.0, math.pi - math.radians(20.0))) < 1.3
+
+
+def test_a_bounce_is_heard_at_its_two_legs(mode: PhysicsMode) -> None:
+    """A mirror 45 degrees across the front sonar's axis, 0.5 m ahead, sends the pulse north to a
+    face square to it 0.6 m on, which sends it back the way it came: the sonar reads the two legs
+    together (about 1.07 m), and without ``bounce`` the time-out (nothing else is in its beam)."""
+    world = small_world(
+        "mirror",
+        (10.0, 10.0),
+        Pose(1.0, 1.0, 0.0),
+        (9.0, 9.0),
+        Obstacle("box", (4.5, 5.0), (0.05, 1.0), yaw=math.radians(-45.0)),
+        Obstacle("box", (4.5, 5.8), (1.0, 0.4)),
+    )
+    pose = Pose(4.0 - 0.3, 5.0, 0.0)  # the front sonar at (4.0, 5.0), pointing east
+    flat = SonarModel(mode=SonarMode.SPECULAR, bounce=False)
+    with robot(world, mode) as specular, robot(world, mode, flat) as no_bounce, robot(world, mode, SonarModel()) as ideal:
+        assert front(ideal, pose) < 0.5  # the mirror itself, nearest where the fan meets it
+        assert front(no_bounce, pose) == no_bounce.spec.sonar_max_range_m
+        assert front(specular, pose) == pytest.approx(0.475 + 0.6, abs=0.03)
+        trace = specular._specular.trace()  # type: ignore[union-attr]
+        k = specular.config.rays_per_sonar
+        i = specular.spec.sonar_names.index("sonar_front_1")
+        assert RayFate.BOUNCE in set(trace.fate[i * k : (i + 1) * k])
+
+
+def test_a_concave_corner_answers_from_any_side(
+    open_world: World, mode: PhysicsMode) -> None:
     """Aimed into the arena's south-west corner from three sides, its walls met at 30 to 60
     degrees, the front sonar hears the corner itself: the two walls return the pulse."""
     with robot(open_world, mode) as specular:
@@ -86,8 +125,14 @@ def test_a_convex_corner_and_a_cylinder_echo_from_any_angle(mode: PhysicsMode) -
             sensor = (6.5 - 1.2 * math.cos(theta), 6.5 - 1.2 * math.sin(theta))
             pose = Pose(sensor[0] - 0.3 * math.cos(theta), sensor[1] - 0.3 * math.sin(theta), theta)
             assert front(specular, pose) == pytest.approx(1.2, abs=0.02), off
-        pose = Pose(7.5, 3.0, 0.0)  # the cylinder 1.5 m ahead of the robot, 1.2 m to its side
-        assert front(specular, pose) == pytest.approx(9.0 - 0.3 - 7.8, abs=0.01)
+        # the cylinder 8 degrees off the sonar's axis, 1.5 m to its centre: no ray meets its side
+        # within 5 degrees of the normal (the nearest, 2 degrees off the centre, 10 degrees)
+        off = math.radians(8.0)
+        sensor = (9.0 - 1.5 * math.cos(off), 3.0 - 1.5 * math.sin(off))
+        pose = Pose(sensor[0] - 0.3, sensor[1], 0.0)
+        assert front(specular, pose) == pytest.approx(1.5 - 0.3, abs=0.01)
+    with robot(BOX_WORLD, mode, SonarModel(mode=SonarMode.SPECULAR, edges=False)) as plain:
+        assert front(plain, pose) > 1.3  # its side sends every ray away
 
 
 def test_no_echo_is_the_time_out_exactly_under_noise(open_world: World, mode: PhysicsMode) -> None:
@@ -109,7 +154,7 @@ def test_the_model_is_a_setting_recorded_with_the_physics() -> None:
     sim = SimConfig(sonar=SPECULAR)
     assert sim.physics()["sonar"] == {
         "mode": "specular",
-        "critical_angle_deg": 15.0,
+        "critical_angle_deg": 5.0,
         "bounce": True,
         "edges": True,
     }

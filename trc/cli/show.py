@@ -79,9 +79,15 @@ def show(
 
 
 def run(args: argparse.Namespace) -> int:
+    sim = sim_of(args)
+    if not sim.sonar.ideal:  # the cones as cast are the same for every sonar; what it hears is sense's
+        raise ValueError(
+            "--sonar: trc show draws the rays as cast; expected ideal, got specular "
+            "(what the specular sonar hears: trc sense --out FILE --sonar specular)"
+        )
     world = load_world(args.world)
     pose = world.pose(*args.pose) if args.pose else None
-    path = show(world, args.out, pose, shortest=args.shortest, sim=sim_of(args))
+    path = show(world, args.out, pose, shortest=args.shortest, sim=sim)
     print(f"wrote {path}")
     if args.shortest:
         from trc.worlds.planning import shortest_path
