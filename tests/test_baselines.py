@@ -132,8 +132,8 @@ def test_the_tuned_settings_reach_the_model_that_learns(algo: str) -> None:
     model, env = _build(cfg, env)
     try:
         tuned = params(algo, "tuned")
-        assert model.gamma == tuned["gamma"] == TUNED_CHANGES[algo]["gamma"] != ZOO[algo].get("gamma", 0.99)
-        assert model.learning_rate == tuned["learning_rate"]
+        assert model.gamma == tuned["gamma"] == TUNED_CHANGES[algo]["gamma"]
+        assert model.learning_rate == tuned["learning_rate"] != ZOO[algo].get("learning_rate", 3e-4)
         if algo == "ppo":
             assert model.n_steps == tuned["n_steps"] and model.batch_size == tuned["batch_size"]
             assert model.ent_coef == tuned["ent_coef"]
@@ -141,6 +141,10 @@ def test_the_tuned_settings_reach_the_model_that_learns(algo: str) -> None:
             assert model.ent_coef == tuned["ent_coef"] and model.train_freq.frequency == tuned["train_freq"]
             assert model.use_sde == tuned["policy_kwargs"]["use_sde"]
         else:
+            from stable_baselines3.common.noise import NormalActionNoise
+
+            assert isinstance(model.action_noise, NormalActionNoise)  # the zoo's is Ornstein-Uhlenbeck
             assert model.action_noise._sigma[0] == pytest.approx(tuned["noise_std"])
+            assert model.train_freq.frequency == tuned["train_freq"] != ZOO[algo]["train_freq"]
     finally:
         env.close()

@@ -75,7 +75,7 @@ TUNED_CHANGES: dict[str, dict[str, Any]] = {
         "n_steps": 8,
         "policy_kwargs": {"log_std_init": -1.0499930129585047, "ortho_init": False},
     },
-    # trial 13 of 16 of the wider search: mean success 0.70, greedy efficiency 0.83 (the zoo's:
+    # trial 13 of 20 of the wider search: mean success 0.70, greedy efficiency 0.83 (the zoo's:
     # 0.22, 0.47); docs/compare/tuning.md
     "sac": {
         "learning_rate": 0.002629884320020926,
@@ -87,8 +87,18 @@ TUNED_CHANGES: dict[str, dict[str, Any]] = {
         "tau": 0.02,
         "policy_kwargs": {"log_std_init": -0.6192256436031175, "net_arch": [64, 64], "use_sde": True},
     },
-    # trial 1 of 3: mean success 0.16, greedy efficiency 0.49 (the zoo's: 0.17, greedy runs fail)
-    "td3": {"gamma": 0.95, "learning_rate": 0.0006466422717414558, "noise_std": 0.3625523267576155},
+    # trial 9 of 20: mean success 0.29, greedy efficiency 0.49 (the zoo's: 0.19, 0.85; score 0.34
+    # against 0.28); docs/compare/tuning.md
+    "td3": {
+        "learning_rate": 0.0010794827451616903,
+        "gamma": 0.99,
+        "noise_type": "normal",
+        "noise_std": 0.6290412171129116,
+        "batch_size": 256,
+        "train_freq": 8,
+        "gradient_steps": 8,
+        "policy_kwargs": {"net_arch": [400, 300]},
+    },
 }
 
 SB3_DEFAULTS: dict[str, dict[str, Any]] = {"ppo": {"n_steps": 256}, "sac": {}, "td3": {}}
