@@ -93,16 +93,14 @@ def recorded_run(out: Path) -> Any:
         return None
 
 
-def run_learner(out: Path, default: Any) -> Any:
-    """The learner's settings of the run in ``out`` (its checkpoint's; a field it predates as it
-    was then), or ``default`` where there is none to read."""
-    from trc.experiment.run import checkpoint
-    from trc.method.learner.config import UNRECORDED_LEARNER, LearnerConfig
+def run_learner(run: Any, default: Any) -> Any:
+    """The learner's settings of the run ``run`` (``recorded_run``'s: its checkpoint's, a field it
+    predates as it was then), or ``default`` where there are none to read."""
+    from trc.method.learner.config import LearnerConfig
 
     try:
-        fields = checkpoint.read_meta(out).get("learner")
-        return default if not isinstance(fields, dict) else LearnerConfig(**{**UNRECORDED_LEARNER, **fields})
-    except (checkpoint.CheckpointError, TypeError, ValueError):
+        return default if run.learner is None else LearnerConfig(**run.learner)
+    except (TypeError, ValueError):
         return default  # a damaged run is refused by the resume itself
 
 
@@ -141,7 +139,7 @@ def run(args: argparse.Namespace) -> int:
             cfg = dataclasses.replace(cfg, bias=recorded.bias)
         cfg = dataclasses.replace(cfg, sim=sim_of(args, recorded.sim))
         if args.learner == "{}":  # and its own learner's settings, where --learner says none
-            cfg = dataclasses.replace(cfg, learner=run_learner(out, cfg.learner))
+            cfg = dataclasses.replace(cfg, learner=run_learner(recorded, cfg.learner))
     factory = robot_factory(args, gui=args.gui, sim=cfg.sim)
     with run_lock(out):  # held over the trials, the evaluation and the figures
         result = train(

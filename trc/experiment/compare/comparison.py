@@ -87,6 +87,7 @@ def run_job(job: CompareJob) -> tuple[dict[str, Any], bytes | None]:
     successes = figures["successes"]
     window = late(successes)
     first = next((k + 1 for k, s in enumerate(successes) if s), None)
+    bias = bias_of(job.method, job.options)
     record = {
         "format": RECORD_FORMAT,
         "method": job.method.name,
@@ -96,8 +97,8 @@ def run_job(job: CompareJob) -> tuple[dict[str, Any], bytes | None]:
         "seed": job.seed,
         "trials": job.trials,
         "sim": job.options.sim.physics(),
-        "bias": bias_name(bias_of(job.method, job.options)),
-        "bias_settings": dataclasses.asdict(bias_of(job.method, job.options)),
+        "bias": bias_name(bias),
+        "bias_settings": dataclasses.asdict(bias),
         "budget": budget,
         "until_steady": job.options.until_steady,
         "first_success": first,
@@ -154,6 +155,7 @@ def compare(
     dirs = run_names(loaded)
     existing = read_records(out)
     digests = {w.name: w.digest() for w in loaded}
+    paper_bias = dataclasses.asdict(BiasConfig())  # what a record made before bias_settings had
     for r in existing:
         path = record_path(out, r["method"], safe(r["world"]), r["seed"])
         named = method_named(r["method"])
@@ -176,7 +178,6 @@ def compare(
         # records made before these were recorded: the 240 Hz physics, the paper's bias, a fixed
         # budget, and for the RL baselines SB3's defaults on the paper's reward
         # (the paper's bias has not changed; a map's settings unrecorded were other defaults)
-        paper_bias = dataclasses.asdict(BiasConfig())
         legacy = {
             "sim": UNRECORDED_SIM.physics(),
             "bias": "fuzzy",

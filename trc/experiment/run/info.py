@@ -57,6 +57,9 @@ class RunInfo:
         UNRECORDED_SIM  # the physics of the simulated robot (``UNRECORDED_SIM`` where unrecorded)
     )
     trials: int | None = None  # the run's length (``--trials``); ``None`` where unrecorded
+    # the learner's settings as recorded, a field the run predates as it was then (``None``: the
+    # metadata holds none; ``checkpoint.restore`` refuses such a run)
+    learner: dict[str, Any] | None = None
 
     @classmethod
     def from_meta(cls, meta: dict[str, Any], where: str | Path) -> RunInfo:
@@ -85,6 +88,7 @@ class RunInfo:
                 sim = SimConfig(**req(meta, "sim", "dict", where))
             except (TypeError, ValueError) as exc:
                 raise checkpoint.CheckpointError(f"{where}: sim: {exc}") from None
+        recorded = meta.get("learner")
         info = cls(
             world=req(meta, "world", "str", where),
             world_name=req(meta, "world_name", "str", where),
@@ -99,6 +103,7 @@ class RunInfo:
             noise_seed=req(meta, "noise_seed", "int", where),
             sim=sim,
             trials=req(meta, "trials", "int", where) if "trials" in meta else None,
+            learner={**UNRECORDED_LEARNER, **recorded} if isinstance(recorded, dict) else None,
         )
         if info.trials is not None and info.trials < 1:
             raise checkpoint.CheckpointError(f"{where}: trials: expected an integer >= 1, got {info.trials}")
@@ -138,7 +143,7 @@ def _differences(have: dict[str, Any], want: dict[str, Any]) -> str:
 
 
 def check_same_run(
-    meta_path: Path, meta: dict[str, Any], run: RunInfo, world: World, cfg: TrainConfig
+    meta_path: Path, run: RunInfo, world: World, cfg: TrainConfig
 ) -> None:
     """Refuse to resume a run in another world or with other settings (one line each)."""
     for key, have, want in (
@@ -158,7 +163,7 @@ def check_same_run(
         )
         raise ValueError(f"{meta_path}: world: {what}")
     for key, have_dict, want_dict in (
-        ("learner", {**UNRECORDED_LEARNER, **(meta.get("learner") or {})}, dataclasses.asdict(cfg.learner)),
+        ("learner", run.learner or UNRECORDED_LEARNER, dataclasses.asdict(cfg.learner)),
         ("trainer", dataclasses.asdict(run.trainer), dataclasses.asdict(cfg.trainer)),
         ("bias", dataclasses.asdict(run.bias), dataclasses.asdict(cfg.bias)),
         ("sim", run.sim.physics(), cfg.sim.physics()),

@@ -140,7 +140,7 @@ def train(
                 )
             meta = checkpoint.read_meta(out)  # the run's settings checked before its network is read
             run = RunInfo.from_meta(meta, meta_path)
-            check_same_run(meta_path, meta, run, world, cfg)
+            check_same_run(meta_path, run, world, cfg)
             meta = checkpoint.restore(out, learner)
             rows = resumed_rows(out / CSV, run.trials_recorded)
             check_trajectories(out, run.trials_recorded)
