@@ -269,6 +269,10 @@ class CanRobot(Robot):
         deadline = time.monotonic() + wait
         assembler = PeriodAssembler(self.codec, seq)
         acked = not want_ack
+        # Frames waiting before the request is sent cannot answer it, whatever their number says
+        # (a previous host's controller, or noise that decodes): taken in, counted, not used.
+        while self._recv(0.0) is not None:
+            self.counters["stale"] += 1
         for frame in frames:
             self._send(frame)
         next_retry = time.monotonic() + self.retry_s

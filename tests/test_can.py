@@ -5,6 +5,7 @@ from __future__ import annotations
 import math
 import threading
 import time
+from collections.abc import Iterator
 from pathlib import Path
 
 import can
@@ -446,6 +447,31 @@ def test_garbage_burst_is_ignored_and_counted() -> None:
         assert ignored > 0 and robot.mock.counters["bad_frames"] > 0
 
 
+def test_frames_waiting_before_a_request_are_not_its_answer() -> None:
+    # A whole period tagged with the next request's number, on the bus before that request is
+    # sent (a previous host's controller, or noise that decodes): its near sonars and its STATUS
+    # saying "second host" are not the answer.
+    with can_robot(OPEN, robot_kwargs={"first_seq": 20}) as robot:
+        robot.reset(OPEN.home)  # request 20; the step below is request 21
+        fake = Reading(
+            0.0,
+            np.full(SPEC.n_sonars, 0.05),
+            np.ones(len(SPEC.bumpers), dtype=bool),
+            np.array([0, 0], dtype=np.int64),
+            0.0,
+        )
+        junk = can.Bus(interface="virtual", channel=robot.channel_name)
+        try:
+            for frame in CODEC.period(21, fake, State.DRIVING, Errors.SECOND_HOST, 0):
+                junk.send(frame)
+            reading = robot.step(Command(0.3, 0.0))
+        finally:
+            junk.shutdown()
+        assert not reading.bumpers.any() and reading.sonar_ranges.min() > 0.05
+        assert robot.counters["stale"] >= len(CODEC.period_frames)
+        assert not robot.controller_status["errors"] & Errors.SECOND_HOST
+
+
 def test_can_errors_surface_as_one_error(tmp_path: Path) -> None:
     from trc.experiment.run.config import TrainConfig
     from trc.experiment.run.files import read_rows
@@ -479,8 +505,10 @@ def test_can_errors_surface_as_one_error(tmp_path: Path) -> None:
 
 @settings(max_examples=150, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
 @given(frames=st.lists(st.tuples(st.integers(0, 0x7FF), st.binary(max_size=8)), min_size=1, max_size=20))
-def test_fuzzed_frames_never_crash_the_controller(frames: list[tuple[int, bytes]]) -> None:
-    mock = FUZZ_MOCK
+def test_fuzzed_frames_never_crash_the_controller(
+    fuzz_mock: MockController, frames: list[tuple[int, bytes]]
+) -> None:
+    mock = fuzz_mock
     counted = ("bad_frames", "controller_frames", *CODEC.messages)  # every frame lands in one
     before = sum(mock.counters[n] for n in counted)
     for ident, data in frames:
@@ -491,18 +519,18 @@ def test_fuzzed_frames_never_crash_the_controller(frames: list[tuple[int, bytes]
 
 @settings(max_examples=100, deadline=None)
 @given(frames=st.lists(st.tuples(st.integers(0, 0x7FF), st.binary(max_size=8)), min_size=1, max_size=20))
-def test_fuzzed_frames_never_crash_the_host(frames: list[tuple[int, bytes]]) -> None:
+def test_fuzzed_frames_never_crash_the_host(fuzz_host: CanRobot, frames: list[tuple[int, bytes]]) -> None:
     """Random frames are ignored and counted, or taken as answers where they decode as one; where
     one decodes as another host's request, the step ends with ``SecondHost``, a bus error of its
     own, never a crash."""
     from hal import SecondHost
 
-    robot = FUZZ_HOST
+    robot = fuzz_host
     before = sum(robot.counters[k] for k in IGNORED)
     seq = (robot._seq + 1) % 256  # the request this step sends
-    robot.bus.inject.clear()
-    for ident, data in frames:
-        robot.bus.inject.append(can.Message(arbitration_id=ident, data=data, is_extended_id=False))
+    robot.bus.arrive_after_next_send(
+        [can.Message(arbitration_id=ident, data=data, is_extended_id=False) for ident, data in frames]
+    )
     if any(_requests(i, d) for i, d in frames):
         with pytest.raises(SecondHost, match="another host"):
             robot.step(Command(0.3, 0.0), timeout=0.05)
@@ -565,31 +593,44 @@ def _answers(ident: int, data: bytes, seq: int) -> bool:
 
 
 class InjectBus(can.BusABC):
-    """A bus that hands out injected frames and swallows what is sent."""
+    """A bus that swallows what is sent and hands out injected frames once something has been
+    sent after their injection: they arrive while the host waits for an answer."""
 
     def __init__(self) -> None:
         self.inject: list[can.Message] = []
+        self.released = False
         self.channel_info = "inject"
         super().__init__(channel="inject")
 
+    def arrive_after_next_send(self, frames: list[can.Message]) -> None:
+        self.inject[:] = frames
+        self.released = False
+
     def send(self, msg, timeout=None):
-        pass
+        self.released = True
 
     def _recv_internal(self, timeout):
-        if self.inject:
+        if self.inject and self.released:
             return self.inject.pop(0), False
         return None, False
 
 
-FUZZ_HOST = CanRobot(bus=InjectBus(), retry_s=1.0)
-FUZZ_MOCK = MockController(OPEN, InjectBus())
+@pytest.fixture(scope="module")
+def fuzz_host() -> Iterator[CanRobot]:
+    """One host for the fuzzed examples (a fixture, not a module global: a parallel run may leave
+    the module and come back to it)."""
+    robot = CanRobot(bus=InjectBus(), retry_s=1.0)
+    yield robot
+    robot.close()
+    robot.bus.shutdown()
 
 
-def teardown_module() -> None:
-    FUZZ_HOST.close()
-    FUZZ_MOCK.stop()
-    for bus in (FUZZ_HOST.bus, FUZZ_MOCK.bus):
-        bus.shutdown()
+@pytest.fixture(scope="module")
+def fuzz_mock() -> Iterator[MockController]:
+    mock = MockController(OPEN, InjectBus())
+    yield mock
+    mock.stop()
+    mock.bus.shutdown()
 
 
 def test_sim_trained_network_goes_on_training_over_can(tmp_path: Path) -> None:
