@@ -201,7 +201,8 @@ def test_training_goes_on_when_ten_percent_of_frames_are_lost(tmp_path: Path) ->
     robots: list[CanRobot] = []
 
     def lossy(world):
-        robots.append(can_robot(world, drop_rate=0.10, seed=1))
+        # an answer of the inline controller is there at once: a retry after 20 ms, not 0.2 s
+        robots.append(can_robot(world, drop_rate=0.10, seed=1, robot_kwargs={"retry_s": 0.02}))
         return robots[-1]
 
     result = train(PAPER, tmp_path / "lossy", TrainConfig(trials=3, seed=2), lossy)
