@@ -4,6 +4,7 @@ they send away."""
 from __future__ import annotations
 
 import math
+import re
 
 import numpy as np
 import pytest
@@ -201,3 +202,29 @@ def test_a_box_s_corner_against_another_obstacle_or_a_wall_is_part_of_a_face() -
     with robot(world, PhysicsMode.KINEMATIC) as r:
         corners = {(round(x, 3), round(y, 3)) for x, y in r._specular._corners}  # type: ignore[union-attr]
     assert corners == {(4.5, 4.5), (4.5, 5.5), (6.5, 4.5), (6.5, 5.5), (1.0, 7.5), (1.0, 8.5)}
+
+
+def test_the_model_s_fields_come_from_the_command_line_and_go_back_to_it() -> None:
+    import argparse
+
+    from trc.cli.backends import add_sim_arguments, sim_of
+    from trc.experiment.run.robots import sim_flags
+
+    parser = argparse.ArgumentParser()
+    add_sim_arguments(parser)
+    changes = '{"critical_angle_deg": 10, "bounce": false}'
+    sim = sim_of(parser.parse_args(["--sonar", "specular", "--sonar-model", changes]))
+    assert sim.sonar == SonarModel(mode=SonarMode.SPECULAR, critical_angle_deg=10.0, bounce=False)
+    # what a mock controller's process is started with (trc bench can) is this model again
+    assert sim_of(parser.parse_args(sim_flags(sim))) == sim
+    assert "--sonar-model" not in sim_flags(SimConfig(sonar=SPECULAR))
+    for bad, message in (
+        ("[1]", "--sonar-model: expected a JSON object of SonarModel fields, got '[1]'"),
+        ('{"angle": 3}', "--sonar-model: angle: expected one of bounce, critical_angle_deg, edges, mode"),
+        ('{"mode": "ideal"}', "--sonar-model: mode: the sonar's mode is --sonar's"),
+        ('{"critical_angle_deg": 120}', "--sonar-model: critical_angle_deg: expected a number from 0 to 90"),
+    ):
+        with pytest.raises(ValueError, match=re.escape(message)):
+            sim_of(parser.parse_args(["--sonar", "specular", "--sonar-model", bad]))
+    with pytest.raises(ValueError, match="--sonar-model: the model's fields shape only the specular sonar"):
+        sim_of(parser.parse_args(["--sonar-model", changes]))

@@ -9,14 +9,16 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
+import json
 import sys
 from pathlib import Path
 from typing import Any
 
 from hal import Backend, NoiseLevel, Robot, RobotSpec, SimConfig, World
-from hal.simconfig import MAX_PHYSICS_HZ, MAX_SOLVER_ITERATIONS, PhysicsMode, SonarMode
+from hal.simconfig import MAX_PHYSICS_HZ, MAX_SOLVER_ITERATIONS, PhysicsMode, SonarMode, SonarModel
 from trc.cli.arguments import add_bias_argument, add_choice_argument, add_learner_argument
 from trc.experiment.run.robots import RobotFactory, sim_factory
+from trc.method.learner.presets import check_fields
 
 __all__ = ["RobotFactory", "sim_factory"]
 
@@ -84,7 +86,7 @@ def add_sim_arguments(
 ) -> None:
     """``--physics dynamic|kinematic``, and the dynamic mode's ``--physics-hz HZ`` and
     ``--solver-iterations N``: the simulation's physics, ``mode`` by default (with ``from_run``,
-    the run's own)."""
+    the run's own); ``--sonar`` and ``--sonar-model``: what its sonars hear."""
     default = SimConfig()
     run = "the run's; else " if from_run else ""
     group = parser.add_argument_group("physics of the simulated robot")
@@ -121,7 +123,38 @@ def add_sim_arguments(
         f"ideal (the nearest hit of each sonar's rays) or specular (smooth surfaces met at a glancing "
         f"angle send the pulse away: hal.simconfig.SonarModel) (default {run}ideal)",
     )
+    group.add_argument(
+        "--sonar-model",
+        metavar="JSON",
+        default=None,
+        help="the sonar model's fields other than its mode changed from the defaults "
+        "(hal.simconfig.SonarModel; docs/sonar.md), e.g. '{\"critical_angle_deg\": 10, \"bounce\": false}'",
+    )
     parser.set_defaults(physics_default=mode)
+
+
+def sonar_model_of(base: SonarModel, mode: SonarMode | None, changes: str | None) -> SonarModel:
+    """``base`` with its ``mode`` (``--sonar``) and the fields of the JSON object ``changes``
+    (``--sonar-model``) where given; a one-line ``ValueError`` naming the flag otherwise."""
+    model = base if mode is None else dataclasses.replace(base, mode=mode)
+    if changes is None:
+        return model
+    try:
+        fields = json.loads(changes)
+    except json.JSONDecodeError:
+        fields = None
+    if not isinstance(fields, dict):
+        raise ValueError(f"--sonar-model: expected a JSON object of SonarModel fields, got {changes!r}")
+    check_fields(SonarModel, fields, "--sonar-model")
+    if "mode" in fields:
+        raise ValueError("--sonar-model: mode: the sonar's mode is --sonar's")
+    try:
+        model = dataclasses.replace(model, **fields)
+    except (TypeError, ValueError) as exc:
+        raise ValueError(f"--sonar-model: {str(exc).removeprefix('SonarModel.')}") from None
+    if model.ideal and fields:
+        raise ValueError("--sonar-model: the model's fields shape only the specular sonar: give --sonar specular")
+    return model
 
 
 def sim_of(args: argparse.Namespace, run: SimConfig | None = None) -> SimConfig:
@@ -136,11 +169,11 @@ def sim_of(args: argparse.Namespace, run: SimConfig | None = None) -> SimConfig:
         raise ValueError(
             f"{flag}: the kinematic mode takes no physics steps (give it with --physics dynamic)"
         )
-    sonar = getattr(args, "sonar", None)
+    sonar = sonar_model_of(base.sonar, getattr(args, "sonar", None), getattr(args, "sonar_model", None))
     try:
         sim = dataclasses.replace(
             base,
-            sonar=base.sonar if sonar is None else dataclasses.replace(base.sonar, mode=sonar),
+            sonar=sonar,
             mode=mode,
             physics_hz=base.physics_hz if hz is None else hz,
             solver_iterations=base.solver_iterations if iterations is None else iterations,

@@ -7,9 +7,11 @@ through ``sim_factory``, so that every part of a run drives the same simulation.
 from __future__ import annotations
 
 import dataclasses
+import json
 from collections.abc import Callable
 
 from hal import NoiseLevel, Robot, SimConfig, World
+from hal.simconfig import SonarModel
 
 RobotFactory = Callable[[World], Robot]
 
@@ -40,7 +42,8 @@ def sim_factory(
 def sim_flags(sim: SimConfig, default: SimConfig | None = None) -> list[str]:
     """The command-line flags that select the physics ``sim`` where it is not ``default``'s (all of
     them with ``default`` ``None``): ``--physics`` and, for the dynamic mode, ``--physics-hz`` and
-    ``--solver-iterations``; ``--sonar`` where the sonar's model differs."""
+    ``--solver-iterations``; ``--sonar`` where the sonar's mode differs, ``--sonar-model`` where
+    its other fields do."""
     if default is not None and sim.physics() == default.physics():
         return []
     flags = []
@@ -53,4 +56,9 @@ def sim_flags(sim: SimConfig, default: SimConfig | None = None) -> list[str]:
             flags += ["--solver-iterations", str(sim.solver_iterations)]
     if default is None or sim.sonar.mode != default.sonar.mode:
         flags += ["--sonar", str(sim.sonar.mode)]
+    fields = dataclasses.asdict(sim.sonar)
+    standard = dataclasses.asdict(default.sonar if default is not None else SonarModel())
+    changed = {k: v for k, v in fields.items() if k != "mode" and v != standard[k]}
+    if changed:
+        flags += ["--sonar-model", json.dumps(changed)]
     return flags
