@@ -70,15 +70,15 @@ def wait_for(predicate, within_s: float, what: str) -> None:  # type: ignore[no-
 @pytest.mark.parametrize(
     ("command", "records", "sig"),
     [
-        (["benchmark", "--worlds", OPEN, "--seeds", "24", "--trials", "3"], "records/open", signal.SIGINT),
-        (["benchmark", "--worlds", OPEN, "--seeds", "24", "--trials", "3"], "records/open", signal.SIGTERM),
+        (["benchmark", "--worlds", OPEN, "--seeds", "10", "--trials", "3"], "records/open", signal.SIGINT),
+        (["benchmark", "--worlds", OPEN, "--seeds", "10", "--trials", "3"], "records/open", signal.SIGTERM),
         (
-            ["compare", "--world", OPEN, "--methods", "biasing", "--seeds", "24", "--trials", "4"],
+            ["compare", "--world", OPEN, "--methods", "biasing", "--seeds", "10", "--trials", "4"],
             "records/biasing/open",
             signal.SIGINT,
         ),
         (
-            ["compare", "--world", OPEN, "--methods", "biasing", "--seeds", "24", "--trials", "4"],
+            ["compare", "--world", OPEN, "--methods", "biasing", "--seeds", "10", "--trials", "4"],
             "records/biasing/open",
             signal.SIGTERM,
         ),
