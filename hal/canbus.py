@@ -266,13 +266,15 @@ class CanRobot(Robot):
         """Send ``frames`` (tagged ``self._seq``) and wait for the answer; resend on silence."""
         seq = self._seq
         wait = timeout if timeout is not None else self.timeout_s
+        # Frames waiting before the request is sent cannot answer it, whatever their number says
+        # (a previous host's controller, or noise that decodes): taken in, counted, not used; for
+        # at most the request's own wait, on a bus that never falls quiet.
+        quiet_by = time.monotonic() + wait
+        while time.monotonic() < quiet_by and self._recv(0.0) is not None:
+            self.counters["stale"] += 1
         deadline = time.monotonic() + wait
         assembler = PeriodAssembler(self.codec, seq)
         acked = not want_ack
-        # Frames waiting before the request is sent cannot answer it, whatever their number says
-        # (a previous host's controller, or noise that decodes): taken in, counted, not used.
-        while self._recv(0.0) is not None:
-            self.counters["stale"] += 1
         for frame in frames:
             self._send(frame)
         next_retry = time.monotonic() + self.retry_s

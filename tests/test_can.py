@@ -473,6 +473,46 @@ def test_frames_waiting_before_a_request_are_not_its_answer() -> None:
         assert not robot.controller_status["errors"] & Errors.SECOND_HOST
 
 
+def test_a_second_host_s_request_waiting_before_a_request_ends_the_run() -> None:
+    from hal import SecondHost
+
+    with can_robot(OPEN, robot_kwargs={"first_seq": 20}) as robot:
+        robot.reset(OPEN.home)
+        other = can.Bus(interface="virtual", channel=robot.channel_name)
+        try:
+            other.send(CODEC.drive(40, Command(0.2, 0.0)))
+            with pytest.raises(SecondHost, match="another host"):
+                robot.step(Command(0.3, 0.0))
+        finally:
+            other.shutdown()
+
+
+class BabblingBus(can.BusABC):
+    """A bus on which a node sends the same frame without end: one is always waiting."""
+
+    def __init__(self) -> None:
+        self.channel_info = "babbling"
+        self.frame = CODEC.encode("STATUS", {"seq": 99, "state": 1, "errors": 0, "bad_frames": 0, "stamp_ms": 0})
+        super().__init__(channel="babbling")
+
+    def send(self, msg, timeout=None):
+        pass
+
+    def _recv_internal(self, timeout):
+        return self.frame, False
+
+
+def test_a_bus_that_never_falls_quiet_times_the_request_out() -> None:
+    robot = CanRobot(bus=BabblingBus(), timeout_s=0.1, retry_s=0.05, first_seq=0)
+    try:
+        started = time.monotonic()
+        with pytest.raises(HardwareTimeout, match="no answer to request 0 within 0.10 s"):
+            robot.step(Command(0.3, 0.0))
+        assert time.monotonic() - started < 5.0 and robot.counters["stale"] > 0
+    finally:
+        robot.bus.shutdown()
+
+
 def test_can_errors_surface_as_one_error(tmp_path: Path) -> None:
     from trc.experiment.run.config import TrainConfig
     from trc.experiment.run.files import read_rows
@@ -504,7 +544,7 @@ def test_can_errors_surface_as_one_error(tmp_path: Path) -> None:
     assert len(read_rows(out / "trials.csv")) == 1
 
 
-@settings(max_examples=150, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@settings(max_examples=150, deadline=None)
 @given(frames=st.lists(st.tuples(st.integers(0, 0x7FF), st.binary(max_size=8)), min_size=1, max_size=20))
 def test_fuzzed_frames_never_crash_the_controller(
     fuzz_mock: MockController, frames: list[tuple[int, bytes]]

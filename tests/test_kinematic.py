@@ -235,6 +235,13 @@ def test_a_kinematic_run_records_its_mode_and_resumes_only_in_it(
     assert json.loads(capsys.readouterr().out)["trials"] == 3 and made[-1] == recorded
     assert main([*base[:2], "4", *base[3:], "--resume", "--physics", "kinematic"]) == 0
     assert json.loads(capsys.readouterr().out)["trials"] == 4 and made[-1] == recorded
+    # the model's fields on resuming: the run's own accepted, without --sonar; others refused
+    own = '{"critical_angle_deg": 5.0}'
+    assert main([*base[:2], "5", *base[3:], "--resume", "--sonar-model", own]) == 0
+    assert json.loads(capsys.readouterr().out)["trials"] == 5 and made[-1] == recorded
+    assert main([*base[:2], "6", *base[3:], "--resume", "--sonar-model", '{"bounce": false}']) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "learner.json: sim:" in err and "bounce" in err, err
     made.clear()
     assert main(["evaluate", str(out), "--json"]) == 0
     assert made and all(sim == recorded for sim in made)
@@ -252,6 +259,11 @@ def test_the_flags_of_a_simulation_name_its_mode_rate_and_sonar() -> None:
     assert sim_flags(specular, SimConfig()) == ["--physics", "kinematic", "--sonar", "specular"]
     assert sim_flags(specular, kinematic) == ["--sonar", "specular"]
     assert sim_flags(SimConfig(), SimConfig()) == []
+    # an ideal sonar's other fields shape nothing: no --sonar-model, which would be refused
+    odd_ideal = SimConfig(sonar=SonarModel(critical_angle_deg=10.0))
+    assert "--sonar-model" not in sim_flags(odd_ideal) and sim_flags(odd_ideal, SimConfig()) == []
+    odd_specular = SonarModel(mode=SonarMode.SPECULAR, critical_angle_deg=10.0)
+    assert sim_flags(SimConfig(), SimConfig(sonar=odd_specular)) == ["--physics", "dynamic", "--sonar", "ideal"]
     assert sim_flags(SimConfig()) == [
         "--physics", "dynamic", "--physics-hz", "120", "--solver-iterations", "20", "--sonar", "ideal"
     ]

@@ -145,15 +145,17 @@ def sonar_model_of(base: SonarModel, mode: SonarMode | None, changes: str | None
         fields = None
     if not isinstance(fields, dict):
         raise ValueError(f"--sonar-model: expected a JSON object of SonarModel fields, got {changes!r}")
-    check_fields(SonarModel, fields, "--sonar-model")
     if "mode" in fields:
         raise ValueError("--sonar-model: mode: the sonar's mode is --sonar's")
+    check_fields(SonarModel, fields, "--sonar-model")
     try:
         model = dataclasses.replace(model, **fields)
     except (TypeError, ValueError) as exc:
         raise ValueError(f"--sonar-model: {str(exc).removeprefix('SonarModel.')}") from None
     if model.ideal and fields:
-        raise ValueError("--sonar-model: the model's fields shape only the specular sonar: give --sonar specular")
+        raise ValueError(
+            "--sonar-model: the model's fields shape only the specular sonar: give --sonar specular"
+        )
     return model
 
 
@@ -242,9 +244,10 @@ def add_run_arguments(
         add_sim_arguments(parser, mode=mode)
 
 
-def train_config_of(args: argparse.Namespace, **fields: Any) -> Any:
+def train_config_of(args: argparse.Namespace, run_sim: SimConfig | None = None, **fields: Any) -> Any:
     """The ``TrainConfig`` the arguments of ``add_run_arguments`` and ``--trials`` ask for, with
-    ``fields`` besides (``seed``, ``max_aborted``)."""
+    ``fields`` besides (``seed``, ``max_aborted``); the physics where the arguments leave a figure
+    out ``run_sim``'s (a resumed run's own), else the command's default."""
     from trc.experiment.run.config import TrainConfig
     from trc.method.learner.presets import learner_config
     from trc.method.map.biases import DEFAULT_BIAS_NAME, bias_config
@@ -257,6 +260,6 @@ def train_config_of(args: argparse.Namespace, **fields: Any) -> Any:
         learner=learner_config(args.learner),
         noise=noise,
         noise_seed=noise_seed,
-        sim=sim_of(args),
+        sim=sim_of(args, run_sim),
         **fields,
     )

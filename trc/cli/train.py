@@ -10,7 +10,7 @@ from typing import Any
 
 from hal import World, load_world
 from trc.cli.arguments import add_json_argument, add_world_argument
-from trc.cli.backends import add_backend_arguments, add_run_arguments, robot_factory, sim_of, train_config_of
+from trc.cli.backends import add_backend_arguments, add_run_arguments, robot_factory, train_config_of
 from trc.cli.output import fmt_efficiency, fmt_length, metres, print_json
 
 DEFAULT_TRIALS = 50  # the paper's experiment
@@ -132,12 +132,12 @@ def run(args: argparse.Namespace) -> int:
     where = run_dir(args)
     recorded = recorded_run(where) if args.resume else None  # what its checkpoint says, read once
     args.trials = run_trials(args, where, recorded)  # a resumed run goes on to its own length
-    cfg = train_config_of(args, seed=args.seed, max_aborted=args.max_aborted)
+    run_sim = recorded.sim if recorded is not None else None  # a resumed run's physics, unless asked
+    cfg = train_config_of(args, run_sim, seed=args.seed, max_aborted=args.max_aborted)
     out = prepare_run_dir(where)
     if recorded is not None:  # a resumed run goes on with its own bias and physics
         if args.bias is None and args.map is None:  # (--map alone asks for the map bias with it)
             cfg = dataclasses.replace(cfg, bias=recorded.bias)
-        cfg = dataclasses.replace(cfg, sim=sim_of(args, recorded.sim))
         if args.learner == "{}":  # and its own learner's settings, where --learner says none
             cfg = dataclasses.replace(cfg, learner=run_learner(recorded, cfg.learner))
     factory = robot_factory(args, gui=args.gui, sim=cfg.sim)

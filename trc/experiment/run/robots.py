@@ -56,9 +56,11 @@ def sim_flags(sim: SimConfig, default: SimConfig | None = None) -> list[str]:
             flags += ["--solver-iterations", str(sim.solver_iterations)]
     if default is None or sim.sonar.mode != default.sonar.mode:
         flags += ["--sonar", str(sim.sonar.mode)]
-    fields = dataclasses.asdict(sim.sonar)
-    standard = dataclasses.asdict(default.sonar if default is not None else SonarModel())
-    changed = {k: v for k, v in fields.items() if k != "mode" and v != standard[k]}
-    if changed:
-        flags += ["--sonar-model", json.dumps(changed)]
+    if not sim.sonar.ideal:  # the model's other fields shape only the specular sonar
+        fields = dataclasses.asdict(sim.sonar)
+        # the receiving command changes only the mode of its own default's model
+        standard = dataclasses.asdict(default.sonar if default is not None else SonarModel())
+        changed = {k: v for k, v in fields.items() if k != "mode" and v != standard[k]}
+        if changed:
+            flags += ["--sonar-model", json.dumps(changed)]
     return flags

@@ -15,6 +15,7 @@ from __future__ import annotations
 import dataclasses
 import json
 import math
+import shlex
 import statistics
 import time
 from collections.abc import Sequence
@@ -359,7 +360,7 @@ def benchmark(
         + (f" with `--map '{json.dumps(map_changes)}'`" if map_changes and not cfg.no_bias else "")
         + (f" with `--learner '{json.dumps(changes)}'`" if changes else "")
         + (f" with `--noise {cfg.noise.value}`" if cfg.noise.value != "none" else "")
-        + (f" with `{' '.join(flags)}`" if (flags := sim_flags(cfg.sim, SimConfig())) else "")
+        + (f" with `{shlex.join(flags)}`" if (flags := sim_flags(cfg.sim, SimConfig())) else "")
     )
     title = (
         f"Benchmark: {len(loaded)} worlds x {seeds} seeds ({first_seed}-{first_seed + seeds - 1}) x "

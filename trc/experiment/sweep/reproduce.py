@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import dataclasses
 import json
+import shlex
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -193,7 +194,7 @@ def markdown(world: World, summary: dict[str, Any]) -> str:
         setting += f", with `--noise {s['noise']}`"
     sim = s.get("sim")
     if sim is not None and (flags := sim_flags(SimConfig(**sim), SimConfig())):
-        setting += f", with `{' '.join(flags)}`"
+        setting += f", with `{shlex.join(flags)}`"
     changes = s.get("learner_changes")
     preset = next((name for name, fields in PRESETS.items() if changes == fields), None)
     if preset:
