@@ -60,9 +60,10 @@ class SonarModel:
     away like a mirror, and the sonar hears it only where the reflected ray meets a second
     surface within the critical angle (one bounce: the echo comes back the way it went, from
     the sum of the two legs' lengths, as in the ray-following model of Wilkes, Dudek, Jenkin and
-    Milios), or not at all. A convex corner of a box and the side of a cylinder facing the sonar
-    echo from any angle (``edges``: an edge diffracts, a cylinder has a normal towards every
-    direction), where the sonar's beam holds them and nothing stands between. A sonar reads its
+    Milios), or not at all. A corner and the side of a cylinder facing the sonar echo from any
+    angle (``edges``: a convex corner diffracts, a concave one returns the pulse off both faces as
+    a corner reflector does, a cylinder has a normal towards every direction), where the sonar's
+    beam holds them and nothing stands between. A sonar reads its
     nearest echo, the time-out exactly where there is none.
 
     The critical angle: a smooth plane returns a Polaroid transducer's pulse only where the
@@ -78,7 +79,7 @@ class SonarModel:
     mode: SonarMode = SonarMode.IDEAL
     critical_angle_deg: float = 5.0  # beyond it a smooth surface sends a ray away [deg] (per ray)
     bounce: bool = True  # follow a ray sent away once, to a second surface that echoes it
-    edges: bool = True  # convex corners and cylinders echo from any angle
+    edges: bool = True  # corners (convex and concave) and cylinders echo from any angle
 
     def __post_init__(self) -> None:
         _as_enum(self, "mode", SonarMode)

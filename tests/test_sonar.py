@@ -11,7 +11,7 @@ import pytest
 
 from hal import Obstacle, Pose, SensorNoise, SimConfig, World
 from hal.sim import SimRobot
-from hal.sim.sonar import RayFate, in_beam, incidence_cosines, reflect
+from hal.sim.sonar import RayFate, echoing_corners, in_beam, incidence_cosines, reflect
 from hal.simconfig import PhysicsMode, SonarMode, SonarModel
 from tests.worlds import small_world
 
@@ -193,15 +193,36 @@ def test_a_reading_that_follows_only_what_could_be_nearer_reads_as_the_whole_tra
             assert checked > 5  # bounces and corners among the poses
 
 
-def test_a_box_s_corner_against_another_obstacle_or_a_wall_is_part_of_a_face() -> None:
-    """Two boxes side by side make one face: the corners they share, and a corner against the
-    arena's wall, are no convex corners that echo from any angle."""
+def test_the_corners_that_echo_from_any_angle() -> None:
+    """Two boxes side by side make one face: the corners they share echo no more than a wall does.
+    A box against the arena's wall meets it in two concave corners, and the arena's own corners
+    are concave: they echo (a corner reflector), as the boxes' corners in the open do (convex);
+    where one box's side crosses another's, that is a corner too."""
     # the second box's west face on the first's east face; the third against the west wall
     boxes = [Obstacle("box", centre, (1.0, 1.0)) for centre in ((5.0, 5.0), (6.0, 5.0), (0.5, 8.0))]
     world = small_world("touching", (10.0, 10.0), Pose(2.0, 2.0, 0.0), (9.0, 9.0), *boxes)
     with robot(world, PhysicsMode.KINEMATIC) as r:
         corners = {(round(x, 3), round(y, 3)) for x, y in r._specular._corners}  # type: ignore[union-attr]
-    assert corners == {(4.5, 4.5), (4.5, 5.5), (6.5, 4.5), (6.5, 5.5), (1.0, 7.5), (1.0, 8.5)}
+    convex = {(4.5, 4.5), (4.5, 5.5), (6.5, 4.5), (6.5, 5.5), (1.0, 7.5), (1.0, 8.5)}
+    concave = {(0.0, 7.5), (0.0, 8.5), (0.0, 0.0), (10.0, 0.0), (0.0, 10.0), (10.0, 10.0)}
+    assert corners == convex | concave
+    crossed = [Obstacle("box", (3.0, 3.0), (2.0, 0.4)), Obstacle("box", (3.0, 3.0), (0.4, 2.0))]  # a plus
+    plus = {tuple(np.round(c, 3)) for c in echoing_corners((10.0, 10.0), crossed)}
+    assert {(2.8, 2.8), (3.2, 3.2), (2.8, 3.2), (3.2, 2.8)} <= plus  # where the arms meet: concave
+    assert (2.0, 2.8) in plus and (3.0, 3.0) not in plus  # an arm's end in the open; inside: none
+
+
+@pytest.mark.parametrize("distance", [1.0, 1.7])
+def test_a_concave_corner_is_heard_wherever_the_beam_holds_it(open_world: World, distance: float) -> None:
+    """The arena's south-west corner, its walls 30 to 60 degrees off the beam, is heard at its
+    distance with the sonar's axis anywhere within 8 degrees of it, between the rays too."""
+    with robot(open_world, PhysicsMode.KINEMATIC) as specular:
+        for off in np.arange(0.0, 8.01, 0.5):
+            theta = math.radians(-120.0 + off)  # the front sonar at ``distance`` from the corner
+            to = math.radians(-120.0)
+            sonar = distance * -math.cos(to), distance * -math.sin(to)
+            pose = Pose(sonar[0] - 0.3 * math.cos(theta), sonar[1] - 0.3 * math.sin(theta), theta)
+            assert front(specular, pose) == pytest.approx(distance, abs=0.03), off
 
 
 def test_the_model_s_fields_come_from_the_command_line_and_go_back_to_it() -> None:

@@ -4,13 +4,16 @@ Each sonar's fan of rays is cast as for the ideal sonar (one ``rayTestBatch``); 
 the incidence angle from the hit's normal decides what comes back: within the critical angle
 the surface echoes the ray; beyond it the ray is reflected away, and followed once (a second
 ``rayTestBatch`` of the reflected rays): where it meets a second surface within the critical
-angle, the echo comes back the way it went, from the two legs' lengths together (a concave
-corner is such a pair of surfaces, and answers from any side). Convex corners of boxes and the
-side of a cylinder facing the sonar echo from any angle where the sonar's beam holds them and
-nothing stands between (a ray to each, in the second batch). A sonar reads its nearest echo
-within the time-out, the time-out exactly where it hears none.
+angle, the echo comes back the way it went, from the two legs' lengths together, or where it
+sends the ray on back to the sonar, from half the path out, across and home. The corners of the
+free space (``echoing_corners``: convex ones diffract, concave ones return the pulse off both
+faces as a corner reflector does, from its tip) and the side of a cylinder facing the sonar
+echo from any angle where the sonar's beam holds them and nothing stands between (a ray to
+each, in the second batch). A sonar reads its nearest echo within the time-out, the time-out
+exactly where it hears none.
 
-The pure geometry is in functions (``incidence_cosines``, ``reflect``, ``in_beam``);
+The pure geometry is in functions (``incidence_cosines``, ``reflect``, ``in_beam``,
+``echoing_corners``);
 ``SpecularSonar`` holds the world's corners and cylinders and casts for one ``SimRobot``.
 """
 
@@ -26,12 +29,16 @@ import pybullet as p
 
 from hal.sim.scene import RAY_START_OFFSET_M, Body
 from hal.simconfig import SonarModel
+from hal.world import Obstacle
 
 Array = npt.NDArray[np.float64]
+Point = tuple[float, float]
 
 SURFACE_LIFT_M = 1e-4  # a reflected ray starts this far off the surface it left [m]
 SHORT_OF_TARGET_M = 0.01  # a ray to a corner or a cylinder ends this far before it [m]
-CORNER_CLEAR_M = 0.01  # a box's corner this near another obstacle or a wall is part of a face [m]
+CORNER_CLEAR_M = 0.01  # a corner's surroundings are judged this far around it [m]
+CORNER_PROBES = 72  # points around a corner judging how much of its surroundings are free
+CORNER_FLAT = 0.05  # a corner whose free share is within this of a half is part of a face
 
 
 class RayFate(IntEnum):
@@ -66,6 +73,51 @@ def in_beam(
     return (along >= dist * math.cos(half_angle)) & (dist <= reach) & (dist > 0.0)
 
 
+def _crossing(a: Point, b: Point, c: Point, d: Point) -> Point | None:
+    """Where the segments ab and cd cross, or ``None``."""
+    rx, ry, sx, sy = b[0] - a[0], b[1] - a[1], d[0] - c[0], d[1] - c[1]
+    den = rx * sy - ry * sx
+    if abs(den) < 1e-12:
+        return None
+    t = ((c[0] - a[0]) * sy - (c[1] - a[1]) * sx) / den
+    u = ((c[0] - a[0]) * ry - (c[1] - a[1]) * rx) / den
+    if -1e-9 <= t <= 1 + 1e-9 and -1e-9 <= u <= 1 + 1e-9:
+        return a[0] + t * rx, a[1] + t * ry
+    return None
+
+
+def echoing_corners(arena: tuple[float, float], boxes: list[Obstacle]) -> Array:
+    """The corners of the free space among ``boxes`` in ``arena`` [m] that echo from any angle
+    (m, 2) [m]: the vertices of its boundary (the arena's corners, the boxes' corners, where a box's
+    side meets a wall or another box's side) whose free surroundings are not a half plane: a box's
+    corner in the open diffracts (convex), a corner where a box meets a wall or another box
+    returns the pulse off both faces, as a corner reflector does (concave); where two faces
+    continue one plane (boxes side by side, a box's corner on a wall that its side continues)
+    there is no corner. Judged by the share of ``CORNER_PROBES`` points ``CORNER_CLEAR_M`` around
+    the vertex that lie in free space: a half plane is a half."""
+    ax, ay = arena
+    walls = [(0.0, 0.0), (ax, 0.0), (ax, ay), (0.0, ay)]
+    bodies = [walls, *(b.footprint() for b in boxes)]
+    edges = [[(poly[i], poly[(i + 1) % len(poly)]) for i in range(len(poly))] for poly in bodies]
+    points: list[Point] = [p for poly in bodies for p in poly]
+    for i, first in enumerate(edges):
+        for second in edges[i + 1 :]:
+            points += [q for e in first for f in second if (q := _crossing(*e, *f)) is not None]
+    angles = np.linspace(0.0, 2 * math.pi, CORNER_PROBES, endpoint=False)
+    out: dict[tuple[float, float], Point] = {}
+    for x, y in points:
+        if not (-1e-9 <= x <= ax + 1e-9 and -1e-9 <= y <= ay + 1e-9):
+            continue
+        px, py = x + CORNER_CLEAR_M * np.cos(angles), y + CORNER_CLEAR_M * np.sin(angles)
+        solid = (px < 0) | (py < 0) | (px > ax) | (py > ay)
+        for b in boxes:
+            solid |= np.array([b.distance(u, v) <= 0.0 for u, v in zip(px, py, strict=True)])
+        free = 1.0 - float(solid.mean())
+        if free > 0.0 and abs(free - 0.5) > CORNER_FLAT:
+            out.setdefault((round(x, 6), round(y, 6)), (x, y))
+    return np.array(list(out.values()), dtype=float).reshape(-1, 2)
+
+
 @dataclass
 class SonarTrace:
     """Every ray of one reading, in the world frame: where each started and went first, its fate,
@@ -95,21 +147,9 @@ class SpecularSonar:
         self._dirs_base = d / np.linalg.norm(d, axis=1, keepdims=True)  # (n, 3) base frame
         self._sensors_base = np.array([(s.x, s.y, s.z) for s in spec.sonars])
         self._axes_base = np.array([(math.cos(s.yaw), math.sin(s.yaw)) for s in spec.sonars])
-        corners: list[tuple[float, float]] = []
-        cylinders: list[tuple[float, float, float]] = []
-        obstacles = robot.world.obstacles
-        ax, ay = robot.world.arena
-        for k, o in enumerate(obstacles):
-            if o.shape == "box":  # a corner against another obstacle or a wall is no convex corner
-                corners += [
-                    (x, y)
-                    for x, y in o.footprint()
-                    if min(x, y, ax - x, ay - y) > CORNER_CLEAR_M
-                    and all(q.distance(x, y) > CORNER_CLEAR_M for j, q in enumerate(obstacles) if j != k)
-                ]
-            else:
-                cylinders.append((o.center[0], o.center[1], o.radius))
-        self._corners = np.array(corners, dtype=float).reshape(-1, 2)
+        world = robot.world
+        cylinders = [(o.center[0], o.center[1], o.radius) for o in world.obstacles if o.shape == "cylinder"]
+        self._corners = echoing_corners(world.arena, [o for o in world.obstacles if o.shape == "box"])
         self._cylinders = np.array(cylinders, dtype=float).reshape(-1, 3)
 
     def ranges(self) -> Array:

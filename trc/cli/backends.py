@@ -128,7 +128,7 @@ def add_sim_arguments(
         metavar="JSON",
         default=None,
         help="the sonar model's fields other than its mode changed from the defaults "
-        "(hal.simconfig.SonarModel; docs/sonar.md), e.g. '{\"critical_angle_deg\": 10, \"bounce\": false}'",
+        "(hal.simconfig.SonarModel; docs/robot.md), e.g. '{\"critical_angle_deg\": 10, \"bounce\": false}'",
     )
     parser.set_defaults(physics_default=mode)
 
