@@ -23,8 +23,8 @@ Beside each: the bias alone from home (the benchmark's run of it, with that sona
 specular sonar, as (c)'s) and the worlds where the bias alone reaches the goal by its third trial
 from home (the map kept from trial to trial, ``trc bias --trials 3``), with each sonar.
 Figures: the bias alone reaching the goal, the trial of the first success, the steady runs
-(>= 0.9 over the last 20 trials), the greedy run's success and efficiency, the trials that ended in
-a collision (bumper) over the run. Writes ``OUT/transfer.md`` and ``OUT/transfer.json``.
+(>= 0.9 over the last 20 trials), the greedy run's success, collision and efficiency, the trials
+that ended in a collision (bumper) over the run. Writes ``OUT/transfer.md`` and ``OUT/transfer.json``.
 """
 
 from __future__ import annotations
@@ -97,7 +97,8 @@ def figures(
     """A group of runs' figures; ``greedy``: their greedy runs as evaluated otherwise (b), and
     ``bias_alone``: the records whose bias-alone runs were driven as those were."""
     pairs = list(zip(records, greedy or records, strict=True))
-    reached = [(g["outcome"] if greedy else r["greedy_outcome"]) == "goal" for r, g in pairs]
+    outcomes = [g["outcome"] if greedy else r["greedy_outcome"] for r, g in pairs]
+    reached = [o == "goal" for o in outcomes]
     effs = [g["path_efficiency"] if greedy else r["greedy_efficiency"] for r, g in pairs]
     return {
         "runs": len(records),
@@ -106,6 +107,7 @@ def figures(
         "never": sum(r["first_success"] is None for r in records),
         "steady": sum(r["success_last"] >= STEADY for r in records),
         "greedy_reached": sum(reached),
+        "greedy_collided": sum(o == "collision" for o in outcomes),
         "greedy_efficiency": median(effs),
         "collisions": statistics.median(r["collisions"] for r in records) if records else None,
     }
@@ -165,18 +167,19 @@ def main(argv: list[str] | None = None) -> int:
         "bias, the map of the run of (c)).",
         "",
         "| worlds, bias | case | runs | bias alone reaches the goal | first success (median) (never) "
-        "| steady at the end | greedy run reaches the goal | greedy efficiency (median) "
-        "| collisions per run (median) |",
-        "| --- | --- | --- | --- | --- | --- | --- | --- | --- |",
+        "| steady at the end | greedy run reaches the goal | greedy run ends in a collision "
+        "| greedy efficiency (median) | collisions per run (median) |",
+        "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |",
     ]
     for name, t in table.items():
         for case in ("a", "b", "c"):
             f = t[case]
-            same = case == "b"  # (b) trains as (a): its training figures are (a)'s
+            same = " (as a)" if case == "b" else ""  # (b) trains as (a): its training figures are (a)'s
             lines.append(
                 f"| {name} | ({case}) | {f['runs']} | {f['bias_reaches']} "
-                f"| {fmt(f['first_success'], 1)} ({f['never']}) | {f['steady']}{' (as a)' if same else ''} "
-                f"| {f['greedy_reached']} | {fmt(f['greedy_efficiency'])} | {fmt(f['collisions'], 1)} |"
+                f"| {fmt(f['first_success'], 1)} ({f['never']}){same} | {f['steady']}{same} "
+                f"| {f['greedy_reached']} | {f.get('greedy_collided', '-')} | {fmt(f['greedy_efficiency'])} "
+                f"| {fmt(f['collisions'], 1)}{same} |"
             )
     lines += [
         "",
