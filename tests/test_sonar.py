@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import math
 import re
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -249,3 +250,31 @@ def test_the_model_s_fields_come_from_the_command_line_and_go_back_to_it() -> No
             sim_of(parser.parse_args(["--sonar", "specular", "--sonar-model", bad]))
     with pytest.raises(ValueError, match="--sonar-model: the model's fields shape only the specular sonar"):
         sim_of(parser.parse_args(["--sonar-model", changes]))
+
+
+def test_the_picture_draws_every_ray_by_its_fate(open_world: World, tmp_path: Path) -> None:
+    """``trc sense --out`` writes the picture; each ray is one line from its sonar, a second leg
+    dashed where a ray was sent away, and the legend names the fates that occurred."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from trc.cli import main
+    from trc.worlds.drawing import draw_sonar_rays
+
+    pose = Pose(1.2, 0.9, math.radians(-150.0))  # the south-west corner ahead, walls met obliquely
+    with robot(open_world, PhysicsMode.KINEMATIC) as specular:
+        specular.reset(pose)
+        trace = specular.sonar_trace()
+    fig, ax = plt.subplots()
+    draw_sonar_rays(ax, trace)
+    legs = int(np.sum(~np.isnan(trace.bounce_end[:, 0]) & (trace.fate >= RayFate.AWAY)))
+    assert len(ax.lines) == len(trace.start) + legs + (1 if trace.edges else 0)
+    labels = {t.get_text() for t in ax.legend().get_texts()}
+    assert len(labels) == len({int(f) for f in trace.fate}) + (1 if trace.edges else 0) and legs > 0
+    plt.close(fig)
+    out = tmp_path / "rays.png"
+    argv = ["sense", "--world", str(open_world.path), "--pose", "1.2", "0.9", "-150", "--sonar", "specular"]
+    assert main([*argv, "--physics", "kinematic", "--out", str(out), "--json"]) == 0
+    assert out.stat().st_size > 10_000 and out.read_bytes()[:4] == b"\x89PNG"
