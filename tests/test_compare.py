@@ -14,11 +14,11 @@ from hal import WORLDS_DIR
 from trc.cli import main
 from trc.experiment.compare.comparison import compare
 from trc.experiment.compare.figure import held_curves, success_curve
-from trc.experiment.compare.report import markdown
-from trc.experiment.compare.summary import ratios, summarize
-from trc.experiment.sweep.executor import LocalExecutor
 from trc.experiment.compare.methods import RunOptions, methods
+from trc.experiment.compare.report import markdown
+from trc.experiment.compare.summary import not_made, ratios, summarize
 from trc.experiment.stats import bootstrap_iqm, iqm, median_is_bound, ratio_interval, rliable_iqm
+from trc.experiment.sweep.executor import LocalExecutor
 
 
 def rec(method: str, world: str, seed: int, first: int | None, late: float, eff: float | None) -> dict:
@@ -101,7 +101,11 @@ def test_summary_per_world_and_aggregate() -> None:
     assert agg["success_last"]["iqm"] == pytest.approx(iqm([1.0, 0.9, 0.7, 0.5, 0.6, 0.0]))
     assert agg["greedy_score"]["iqm"] == pytest.approx(iqm([0.9, 0.8, 0.0, 0.6, 0.7, 0.0]))
     assert s["ppo"]["ever_reached"] == 0 and s["ppo"]["success_last"]["iqm"] == 0.0
-    text = markdown(s, ["biasing", "ppo"], "t", found_ratios=ratios(RECORDS))
+    text = markdown(s, ["biasing", "ppo"], "t", found_ratios=ratios(RECORDS), missing=not_made(RECORDS))
+    # ppo has a record of world a seed 0 only: its other cells are named as not made
+    assert not_made(RECORDS) == {"ppo": {"a": [1, 2], "b": [0, 1, 2]}}
+    assert "- ppo: a (seeds 1, 2); b (seeds 0, 1, 2)" in text and "- biasing:" not in text
+    assert "Not made" not in markdown(s, ["biasing", "ppo"], "t", missing=not_made(RECORDS[:6]))
     assert (
         "| a | biasing | paper | 50 | 4.0 [3.0, 6.5] (0/3) | - (3/3) | - / - | - / - | - | 0.87 | 2/3 | 0.85 "
         "| 1001 | 10 |" in text
@@ -434,9 +438,9 @@ def test_flags_that_contradict_each_other_are_one_line(
 def test_only_methods_that_cannot_run_here_is_an_error_not_empty_tables(
     tmp_path: Path, capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch
 ) -> None:
-    from trc.baselines import sb3
-
     import importlib.util
+
+    from trc.baselines import sb3
 
     with monkeypatch.context() as m:  # what it says where neither is installed
         m.setattr(importlib.util, "find_spec", lambda name, *a: None)
@@ -493,8 +497,8 @@ def test_a_map_method_s_records_keep_its_settings_and_a_baseline_names_the_paper
     or a record made before they were kept (the map's defaults were others then), is refused; an
     RL baseline uses no bias and its records name the paper's, as they always did."""
     from trc.experiment.compare.methods import SB3Method, bias_of
-    from trc.method.map.biases import BIASES, bias_config
     from trc.method.bias import BiasConfig
+    from trc.method.map.biases import BIASES, bias_config
 
     assert bias_of(SB3Method("ppo"), RunOptions(bias=BIASES["map"])) == BiasConfig()
     assert bias_of(SB3Method("sac", residual=True, bias="fuzzy"), RunOptions(bias=BIASES["map"])) == BiasConfig()

@@ -41,7 +41,7 @@ from trc.experiment.atomic import write_text
 from trc.experiment.compare.figure import figure
 from trc.experiment.compare.methods import Method, RunOptions, SB3Method, bias_of, method_named, methods
 from trc.experiment.compare.report import markdown
-from trc.experiment.compare.summary import ratios, summarize
+from trc.experiment.compare.summary import not_made, ratios, summarize
 from trc.experiment.progress import Progress
 from trc.experiment.run.info import UNRECORDED_SIM
 from trc.experiment.stats import late
@@ -230,6 +230,7 @@ def compare(
     order = list(dict.fromkeys([m.name for m in chosen] + [m.name for m in methods()]))
     summary = summarize(records)
     found = ratios(records)
+    missing = not_made(records)
     title = (
         f"Comparison: {len({r['world'] for r in records})} worlds, seeds "
         f"{', '.join(str(s) for s in sorted({r['seed'] for r in records}))}, "
@@ -253,6 +254,7 @@ def compare(
         "jobs_run": len(jobs),
         "summary": summary,
         "ratios": found,
+        "not_made": missing,
         "records": relative_run_dirs(records, Path.cwd()),
     }
     write_text(out / "compare.json", json.dumps(document, indent=1, allow_nan=False) + "\n")
@@ -261,6 +263,6 @@ def compare(
         f"\nWall time: {total:.0f} s over the {len(records)} records' runs; this invocation ran "
         f"{len(jobs)} of them in {wall:.0f} s.\n"
     )
-    write_text(out / "compare.md", markdown(summary, order, title, notes, found) + footer)
+    write_text(out / "compare.md", markdown(summary, order, title, notes, found, missing) + footer)
     figure(records, order, out / "compare.png", title)
     return document

@@ -27,9 +27,10 @@ def markdown(
     title: str,
     notes: Sequence[str] = (),
     found_ratios: dict[str, dict[str, Any]] | None = None,
+    missing: dict[str, dict[str, list[int]]] | None = None,
 ) -> str:
-    """The comparison's tables: the aggregate per method, then per world and method, then the
-    ratios to ours (``ratios``)."""
+    """The comparison's tables: the aggregate per method, what was not made (``not_made``), then
+    per world and method, then the ratios to ours (``ratios``)."""
     names = [m for m in order if m in summary] + [m for m in summary if m not in order]
     lines = [f"# {title}", ""]
     lines += [f"- {n}" for n in notes]
@@ -62,6 +63,20 @@ def markdown(
             f"| {fmt_bounded(s['robot_h_to_steady'], 2)} "
             f"| {fmt_interval(s['success_last'])} | {fmt_interval(s['greedy_score'])} |"
         )
+    if missing:
+        lines += [
+            "",
+            "Not made (no record: these worlds and seeds are in no row above or below):",
+            "",
+            *(
+                f"- {m}: "
+                + "; ".join(
+                    f"{w} (seed{'s' if len(ks) > 1 else ''} {', '.join(str(k) for k in ks)})"
+                    for w, ks in ws.items()
+                )
+                for m, ws in missing.items()
+            ),
+        ]
     lines += [
         "",
         "Per world (over its seeds; first success: the median and interquartile range of the seeds "

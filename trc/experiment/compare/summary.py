@@ -177,6 +177,21 @@ def ratios(records: Sequence[dict[str, Any]], ours: str = OURS) -> dict[str, dic
     return out
 
 
+def not_made(records: Sequence[dict[str, Any]]) -> dict[str, dict[str, list[int]]]:
+    """Per method, the worlds of the comparison (every world any record is of) and their seeds
+    (every seed any record has) that it has no record of: the cells of its tables not made."""
+    worlds = sorted({r["world"] for r in records})
+    seeds = sorted({int(r["seed"]) for r in records})
+    have = {(r["method"], r["world"], int(r["seed"])) for r in records}
+    out: dict[str, dict[str, list[int]]] = {}
+    for method in dict.fromkeys(r["method"] for r in records):
+        for w in worlds:
+            missing = [k for k in seeds if (method, w, k) not in have]
+            if missing:
+                out.setdefault(method, {})[w] = missing
+    return out
+
+
 def summarize(records: Sequence[dict[str, Any]]) -> dict[str, Any]:
     """Per method: per world figures, and the aggregate over its worlds and seeds."""
     summary: dict[str, Any] = {}
