@@ -211,6 +211,11 @@ def test_the_corners_that_echo_from_any_angle() -> None:
     plus = {tuple(np.round(c, 3)) for c in echoing_corners((10.0, 10.0), crossed)}
     assert {(2.8, 2.8), (3.2, 3.2), (2.8, 3.2), (3.2, 2.8)} <= plus  # where the arms meet: concave
     assert (2.0, 2.8) in plus and (3.0, 3.0) not in plus  # an arm's end in the open; inside: none
+    # a corner sunk 1 mm into a neighbour is buried, no corner; where the sides cross, concave ones
+    sunk = [Obstacle("box", (3.0, 3.0), (1.0, 1.0)), Obstacle("box", (3.749, 3.0), (0.5, 0.4))]
+    kept = {tuple(np.round(c, 4)) for c in echoing_corners((10.0, 10.0), sunk)}
+    assert (3.499, 2.8) not in kept and (3.499, 3.2) not in kept
+    assert {(3.5, 2.8), (3.5, 3.2), (3.999, 2.8), (3.999, 3.2), (2.5, 2.5), (3.5, 3.5)} <= kept
 
 
 @pytest.mark.parametrize("distance", [1.0, 1.7])

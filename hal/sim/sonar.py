@@ -86,8 +86,18 @@ def _crossing(a: Point, b: Point, c: Point, d: Point) -> Point | None:
     return None
 
 
-def echoing_corners(arena: tuple[float, float], boxes: list[Obstacle]) -> Array:
-    """The corners of the free space among ``boxes`` in ``arena`` [m] that echo from any angle
+def _inside(o: Obstacle, x: float, y: float) -> bool:
+    """Whether (x, y) lies strictly inside the obstacle ``o`` (not on its face)."""
+    dx, dy = x - o.center[0], y - o.center[1]
+    if o.shape == "cylinder":
+        return math.hypot(dx, dy) < o.radius - 1e-9
+    c, s = math.cos(o.yaw), math.sin(o.yaw)
+    lx, ly = c * dx + s * dy, -s * dx + c * dy
+    return abs(lx) < o.size[0] / 2 - 1e-9 and abs(ly) < o.size[1] / 2 - 1e-9
+
+
+def echoing_corners(arena: tuple[float, float], obstacles: list[Obstacle]) -> Array:
+    """The corners of the free space among the ``obstacles`` in ``arena`` [m] that echo from any angle
     (m, 2) [m]: the vertices of its boundary (the arena's corners, the boxes' corners, where a box's
     side meets a wall or another box's side) whose free surroundings are not a half plane: a box's
     corner in the open diffracts (convex), a corner where a box meets a wall or another box
@@ -96,6 +106,7 @@ def echoing_corners(arena: tuple[float, float], boxes: list[Obstacle]) -> Array:
     there is no corner. Judged by the share of ``CORNER_PROBES`` points ``CORNER_CLEAR_M`` around
     the vertex that lie in free space: a half plane is a half."""
     ax, ay = arena
+    boxes = [o for o in obstacles if o.shape == "box"]
     walls = [(0.0, 0.0), (ax, 0.0), (ax, ay), (0.0, ay)]
     bodies = [walls, *(b.footprint() for b in boxes)]
     edges = [[(poly[i], poly[(i + 1) % len(poly)]) for i in range(len(poly))] for poly in bodies]
@@ -108,9 +119,11 @@ def echoing_corners(arena: tuple[float, float], boxes: list[Obstacle]) -> Array:
     for x, y in points:
         if not (-1e-9 <= x <= ax + 1e-9 and -1e-9 <= y <= ay + 1e-9):
             continue
+        if any(_inside(o, x, y) for o in obstacles):  # buried in another obstacle
+            continue
         px, py = x + CORNER_CLEAR_M * np.cos(angles), y + CORNER_CLEAR_M * np.sin(angles)
         solid = (px < 0) | (py < 0) | (px > ax) | (py > ay)
-        for b in boxes:
+        for b in obstacles:
             solid |= np.array([b.distance(u, v) <= 0.0 for u, v in zip(px, py, strict=True)])
         free = 1.0 - float(solid.mean())
         if free > 0.0 and abs(free - 0.5) > CORNER_FLAT:
@@ -149,7 +162,7 @@ class SpecularSonar:
         self._axes_base = np.array([(math.cos(s.yaw), math.sin(s.yaw)) for s in spec.sonars])
         world = robot.world
         cylinders = [(o.center[0], o.center[1], o.radius) for o in world.obstacles if o.shape == "cylinder"]
-        self._corners = echoing_corners(world.arena, [o for o in world.obstacles if o.shape == "box"])
+        self._corners = echoing_corners(world.arena, list(world.obstacles))
         self._cylinders = np.array(cylinders, dtype=float).reshape(-1, 3)
 
     def ranges(self) -> Array:
@@ -246,7 +259,7 @@ class SpecularSonar:
         return (local @ rot.T + com)[:, :2]
 
     def _targets(self, rot: Array, com: Array) -> tuple[npt.NDArray[np.int_], Array, Array]:
-        """Every convex corner and cylinder side facing a sonar that the sonar's beam holds within
+        """Every corner (``echoing_corners``) and cylinder side facing a sonar that its beam holds within
         the time-out: the sonar (m,), the point (m, 2) [m] and its range (m,) [m]."""
         sensors = self._sensor_positions(rot, com)
         axes = self._axes_base @ rot[:2, :2].T
