@@ -9,7 +9,6 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
-import json
 import sys
 from pathlib import Path
 from typing import Any
@@ -18,7 +17,7 @@ from hal import Backend, NoiseLevel, Robot, RobotSpec, SimConfig, World
 from hal.simconfig import MAX_PHYSICS_HZ, MAX_SOLVER_ITERATIONS, PhysicsMode, SonarMode, SonarModel
 from trc.cli.arguments import add_bias_argument, add_choice_argument, add_learner_argument
 from trc.experiment.run.robots import RobotFactory, sim_factory
-from trc.method.learner.presets import check_fields
+from trc.method.learner.presets import check_fields, json_object
 
 __all__ = ["RobotFactory", "sim_factory"]
 
@@ -139,12 +138,7 @@ def sonar_model_of(base: SonarModel, mode: SonarMode | None, changes: str | None
     model = base if mode is None else dataclasses.replace(base, mode=mode)
     if changes is None:
         return model
-    try:
-        fields = json.loads(changes)
-    except json.JSONDecodeError:
-        fields = None
-    if not isinstance(fields, dict):
-        raise ValueError(f"--sonar-model: expected a JSON object of SonarModel fields, got {changes!r}")
+    fields = json_object(changes, "--sonar-model", "a JSON object of SonarModel fields")
     if "mode" in fields:
         raise ValueError("--sonar-model: mode: the sonar's mode is --sonar's")
     check_fields(SonarModel, fields, "--sonar-model")

@@ -37,15 +37,8 @@ def learner_config(text: str, where: str = "--learner") -> LearnerConfig:
     defaults; the object's ``"preset"`` names the preset its other fields change."""
     if text in PRESETS:
         return LearnerConfig(**PRESETS[text])
-    try:
-        changes = json.loads(text)
-    except json.JSONDecodeError:
-        changes = None
-    if not isinstance(changes, dict):
-        raise ValueError(
-            f"{where}: expected a preset ({', '.join(PRESETS)}) or a JSON object of LearnerConfig "
-            f"fields, got {text!r}"
-        )
+    expected = f"a preset ({', '.join(PRESETS)}) or a JSON object of LearnerConfig fields"
+    changes = json_object(text, where, expected)
     preset = changes.pop("preset", None)
     if preset is not None and (not isinstance(preset, str) or preset not in PRESETS):
         raise ValueError(f"{where}: preset: expected one of {', '.join(PRESETS)}, got {preset!r}")
@@ -54,6 +47,18 @@ def learner_config(text: str, where: str = "--learner") -> LearnerConfig:
         return LearnerConfig(**{**(PRESETS[preset] if preset is not None else {}), **changes})
     except (TypeError, ValueError) as exc:
         raise ValueError(f"{where}: {exc}") from None
+
+
+def json_object(text: str, where: str, expected: str) -> dict[str, Any]:
+    """The JSON object ``text`` of a flag ``where``; a one-line ``ValueError`` saying it
+    ``expected`` one where ``text`` is not JSON or not an object."""
+    try:
+        changes = json.loads(text)
+    except json.JSONDecodeError:
+        changes = None
+    if not isinstance(changes, dict):
+        raise ValueError(f"{where}: expected {expected}, got {text!r}")
+    return changes
 
 
 def check_fields(config: type, changes: dict[str, Any], where: str) -> None:

@@ -3,10 +3,9 @@
 from __future__ import annotations
 
 import dataclasses
-import json
 
 from trc.method.bias import BiasConfig
-from trc.method.learner.presets import check_fields
+from trc.method.learner.presets import check_fields, json_object
 from trc.method.map.bias import MapConfig
 
 #: The biases by the name ``--bias`` gives them: the paper's, and the same on the robot's own map.
@@ -31,12 +30,7 @@ def bias_config(name: str, where: str = "--bias", map_changes: str | None = None
             "--map: the map's settings need a bias with a map: expected --bias map with it, "
             f"got --bias {name}"
         )
-    try:
-        changes = json.loads(map_changes)
-    except json.JSONDecodeError:
-        changes = None
-    if not isinstance(changes, dict):
-        raise ValueError(f"--map: expected a JSON object of MapConfig fields, got {map_changes!r}")
+    changes = json_object(map_changes, "--map", "a JSON object of MapConfig fields")
     check_fields(MapConfig, changes, "--map")
     try:
         return dataclasses.replace(cfg, map=dataclasses.replace(cfg.map, **changes))
