@@ -80,26 +80,67 @@ BUDGETS: dict[str, str] = {
     "trc train --world mine.toml": "trc train --world mine.toml --trials 2 --out runs/mine --no-figures",
 }
 
+#: The README's commands in groups that share nothing on disk (a group in a directory of its own,
+#: each in the order above), so the test workers share them; a command that reads what another
+#: wrote is in that one's group.
+GROUPS: dict[str, tuple[str, ...]] = {
+    "train": ("trc train", "trc sense --pose 2 4 0", "trc train --world mine.toml"),
+    "seed": (
+        "trc drive --turn-rate 10 --seconds 20 --noise realistic",
+        "trc show --world bias_trap --shortest --out bias_trap.png",
+        "trc train --world paper --trials 50 --seed 3 --out runs/s3",
+        "trc evaluate runs/s3",
+    ),
+    "paper": (
+        "trc train --bias fuzzy --learner paper",
+        "trc bias --world shortcut --starts --out runs/bias",
+        "trc reproduce --seeds 10 --out runs/repro",
+        "trc worlds generate --count 50 --seed 1 --out runs/dev_suite",
+        "trc benchmark --worlds runs/dev_suite --seeds 3",
+    ),
+    "compare": ("trc compare --world paper bias_trap --seeds 3", "trc bench learner"),
+    "can": (
+        "trc mock-controller --interface udp_multicast --lockstep",
+        "trc train --backend can --mock",
+        "trc drive --backend can --mock --can-log run.asc",
+        "trc replay run.asc",
+    ),
+}
 
-def test_every_readme_command_has_its_budget_here() -> None:
+#: What each group leaves behind, checked after it ran.
+WRITES: dict[str, tuple[str, ...]] = {
+    "train": ("runs/train/figures/trajectory.png", "runs/mine/trials.csv"),
+    "seed": ("runs/s3/learner.json", "bias_trap.png"),
+    "paper": ("runs/paper/trials.csv", "runs/benchmark/benchmark.md"),
+    "compare": ("runs/compare/compare.md",),
+    "can": ("runs/can/trials.csv", "run.asc"),
+}
+
+
+def test_every_readme_command_has_its_budget_and_its_group_here() -> None:
     shown = readme_commands()
     assert set(shown) <= set(BUDGETS), f"README commands without a budget in this test: {set(shown) - set(BUDGETS)}"
+    grouped = [command for group in GROUPS.values() for command in group]
+    assert sorted(grouped) == sorted(BUDGETS), "every budget in exactly one group"
+    for group in GROUPS.values():  # each group in the order of BUDGETS
+        assert list(group) == [c for c in BUDGETS if c in group]
 
 
-def test_every_readme_command_runs(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+@pytest.mark.parametrize("group", list(GROUPS))
+def test_every_readme_command_runs(group: str, tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
     monkeypatch.chdir(tmp_path)
     toml = re.search(r"```toml\n(.*?)```", README.read_text(encoding="utf-8"), flags=re.S)
     assert toml is not None
     (tmp_path / "mine.toml").write_text(toml.group(1))
     shown = set(readme_commands())
-    for readme, budget in BUDGETS.items():
+    for readme in GROUPS[group]:
+        budget = BUDGETS[readme]
         if not budget or (readme not in shown and "can-log" not in readme):
             continue
         status = main(shlex.split(budget)[1:])
         assert status == 0, f"{budget}: exit status {status}"
-    assert (tmp_path / "runs" / "train" / "figures" / "trajectory.png").exists()
-    assert (tmp_path / "runs" / "s3" / "learner.json").exists()
-    assert (tmp_path / "runs" / "compare" / "compare.md").exists()
+    for written in WRITES[group]:
+        assert (tmp_path / written).exists(), f"{group}: {written} not written"
 
 
 def test_the_readme_python_snippets_run(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:

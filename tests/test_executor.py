@@ -137,20 +137,28 @@ def test_jobs_carry_their_world_and_send_back_their_records_and_runs(tmp_path: P
                 shutil.rmtree(r["run_dir"]["path"])
 
 
-def test_local_and_ray_give_the_same_tables(tmp_path: Path) -> None:
-    ray = pytest.importorskip("ray")
+@pytest.fixture(scope="module")
+def local_ray():  # type: ignore[no-untyped-def]
+    """One local Ray instance (two CPUs) for the tests of a worker that runs any here: every
+    ``RayExecutor`` made while it runs joins it, as a program's does once Ray is initialized."""
+    pytest.importorskip("ray")
     from trc.experiment.sweep.executor import RayExecutor
+
+    executor = RayExecutor(num_cpus=2)
+    assert executor.started
+    yield executor
+    executor.shutdown()
+
+
+def test_local_and_ray_give_the_same_tables(tmp_path: Path, local_ray) -> None:  # type: ignore[no-untyped-def]
+    import ray
 
     cfg = TrainConfig(trials=2, trainer=TrainerConfig(max_steps=25))
     worlds = [WORLDS_DIR / "open.toml"]
     local = benchmark(worlds, tmp_path / "local", seeds=2, cfg=cfg, executor=LocalExecutor(1))
-    executor = RayExecutor(num_cpus=2)
-    try:
-        where = ray.get(ray.remote(lambda: __import__("trc").__file__).remote())
-        assert Path(where).resolve().is_relative_to(ROOT)  # the workers run this tree's trc
-        on_ray = benchmark(worlds, tmp_path / "ray", seeds=2, cfg=cfg, executor=executor, keep_runs=True)
-    finally:
-        executor.shutdown()
+    where = ray.get(ray.remote(lambda: __import__("trc").__file__).remote())
+    assert Path(where).resolve().is_relative_to(ROOT)  # the workers run this tree's trc
+    on_ray = benchmark(worlds, tmp_path / "ray", seeds=2, cfg=cfg, executor=local_ray, keep_runs=True)
     assert [r["seed"] for r in on_ray["records"]] == [0, 1]
     assert strip(on_ray) == strip(local)
     assert markdown(on_ray["summary"], on_ray["records"], "t") == markdown(
@@ -168,35 +176,30 @@ def fails_on_two(job: int) -> int:
 
 
 def test_a_ray_job_s_failure_is_its_own_error_and_a_bad_address_one_line_at_once(
-    tmp_path: Path, capsys: pytest.CaptureFixture[str]
-) -> None:
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], local_ray
+) -> None:  # type: ignore[no-untyped-def]
     """A job that fails on Ray raises its own error in the driver (not Ray's report of it, with
     colour codes and a remote traceback), after the other jobs ran; through ``trc`` that is one
     line. An address where no cluster listens is one line within seconds (Ray itself retries it
-    for minutes)."""
-    pytest.importorskip("ray")
-    from trc.cli import main
+    for minutes), though this process has joined another cluster already."""
     from trc.experiment.sweep.executor import RayExecutor
 
-    executor = RayExecutor(num_cpus=2)
-    try:
-        done: list[int] = []
-        with pytest.raises(ValueError) as failed:
-            executor.map(fails_on_two, [1, 2, 3], done=lambda k, r: done.append(k))
-        assert str(failed.value) == "job 2: expected a job that works" and sorted(done) == [0, 2]
-        # a benchmark into runs of other learner settings: the job's refusal, one line
-        cfg = ["--worlds", str(WORLDS_DIR / "open.toml"), "--seeds", "1", "--trials", "1"]
-        assert main(["benchmark", *cfg, "--out", str(tmp_path / "b")]) == 0
-        for record in (tmp_path / "b" / "records").rglob("*.json"):
-            record.unlink()  # only the run directory is left to refuse the other settings
-        capsys.readouterr()
-        argv = ["benchmark", *cfg, "--learner", "paper", "--executor", "ray", "--out", str(tmp_path / "b")]
-        assert main(argv) == 2
-        err = capsys.readouterr().err
-        errors = [line for line in err.splitlines() if line.startswith("error:")]
-        assert len(errors) == 1 and "learner:" in errors[0] and "\x1b[" not in err, err
-    finally:
-        executor.shutdown()
+    done: list[int] = []
+    with pytest.raises(ValueError) as failed:
+        local_ray.map(fails_on_two, [1, 2, 3], done=lambda k, r: done.append(k))
+    assert str(failed.value) == "job 2: expected a job that works" and sorted(done) == [0, 2]
+    # a benchmark into runs of other learner settings: the job's refusal, one line
+    cfg = ["--worlds", str(WORLDS_DIR / "open.toml"), "--seeds", "1", "--trials", "1"]
+    assert main(["benchmark", *cfg, "--out", str(tmp_path / "b")]) == 0
+    for record in (tmp_path / "b" / "records").rglob("*.json"):
+        record.unlink()  # only the run directory is left to refuse the other settings
+    capsys.readouterr()
+    argv = ["benchmark", *cfg, "--learner", "paper", "--executor", "ray", "--out", str(tmp_path / "b")]
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    errors = [line for line in err.splitlines() if line.startswith("error:")]
+    assert len(errors) == 1 and "learner:" in errors[0] and "\x1b[" not in err, err
+    assert not RayExecutor().started  # the command joined the running instance and left it running
     started = time.monotonic()
     assert (
         main(

@@ -71,7 +71,8 @@ def test_a_wheel_runs_the_quick_start_from_an_empty_directory(tmp_path: Path) ->
     (wheel,) = dist.glob("trc-*.whl")
     # the dependencies as the environment running the tests has them, through a .pth file of
     # site directories after the venv's own; trc itself only from the wheel
-    subprocess.run([sys.executable, "-m", "venv", str(venv)], check=True, timeout=120)
+    # a venv without a pip of its own (ensurepip takes seconds): this pip installs into it
+    subprocess.run([sys.executable, "-m", "venv", "--without-pip", str(venv)], check=True, timeout=120)
     python = venv / "bin" / "python"
     purelib = subprocess.run(
         [str(python), "-c", "import sysconfig; print(sysconfig.get_path('purelib'))"],
@@ -82,7 +83,8 @@ def test_a_wheel_runs_the_quick_start_from_an_empty_directory(tmp_path: Path) ->
     lines = [f"import site; site.addsitedir({d!r})" for d in running_site_dirs()]
     (Path(purelib) / "trc_test_dependencies.pth").write_text("\n".join(lines) + "\n")
     install = subprocess.run(
-        [str(python), "-m", "pip", "install", "--no-deps", "--ignore-installed", "-q", str(wheel)],
+        [sys.executable, "-m", "pip", "--python", str(python), "install", "--no-deps", "--ignore-installed"]
+        + ["-q", str(wheel)],
         capture_output=True,
         text=True,
         timeout=300,

@@ -200,10 +200,10 @@ class RayExecutor(Executor):
             ) from None
         self._ray = ray
         self.address = address
+        if address not in (None, "auto", "local"):
+            probe_address(address)  # one that does not answer is an error, joined to another or not
         self.started = not ray.is_initialized()  # this executor joined (or started) the cluster
         if self.started:
-            if address not in (None, "auto", "local"):
-                probe_address(address)
             path = os.pathsep.join(p for p in (str(ROOT), os.environ.get("PYTHONPATH", "")) if p)
             kwargs: dict[str, Any] = {
                 "runtime_env": {"env_vars": {"PYTHONPATH": path}},
