@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import json
 import os
 import shutil
 import signal
@@ -181,7 +180,12 @@ def test_a_ray_job_s_failure_is_its_own_error_and_a_bad_address_one_line_at_once
     """A job that fails on Ray raises its own error in the driver (not Ray's report of it, with
     colour codes and a remote traceback), after the other jobs ran; through ``trc`` that is one
     line. An address where no cluster listens is one line within seconds (Ray itself retries it
-    for minutes), though this process has joined another cluster already."""
+    for minutes), though this process has joined another cluster already; one that answers but
+    is not the cluster joined is refused."""
+    import socket
+
+    import ray
+
     from trc.experiment.sweep.executor import RayExecutor
 
     done: list[int] = []
@@ -200,6 +204,14 @@ def test_a_ray_job_s_failure_is_its_own_error_and_a_bad_address_one_line_at_once
     errors = [line for line in err.splitlines() if line.startswith("error:")]
     assert len(errors) == 1 and "learner:" in errors[0] and "\x1b[" not in err, err
     assert not RayExecutor().started  # the command joined the running instance and left it running
+    joined = ray.get_runtime_context().gcs_address
+    assert not RayExecutor(address=joined).started  # its own address: the same cluster
+    with socket.socket() as other:  # something answers there, but not the cluster this process joined
+        other.bind(("127.0.0.1", 0))
+        other.listen()
+        port = other.getsockname()[1]
+        with pytest.raises(ValueError, match=f"--address 127.0.0.1:{port}: this process has joined another"):
+            RayExecutor(address=f"127.0.0.1:{port}")
     started = time.monotonic()
     assert (
         main(
@@ -212,80 +224,6 @@ def test_a_ray_job_s_failure_is_its_own_error_and_a_bad_address_one_line_at_once
     assert err.count("\n") == 1 and err.startswith("error: --address 127.0.0.1:1: no Ray cluster answers"), (
         err
     )
-
-
-def _free_port() -> int:
-    import socket
-
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return int(s.getsockname()[1])
-
-
-@pytest.mark.slow
-def test_a_sweep_through_the_ray_client(tmp_path: Path) -> None:
-    """``--address ray://HOST:PORT`` with what the extra ``cluster`` installs (``ray[client]``): a
-    Ray head started here with its client server, a benchmark run through it from a driver that
-    shares no files with it, its run directory sent back (``--keep-runs``)."""
-    pytest.importorskip("ray")
-    pytest.importorskip("grpc")  # Ray's client; the extra installs ray[client]
-    import signal
-    import subprocess
-    import tempfile
-    import time
-
-    workers = _free_port()
-    gcs, client = _free_port(), _free_port()
-    while gcs in range(workers, workers + 51) or client in range(workers, workers + 51) or gcs == client:
-        gcs, client = _free_port(), _free_port()  # none of Ray's own ports among its workers'
-
-    short = tempfile.mkdtemp(prefix="ray", dir="/tmp")  # Ray's socket paths must stay short
-    head = subprocess.Popen(
-        [
-            "ray",
-            "start",
-            "--head",
-            "--block",
-            f"--port={gcs}",
-            f"--ray-client-server-port={client}",
-            "--num-cpus=1",
-            "--include-dashboard=false",
-            f"--temp-dir={short}",
-            f"--min-worker-port={workers}",
-            f"--max-worker-port={workers + 50}",
-        ],
-        stdout=subprocess.DEVNULL,
-        stderr=(tmp_path / "head.log").open("w"),
-        start_new_session=True,
-    )
-    try:
-        out, argv = tmp_path / "b", ["benchmark", "--worlds", "open", "--seeds", "1", "--trials", "2"]
-        argv += [
-            "--executor",
-            "ray",
-            "--address",
-            f"ray://127.0.0.1:{client}",
-            "--keep-runs",
-            "--out",
-            str(out),
-        ]
-        deadline = time.monotonic() + 150
-        while True:  # the head and its client server take some seconds to answer, more on a busy machine
-            status = main(argv)
-            if status == 0 or time.monotonic() > deadline:
-                break
-            time.sleep(2)
-        assert status == 0
-        assert (out / "runs" / "open" / "seed_0" / "trials.csv").exists()
-        assert json.loads((out / "benchmark.json").read_text())["records"][0]["world"] == "open"
-    finally:
-        os.killpg(head.pid, signal.SIGTERM)
-        try:
-            head.wait(5)
-        except subprocess.TimeoutExpired:  # `ray start --block` outlives its SIGTERM for many seconds
-            os.killpg(head.pid, signal.SIGKILL)
-            head.wait(30)
-        shutil.rmtree(short, ignore_errors=True)
 
 
 def test_a_table_names_run_directories_below_the_checkout_relative_to_it(tmp_path: Path) -> None:

@@ -37,6 +37,16 @@ def running_site_dirs() -> list[str]:
     return [d for d in dict.fromkeys(dirs) if os.path.isdir(d)]
 
 
+def pip_version(text: str) -> tuple[int, ...]:
+    """``"23.2.1"`` as ``(23, 2, 1)``; a part that is not a number ends it (``"24.1b1"``: ``(24,)``)."""
+    parts: list[int] = []
+    for part in text.split("."):
+        if not part.isdigit():
+            break
+        parts.append(int(part))
+    return tuple(parts)
+
+
 def wheel_builder() -> str:
     """An interpreter that builds the wheel without build isolation (so without the network):
     this one, or the one its venv was made from."""
@@ -71,8 +81,14 @@ def test_a_wheel_runs_the_quick_start_from_an_empty_directory(tmp_path: Path) ->
     (wheel,) = dist.glob("trc-*.whl")
     # the dependencies as the environment running the tests has them, through a .pth file of
     # site directories after the venv's own; trc itself only from the wheel
-    # a venv without a pip of its own (ensurepip takes seconds): this pip installs into it
-    subprocess.run([sys.executable, "-m", "venv", "--without-pip", str(venv)], check=True, timeout=120)
+    # a venv without a pip of its own (ensurepip takes seconds) where this pip can install into
+    # another interpreter's environment (``--python``, pip 22.3), else with its own
+    outer_pip = subprocess.run(
+        [sys.executable, "-m", "pip", "--version"], capture_output=True, text=True, timeout=60
+    ).stdout.split()
+    own_pip = len(outer_pip) < 2 or pip_version(outer_pip[1]) < (22, 3)
+    without = [] if own_pip else ["--without-pip"]
+    subprocess.run([sys.executable, "-m", "venv", *without, str(venv)], check=True, timeout=120)
     python = venv / "bin" / "python"
     purelib = subprocess.run(
         [str(python), "-c", "import sysconfig; print(sysconfig.get_path('purelib'))"],
@@ -83,8 +99,8 @@ def test_a_wheel_runs_the_quick_start_from_an_empty_directory(tmp_path: Path) ->
     lines = [f"import site; site.addsitedir({d!r})" for d in running_site_dirs()]
     (Path(purelib) / "trc_test_dependencies.pth").write_text("\n".join(lines) + "\n")
     install = subprocess.run(
-        [sys.executable, "-m", "pip", "--python", str(python), "install", "--no-deps", "--ignore-installed"]
-        + ["-q", str(wheel)],
+        [*([str(python), "-m", "pip"] if own_pip else [sys.executable, "-m", "pip", "--python", str(python)])]
+        + ["install", "--no-deps", "--ignore-installed", "-q", str(wheel)],
         capture_output=True,
         text=True,
         timeout=300,
@@ -142,3 +158,9 @@ def test_the_running_environment_s_site_directories_hold_its_dependencies() -> N
         assert home in dirs, (name, home, dirs)
     if sys.prefix != sys.base_prefix:  # inside a venv: its own site-packages first among them
         assert Path(running_site_dirs()[0]).resolve().is_relative_to(Path(sys.prefix).resolve())
+
+
+def test_pip_versions_compare_as_numbers() -> None:
+    assert pip_version("22.3") >= (22, 3) > pip_version("22.0.2")
+    assert pip_version("23.2.1") == (23, 2, 1) and pip_version("24.1b1") == (24,) < (24, 1)
+    assert pip_version("100.0") > (22, 3) > pip_version("9.0.3")

@@ -185,6 +185,10 @@ class RayExecutor(Executor):
             remote one through Ray's client.
         num_cpus: CPUs of a local instance (ignored when joining a cluster).
 
+    Where this process has initialized Ray already, the executor joins that cluster (and leaves
+    it running on ``shutdown``); an address given then must be that cluster's (``HOST:PORT`` of
+    its GCS), else it is refused in one line.
+
     The workers' ``PYTHONPATH`` starts with the directory of this trc, so they import the same
     code as this process (on a node without it, the trc installed there).
     """
@@ -203,6 +207,13 @@ class RayExecutor(Executor):
         if address not in (None, "auto", "local"):
             probe_address(address)  # one that does not answer is an error, joined to another or not
         self.started = not ray.is_initialized()  # this executor joined (or started) the cluster
+        if not self.started and address not in (None, "auto", "local"):
+            joined = _joined_address(ray)
+            if address != joined:
+                raise ValueError(
+                    f"--address {address}: this process has joined another Ray cluster already "
+                    f"({joined or 'its address unknown'}); give that address, or none"
+                )
         if self.started:
             path = os.pathsep.join(p for p in (str(ROOT), os.environ.get("PYTHONPATH", "")) if p)
             kwargs: dict[str, Any] = {
@@ -255,6 +266,14 @@ class RayExecutor(Executor):
         was joined before it is left as it was."""
         if self.started:
             self._ray.shutdown()
+
+
+def _joined_address(ray: Any) -> str | None:
+    """The GCS address (``HOST:PORT``) of the Ray cluster this process has joined, if Ray says."""
+    try:
+        return str(ray.get_runtime_context().gcs_address)
+    except Exception:  # a client connection, or a Ray that does not tell
+        return None
 
 
 def _plain_error(exc: BaseException) -> RuntimeError:
