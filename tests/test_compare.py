@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import importlib.util
 import json
 import types
@@ -11,6 +12,7 @@ import numpy as np
 import pytest
 
 from hal import WORLDS_DIR
+from hal.simconfig import PhysicsMode
 from trc.cli import main
 from trc.experiment.compare.comparison import compare
 from trc.experiment.compare.figure import held_curves, success_curve
@@ -202,12 +204,17 @@ def test_a_tiny_comparison_writes_its_files_and_resumes(tmp_path: Path) -> None:
     assert bias["first_success"] == 1 and bias["greedy_outcome"] == "goal"
     text = (tmp_path / "compare.md").read_text()
     assert "| open | biasing | paper | 2 |" in text
+    assert f"- physics: {RunOptions().sim.describe()} (hal.simconfig), every method and record" in text
     assert json.loads((tmp_path / "compare.json").read_text())["records"] == doc["records"]
     assert (tmp_path / "compare.png").read_bytes()[:4] == b"\x89PNG"
     again = compare([world], tmp_path, seeds=1, trials=2, chosen=chosen, executor=LocalExecutor(1))
     assert again["jobs_run"] == 0 and again["records"] == doc["records"]
     with pytest.raises(ValueError, match="trials: the record has 2, this comparison 3"):
         compare([world], tmp_path, seeds=1, trials=3, chosen=chosen, executor=LocalExecutor(1))
+    other = RunOptions(sim=dataclasses.replace(RunOptions().sim, mode=PhysicsMode.KINEMATIC))
+    assert other.sim.physics() != RunOptions().sim.physics()
+    with pytest.raises(ValueError, match=r"sim: the record has \{'mode': 'dynamic'"):
+        compare([world], tmp_path, seeds=1, trials=2, chosen=chosen, executor=LocalExecutor(1), options=other)
     twin = tmp_path / "elsewhere" / "open.toml"  # the same task in another file: the same world
     twin.parent.mkdir()
     twin.write_text(world.read_text().replace("[goal]", "[goal]\n# a comment", 1))

@@ -241,6 +241,10 @@ def compare(
         )
     )
     notes.append(
+        f"physics: {options.sim.describe()} (hal.simconfig), every method and record: a record of "
+        "other physics is refused"
+    )
+    notes.append(
         "RL baselines: an episode is one trial from home; the navigation reward and observation "
         f"(trc.envs.rewards, trc.envs.observations), {options.settings} hyperparameters "
         f"(trc.baselines.hyperparams); torch {options.torch_threads} CPU thread(s) per job (see "
