@@ -523,3 +523,21 @@ def test_a_map_method_s_records_keep_its_settings_and_a_baseline_names_the_paper
     path.write_text(json.dumps(kept))
     with pytest.raises(ValueError, match="bias_settings: the record has 'unrecorded'"):
         compare([world], tmp_path, seeds=1, trials=1, chosen=chosen, executor=LocalExecutor(1))
+
+
+def test_the_ratios_are_taken_against_the_map_bias_s_learner_where_it_ran() -> None:
+    """Against ``biasing-map`` (the defaults) where the comparison has it, else against
+    ``biasing`` (the paper's bias); the page names which."""
+    from trc.experiment.compare.summary import ours_of
+
+    assert ours_of(RECORDS) == "biasing"
+    mapped = [{**r, "method": "biasing-map"} for r in RECORDS if r["method"] == "biasing"]
+    both = RECORDS + mapped
+    assert ours_of(both) == "biasing-map"
+    found = ratios(both)
+    assert "biasing-map" not in found and set(found) == {"biasing", "ppo"}
+    assert found["biasing"]["a"]["first_success"]["ratio"] == pytest.approx(1.0)  # the same runs
+    assert ratios(both, "biasing")["ppo"] == ratios(RECORDS)["ppo"]
+    text = markdown(summarize(both), ["biasing-map", "biasing", "ppo"], "t", found_ratios=found)
+    assert "Theirs / biasing-map's, per world" in text
+    assert "Theirs / biasing's, per world" in markdown(summarize(RECORDS), ["biasing"], "t", found_ratios=ratios(RECORDS))

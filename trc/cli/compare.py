@@ -148,6 +148,8 @@ def run(args: argparse.Namespace) -> int:
     if args.json:
         print_json(doc)
     else:
-        print(markdown(doc["summary"], [m.name for m in chosen], doc["title"], doc["notes"], doc["ratios"]))
+        names = [m.name for m in chosen]
+        ours = doc["ratios_against"]
+        print(markdown(doc["summary"], names, doc["title"], doc["notes"], doc["ratios"], ours=ours))
         print(f"wall time {doc['wall_s']:.0f} s; wrote {args.out / 'compare.md'}, compare.json, compare.png")
     return 0

@@ -41,7 +41,7 @@ from trc.experiment.atomic import write_text
 from trc.experiment.compare.figure import figure
 from trc.experiment.compare.methods import Method, RunOptions, SB3Method, bias_of, method_named, methods
 from trc.experiment.compare.report import markdown
-from trc.experiment.compare.summary import not_made, ratios, summarize
+from trc.experiment.compare.summary import not_made, ours_of, ratios, summarize
 from trc.experiment.progress import Progress
 from trc.experiment.run.info import UNRECORDED_SIM
 from trc.experiment.stats import late
@@ -229,7 +229,8 @@ def compare(
     records = read_records(out)
     order = list(dict.fromkeys([m.name for m in chosen] + [m.name for m in methods()]))
     summary = summarize(records)
-    found = ratios(records)
+    ours = ours_of(records)
+    found = ratios(records, ours)
     missing = not_made(records)
     title = (
         f"Comparison: {len({r['world'] for r in records})} worlds, seeds "
@@ -258,6 +259,7 @@ def compare(
         "jobs_run": len(jobs),
         "summary": summary,
         "ratios": found,
+        "ratios_against": ours,
         "not_made": missing,
         "records": relative_run_dirs(records, Path.cwd()),
     }
@@ -267,6 +269,6 @@ def compare(
         f"\nWall time: {total:.0f} s over the {len(records)} records' runs; this invocation ran "
         f"{len(jobs)} of them in {wall:.0f} s.\n"
     )
-    write_text(out / "compare.md", markdown(summary, order, title, notes, found, missing) + footer)
+    write_text(out / "compare.md", markdown(summary, order, title, notes, found, missing, ours) + footer)
     figure(records, order, out / "compare.png", title)
     return document

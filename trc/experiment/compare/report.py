@@ -28,6 +28,7 @@ def markdown(
     notes: Sequence[str] = (),
     found_ratios: dict[str, dict[str, Any]] | None = None,
     missing: dict[str, dict[str, list[int]]] | None = None,
+    ours: str | None = None,
 ) -> str:
     """The comparison's tables: the aggregate per method, what was not made (``not_made``), then
     per world and method, then the ratios to ours (``ratios``)."""
@@ -107,23 +108,24 @@ def markdown(
                 f"| {f['greedy_reached']}/{f['seeds']} | {fmt(f['greedy_efficiency'])} "
                 f"| {fmt(f['steps'], 0)} | {fmt(f['wall_s'], 0)} |"
             )
-    return "\n".join(lines + ratios_section(found_ratios or {}, names)) + "\n"
+    against = ours if ours is not None else next((m for m in OURS if m in summary), OURS[0])
+    return "\n".join(lines + ratios_section(found_ratios or {}, names, against)) + "\n"
 
 
-def ratios_section(found: dict[str, dict[str, Any]], names: Sequence[str]) -> list[str]:
+def ratios_section(found: dict[str, dict[str, Any]], names: Sequence[str], ours: str = OURS[0]) -> list[str]:
     """The ratios theirs / ours per world: of the trials to the first and to the steady success,
     and of what the robot paid until then (collisions, hours on the robot)."""
     if not found:
         return []
     lines = [
         "",
-        f"Theirs / {OURS}'s, per world: the trials to the first success and to the steady success "
+        f"Theirs / {ours}'s, per world: the trials to the first success and to the steady success "
         f"(90 % of {LATE_TRIALS} trials), and what the robot paid until then, its collisions (at "
         "least one counted on either side) and its hours on the robot; the ratio of the medians over "
         "the seeds with a 95 % bootstrap interval (seeds resampled within each method); a run that "
         "never got there counted at its budget (its costs over its whole run). A median that such "
         "runs could move is a bound: `>=` marks a lower bound (their median run never got there), "
-        f"`<=` an upper bound ({OURS}'s median run never did) and `?` both; a ratio without a sign "
+        f"`<=` an upper bound ({ours}'s median run never did) and `?` both; a ratio without a sign "
         "is exact, however many runs beyond the median were cut.",
         "",
         "| method | world | trials to the first success | trials to the steady success "

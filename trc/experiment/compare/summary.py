@@ -18,7 +18,9 @@ from hal import RobotSpec
 from trc.envs.steady import first_steady
 from trc.experiment.stats import bounded_median, interval, median, median_is_bound, quartiles, ratio_interval
 
-OURS = "biasing"  # the method the ratios are taken against
+#: the methods the ratios are taken against: the first of them a comparison has records of
+#: (learning by biasing with the defaults, the map bias; else with the paper's fuzzy bias)
+OURS = ("biasing-map", "biasing")
 PERIOD_S = RobotSpec.control_period_s  # a trial's step on the robot [s]
 #: what a ratio is taken of: the trials to the first and to the steady success, and what the robot
 #: paid until then: its collisions (a bumper pressed) and its time on the robot [h]
@@ -138,8 +140,15 @@ def censored(records: Sequence[dict[str, Any]], key: str) -> tuple[list[float], 
     return values, cut
 
 
-def ratios(records: Sequence[dict[str, Any]], ours: str = OURS) -> dict[str, dict[str, Any]]:
-    """Per other method and world: its trials to the first and to the steady success over ours, and
+def ours_of(records: Sequence[dict[str, Any]]) -> str:
+    """The method the ratios of ``records`` are taken against: the first of ``OURS`` they have."""
+    have = {r["method"] for r in records}
+    return next((m for m in OURS if m in have), OURS[0])
+
+
+def ratios(records: Sequence[dict[str, Any]], ours: str | None = None) -> dict[str, dict[str, Any]]:
+    """Per other method and world (``ours``: default ``ours_of(records)``): its trials to the
+    first and to the steady success over ours, and
     what the robot paid until then (``RATIO_KEYS``; median over median,
     ``trc.experiment.stats.ratio_interval``), a run of either that never got there counted at its
     budget (its costs over its whole run). Collisions are counted as at least one on both sides,
@@ -148,6 +157,7 @@ def ratios(records: Sequence[dict[str, Any]], ours: str = OURS) -> dict[str, dic
     (``trc.experiment.stats.median_is_bound``: a cut run is a middle one), the ratio is a lower
     bound (theirs) or an upper bound (ours) or, both, of unknown sense; else it is exact, however
     many runs were cut."""
+    ours = ours if ours is not None else ours_of(records)
     grouped = by_method_world(records)
     mine = grouped.get(ours, {})
     out: dict[str, dict[str, Any]] = {}
