@@ -109,10 +109,10 @@ def test_summary_per_world_and_aggregate() -> None:
     assert "- ppo: a (seeds 1, 2); b (seeds 0, 1, 2)" in text and "- biasing:" not in text
     assert "Not made" not in markdown(s, ["biasing", "ppo"], "t", missing=not_made(RECORDS[:6]))
     assert (
-        "| a | biasing | paper | 50 | 4.0 [3.0, 6.5] (0/3) | - (3/3) | - / - | - / - | - | 0.87 | 2/3 | 0.85 "
-        "| 1001 | 10 |" in text
+        "| a | biasing | paper | 50 | 4.0 [3.0, 6.5] (0/3) | - (3/3) | - / - | - / - | - / - | - | - | 0.87 "
+        "| 2/3 | 0.85 | 1001 | 10 |" in text
     )  # these records keep no trial's outcome: no costs
-    assert "| a | ppo | paper | 50 | - (1/1) | - (1/1) | - / - | - / - | - | 0.00 | 0/1 | - |" in text
+    assert "| a | ppo | paper | 50 | - (1/1) | - (1/1) | - / - | - / - | - / - | - | - | 0.00 | 0/1 | - |" in text
     # ppo never reached the goal in its 50 trials: at least 50 / 4 = 12.5 times ours
     assert "| ppo | a | >= 12.5 [" in text
 
@@ -395,6 +395,12 @@ def test_the_headline_medians_count_a_run_that_never_got_there_at_its_budget() -
     assert hours["ratio"] == pytest.approx(100 / 1.5) and hours["theirs_bound"] and not hours["ours_bound"]
     text = markdown(s, ["biasing", "ppo"], "t", found_ratios=ratios(records))
     assert "| ppo | 1 (w) | 3 | 1/3 | >= 100.0 | 41.0 |" in text
+    # virtual collisions per world: ours 2 before the first success of one run and 2 in all
+    virtual = [played("biasing", 0, "vvg" + "g" * 27), played("biasing", 1, "g" * 30)]
+    w = summarize(virtual)["biasing"]["worlds"]["w"]
+    assert w["virtual_to_first"] == {"median": 1.0, "bound": False, "cut": 0, "runs": 2}
+    assert w["virtual_to_steady"]["median"] == 1.0 and w["virtual_run"] == 1.0
+    assert "| 1.0 / 1.0 |" in markdown(summarize(virtual), ["biasing"], "t")
 
 
 def test_the_ratios_are_the_medians_quotient_and_the_numpy_bootstrap_runs_for_unequal_sides() -> None:

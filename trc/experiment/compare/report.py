@@ -83,13 +83,16 @@ def markdown(
         "Per world (over its seeds; first success: the median and interquartile range of the seeds "
         "that reached the goal, and how many never did; collisions and robot hours before the first and "
         "the steady success: medians over the seeds, a run that never got there counted over its whole "
-        "run (`>=`: a lower bound); efficiency: shortest / driven path length):",
+        "run (`>=`: a lower bound); virtual collisions: trials ended by a sonar depth below the stop "
+        "distance; efficiency: shortest / driven path length):",
         "",
         "| world | method | reward | trials | first success [IQR] (never) | steady success (never) "
-        "| collisions before the first / the steady success | robot hours to the first / the steady success "
-        f"| collisions over the run | success, last {LATE_TRIALS} (mean) | greedy reached "
+        "| collisions before the first / the steady success | virtual collisions before the first / the "
+        "steady success | robot hours to the first / the steady success "
+        "| collisions over the run | virtual collisions over the run "
+        f"| success, last {LATE_TRIALS} (mean) | greedy reached "
         "| greedy efficiency (median) | env steps (median) | wall [s] (median) |",
-        "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |",
+        "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |",
     ]
     worlds = list(dict.fromkeys(w for m in names for w in summary[m]["worlds"]))
     for w in worlds:
@@ -103,13 +106,20 @@ def markdown(
                 f"| {w} | {m} | {f['reward']} | {f['budget']} | {first} ({f['never']}/{f['seeds']}) "
                 f"| {fmt(f['steady_at'], 1)} ({f['never_steady']}/{f['seeds']}) "
                 f"| {fmt_bounded(f['collisions_to_first'])} / {fmt_bounded(f['collisions_to_steady'])} "
+                f"| {virtual(f, 'virtual_to_first')} / {virtual(f, 'virtual_to_steady')} "
                 f"| {fmt_bounded(f['robot_h_to_first'], 2)} / {fmt_bounded(f['robot_h_to_steady'], 2)} "
-                f"| {fmt(f['collisions_run'], 0)} | {fmt(f['success_last'])} "
+                f"| {fmt(f['collisions_run'], 0)} | {fmt(f.get('virtual_run'), 0)} "
+                f"| {fmt(f['success_last'])} "
                 f"| {f['greedy_reached']}/{f['seeds']} | {fmt(f['greedy_efficiency'])} "
                 f"| {fmt(f['steps'], 0)} | {fmt(f['wall_s'], 0)} |"
             )
     against = ours if ours is not None else next((m for m in OURS if m in summary), OURS[0])
     return "\n".join(lines + ratios_section(found_ratios or {}, names, against)) + "\n"
+
+
+def virtual(figures: dict[str, Any], key: str) -> str:
+    """A virtual-collision count of ``per_world``'s, ``-`` where the summary predates them."""
+    return fmt_bounded(figures[key]) if key in figures else "-"
 
 
 def ratios_section(found: dict[str, dict[str, Any]], names: Sequence[str], ours: str = OURS[0]) -> list[str]:

@@ -21,6 +21,8 @@ from trc.experiment.stats import bounded_median, interval, median, median_is_bou
 #: the methods the ratios are taken against: the first of them a comparison has records of
 #: (learning by biasing with the defaults, the map bias; else with the paper's fuzzy bias)
 OURS = ("biasing-map", "biasing")
+#: the virtual collisions before the first and before the steady success, reported beside the rest
+VIRTUAL_KEYS = ("virtual_to_first", "virtual_to_steady")
 PERIOD_S = RobotSpec.control_period_s  # a trial's step on the robot [s]
 #: what a ratio is taken of: the trials to the first and to the steady success, and what the robot
 #: paid until then: its collisions (a bumper pressed) and its time on the robot [h]
@@ -113,6 +115,9 @@ def per_world(records: Sequence[dict[str, Any]]) -> dict[str, Any]:
         "wall_s": median([r["wall_s"] for r in records]),
         **{key: bounded_median(*censored_any(records, key)) for key in RATIO_KEYS[2:]},
         "collisions_run": median([c["run"]["collisions"] for r in records if (c := costs(r)) is not None]),
+        # virtual collisions (the sonar's depth below the stop distance: a trial ended before a bump)
+        **{key: bounded_median(*censored_cost(records, key)) for key in VIRTUAL_KEYS},
+        "virtual_run": median([c["run"]["virtual"] for r in records if (c := costs(r)) is not None]),
         "robot_h_run": median([c["run"]["robot_h"] for r in records if (c := costs(r)) is not None]),
     }
 
