@@ -536,10 +536,10 @@ def test_the_ratios_are_taken_against_the_map_bias_s_learner_where_it_ran() -> N
     ``biasing`` (the paper's bias); the page names which."""
     from trc.experiment.compare.summary import ours_of
 
-    assert ours_of(RECORDS) == "biasing"
+    assert ours_of(r["method"] for r in RECORDS) == "biasing"
     mapped = [{**r, "method": "biasing-map"} for r in RECORDS if r["method"] == "biasing"]
     both = RECORDS + mapped
-    assert ours_of(both) == "biasing-map"
+    assert ours_of(r["method"] for r in both) == "biasing-map"
     found = ratios(both)
     assert "biasing-map" not in found and set(found) == {"biasing", "ppo"}
     assert found["biasing"]["a"]["first_success"]["ratio"] == pytest.approx(1.0)  # the same runs

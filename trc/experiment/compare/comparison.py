@@ -229,7 +229,7 @@ def compare(
     records = read_records(out)
     order = list(dict.fromkeys([m.name for m in chosen] + [m.name for m in methods()]))
     summary = summarize(records)
-    ours = ours_of(records)
+    ours = ours_of(r["method"] for r in records)
     found = ratios(records, ours)
     missing = not_made(records)
     title = (

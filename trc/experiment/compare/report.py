@@ -6,7 +6,7 @@ from __future__ import annotations
 from collections.abc import Sequence
 from typing import Any
 
-from trc.experiment.compare.summary import OURS, RATIO_KEYS
+from trc.experiment.compare.summary import RATIO_KEYS, ours_of
 from trc.experiment.stats import BOOTSTRAP_REPS, LATE_TRIALS, fmt, fmt_bounded, fmt_interval
 
 
@@ -106,23 +106,18 @@ def markdown(
                 f"| {w} | {m} | {f['reward']} | {f['budget']} | {first} ({f['never']}/{f['seeds']}) "
                 f"| {fmt(f['steady_at'], 1)} ({f['never_steady']}/{f['seeds']}) "
                 f"| {fmt_bounded(f['collisions_to_first'])} / {fmt_bounded(f['collisions_to_steady'])} "
-                f"| {virtual(f, 'virtual_to_first')} / {virtual(f, 'virtual_to_steady')} "
+                f"| {fmt_bounded(f['virtual_to_first'])} / {fmt_bounded(f['virtual_to_steady'])} "
                 f"| {fmt_bounded(f['robot_h_to_first'], 2)} / {fmt_bounded(f['robot_h_to_steady'], 2)} "
-                f"| {fmt(f['collisions_run'], 0)} | {fmt(f.get('virtual_run'), 0)} "
+                f"| {fmt(f['collisions_run'], 0)} | {fmt(f['virtual_run'], 0)} "
                 f"| {fmt(f['success_last'])} "
                 f"| {f['greedy_reached']}/{f['seeds']} | {fmt(f['greedy_efficiency'])} "
                 f"| {fmt(f['steps'], 0)} | {fmt(f['wall_s'], 0)} |"
             )
-    against = ours if ours is not None else next((m for m in OURS if m in summary), OURS[0])
+    against = ours if ours is not None else ours_of(summary)
     return "\n".join(lines + ratios_section(found_ratios or {}, names, against)) + "\n"
 
 
-def virtual(figures: dict[str, Any], key: str) -> str:
-    """A virtual-collision count of ``per_world``'s, ``-`` where the summary predates them."""
-    return fmt_bounded(figures[key]) if key in figures else "-"
-
-
-def ratios_section(found: dict[str, dict[str, Any]], names: Sequence[str], ours: str = OURS[0]) -> list[str]:
+def ratios_section(found: dict[str, dict[str, Any]], names: Sequence[str], ours: str) -> list[str]:
     """The ratios theirs / ours per world: of the trials to the first and to the steady success,
     and of what the robot paid until then (collisions, hours on the robot)."""
     if not found:

@@ -11,7 +11,7 @@ where the greedy run fails); and the ratios of trials and of costs to ours."""
 from __future__ import annotations
 
 import statistics
-from collections.abc import Sequence
+from collections.abc import Iterable, Sequence
 from typing import Any
 
 from hal import RobotSpec
@@ -145,14 +145,14 @@ def censored(records: Sequence[dict[str, Any]], key: str) -> tuple[list[float], 
     return values, cut
 
 
-def ours_of(records: Sequence[dict[str, Any]]) -> str:
-    """The method the ratios of ``records`` are taken against: the first of ``OURS`` they have."""
-    have = {r["method"] for r in records}
+def ours_of(names: Iterable[str]) -> str:
+    """The method ratios are taken against: the first of ``OURS`` among the method ``names``."""
+    have = set(names)
     return next((m for m in OURS if m in have), OURS[0])
 
 
 def ratios(records: Sequence[dict[str, Any]], ours: str | None = None) -> dict[str, dict[str, Any]]:
-    """Per other method and world (``ours``: default ``ours_of(records)``): its trials to the
+    """Per other method and world (``ours``: default ``ours_of`` their methods): its trials to the
     first and to the steady success over ours, and
     what the robot paid until then (``RATIO_KEYS``; median over median,
     ``trc.experiment.stats.ratio_interval``), a run of either that never got there counted at its
@@ -162,7 +162,7 @@ def ratios(records: Sequence[dict[str, Any]], ours: str | None = None) -> dict[s
     (``trc.experiment.stats.median_is_bound``: a cut run is a middle one), the ratio is a lower
     bound (theirs) or an upper bound (ours) or, both, of unknown sense; else it is exact, however
     many runs were cut."""
-    ours = ours if ours is not None else ours_of(records)
+    ours = ours if ours is not None else ours_of(r["method"] for r in records)
     grouped = by_method_world(records)
     mine = grouped.get(ours, {})
     out: dict[str, dict[str, Any]] = {}
