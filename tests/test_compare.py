@@ -401,6 +401,16 @@ def test_the_headline_medians_count_a_run_that_never_got_there_at_its_budget() -
     assert w["virtual_to_first"] == {"median": 1.0, "bound": False, "cut": 0, "runs": 2}
     assert w["virtual_to_steady"]["median"] == 1.0 and w["virtual_run"] == 1.0
     assert "| 1.0 / 1.0 |" in markdown(summarize(virtual), ["biasing"], "t")
+    # and over the method's runs, and in the ratios (none counted as one): theirs 40, 40, 100
+    # virtual collisions before the first success (one cut) over ours 2 and 0; the steady success at
+    # trial 58 (18 of the 20 trials 39-58)
+    assert summarize(virtual)["biasing"]["virtual_to_first"]["median"] == 1.0
+    theirs = [played("ppo", k, "v" * 40 + "g" * 60, budget=100) for k in range(2)]
+    theirs.append(played("ppo", 2, "v" * 100, budget=100))
+    v = ratios(virtual + theirs)["ppo"]["w"]["virtual_to_first"]
+    assert v["ratio"] == pytest.approx(40.0 / 1.5) and v["theirs_cut"] == 1 and not v["theirs_bound"]
+    agg = markdown(summarize(virtual + theirs), ["biasing", "ppo"], "t", found_ratios=ratios(virtual + theirs))
+    assert "| ppo | 1 (w) | 3 | 2/3 | 41.0 | 41.0 | 58.0 | 0.0 / 0.0 | 40.0 / 40.0 |" in agg
 
 
 def test_the_ratios_are_the_medians_quotient_and_the_numpy_bootstrap_runs_for_unequal_sides() -> None:

@@ -21,6 +21,16 @@ def fmt_ratio(est: dict[str, Any]) -> str:
     return f"{sign}{est['ratio']:.1f} [{est['low']:.1f}, {est['high']:.1f}]"
 
 
+def costs_cell(figures: dict[str, Any]) -> str:
+    """The collisions, the virtual collisions and the robot hours before the first / the steady
+    success (``RATIO_KEYS``' costs), as three cells."""
+    pairs = zip(RATIO_KEYS[2::2], RATIO_KEYS[3::2], strict=True)
+    return " | ".join(
+        f"{fmt_bounded(figures[a], d)} / {fmt_bounded(figures[b], d)}"
+        for (a, b), d in zip(pairs, (1, 1, 2), strict=True)
+    )
+
+
 def markdown(
     summary: dict[str, Any],
     order: Sequence[str],
@@ -50,9 +60,10 @@ def markdown(
         "",
         "| method | worlds | runs | ever reached the goal | first success (median, all runs) "
         "| first success (median of those that got there) | steady success (median, all runs) "
-        "| collisions before the steady success (median) | robot hours to the steady success (median) "
+        "| collisions before the first / the steady success (median) | virtual collisions before the "
+        "first / the steady success (median) | robot hours to the first / the steady success (median) "
         f"| success, last {LATE_TRIALS} trials (IQM [95 % CI]) | greedy score (IQM [95 % CI]) |",
-        "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |",
+        "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |",
     ]
     for m in names:
         s = summary[m]
@@ -60,8 +71,7 @@ def markdown(
         lines.append(
             f"| {m} | {len(covered)} ({', '.join(covered)}) | {s['runs']} | {s['ever_reached']}/{s['runs']} "
             f"| {fmt_bounded(s['first_success_all'])} | {fmt(s['first_success'], 1)} "
-            f"| {fmt_bounded(s['steady_at_all'])} | {fmt_bounded(s['collisions_to_steady'])} "
-            f"| {fmt_bounded(s['robot_h_to_steady'], 2)} "
+            f"| {fmt_bounded(s['steady_at_all'])} | {costs_cell(s)} "
             f"| {fmt_interval(s['success_last'])} | {fmt_interval(s['greedy_score'])} |"
         )
     if missing:
@@ -105,9 +115,7 @@ def markdown(
             lines.append(
                 f"| {w} | {m} | {f['reward']} | {f['budget']} | {first} ({f['never']}/{f['seeds']}) "
                 f"| {fmt(f['steady_at'], 1)} ({f['never_steady']}/{f['seeds']}) "
-                f"| {fmt_bounded(f['collisions_to_first'])} / {fmt_bounded(f['collisions_to_steady'])} "
-                f"| {fmt_bounded(f['virtual_to_first'])} / {fmt_bounded(f['virtual_to_steady'])} "
-                f"| {fmt_bounded(f['robot_h_to_first'], 2)} / {fmt_bounded(f['robot_h_to_steady'], 2)} "
+                f"| {costs_cell(f)} "
                 f"| {fmt(f['collisions_run'], 0)} | {fmt(f['virtual_run'], 0)} "
                 f"| {fmt(f['success_last'])} "
                 f"| {f['greedy_reached']}/{f['seeds']} | {fmt(f['greedy_efficiency'])} "
@@ -119,24 +127,26 @@ def markdown(
 
 def ratios_section(found: dict[str, dict[str, Any]], names: Sequence[str], ours: str) -> list[str]:
     """The ratios theirs / ours per world: of the trials to the first and to the steady success,
-    and of what the robot paid until then (collisions, hours on the robot)."""
+    and of what the robot paid until then (collisions, virtual collisions, hours on the robot)."""
     if not found:
         return []
     lines = [
         "",
         f"Theirs / {ours}'s, per world: the trials to the first success and to the steady success "
         f"(90 % of {LATE_TRIALS} trials), and what the robot paid until then, its collisions (at "
-        "least one counted on either side) and its hours on the robot; the ratio of the medians over "
-        "the seeds with a 95 % bootstrap interval (seeds resampled within each method); a run that "
-        "never got there counted at its budget (its costs over its whole run). A median that such "
-        "runs could move is a bound: `>=` marks a lower bound (their median run never got there), "
+        "least one counted on either side), its virtual collisions (likewise) and its hours on the "
+        "robot; the ratio of the medians over the seeds with a 95 % bootstrap interval (seeds "
+        "resampled within each method); a run that never got there counted at its budget (its "
+        "costs over its whole run). A median that such runs could move is a bound: `>=` marks a "
+        "lower bound (their median run never got there), "
         f"`<=` an upper bound ({ours}'s median run never did) and `?` both; a ratio without a sign "
         "is exact, however many runs beyond the median were cut.",
         "",
         "| method | world | trials to the first success | trials to the steady success "
         "| collisions before the first success | collisions before the steady success "
+        "| virtual collisions before the first success | virtual collisions before the steady success "
         "| robot hours to the first success | robot hours to the steady success |",
-        "| --- | --- | --- | --- | --- | --- | --- | --- |",
+        "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |",
     ]
     for m in [n for n in names if n in found] + [n for n in found if n not in names]:
         for w, e in found[m].items():

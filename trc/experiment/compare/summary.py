@@ -21,19 +21,22 @@ from trc.experiment.stats import bounded_median, interval, median, median_is_bou
 #: the methods the ratios are taken against: the first of them a comparison has records of
 #: (learning by biasing with the defaults, the map bias; else with the paper's fuzzy bias)
 OURS = ("biasing-map", "biasing")
-#: the virtual collisions before the first and before the steady success, reported beside the rest
-VIRTUAL_KEYS = ("virtual_to_first", "virtual_to_steady")
 PERIOD_S = RobotSpec.control_period_s  # a trial's step on the robot [s]
 #: what a ratio is taken of: the trials to the first and to the steady success, and what the robot
-#: paid until then: its collisions (a bumper pressed) and its time on the robot [h]
+#: paid until then: its collisions (a bumper pressed), its virtual collisions (a sonar depth below
+#: the stop distance: a trial ended before a bump) and its time on the robot [h]
 RATIO_KEYS = (
     "first_success",
     "steady_at",
     "collisions_to_first",
     "collisions_to_steady",
+    "virtual_to_first",
+    "virtual_to_steady",
     "robot_h_to_first",
     "robot_h_to_steady",
 )
+#: the costs that count trials: a ratio counts none as one on both sides
+COUNTED = ("collisions", "virtual")
 
 
 def greedy_score(record: dict[str, Any]) -> float:
@@ -113,10 +116,8 @@ def per_world(records: Sequence[dict[str, Any]]) -> dict[str, Any]:
         "greedy_efficiency": median([r["greedy_efficiency"] for r in records]),
         "steps": median([r["steps"] for r in records]),
         "wall_s": median([r["wall_s"] for r in records]),
-        **{key: bounded_median(*censored_any(records, key)) for key in RATIO_KEYS[2:]},
+        **{key: bounded_median(*censored_cost(records, key)) for key in RATIO_KEYS[2:]},
         "collisions_run": median([c["run"]["collisions"] for r in records if (c := costs(r)) is not None]),
-        # virtual collisions (the sonar's depth below the stop distance: a trial ended before a bump)
-        **{key: bounded_median(*censored_cost(records, key)) for key in VIRTUAL_KEYS},
         "virtual_run": median([c["run"]["virtual"] for r in records if (c := costs(r)) is not None]),
         "robot_h_run": median([c["run"]["robot_h"] for r in records if (c := costs(r)) is not None]),
     }
@@ -153,12 +154,11 @@ def ours_of(names: Iterable[str]) -> str:
 
 def ratios(records: Sequence[dict[str, Any]], ours: str | None = None) -> dict[str, dict[str, Any]]:
     """Per other method and world (``ours``: default ``ours_of`` their methods): its trials to the
-    first and to the steady success over ours, and
-    what the robot paid until then (``RATIO_KEYS``; median over median,
-    ``trc.experiment.stats.ratio_interval``), a run of either that never got there counted at its
-    budget (its costs over its whole run). Collisions are counted as at least one on both sides,
-    so that a side with none still gives a finite ratio (theirs over one of ours). Where a side's
-    median is a lower bound
+    first and to the steady success over ours, and what the robot paid until then (``RATIO_KEYS``;
+    median over median, ``trc.experiment.stats.ratio_interval``), a run of either that never got
+    there counted at its budget (its costs over its whole run). Collisions, virtual ones too, are
+    counted as at least one on both sides, so that a side with none still gives a finite ratio
+    (theirs over one of ours). Where a side's median is a lower bound
     (``trc.experiment.stats.median_is_bound``: a cut run is a middle one), the ratio is a lower
     bound (theirs) or an upper bound (ours) or, both, of unknown sense; else it is exact, however
     many runs were cut."""
@@ -177,7 +177,7 @@ def ratios(records: Sequence[dict[str, Any]], ours: str | None = None) -> dict[s
             for key in RATIO_KEYS:
                 theirs, cut_theirs = censored_any(rs, key)
                 ours_v, cut_ours = censored_any(base, key)
-                if key.startswith("collisions"):  # none is counted as one, on both sides
+                if key.partition("_to_")[0] in COUNTED:  # none is counted as one, on both sides
                     theirs, ours_v = [max(v, 1.0) for v in theirs], [max(v, 1.0) for v in ours_v]
                 est = ratio_interval(theirs, ours_v)
                 entry[key] = {
@@ -222,8 +222,7 @@ def summarize(records: Sequence[dict[str, Any]]) -> dict[str, Any]:
             "first_success_all": bounded_median(*censored(runs, "first_success")),
             "first_success": median([r["first_success"] for r in runs]),
             "steady_at_all": bounded_median(*censored(runs, "steady_at")),
-            "collisions_to_steady": bounded_median(*censored_cost(runs, "collisions_to_steady")),
-            "robot_h_to_steady": bounded_median(*censored_cost(runs, "robot_h_to_steady")),
+            **{key: bounded_median(*censored_cost(runs, key)) for key in RATIO_KEYS[2:]},
             "success_last": interval([[r["success_last"] for r in rs] for rs in worlds.values()]),
             "greedy_score": interval([[greedy_score(r) for r in rs] for rs in worlds.values()]),
         }
