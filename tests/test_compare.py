@@ -10,6 +10,8 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from hypothesis import given
+from hypothesis import strategies as st
 
 from hal import WORLDS_DIR
 from hal.simconfig import PhysicsMode
@@ -74,6 +76,27 @@ def test_rliable_agrees_on_the_point_where_installed() -> None:
     assert est[0] == pytest.approx(bootstrap_iqm(groups)[0])
     assert est[1] <= est[0] <= est[2]
     assert rliable_iqm([[1.0, 0.5], [0.2]]) is None  # unequal runs per world: the numpy bootstrap
+
+
+@given(
+    st.integers(1, 12).flatmap(
+        lambda n: st.lists(
+            st.lists(st.sampled_from([0.0, 0.1, 0.5, 0.9, 1.0]) | st.floats(0.0, 1e4), min_size=n, max_size=n),
+            min_size=1,
+            max_size=5,
+        )
+    )
+)
+def test_the_bootstraps_statistics_are_rliable_s_and_numpy_s_to_the_last_bit(rows: list[list[float]]) -> None:
+    """What rliable's bootstrap calls on every resample: the IQM as rliable takes it and the
+    ratio of the medians as numpy takes them, equal to the last bit (ties, few runs, even and odd)."""
+    metrics = pytest.importorskip("rliable.metrics")
+    from trc.experiment.stats import median_ratio, trimmed_quarter_mean
+
+    x = np.array(rows, dtype=float).T  # runs x worlds
+    assert trimmed_quarter_mean(x) == float(metrics.aggregate_iqm(x))
+    pair = np.column_stack([x[:, 0], x[:, -1] + 1.0])
+    assert median_ratio(pair) == float(np.median(pair[:, 0]) / np.median(pair[:, 1]))
 
 
 def test_rliable_intervals_repeat_whatever_numpys_global_state() -> None:
@@ -188,9 +211,17 @@ def test_methods_by_name_and_bad_input() -> None:
 
 
 def test_a_tiny_comparison_writes_its_files_and_resumes(tmp_path: Path) -> None:
+    """In the kinematic mode, as ``trc compare`` runs by default; a record of other physics is
+    refused."""
     world = WORLDS_DIR / "open.toml"
     chosen = methods(["bias", "learner-no-bias", "biasing", "ppo", "sac"], [1])
-    doc = compare([world], tmp_path, seeds=1, trials=2, chosen=chosen, executor=LocalExecutor(1))
+    kinematic = RunOptions(sim=dataclasses.replace(RunOptions().sim, mode=PhysicsMode.KINEMATIC))
+
+    def run(path: Path = world, trials: int = 2, options: RunOptions = kinematic) -> dict:
+        executor = LocalExecutor(1)
+        return compare([path], tmp_path, seeds=1, trials=trials, chosen=chosen, executor=executor, options=options)
+
+    doc = run()
     have_sb3 = importlib.util.find_spec("stable_baselines3") is not None
     expected = {"bias", "learner-no-bias", "biasing"} | ({"ppo", "sac"} if have_sb3 else set())
     assert {r["method"] for r in doc["records"]} == expected
@@ -204,29 +235,25 @@ def test_a_tiny_comparison_writes_its_files_and_resumes(tmp_path: Path) -> None:
     assert bias["first_success"] == 1 and bias["greedy_outcome"] == "goal"
     text = (tmp_path / "compare.md").read_text()
     assert "| open | biasing | paper | 2 |" in text
-    assert f"- physics: {RunOptions().sim.describe()} (hal.simconfig), every method and record" in text
+    assert f"- physics: {kinematic.sim.describe()} (hal.simconfig), every method and record" in text
     assert json.loads((tmp_path / "compare.json").read_text())["records"] == doc["records"]
     assert (tmp_path / "compare.png").read_bytes()[:4] == b"\x89PNG"
-    again = compare([world], tmp_path, seeds=1, trials=2, chosen=chosen, executor=LocalExecutor(1))
+    again = run()
     assert again["jobs_run"] == 0 and again["records"] == doc["records"]
     with pytest.raises(ValueError, match="trials: the record has 2, this comparison 3"):
-        compare([world], tmp_path, seeds=1, trials=3, chosen=chosen, executor=LocalExecutor(1))
-    other = RunOptions(sim=dataclasses.replace(RunOptions().sim, mode=PhysicsMode.KINEMATIC))
-    assert other.sim.physics() != RunOptions().sim.physics()
-    with pytest.raises(ValueError, match=r"sim: the record has \{'mode': 'dynamic'"):
-        compare([world], tmp_path, seeds=1, trials=2, chosen=chosen, executor=LocalExecutor(1), options=other)
+        run(trials=3)
+    assert kinematic.sim.physics() != RunOptions().sim.physics()
+    with pytest.raises(ValueError, match=r"sim: the record has \{'mode': 'kinematic'"):
+        run(options=RunOptions())
     twin = tmp_path / "elsewhere" / "open.toml"  # the same task in another file: the same world
     twin.parent.mkdir()
     twin.write_text(world.read_text().replace("[goal]", "[goal]\n# a comment", 1))
-    assert (
-        compare([twin], tmp_path, seeds=1, trials=2, chosen=chosen, executor=LocalExecutor(1))["jobs_run"]
-        == 0
-    )
+    assert run(twin)["jobs_run"] == 0
     moved = twin.read_text().replace("position = [8.5, 5.5]", "position = [8.5, 5.0]", 1)
     assert moved != twin.read_text()
     twin.write_text(moved)  # the goal moved: the records answer another question
     with pytest.raises(ValueError, match=r"world_sha256: the record has '[0-9a-f]+', this comparison '"):
-        compare([twin], tmp_path, seeds=1, trials=2, chosen=chosen, executor=LocalExecutor(1))
+        run(twin)
 
 
 def test_is_steady_after_each_episode_first_holds_at_first_steady() -> None:

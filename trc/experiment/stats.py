@@ -137,14 +137,32 @@ def _rliable_seeded(seed: int) -> Iterator[None]:
         np.random.set_state(saved)  # noqa: NPY002
 
 
+def trimmed_quarter_mean(scores: npt.NDArray[np.float64]) -> float:
+    """rliable's ``aggregate_iqm`` (``scipy.stats.trim_mean(scores, 0.25, axis=None)``), the same
+    partition and mean to the last bit, without scipy's dispatch on each of a bootstrap's calls."""
+    a = np.ravel(scores)
+    low = int(0.25 * a.size)
+    return float(np.mean(np.partition(a, (low, a.size - low - 1))[low : a.size - low]))
+
+
+def median_ratio(pair: npt.NDArray[np.float64]) -> float:
+    """``np.median(pair[:, 0]) / np.median(pair[:, 1])`` from one sort: each median the middle
+    value or the mean of the middle two, as numpy takes it, to the last bit."""
+    s = np.sort(pair, axis=0)
+    n = len(s)
+    mid = (s[(n - 1) // 2] + s[n // 2]) / 2
+    return float(mid[0] / mid[1])
+
+
 def rliable_iqm(
     groups: Sequence[Sequence[float]],
     reps: int = BOOTSTRAP_REPS,
     seed: int = BOOTSTRAP_SEED,
     size: float = 0.95,
 ) -> tuple[float, float, float] | None:
-    """rliable's IQM and stratified-bootstrap interval over a runs x worlds matrix, or ``None``
-    where rliable is not installed or the worlds have unequal numbers of runs. rliable takes a
+    """rliable's IQM (``trimmed_quarter_mean``) and stratified-bootstrap interval over a runs x
+    worlds matrix, or ``None`` where rliable is not installed or the worlds have unequal numbers
+    of runs. rliable takes a
     seeded ``numpy.random.RandomState`` (its API has no Generator) and draws from numpy's global
     generator besides, which is seeded for the call (``_rliable_seeded``)."""
     sizes = {len(g) for g in groups}
@@ -152,14 +170,13 @@ def rliable_iqm(
         return None
     try:
         from rliable import library as rly
-        from rliable import metrics
     except Exception:  # not installed, or its dependencies do not import
         return None
     scores = np.array([list(g) for g in groups], dtype=float).T  # (runs, worlds)
     with _rliable_seeded(seed):
         point, interval = rly.get_interval_estimates(
             {"m": scores},
-            lambda x: np.array([metrics.aggregate_iqm(x)]),
+            lambda x: np.array([trimmed_quarter_mean(x)]),
             reps=reps,
             confidence_interval_size=size,
             random_state=np.random.RandomState(seed),
@@ -220,7 +237,7 @@ def ratio_interval(
             with _rliable_seeded(seed):
                 _, ci = rly.get_interval_estimates(
                     {"pair": np.column_stack([a, b])},
-                    lambda x: np.array([np.median(x[:, 0]) / np.median(x[:, 1])]),
+                    lambda x: np.array([median_ratio(x)]),
                     reps=reps,
                     confidence_interval_size=size,
                     random_state=np.random.RandomState(seed),
