@@ -80,10 +80,9 @@ def test_a_sweep_through_the_ray_client(tmp_path: Path) -> None:
         assert (out / "runs" / "open" / "seed_0" / "trials.csv").exists()
         assert json.loads((out / "benchmark.json").read_text())["records"][0]["world"] == "open"
     finally:
-        os.killpg(head.pid, signal.SIGTERM)
-        try:
-            head.wait(5)
-        except subprocess.TimeoutExpired:  # `ray start --block` outlives its SIGTERM for many seconds
-            os.killpg(head.pid, signal.SIGKILL)
-            head.wait(30)
+        # the head and every process it started (GCS, raylet, client server, workers) are in its
+        # process group; `ray start --block` outlives a SIGTERM for many seconds, and nothing of a
+        # clean stop is under test
+        os.killpg(head.pid, signal.SIGKILL)
+        head.wait(30)
         shutil.rmtree(short, ignore_errors=True)
