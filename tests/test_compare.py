@@ -10,7 +10,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from hypothesis import given
+from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from hal import WORLDS_DIR
@@ -78,6 +78,7 @@ def test_rliable_agrees_on_the_point_where_installed() -> None:
     assert rliable_iqm([[1.0, 0.5], [0.2]]) is None  # unequal runs per world: the numpy bootstrap
 
 
+@settings(deadline=None)  # the first example imports rliable and scipy
 @given(
     st.integers(1, 12).flatmap(
         lambda n: st.lists(
@@ -90,13 +91,15 @@ def test_rliable_agrees_on_the_point_where_installed() -> None:
 def test_the_bootstraps_statistics_are_rliable_s_and_numpy_s_to_the_last_bit(rows: list[list[float]]) -> None:
     """What rliable's bootstrap calls on every resample: the IQM as rliable takes it and the
     ratio of the medians as numpy takes them, equal to the last bit (ties, few runs, even and odd)."""
-    metrics = pytest.importorskip("rliable.metrics")
     from trc.experiment.stats import median_ratio, trimmed_quarter_mean
 
     x = np.array(rows, dtype=float).T  # runs x worlds
-    assert trimmed_quarter_mean(x) == float(metrics.aggregate_iqm(x))
     pair = np.column_stack([x[:, 0], x[:, -1] + 1.0])
     assert median_ratio(pair) == float(np.median(pair[:, 0]) / np.median(pair[:, 1]))
+    if importlib.util.find_spec("rliable") is not None:
+        from rliable import metrics
+
+        assert trimmed_quarter_mean(x) == float(metrics.aggregate_iqm(x))
 
 
 def test_rliable_intervals_repeat_whatever_numpys_global_state() -> None:

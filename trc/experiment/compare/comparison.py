@@ -138,8 +138,10 @@ def compare(
     keep_runs: bool = False,
 ) -> dict[str, Any]:
     """Run the jobs whose records are missing; write ``compare.md``, ``compare.json`` and
-    ``compare.png`` over every record in ``out``. ``progress``: a stream for a progress bar;
-    ``keep_runs``: see ``trc.experiment.sweep.placement.RunPlace``.
+    ``compare.png`` over every record in ``out``. ``options``: how each run is made, default
+    ``RunOptions()`` (the dynamic mode; ``trc compare`` gives the kinematic one unless told
+    ``--physics dynamic``); ``progress``: a stream for a progress bar; ``keep_runs``: see
+    ``trc.experiment.sweep.placement.RunPlace``.
 
     A record of other trials or another physics, or of a world of this comparison whose task has
     changed since (``World.digest``), is refused with one line naming it."""

@@ -27,7 +27,7 @@ def costs_cell(figures: dict[str, Any]) -> str:
     pairs = zip(RATIO_KEYS[2::2], RATIO_KEYS[3::2], strict=True)
     return " | ".join(
         f"{fmt_bounded(figures[a], d)} / {fmt_bounded(figures[b], d)}"
-        for (a, b), d in zip(pairs, (1, 1, 2), strict=True)
+        for (a, b), d in zip(pairs, (1, 1, 3), strict=True)
     )
 
 
@@ -53,8 +53,9 @@ def markdown(
         "cost: medians over every run, one that never got there counted at its budget (its costs over "
         "its whole run), `>=` where such runs reach the middle and the median is only a lower bound; "
         "beside it the median of the runs that got there, which a run that never did cannot lower. "
-        "Collisions: trials that ended with a bumper pressed; robot hours: the trials' simulated "
-        "time on the robot. Late success and greedy score: interquartile mean with a 95 % stratified "
+        "Collisions: trials that ended with a bumper pressed; virtual collisions: trials ended by a "
+        "sonar depth below the stop distance; robot hours: the trials' simulated time on the robot. "
+        "Late success and greedy score: interquartile mean with a 95 % stratified "
         f"bootstrap interval ({BOOTSTRAP_REPS} resamples); greedy score: the greedy path efficiency "
         "from home, 0 where the greedy run fails.",
         "",
