@@ -240,6 +240,7 @@ def test_a_tiny_comparison_writes_its_files_and_resumes(tmp_path: Path) -> None:
     assert "| open | biasing | paper | 2 |" in text
     assert f"- physics: {kinematic.sim.describe()} (hal.simconfig), every method and record" in text
     assert json.loads((tmp_path / "compare.json").read_text())["records"] == doc["records"]
+    assert {x["method"] for x in doc["runs"]} == expected  # what each run paid
     assert (tmp_path / "compare.png").read_bytes()[:4] == b"\x89PNG"
     again = run()
     assert again["jobs_run"] == 0 and again["records"] == doc["records"]
@@ -394,6 +395,18 @@ def test_what_a_robot_pays_counted_to_the_first_and_the_steady_success() -> None
         }
     )
     assert costs(rec("ppo", "w", 0, None, 0.0, None)) is None  # a record that keeps no trial
+    # per run, in compare.json's "runs" and the page's last table; a record without trials left out
+    from trc.experiment.compare.summary import run_costs
+
+    records = [r, played("ppo", 0, "c" * 30, budget=30), rec("sac", "w", 0, None, 0.0, None)]
+    runs = run_costs(records)
+    assert [(x["method"], x["first_success"], x["steady_at"]) for x in runs] == [("biasing", 4, 21), ("ppo", None, None)]
+    assert runs[0]["to_first"] == c["to_first"] and runs[1]["run"]["collisions"] == 30
+    page = markdown(summarize(records[:2]), ["biasing", "ppo"], "t", runs=runs).splitlines()
+    assert page[-2:] == [
+        "| biasing | w | 0 | 4 | 21 | 2 / 2 / 3 | 1 / 1 / 1 | 0.033 / 0.175 / 0.208 |",
+        "| ppo | w | 0 | never | never | 30 / 30 / 30 | 0 / 0 / 0 | 0.042 / 0.042 / 0.042 |",
+    ]
 
 
 def test_the_headline_medians_count_a_run_that_never_got_there_at_its_budget() -> None:

@@ -41,7 +41,7 @@ from trc.experiment.atomic import write_text
 from trc.experiment.compare.figure import figure
 from trc.experiment.compare.methods import Method, RunOptions, SB3Method, bias_of, method_named, methods
 from trc.experiment.compare.report import markdown
-from trc.experiment.compare.summary import not_made, ours_of, ratios, summarize
+from trc.experiment.compare.summary import not_made, ours_of, ratios, run_costs, summarize
 from trc.experiment.progress import Progress
 from trc.experiment.run.info import UNRECORDED_SIM
 from trc.experiment.stats import late
@@ -234,6 +234,7 @@ def compare(
     ours = ours_of(r["method"] for r in records)
     found = ratios(records, ours)
     missing = not_made(records)
+    paid = run_costs(records)
     title = (
         f"Comparison: {len({r['world'] for r in records})} worlds, seeds "
         f"{', '.join(str(s) for s in sorted({r['seed'] for r in records}))}, "
@@ -263,6 +264,7 @@ def compare(
         "ratios": found,
         "ratios_against": ours,
         "not_made": missing,
+        "runs": paid,
         "records": relative_run_dirs(records, Path.cwd()),
     }
     write_text(out / "compare.json", json.dumps(document, indent=1, allow_nan=False) + "\n")
@@ -271,6 +273,7 @@ def compare(
         f"\nWall time: {total:.0f} s over the {len(records)} records' runs; this invocation ran "
         f"{len(jobs)} of them in {wall:.0f} s.\n"
     )
-    write_text(out / "compare.md", markdown(summary, order, title, notes, found, missing, ours) + footer)
+    page = markdown(summary, order, title, notes, found, missing, ours, paid)
+    write_text(out / "compare.md", page + footer)
     figure(records, order, out / "compare.png", title)
     return document

@@ -39,9 +39,11 @@ def markdown(
     found_ratios: dict[str, dict[str, Any]] | None = None,
     missing: dict[str, dict[str, list[int]]] | None = None,
     ours: str | None = None,
+    runs: Sequence[dict[str, Any]] = (),
 ) -> str:
     """The comparison's tables: the aggregate per method, what was not made (``not_made``), then
-    per world and method, then the ratios to ours (``ratios``)."""
+    per world and method, then the ratios to ours (``ratios``), then what each run paid
+    (``runs``: ``run_costs``)."""
     names = [m for m in order if m in summary] + [m for m in summary if m not in order]
     lines = [f"# {title}", ""]
     lines += [f"- {n}" for n in notes]
@@ -123,7 +125,38 @@ def markdown(
                 f"| {fmt(f['steps'], 0)} | {fmt(f['wall_s'], 0)} |"
             )
     against = ours if ours is not None else ours_of(summary)
-    return "\n".join(lines + ratios_section(found_ratios or {}, names, against)) + "\n"
+    sections = ratios_section(found_ratios or {}, names, against) + runs_section(runs, names)
+    return "\n".join(lines + sections) + "\n"
+
+
+def runs_section(runs: Sequence[dict[str, Any]], names: Sequence[str]) -> list[str]:
+    """What each run paid (``run_costs``): its trials to the first and the steady success, and its
+    collisions, virtual collisions and hours on the robot before each and over the run."""
+    if not runs:
+        return []
+    lines = [
+        "",
+        "Per run: the trials to the first and to the steady success (`never`: not within its "
+        "budget, and its costs then over its whole run), and the collisions, virtual collisions and "
+        "hours on the robot before the first success / before the steady success / over the run:",
+        "",
+        "| method | world | seed | first success | steady success | collisions | virtual collisions "
+        "| robot hours |",
+        "| --- | --- | --- | --- | --- | --- | --- | --- |",
+    ]
+    rank = {n: k for k, n in enumerate(names)}
+    def order(r: dict[str, Any]) -> tuple[int, str, str, int]:
+        return rank.get(r["method"], len(rank)), r["method"], r["world"], r["seed"]
+
+    for r in sorted(runs, key=order):
+        cells = [
+            " / ".join(fmt(r[part][what], digits) for part in ("to_first", "to_steady", "run"))
+            for what, digits in (("collisions", 0), ("virtual", 0), ("robot_h", 3))
+        ]
+        trials = ["never" if r[k] is None else str(r[k]) for k in ("first_success", "steady_at")]
+        row = [r["method"], r["world"], str(r["seed"]), *trials, *cells]
+        lines.append("| " + " | ".join(row) + " |")
+    return lines
 
 
 def ratios_section(found: dict[str, dict[str, Any]], names: Sequence[str], ours: str) -> list[str]:

@@ -78,6 +78,27 @@ def costs(record: dict[str, Any]) -> dict[str, Any] | None:
     }
 
 
+def run_costs(records: Sequence[dict[str, Any]]) -> list[dict[str, Any]]:
+    """Per run (method, world, seed) of the records that keep their trials: its trials to the
+    first and to the steady success (``None``: never) and what the robot paid (``costs``)."""
+    out = []
+    for r in sorted(records, key=lambda r: (r["method"], r["world"], r["seed"])):
+        c = costs(r)
+        if c is not None:
+            out.append(
+                {
+                    "method": r["method"],
+                    "world": r["world"],
+                    "seed": r["seed"],
+                    "budget": r["budget"],
+                    "first_success": r["first_success"],
+                    "steady_at": trials_to_steady(r),
+                    **c,
+                }
+            )
+    return out
+
+
 def censored_cost(records: Sequence[dict[str, Any]], key: str) -> tuple[list[float], list[bool]]:
     """``key`` (``collisions_to_first``, ``robot_h_to_steady``, ...) of each record that keeps its
     trials, a run that never got there counted over its whole run (a lower bound); and which were
