@@ -400,7 +400,8 @@ def test_what_a_robot_pays_counted_to_the_first_and_the_steady_success() -> None
 
     records = [r, played("ppo", 0, "c" * 30, budget=30), rec("sac", "w", 0, None, 0.0, None)]
     runs = run_costs(records)
-    assert [(x["method"], x["first_success"], x["steady_at"]) for x in runs] == [("biasing", 4, 21), ("ppo", None, None)]
+    found = [(x["method"], x["first_success"], x["steady_at"]) for x in runs]
+    assert found == [("biasing", 4, 21), ("ppo", None, None)]
     assert runs[0]["to_first"] == c["to_first"] and runs[1]["run"]["collisions"] == 30
     page = markdown(summarize(records[:2]), ["biasing", "ppo"], "t", runs=runs).splitlines()
     assert page[-2:] == [

@@ -1,5 +1,6 @@
 """The comparison's tables in Markdown: the aggregate per method, the figures per world and method,
-and the ratios of trials to ours (``trc.experiment.compare.summary``)."""
+the ratios of trials and of their costs to ours, and what each run paid
+(``trc.experiment.compare.summary``)."""
 
 from __future__ import annotations
 
@@ -137,14 +138,16 @@ def runs_section(runs: Sequence[dict[str, Any]], names: Sequence[str]) -> list[s
     lines = [
         "",
         "Per run: the trials to the first and to the steady success (`never`: not within its "
-        "budget, and its costs then over its whole run), and the collisions, virtual collisions and "
-        "hours on the robot before the first success / before the steady success / over the run:",
+        "budget, and its costs then over its whole run); its collisions and virtual collisions "
+        "before the first success / before the steady success / over the run, and its hours on the "
+        "robot to each (with the successful trial):",
         "",
         "| method | world | seed | first success | steady success | collisions | virtual collisions "
         "| robot hours |",
         "| --- | --- | --- | --- | --- | --- | --- | --- |",
     ]
     rank = {n: k for k, n in enumerate(names)}
+
     def order(r: dict[str, Any]) -> tuple[int, str, str, int]:
         return rank.get(r["method"], len(rank)), r["method"], r["world"], r["seed"]
 
