@@ -91,7 +91,7 @@ def test_rliable_agrees_on_the_point_where_installed() -> None:
 def test_the_bootstraps_statistics_are_rliable_s_and_numpy_s_to_the_last_bit(rows: list[list[float]]) -> None:
     """What rliable's bootstrap calls on every resample: the IQM as rliable takes it and the
     ratio of the medians as numpy takes them, equal to the last bit (ties, few runs, even and odd)."""
-    from trc.experiment.stats import median_ratio, trimmed_quarter_mean
+    from trc.experiment.stats import median_ratio
 
     x = np.array(rows, dtype=float).T  # runs x worlds
     pair = np.column_stack([x[:, 0], x[:, -1] + 1.0])
@@ -99,7 +99,7 @@ def test_the_bootstraps_statistics_are_rliable_s_and_numpy_s_to_the_last_bit(row
     if importlib.util.find_spec("rliable") is not None:
         from rliable import metrics
 
-        assert trimmed_quarter_mean(x) == float(metrics.aggregate_iqm(x))
+        assert iqm(x) == float(metrics.aggregate_iqm(x))
 
 
 def test_rliable_intervals_repeat_whatever_numpys_global_state() -> None:

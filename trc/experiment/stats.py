@@ -91,11 +91,14 @@ def fmt(value: Any, digits: int = 2) -> str:
 
 
 def iqm(values: npt.ArrayLike) -> float:
-    """The interquartile mean: the mean of the middle half (25 % cut off each end, as
-    ``scipy.stats.trim_mean(x, 0.25)`` and rliable's ``aggregate_iqm``)."""
-    x = np.sort(np.asarray(values, dtype=float).ravel())
-    cut = int(0.25 * len(x))
-    return float(x[cut : len(x) - cut].mean())
+    """The interquartile mean: the mean of the middle half, 25 % cut off each end; rliable's
+    ``aggregate_iqm`` (``scipy.stats.trim_mean(x, 0.25, axis=None)``) to the last bit, the same
+    partition and mean, without scipy's dispatch on each of a bootstrap's calls. NaN for none."""
+    a = np.asarray(values, dtype=float).ravel()
+    if a.size == 0:
+        return math.nan
+    low = int(0.25 * a.size)
+    return float(np.mean(np.partition(a, (low, a.size - low - 1))[low : a.size - low]))
 
 
 def bootstrap_iqm(
@@ -137,14 +140,6 @@ def _rliable_seeded(seed: int) -> Iterator[None]:
         np.random.set_state(saved)  # noqa: NPY002
 
 
-def trimmed_quarter_mean(scores: npt.NDArray[np.float64]) -> float:
-    """rliable's ``aggregate_iqm`` (``scipy.stats.trim_mean(scores, 0.25, axis=None)``), the same
-    partition and mean to the last bit, without scipy's dispatch on each of a bootstrap's calls."""
-    a = np.ravel(scores)
-    low = int(0.25 * a.size)
-    return float(np.mean(np.partition(a, (low, a.size - low - 1))[low : a.size - low]))
-
-
 def median_ratio(pair: npt.NDArray[np.float64]) -> float:
     """``np.median(pair[:, 0]) / np.median(pair[:, 1])`` from one sort: each median the middle
     value or the mean of the middle two, as numpy takes it, to the last bit."""
@@ -160,11 +155,10 @@ def rliable_iqm(
     seed: int = BOOTSTRAP_SEED,
     size: float = 0.95,
 ) -> tuple[float, float, float] | None:
-    """rliable's IQM (``trimmed_quarter_mean``) and stratified-bootstrap interval over a runs x
-    worlds matrix, or ``None`` where rliable is not installed or the worlds have unequal numbers
-    of runs. rliable takes a
-    seeded ``numpy.random.RandomState`` (its API has no Generator) and draws from numpy's global
-    generator besides, which is seeded for the call (``_rliable_seeded``)."""
+    """rliable's IQM (``iqm``) and stratified-bootstrap interval over a runs x worlds matrix, or
+    ``None`` where rliable is not installed or the worlds have unequal numbers of runs. rliable
+    takes a seeded ``numpy.random.RandomState`` (its API has no Generator) and draws from numpy's
+    global generator besides, which is seeded for the call (``_rliable_seeded``)."""
     sizes = {len(g) for g in groups}
     if len(sizes) != 1 or 0 in sizes:
         return None
@@ -176,7 +170,7 @@ def rliable_iqm(
     with _rliable_seeded(seed):
         point, interval = rly.get_interval_estimates(
             {"m": scores},
-            lambda x: np.array([trimmed_quarter_mean(x)]),
+            lambda x: np.array([iqm(x)]),
             reps=reps,
             confidence_interval_size=size,
             random_state=np.random.RandomState(seed),

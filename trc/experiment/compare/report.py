@@ -7,7 +7,7 @@ from __future__ import annotations
 from collections.abc import Sequence
 from typing import Any
 
-from trc.experiment.compare.summary import RATIO_KEYS, ours_of
+from trc.experiment.compare.summary import COSTS, RATIO_KEYS, ours_of
 from trc.experiment.stats import BOOTSTRAP_REPS, LATE_TRIALS, fmt, fmt_bounded, fmt_interval
 
 
@@ -154,7 +154,7 @@ def runs_section(runs: Sequence[dict[str, Any]], names: Sequence[str]) -> list[s
     for r in sorted(runs, key=order):
         cells = [
             " / ".join(fmt(r[part][what], digits) for part in ("to_first", "to_steady", "run"))
-            for what, digits in (("collisions", 0), ("virtual", 0), ("robot_h", 3))
+            for what, digits in zip(COSTS, (0, 0, 3), strict=True)
         ]
         trials = ["never" if r[k] is None else str(r[k]) for k in ("first_success", "steady_at")]
         row = [r["method"], r["world"], str(r["seed"]), *trials, *cells]

@@ -35,8 +35,10 @@ RATIO_KEYS = (
     "robot_h_to_first",
     "robot_h_to_steady",
 )
+#: what the robot pays (``costs``): its collisions, its virtual collisions, its time on it [h]
+COSTS = ("collisions", "virtual", "robot_h")
 #: the costs that count trials: a ratio counts none as one on both sides
-COUNTED = ("collisions", "virtual")
+COUNTED = COSTS[:2]
 
 
 def greedy_score(record: dict[str, Any]) -> float:
@@ -122,6 +124,7 @@ def censored_any(records: Sequence[dict[str, Any]], key: str) -> tuple[list[floa
 def per_world(records: Sequence[dict[str, Any]]) -> dict[str, Any]:
     """One method's figures in one world, over its seeds."""
     firsts = [None if r["first_success"] is None else float(r["first_success"]) for r in records]
+    paid = [c for r in records if (c := costs(r)) is not None]
     steadies = [trials_to_steady(r) for r in records]
     return {
         "seeds": len(records),
@@ -138,9 +141,7 @@ def per_world(records: Sequence[dict[str, Any]]) -> dict[str, Any]:
         "steps": median([r["steps"] for r in records]),
         "wall_s": median([r["wall_s"] for r in records]),
         **{key: bounded_median(*censored_cost(records, key)) for key in RATIO_KEYS[2:]},
-        "collisions_run": median([c["run"]["collisions"] for r in records if (c := costs(r)) is not None]),
-        "virtual_run": median([c["run"]["virtual"] for r in records if (c := costs(r)) is not None]),
-        "robot_h_run": median([c["run"]["robot_h"] for r in records if (c := costs(r)) is not None]),
+        **{f"{what}_run": median([c["run"][what] for c in paid]) for what in COSTS},
     }
 
 
