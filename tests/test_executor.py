@@ -55,6 +55,33 @@ def test_a_sigterm_while_the_workers_are_forked_is_held_back_till_after() -> Non
         signal.signal(signal.SIGTERM, previous)
 
 
+def test_an_interrupted_map_ends_its_workers_and_the_pool_s_manager_thread(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    """Ctrl-C while the jobs run: the workers end, and so does the thread that manages them, so
+    that the interpreter's exit finds its pipes closed (else a race ends it in EBADF). The
+    thread is made slow to close them, as on a loaded machine."""
+    from concurrent.futures import process
+
+    close = process._ExecutorManagerThread.join_executor_internals
+
+    def slow_close(self: object) -> None:
+        time.sleep(0.5)
+        close(self)  # type: ignore[arg-type]
+
+    monkeypatch.setattr(process._ExecutorManagerThread, "join_executor_internals", slow_close)
+
+    def interrupt(k: int, result: int) -> None:
+        raise KeyboardInterrupt
+
+    before = set(threading.enumerate())
+    jobs = [(1, 0.0), (2, 30.0), (3, 30.0)]  # the first finishes, the second is still running
+    with pytest.raises(KeyboardInterrupt):
+        LocalExecutor(2).map(slow_square, jobs, done=interrupt)
+    left = [t for t in set(threading.enumerate()) - before if t.is_alive()]
+    assert left == [], left
+
+
 def square_or_fail(job: tuple[int, float]) -> int:
     if job[0] == 2:
         raise RuntimeError("job 2 failed")

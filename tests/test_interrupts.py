@@ -115,8 +115,8 @@ def test_a_signal_ends_a_sweep_and_its_workers_within_5_s(
     err = proc.stderr.read() if proc.stderr else ""
     assert took < 5.0, took
     assert proc.returncode in ((130,) if sig == signal.SIGINT else (143, -signal.SIGTERM)), err
-    assert err.strip().splitlines()[-1] in ("error: interrupted", "error: terminated (SIGTERM)")
-    assert "Traceback" not in err
+    assert err.strip().splitlines()[-1] in ("error: interrupted", "error: terminated (SIGTERM)"), err
+    assert "Traceback" not in err, err
     wait_for(lambda: not any(alive(w) for w in workers), 5, "the workers to end")
     kept = sorted(p.name for p in (out / records).glob("seed_*.json"))
     assert 1 <= len(kept) < 6

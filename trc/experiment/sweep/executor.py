@@ -161,8 +161,12 @@ def _start_worker(initializer: Callable[..., object] | None, initargs: tuple[Any
 
 
 def _stop(pool: ProcessPoolExecutor, grace_s: float = 2.0) -> None:
-    """Drop ``pool``'s queued jobs and end its workers: SIGTERM, then SIGKILL after ``grace_s``."""
+    """Drop ``pool``'s queued jobs and end its workers: SIGTERM, then SIGKILL after ``grace_s``;
+    then wait (up to ``grace_s``) for the pool's manager thread to close its pipes. Left running,
+    it could close its wake-up pipe while the interpreter's exit hook writes to it (CPython 3.11
+    takes no lock there), and the exit would end in ``OSError: [Errno 9] Bad file descriptor``."""
     processes = list(getattr(pool, "_processes", {}).values())  # the executor keeps no public list
+    manager = getattr(pool, "_executor_manager_thread", None)
     pool.shutdown(wait=False, cancel_futures=True)
     for proc in processes:
         with contextlib.suppress(Exception):
@@ -174,6 +178,8 @@ def _stop(pool: ProcessPoolExecutor, grace_s: float = 2.0) -> None:
             if proc.is_alive():
                 proc.kill()
                 proc.join(1.0)
+    if manager is not None:
+        manager.join(grace_s)
 
 
 class RayExecutor(Executor):
