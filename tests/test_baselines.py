@@ -34,6 +34,10 @@ def test_bad_configs_are_refused() -> None:
         BaselineConfig("sac", 3, n_envs=2)
     with pytest.raises(ValueError, match="BaselineConfig.episodes: expected an integer >= 1"):
         BaselineConfig("ppo", 0)
+    from trc.method.map.biases import BIASES
+
+    with pytest.raises(ValueError, match="BaselineConfig.bias: a map bias is for a residual run"):
+        BaselineConfig("sac", 3, bias=BIASES["map"])
 
 
 def test_ppo_steps_two_environments_in_processes_of_their_own() -> None:
@@ -76,9 +80,9 @@ def test_ppo_normalizes_its_observations_and_drives_the_greedy_run_with_them() -
     seen = []
     real = sb3.greedy_episode
 
-    def spy(model, world, cfg, normalizer=None):
+    def spy(model, world, cfg, normalizer=None, base=None):
         seen.append(normalizer)
-        return real(model, world, cfg, normalizer)
+        return real(model, world, cfg, normalizer, base)
 
     sb3.greedy_episode = spy
     try:
@@ -148,3 +152,39 @@ def test_the_tuned_settings_reach_the_model_that_learns(algo: str) -> None:
             assert model.train_freq.frequency == tuned["train_freq"] != ZOO[algo]["train_freq"]
     finally:
         env.close()
+
+
+def test_residual_sac_on_the_map_bias_drives_its_greedy_episode_on_the_training_s_map() -> None:
+    """The map the training's episodes built is the one the greedy episode drives on (not an
+    empty one), as learning by biasing keeps its map for its run from home."""
+    from hal import SimConfig
+    from hal.simconfig import PhysicsMode
+    from trc.baselines import sb3
+    from trc.method.map.bias import MapBias
+    from trc.method.map.biases import BIASES
+
+    seen = []
+    real = sb3.greedy_episode
+
+    def spy(model, world, cfg, normalizer=None, base=None):  # type: ignore[no-untyped-def]
+        seen.append((base, base.grid.version if base is not None else None))
+        return real(model, world, cfg, normalizer, base)
+
+    sb3.greedy_episode = spy
+    try:
+        cfg = BaselineConfig(
+            "sac",
+            2,
+            seed=1,
+            residual=True,
+            bias=BIASES["map"],
+            trainer=TrainerConfig(max_steps=30),
+            sim=SimConfig(mode=PhysicsMode.KINEMATIC),
+        )
+        result = run_baseline(OPEN, cfg)
+    finally:
+        sb3.greedy_episode = real
+    ((base, version),) = seen
+    assert isinstance(base, MapBias) and version > 0  # an empty map is at version 0
+    again = run_baseline(OPEN, cfg)
+    assert again.episodes == result.episodes and again.greedy == result.greedy

@@ -18,7 +18,7 @@ from hal.simconfig import PhysicsMode
 from trc.cli import main
 from trc.experiment.compare.comparison import compare
 from trc.experiment.compare.figure import held_curves, success_curve
-from trc.experiment.compare.methods import RunOptions, methods
+from trc.experiment.compare.methods import RunOptions, SB3Method, method_named, methods
 from trc.experiment.compare.report import markdown
 from trc.experiment.compare.summary import not_made, ratios, summarize
 from trc.experiment.stats import bootstrap_iqm, iqm, median_is_bound, ratio_interval, rliable_iqm
@@ -197,16 +197,20 @@ def test_success_curve_is_a_running_window() -> None:
 def test_methods_by_name_and_bad_input() -> None:
     names = [m.name for m in methods(["bias", "ppo", "sac", "residual-sac"], [1, 20])]
     assert names == ["bias", "ppo", "ppo-x20", "sac", "sac-x20", "residual-sac", "residual-sac-x20"]
-    maps = {
-        m.name: m.bias for m in methods(["bias", "bias-map", "biasing", "biasing-map", "residual-sac"], [1])
-    }
+    chosen = ["bias", "bias-map", "biasing", "biasing-map", "residual-sac", "residual-sac-map"]
+    maps = {m.name: m.bias for m in methods(chosen, [1, 20])}
     assert maps == {
         "bias": "fuzzy",
         "bias-map": "map",
         "biasing": "fuzzy",
         "biasing-map": "map",
         "residual-sac": "fuzzy",
+        "residual-sac-x20": "fuzzy",
+        "residual-sac-map": "map",
+        "residual-sac-map-x20": "map",
     }
+    named = method_named("residual-sac-map-x20")
+    assert isinstance(named, SB3Method) and (named.residual, named.bias, named.factor) == (True, "map", 20)
     with pytest.raises(ValueError, match="--methods: dqn: expected one of"):
         methods(["dqn"])
     with pytest.raises(ValueError, match="--budget-factor: expected integers >= 1"):
@@ -563,12 +567,14 @@ def test_a_map_method_s_records_keep_its_settings_and_a_baseline_names_the_paper
     """A record keeps its bias's whole settings: a comparison with other map settings (``--map``),
     or a record made before they were kept (the map's defaults were others then), is refused; an
     RL baseline uses no bias and its records name the paper's, as they always did."""
-    from trc.experiment.compare.methods import SB3Method, bias_of
+    from trc.experiment.compare.methods import bias_of
     from trc.method.bias import BiasConfig
     from trc.method.map.biases import BIASES, bias_config
 
     assert bias_of(SB3Method("ppo"), RunOptions(bias=BIASES["map"])) == BiasConfig()
     assert bias_of(SB3Method("sac", residual=True, bias="fuzzy"), RunOptions(bias=BIASES["map"])) == BiasConfig()
+    wide = bias_config("map", map_changes='{"corridor_m": 0.45}')  # residual SAC on the map: the comparison's map
+    assert bias_of(SB3Method("sac", residual=True, bias="map"), RunOptions(bias=wide)) == wide
     world = WORLDS_DIR / "open.toml"
     chosen = methods(["bias-map"], [1])
     doc = compare([world], tmp_path, seeds=1, trials=1, chosen=chosen, executor=LocalExecutor(1))

@@ -346,6 +346,40 @@ def test_an_action_that_is_no_number_a_speed_beyond_the_robot_and_a_closed_rende
     at_the_limit.close()
 
 
+def test_a_zero_correction_on_the_map_bias_drives_its_path_on_the_map_it_keeps() -> None:
+    """Residual on the map bias: c = 0 drives trial after trial what the map bias alone drives,
+    its map kept across the episodes (on bias_trap.toml the first trial crashes into the trap
+    and the second, on the map of the first, reaches the goal; a fresh map would crash again)."""
+    from hal import SimConfig, load_world
+    from hal.simconfig import PhysicsMode
+    from trc.method.map.biases import BIASES
+
+    kinematic, cfg = SimConfig(mode=PhysicsMode.KINEMATIC), BIASES["map"]
+    world = load_world(WORLDS_DIR / "bias_trap.toml")
+
+    def zero_correction(env: ResidualBias, seed: int) -> Trial:
+        env.reset(seed=seed)
+        done = False
+        while not done:
+            _, _, terminated, truncated, _ = env.step(np.zeros(1, dtype=np.float32))
+            done = terminated or truncated
+        return env.unwrapped.trial  # type: ignore[attr-defined, no-any-return]
+
+    env = ResidualBias(GoalReachingEnv(world, robot_options={"config": kinematic}), bias=cfg)
+    residual = [zero_correction(env, seed) for seed in (0, 1)]
+    fresh = ResidualBias(GoalReachingEnv(world, robot_options={"config": kinematic}), bias=cfg)
+    anew = zero_correction(fresh, 1)
+    with SimRobot(world, config=kinematic) as robot:
+        agent = Agent(robot, world)
+        alone = BiasController(cfg, agent.make_bias(cfg))
+        bias = [agent.run_trial(alone, seed=seed) for seed in (0, 1)]
+    assert [t.outcome for t in residual] == [Outcome.COLLISION, Outcome.GOAL] == [t.outcome for t in bias]
+    assert all(np.array_equal(r.actions, b.actions) for r, b in zip(residual, bias, strict=True))
+    assert anew.outcome is Outcome.COLLISION  # the same start on an empty map
+    env.close()
+    fresh.close()
+
+
 def test_a_zero_correction_drives_exactly_the_bias_path() -> None:
     env = ResidualBias(GoalReachingEnv(PAPER))
     env.reset(seed=0)

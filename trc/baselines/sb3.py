@@ -13,7 +13,9 @@ counted exactly (``EpisodeBudget`` stops the training at the last one); with ``u
 the budget is a cap, and the run stops at its first steady success (``trc.envs.steady.first_steady``:
 90 % of the last 20 episodes at the goal). Then it drives one greedy episode from home
 (``predict(deterministic=True)``, with the training's observation normalization). Residual SAC
-learns a correction to the bias component's turn rate (``trc.envs.residual.ResidualBias``).
+learns a correction to the bias component's turn rate (``trc.envs.residual.ResidualBias``): the
+paper's fuzzy bias, or the same on the robot's own sonar map (``bias`` with a ``map``), whose map
+the training builds and the greedy episode drives on, as learning by biasing keeps its own.
 
 Determinism: ``seed`` seeds SB3 (Python's, numpy's and torch's generators, the action spaces and
 the environments' resets, which seed the robot; TD3's action noise draws from numpy's global
@@ -39,6 +41,7 @@ from trc.baselines.hyperparams import SETTINGS, params
 from trc.envs.observations import OBSERVATIONS
 from trc.envs.rewards import REWARDS
 from trc.envs.steady import is_steady
+from trc.method.bias import DEFAULT_BIAS, Bias, BiasConfig
 from trc.method.trainer import DEFAULT_TRAINER, TrainerConfig
 
 ALGORITHMS = ("ppo", "sac", "td3")
@@ -54,6 +57,7 @@ class BaselineConfig:
     seed: int = 0
     residual: bool = False  # learn a correction to the bias component's turn rate (ResidualBias)
     residual_scale: float = 1.0  # the largest correction, as a fraction of the turn-rate limit [1]
+    bias: BiasConfig = DEFAULT_BIAS  # the bias a residual run corrects (with a map: on the robot's own)
     n_envs: int = 1  # PPO: environments stepped together; above 1 each in a process of its own
     torch_threads: int = 1  # torch's CPU threads (1: a run repeats exactly on this machine)
     trainer: TrainerConfig = DEFAULT_TRAINER
@@ -79,6 +83,8 @@ class BaselineConfig:
             )
         if not self.residual_scale > 0:
             raise ValueError(f"BaselineConfig.residual_scale: expected > 0, got {self.residual_scale!r}")
+        if self.bias.map is not None and not self.residual:
+            raise ValueError("BaselineConfig.bias: a map bias is for a residual run: expected residual=True")
         for name, table in (("settings", SETTINGS), ("reward", REWARDS), ("observation", OBSERVATIONS)):
             if getattr(self, name) not in table:
                 raise ValueError(
@@ -128,10 +134,13 @@ def make_env(
     reward: str = "navigation",
     observation: str = "navigation",
     discount: float = 0.99,
+    bias: BiasConfig = DEFAULT_BIAS,
+    base: Bias | None = None,
 ) -> Any:
     """The goal-reaching environment of ``world`` (a ``World`` or a file; wrapped in
-    ``ResidualBias`` if asked), in the simulation ``sim``, with the reward and observation named;
-    the navigation reward's shaping for an agent of discount ``discount`` (its gamma)."""
+    ``ResidualBias`` on ``bias``, or on ``base`` itself where given, if asked), in the simulation
+    ``sim``, with the reward and observation named; the navigation reward's shaping for an agent
+    of discount ``discount`` (its gamma)."""
     from trc.envs import GoalReachingEnv, ResidualBias
 
     env = GoalReachingEnv(
@@ -142,7 +151,7 @@ def make_env(
         observation=observation,
         navigation=navigation_reward(reward, discount),
     )
-    return ResidualBias(env, scale=residual_scale) if residual else env
+    return ResidualBias(env, scale=residual_scale, bias=bias, base=base) if residual else env
 
 
 def _episode(info: dict[str, Any]) -> dict[str, Any]:
@@ -229,6 +238,7 @@ def run_baseline(world: World | str, cfg: BaselineConfig) -> BaselineResult:
         cfg.reward,
         cfg.observation,
         cfg.gamma,
+        cfg.bias,
     )
     vec_cls = SubprocVecEnv if cfg.n_envs > 1 else DummyVecEnv
     env = make_vec_env(factory, n_envs=cfg.n_envs, seed=cfg.seed, vec_env_cls=vec_cls)
@@ -239,22 +249,34 @@ def run_baseline(world: World | str, cfg: BaselineConfig) -> BaselineResult:
         steps = int(model.num_timesteps)
         updates = int(getattr(model, "_n_updates", 0))
         normalizer = env if hasattr(env, "normalize_obs") else None
+        # a map bias's map, as the training left it (the first environment's)
+        base = env.get_attr("base", [0])[0] if cfg.residual and cfg.bias.map is not None else None
     finally:
         env.close()
     trained = time.perf_counter() - start
-    greedy = greedy_episode(model, world, cfg, normalizer)
+    greedy = greedy_episode(model, world, cfg, normalizer, base)
     return BaselineResult(
         budget.records, steps, time.perf_counter() - start, greedy, updates, budget.steady, trained
     )
 
 
 def greedy_episode(
-    model: Any, world: World | str, cfg: BaselineConfig, normalizer: Any = None
+    model: Any, world: World | str, cfg: BaselineConfig, normalizer: Any = None, base: Bias | None = None
 ) -> dict[str, Any]:
     """One episode from home with the policy's deterministic action (its observations
-    normalized as in training, where ``normalizer`` is the training's ``VecNormalize``)."""
+    normalized as in training, where ``normalizer`` is the training's ``VecNormalize``; a residual
+    run's bias ``base`` where given, e.g. the training's map bias, else ``cfg.bias``'s anew)."""
     env = make_env(
-        world, cfg.residual, cfg.residual_scale, cfg.trainer, cfg.sim, cfg.reward, cfg.observation, cfg.gamma
+        world,
+        cfg.residual,
+        cfg.residual_scale,
+        cfg.trainer,
+        cfg.sim,
+        cfg.reward,
+        cfg.observation,
+        cfg.gamma,
+        cfg.bias,
+        base,
     )
     try:
         obs, info = env.reset(seed=cfg.seed)

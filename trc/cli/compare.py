@@ -27,8 +27,8 @@ def register(sub: Any) -> None:
 
     parser = sub.add_parser(
         "compare",
-        help="learning by biasing beside the bias alone, the learner without it, PPO, SAC and residual "
-        "SAC; compare.md / .json / .png",
+        help="learning by biasing beside the bias alone, the learner without it, PPO, SAC, TD3 and "
+        "residual SAC (on either bias); compare.md / .json / .png",
     )
     add_worlds_argument(parser, "--world", "world files, or directories of them")
     add_seed_arguments(parser, 3, "per world")

@@ -3,7 +3,8 @@
 biasing with the paper's bias (the learner's defaults, and the preset ``paper``; all with the
 paper's trainer as their reward), the bias alone and learning by biasing with the robot's own map as the bias
 (``bias-map``, ``biasing-map``), PPO, SAC and TD3 from stable-baselines3 and residual SAC (a
-correction to the bias's turn rate) with the same number of trials (episodes) and with ``factor``
+correction to the bias's turn rate: the paper's bias, ``residual-sac``, or the map bias,
+``residual-sac-map``) with the same number of trials (episodes) and with ``factor``
 times as many, each RL method with the navigation reward and observation and tuned
 hyperparameters. A trial of an RL baseline is one episode from home, counted exactly. Every
 method's record keeps each trial's outcome and length (``episode_outcomes``, ``episode_steps``),
@@ -199,11 +200,12 @@ class SB3Method:
     factor: int = 1
     residual: bool = False
     reward: str = "navigation"
-    bias: str | None = None  # residual SAC corrects the paper's bias, whatever the comparison's
+    bias: str | None = None  # the bias residual SAC corrects: "fuzzy" (the paper's) or "map"
 
     @property
     def name(self) -> str:
         base = f"residual-{self.algo}" if self.residual else self.algo
+        base += "-map" if self.bias == "map" else ""
         return base if self.factor == 1 else f"{base}-x{self.factor}"
 
     def missing(self) -> str | None:
@@ -225,6 +227,7 @@ class SB3Method:
             trials,
             seed=seed,
             residual=self.residual,
+            bias=bias_of(self, options) if self.residual else BiasConfig(),
             n_envs=options.ppo_envs if self.algo == "ppo" else 1,
             torch_threads=options.torch_threads,
             sim=options.sim,
@@ -283,6 +286,7 @@ METHOD_NAMES = (
     "sac",
     "td3",
     "residual-sac",
+    "residual-sac-map",
 )
 RL_ALGORITHMS = ("ppo", "sac", "td3")
 
@@ -299,8 +303,9 @@ def methods(names: Sequence[str] = METHOD_NAMES, factors: Sequence[int] = (1, 20
     for algo in RL_ALGORITHMS:
         if algo in names:
             out += [SB3Method(algo, f) for f in sorted(set(factors))]
-    if "residual-sac" in names:
-        out += [SB3Method("sac", f, residual=True, bias="fuzzy") for f in sorted(set(factors))]
+    for bias, name in (("fuzzy", "residual-sac"), ("map", "residual-sac-map")):
+        if name in names:
+            out += [SB3Method("sac", f, residual=True, bias=bias) for f in sorted(set(factors))]
     return out
 
 
