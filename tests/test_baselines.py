@@ -156,35 +156,41 @@ def test_the_tuned_settings_reach_the_model_that_learns(algo: str) -> None:
 
 def test_residual_sac_on_the_map_bias_drives_its_greedy_episode_on_the_training_s_map() -> None:
     """The map the training's episodes built is the one the greedy episode drives on (not an
-    empty one), as learning by biasing keeps its map for its run from home."""
+    empty one), as learning by biasing keeps its map for its run from home; a seeded run repeats."""
     from hal import SimConfig
     from hal.simconfig import PhysicsMode
     from trc.baselines import sb3
     from trc.method.map.bias import MapBias
     from trc.method.map.biases import BIASES
 
-    seen = []
-    real = sb3.greedy_episode
+    made, seen = [], []
+    real_env, real_greedy = sb3.make_env, sb3.greedy_episode
 
-    def spy(model, world, cfg, normalizer=None, base=None):  # type: ignore[no-untyped-def]
+    def spy_env(*args, **kwargs):  # type: ignore[no-untyped-def]
+        made.append(real_env(*args, **kwargs))
+        return made[-1]
+
+    def spy_greedy(model, world, cfg, normalizer=None, base=None):  # type: ignore[no-untyped-def]
         seen.append((base, base.grid.version if base is not None else None))
-        return real(model, world, cfg, normalizer, base)
+        return real_greedy(model, world, cfg, normalizer, base)
 
-    sb3.greedy_episode = spy
+    sb3.make_env, sb3.greedy_episode = spy_env, spy_greedy
+    cfg = BaselineConfig(
+        "sac",
+        2,
+        seed=1,
+        residual=True,
+        bias=BIASES["map"],
+        trainer=TrainerConfig(max_steps=30),
+        sim=SimConfig(mode=PhysicsMode.KINEMATIC),
+    )
     try:
-        cfg = BaselineConfig(
-            "sac",
-            2,
-            seed=1,
-            residual=True,
-            bias=BIASES["map"],
-            trainer=TrainerConfig(max_steps=30),
-            sim=SimConfig(mode=PhysicsMode.KINEMATIC),
-        )
         result = run_baseline(OPEN, cfg)
     finally:
-        sb3.greedy_episode = real
+        sb3.make_env, sb3.greedy_episode = real_env, real_greedy
     ((base, version),) = seen
     assert isinstance(base, MapBias) and version > 0  # an empty map is at version 0
+    training, greedy = made  # the training's environment, then the greedy episode's
+    assert training.base is base and greedy.base is base
     again = run_baseline(OPEN, cfg)
     assert again.episodes == result.episodes and again.greedy == result.greedy

@@ -249,7 +249,8 @@ def run_baseline(world: World | str, cfg: BaselineConfig) -> BaselineResult:
         steps = int(model.num_timesteps)
         updates = int(getattr(model, "_n_updates", 0))
         normalizer = env if hasattr(env, "normalize_obs") else None
-        # a map bias's map, as the training left it (the first environment's)
+        # a map bias's map as the training left it, the first environment's (its last reset, at
+        # home, scanned in too: each trial's start adds the same, and the log odds are bounded)
         base = env.get_attr("base", [0])[0] if cfg.residual and cfg.bias.map is not None else None
     finally:
         env.close()

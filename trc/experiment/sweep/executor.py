@@ -179,7 +179,8 @@ def _stop(pool: ProcessPoolExecutor, grace_s: float = 2.0) -> None:
                 proc.kill()
                 proc.join(1.0)
     if manager is not None:
-        manager.join(grace_s)
+        with contextlib.suppress(RuntimeError):  # made but not yet started: nothing to wait for
+            manager.join(grace_s)
 
 
 class RayExecutor(Executor):
