@@ -154,6 +154,23 @@ def make_env(
     return ResidualBias(env, scale=residual_scale, bias=bias, base=base) if residual else env
 
 
+def env_of(world: World | str, cfg: BaselineConfig, base: Bias | None = None) -> Any:
+    """``make_env`` for the run ``cfg`` (its residual, trainer, physics, reward, observation,
+    discount and bias; a residual run on ``base`` itself where given)."""
+    return make_env(
+        world,
+        cfg.residual,
+        cfg.residual_scale,
+        cfg.trainer,
+        cfg.sim,
+        cfg.reward,
+        cfg.observation,
+        cfg.gamma,
+        cfg.bias,
+        base,
+    )
+
+
 def _episode(info: dict[str, Any]) -> dict[str, Any]:
     return {
         "outcome": info["outcome"],
@@ -228,18 +245,7 @@ def run_baseline(world: World | str, cfg: BaselineConfig) -> BaselineResult:
 
     torch.set_num_threads(cfg.torch_threads)
     start = time.perf_counter()
-    factory = functools.partial(
-        make_env,
-        world,
-        cfg.residual,
-        cfg.residual_scale,
-        cfg.trainer,
-        cfg.sim,
-        cfg.reward,
-        cfg.observation,
-        cfg.gamma,
-        cfg.bias,
-    )
+    factory = functools.partial(env_of, world, cfg)
     vec_cls = SubprocVecEnv if cfg.n_envs > 1 else DummyVecEnv
     env = make_vec_env(factory, n_envs=cfg.n_envs, seed=cfg.seed, vec_env_cls=vec_cls)
     try:
@@ -267,18 +273,7 @@ def greedy_episode(
     """One episode from home with the policy's deterministic action (its observations
     normalized as in training, where ``normalizer`` is the training's ``VecNormalize``; a residual
     run's bias ``base`` where given, e.g. the training's map bias, else ``cfg.bias``'s anew)."""
-    env = make_env(
-        world,
-        cfg.residual,
-        cfg.residual_scale,
-        cfg.trainer,
-        cfg.sim,
-        cfg.reward,
-        cfg.observation,
-        cfg.gamma,
-        cfg.bias,
-        base,
-    )
+    env = env_of(world, cfg, base)
     try:
         obs, info = env.reset(seed=cfg.seed)
         done = False
@@ -340,7 +335,7 @@ def steps_per_second(
                 self.seconds += time.perf_counter() - t0
 
     def factory() -> Any:
-        env = make_env(world, False, 1.0, DEFAULT_TRAINER, sim, cfg.reward, cfg.observation, cfg.gamma)
+        env = env_of(world, cfg)
         if n_envs > 1:  # in processes of their own: their time is not read here
             return env
         timed.append(Timed(env))

@@ -227,7 +227,7 @@ class SB3Method:
             trials,
             seed=seed,
             residual=self.residual,
-            bias=bias_of(self, options) if self.residual else BiasConfig(),
+            bias=bias_of(self, options),  # the paper's, unused, for a baseline without a bias
             n_envs=options.ppo_envs if self.algo == "ppo" else 1,
             torch_threads=options.torch_threads,
             sim=options.sim,
